@@ -1,0 +1,188 @@
+//! The paper's closed-form model (§3), one function per equation, with DESIGN.md §2's
+//! corrections. Angles in radians, SI units; θ is the stance spike's angle from the vertical,
+//! decreasing during a hop from θ(0) = α + β.
+
+use crate::scene::{Params, Scene};
+use crate::summary::{Launch, Model, Summary};
+
+/// Eq 5 / Eq 15: θ̈ = (m g l sin θ − τ) / I_p, the inverted pendulum about the pinned tip
+/// (rad/s²), with τ (N·m) the brake's torque on the body.
+pub fn pendulum_acceleration(p: &Params, theta: f64, torque: f64) -> f64 {
+    (p.mass * p.gravity * p.spike_length * theta.sin() - torque) / p.inertia_about_tip()
+}
+
+/// Eq 6: τ_min = m g l sin(α + β) (N·m), the torque that tips the body over. A spin-up
+/// torque must stay below it (the build-up strategy).
+pub fn tipping_torque(p: &Params) -> f64 {
+    p.mass * p.gravity * p.spike_length * p.initial_stance_angle().sin()
+}
+
+/// Eq 7: τ = I_f ω̇_f (N·m), the motor torque that gives the flywheel an acceleration ω̇_f.
+pub fn flywheel_torque(p: &Params, flywheel_acceleration: f64) -> f64 {
+    p.flywheel_inertia * flywheel_acceleration
+}
+
+/// Eq 9 (with Eq 28's sign fixed): |θ̇₀| = I_f ω_f / I_p (rad/s), the body's rate after an
+/// impulsive brake, by conservation of angular momentum about the pinned tip.
+pub fn impulsive_body_rate(p: &Params) -> f64 {
+    p.flywheel_inertia * p.flywheel_speed / p.inertia_about_tip()
+}
+
+/// Eq 10: θ₀ = α + β (rad), the stance angle when the stride begins.
+pub fn initial_stance_angle(p: &Params) -> f64 {
+    p.initial_stance_angle()
+}
+
+/// Eq 13, corrected: η = E(t⁺) / E(t⁻) = I_f / I_p, the fraction of the flywheel's energy that
+/// an impulsive brake gives the body; also the speed ratio |θ̇₀| / ω_f.
+pub fn energy_efficiency(p: &Params) -> f64 {
+    p.flywheel_inertia / p.inertia_about_tip()
+}
+
+/// Eq 14: Δt = I_f ω_f / τ̄ (s), how long a constant brake torque τ̄ takes to stop the flywheel.
+pub fn brake_duration(p: &Params, torque: f64) -> f64 {
+    p.flywheel_inertia * p.flywheel_speed / torque
+}
+
+/// Eq 17: θ̇(t) = −τ̄ t / I_p (rad/s), the aggressive-hop limit τ̄ ≫ m g l sin θ (Eq 16).
+pub fn aggressive_rate(p: &Params, torque: f64, t: f64) -> f64 {
+    -torque * t / p.inertia_about_tip()
+}
+
+/// Eq 18: θ(t) = α + β − ½ τ̄ t² / I_p (rad), the aggressive-hop limit.
+pub fn aggressive_angle(p: &Params, torque: f64, t: f64) -> f64 {
+    p.initial_stance_angle() - 0.5 * torque * t * t / p.inertia_about_tip()
+}
+
+/// Eq 19 as a force: R_N = m [g cos β − l θ̇² cos(θ − β) − l θ̈ sin(θ − β)] (N), the normal
+/// reaction on the pinned tip. The hop condition holds when R_N ≤ 0.
+pub fn normal_reaction(p: &Params, theta: f64, rate: f64, acceleration: f64) -> f64 {
+    let phi = theta - p.slope;
+    p.mass
+        * (p.gravity * p.slope.cos()
+            - p.spike_length * rate * rate * phi.cos()
+            - p.spike_length * acceleration * phi.sin())
+}
+
+/// Eq 19: θ̇² > g cos β / (l cos(θ − β)) − θ̈ tan(θ − β), the condition to leave the ground.
+pub fn hop_condition(p: &Params, theta: f64, rate: f64, acceleration: f64) -> bool {
+    let phi = theta - p.slope;
+    rate * rate
+        > p.gravity * p.slope.cos() / (p.spike_length * phi.cos()) - acceleration * phi.tan()
+}
+
+/// Eq 20: d_h = v_h² sin(2 θ_h) / g (m), the ballistic range back to launch height, with the
+/// hop speed v_h (m/s) and hop angle θ_h (rad).
+pub fn ballistic_range(speed: f64, hop_angle: f64, gravity: f64) -> f64 {
+    speed * speed * (2.0 * hop_angle).sin() / gravity
+}
+
+/// Eq 29: the impulsive hop, (θ_h, |θ̇_h|) = (α + β, I_f ω_f / I_p): zero stride, liftoff at once.
+pub fn impulsive_hop(p: &Params) -> (f64, f64) {
+    (p.initial_stance_angle(), impulsive_body_rate(p))
+}
+
+/// Eq 30: ω_f(d_h) = √(d_h g / (η² l² sin 2(α + β))) (rad/s), the flywheel speed for an
+/// impulsive hop of d_h metres back to launch height. Valid for 0 < α + β < 90°.
+pub fn required_flywheel_speed(p: &Params, distance: f64) -> f64 {
+    let eta = energy_efficiency(p);
+    let l = p.spike_length;
+    (distance * p.gravity / (eta * eta * l * l * (2.0 * p.initial_stance_angle()).sin())).sqrt()
+}
+
+/// The analytic model's summary for a scene: Eq 29 for the impulsive brake; for a constant
+/// brake, the aggressive-hop limit (Eqs 16–18) ending at Δt (Eq 14), with notes where its
+/// assumptions fail.
+pub fn summarize(scene: &Scene) -> Summary {
+    let p = scene.params();
+    let tau_min = tipping_torque(&p);
+    let l = p.spike_length;
+    let mut notes = Vec::new();
+    let (theta_h, rate, stride) = match p.brake_torque {
+        None => {
+            let (theta, rate) = impulsive_hop(&p);
+            (theta, rate, 0.0)
+        }
+        Some(torque) => {
+            let dt = brake_duration(&p, torque);
+            let theta = aggressive_angle(&p, torque, dt);
+            let rate = -aggressive_rate(&p, torque, dt);
+            let ratio = torque / tau_min;
+            if ratio < 10.0 {
+                notes.push(format!(
+                    "the aggressive-hop assumption τ̄ ≫ m g l sin θ does not hold: τ̄ / τ_min = {ratio:.3}"
+                ));
+            }
+            if let Some(t) = early_liftoff(&p, torque, dt) {
+                notes.push(format!(
+                    "Eq 19 is met at t = {t:.6} s, before the brake ends at Δt = {dt:.6} s: the \
+                     flywheel would not stop before liftoff"
+                ));
+            }
+            if theta <= p.slope {
+                notes.push(format!(
+                    "θ(Δt) = {:.3}° is at or below the slope: the spike would be flat on the \
+                     ground before the brake ends",
+                    theta.to_degrees()
+                ));
+            }
+            (theta, rate, dt)
+        }
+    };
+    let speed = l * rate;
+    let launch = Launch::from_velocity(
+        speed * theta_h.cos(),
+        speed * theta_h.sin(),
+        p.gravity,
+        p.slope,
+    );
+    Summary {
+        model: Model::Analytic,
+        tau_min_Nm: tau_min,
+        efficiency: energy_efficiency(&p),
+        stride_duration_s: stride,
+        hop_angle_deg: launch.hop_angle_deg,
+        hop_speed_mps: launch.hop_speed_mps,
+        body_rate_radps: rate,
+        range_flat_m: launch.range_flat_m,
+        range_slope_m: launch.range_slope_m,
+        flywheel_stopped_before_liftoff: true,
+        first_liftoff_s: None,
+        skips: None,
+        touchdowns: None,
+        bounces: None,
+        rest_time_s: None,
+        rest_x_m: None,
+        max_friction_ratio: None,
+        stance_slipped: None,
+        notes,
+    }
+}
+
+/// The first time in (0, Δt) at which Eq 19 holds along the aggressive-hop motion, if any.
+fn early_liftoff(p: &Params, torque: f64, dt: f64) -> Option<f64> {
+    let acc = -torque / p.inertia_about_tip();
+    let reaction = |t: f64| {
+        normal_reaction(
+            p,
+            aggressive_angle(p, torque, t),
+            aggressive_rate(p, torque, t),
+            acc,
+        )
+    };
+    let n = 256;
+    let mut prev = 0.0;
+    for i in 1..=n {
+        let t = dt * i as f64 / n as f64;
+        if reaction(t) <= 0.0 {
+            let (mut a, mut b) = (prev, t);
+            for _ in 0..60 {
+                let m = 0.5 * (a + b);
+                if reaction(m) <= 0.0 { b = m } else { a = m }
+            }
+            return Some(b);
+        }
+        prev = t;
+    }
+    None
+}

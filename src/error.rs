@@ -1,0 +1,55 @@
+//! Errors at the simulation and study boundaries; scene errors live in [`crate::scene`].
+
+use crate::scene::SceneError;
+use thiserror::Error;
+
+/// A simulation that cannot go on or whose result would be garbage.
+#[derive(Debug, Error)]
+pub enum SimError {
+    /// NaN, infinity or energy growing beyond the ledger.
+    #[error("simulation unstable at t = {time_s:.6} s: {reason}")]
+    Unstable {
+        /// s of simulated time.
+        time_s: f64,
+        /// What was seen.
+        reason: String,
+    },
+    /// The integrator could not meet its tolerance.
+    #[error("step size fell to {step_s:.3e} s at t = {time_s:.6} s: the tolerances cannot be met")]
+    StepSize {
+        /// s of simulated time.
+        time_s: f64,
+        /// s, the rejected step.
+        step_s: f64,
+    },
+    /// The run reached `simulation.max_time` before its stop condition.
+    #[error("no {what} by t = {time_s} s (simulation.max_time)")]
+    Timeout {
+        /// What did not happen.
+        what: String,
+        /// s of simulated time.
+        time_s: f64,
+    },
+    /// The model does not apply to this scene (the reason says which field).
+    #[error("{0}")]
+    NotApplicable(String),
+}
+
+/// Any error of the library's public calls.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// A scene or sweep file is wrong.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// A simulation failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// An output could not be written.
+    #[error("{path}: {message}")]
+    Output {
+        /// The file.
+        path: String,
+        /// Why.
+        message: String,
+    },
+}

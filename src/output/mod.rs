@@ -1,0 +1,1 @@
+//! Outputs: summary JSON, CSV tables and trajectories, SVG plots.

@@ -1,0 +1,395 @@
+//! `--set PATH=RON` overrides. The scene is taken to a JSON tree (enums externally tagged),
+//! the value is placed at the path, and the tree is read back into a [`Scene`], so the
+//! schema's own checks apply to the result. Paths may pass through the active enum variant:
+//! `maneuver.brake.torque` reaches the `torque` of `Constant(torque: …)`.
+
+use super::{Scene, SceneError};
+use serde_json::{Map, Value};
+
+/// One `PATH=VALUE` override: a dotted field path and a value in RON syntax.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    /// Dotted path, e.g. `environment.slope_deg` or `maneuver.brake.torque`.
+    pub path: String,
+    /// The new value, parsed from RON.
+    value: RonValue,
+}
+
+impl Override {
+    /// Parses `PATH=RON`.
+    pub fn parse(spec: &str) -> Result<Override, SceneError> {
+        let (path, value) = spec.split_once('=').ok_or_else(|| SceneError::Override {
+            path: spec.to_string(),
+            message: "expected PATH=VALUE, e.g. environment.slope_deg=15".into(),
+        })?;
+        Override::new(path.trim(), value.trim())
+    }
+
+    /// An override of `path` with the RON text `value`.
+    pub fn new(path: &str, value: &str) -> Result<Override, SceneError> {
+        let err = |message: String| SceneError::Override {
+            path: path.to_string(),
+            message,
+        };
+        let mut p = Parser {
+            s: value.as_bytes(),
+            i: 0,
+        };
+        let v = p
+            .value()
+            .map_err(|m| err(format!("value `{value}`: {m}")))?;
+        p.ws();
+        if p.i != p.s.len() {
+            return Err(err(format!(
+                "value `{value}`: unexpected text at {}",
+                p.i + 1
+            )));
+        }
+        Ok(Override {
+            path: path.to_string(),
+            value: v,
+        })
+    }
+
+    /// The value, when it is a plain number.
+    pub fn number_value(&self) -> Option<f64> {
+        match self.value {
+            RonValue::Number(x) => Some(x),
+            _ => None,
+        }
+    }
+
+    /// An override of `path` with a number.
+    pub fn number(path: &str, value: f64) -> Override {
+        Override {
+            path: path.to_string(),
+            value: RonValue::Number(value),
+        }
+    }
+}
+
+/// Returns `scene` with the overrides applied in order.
+pub fn apply_overrides(scene: &Scene, overrides: &[Override]) -> Result<Scene, SceneError> {
+    if overrides.is_empty() {
+        return Ok(scene.clone());
+    }
+    let mut tree = serde_json::to_value(scene).map_err(|e| SceneError::Override {
+        path: String::new(),
+        message: e.to_string(),
+    })?;
+    for o in overrides {
+        set_path(&mut tree, o)?;
+    }
+    let joined = overrides
+        .iter()
+        .map(|o| o.path.as_str())
+        .collect::<Vec<_>>()
+        .join(", ");
+    serde_json::from_value(tree).map_err(|e| SceneError::Override {
+        path: joined,
+        message: e.to_string(),
+    })
+}
+
+fn is_variant_tag(key: &str) -> bool {
+    key.starts_with(|c: char| c.is_ascii_uppercase())
+}
+
+/// The externally tagged variant `{"Variant": inner}`, if `v` is one.
+fn variant(v: &Value) -> Option<(&String, &Value)> {
+    match v {
+        Value::Object(m) if m.len() == 1 => m.iter().next().filter(|(k, _)| is_variant_tag(k)),
+        _ => None,
+    }
+}
+
+fn set_path(tree: &mut Value, o: &Override) -> Result<(), SceneError> {
+    let err = |message: String| SceneError::Override {
+        path: o.path.clone(),
+        message,
+    };
+    let mut node = tree;
+    let mut walked = String::new();
+    for part in o.path.split('.') {
+        if variant(node).is_some_and(|(tag, _)| tag != part) {
+            node = node
+                .as_object_mut()
+                .into_iter()
+                .flat_map(|m| m.values_mut())
+                .next()
+                .unwrap();
+        }
+        let here = if walked.is_empty() {
+            "the scene".to_string()
+        } else {
+            format!("`{walked}`")
+        };
+        node = match node {
+            Value::Object(m) => {
+                let keys: Vec<String> = m.keys().cloned().collect();
+                m.get_mut(part).ok_or_else(|| {
+                    err(format!(
+                        "{here} has no field `{part}` (it has: {})",
+                        keys.join(", ")
+                    ))
+                })?
+            }
+            Value::Array(a) => {
+                let n = a.len();
+                part.parse::<usize>()
+                    .ok()
+                    .and_then(|i| a.get_mut(i))
+                    .ok_or_else(|| {
+                        err(format!("{here} is a list of {n}; `{part}` is not an index"))
+                    })?
+            }
+            Value::String(s) => {
+                return Err(err(format!("{here} is `{s}`, which has no field `{part}`")));
+            }
+            other => {
+                return Err(err(format!(
+                    "{here} is the value {other}, which has no field `{part}`"
+                )));
+            }
+        };
+        if !walked.is_empty() {
+            walked.push('.');
+        }
+        walked.push_str(part);
+    }
+    let keep_tag = matches!(node, Value::String(_)) || variant(node).is_some();
+    *node = o.value.to_json(keep_tag).map_err(err)?;
+    Ok(())
+}
+
+/// A RON value, as much of RON as overrides need.
+#[derive(Debug, Clone, PartialEq)]
+enum RonValue {
+    Number(f64),
+    Bool(bool),
+    Str(String),
+    None,
+    Some(Box<RonValue>),
+    List(Vec<RonValue>),
+    Tuple(Vec<RonValue>),
+    Struct(Vec<(String, RonValue)>),
+    /// `Name`, `Name(..)`, `Name(k: ..)`: an enum variant or a named struct.
+    Named(String, Option<Box<RonValue>>),
+}
+
+impl RonValue {
+    /// JSON in serde's externally tagged shape; `keep_tag` keeps a name as a variant tag.
+    fn to_json(&self, keep_tag: bool) -> Result<Value, String> {
+        Ok(match self {
+            RonValue::Number(x) => serde_json::Number::from_f64(*x)
+                .map(Value::Number)
+                .ok_or_else(|| format!("{x} is not a finite number"))?,
+            RonValue::Bool(b) => Value::Bool(*b),
+            RonValue::Str(s) => Value::String(s.clone()),
+            RonValue::None => Value::Null,
+            RonValue::Some(v) => v.to_json(keep_tag)?,
+            RonValue::List(xs) | RonValue::Tuple(xs) => Value::Array(
+                xs.iter()
+                    .map(|x| x.to_json(true))
+                    .collect::<Result<_, _>>()?,
+            ),
+            RonValue::Struct(fields) => {
+                let mut m = Map::new();
+                for (k, v) in fields {
+                    m.insert(k.clone(), v.to_json(true)?);
+                }
+                Value::Object(m)
+            }
+            RonValue::Named(name, None) => Value::String(name.clone()),
+            RonValue::Named(name, Some(inner)) => {
+                let inner = match inner.as_ref() {
+                    RonValue::Tuple(xs) if xs.len() == 1 => xs[0].to_json(true)?,
+                    other => other.to_json(true)?,
+                };
+                if keep_tag {
+                    let mut m = Map::new();
+                    m.insert(name.clone(), inner);
+                    Value::Object(m)
+                } else {
+                    inner
+                }
+            }
+        })
+    }
+}
+
+struct Parser<'a> {
+    s: &'a [u8],
+    i: usize,
+}
+
+impl Parser<'_> {
+    fn ws(&mut self) {
+        while self.i < self.s.len() && self.s[self.i].is_ascii_whitespace() {
+            self.i += 1;
+        }
+    }
+
+    fn peek(&mut self) -> Option<u8> {
+        self.ws();
+        self.s.get(self.i).copied()
+    }
+
+    fn eat(&mut self, c: u8) -> bool {
+        if self.peek() == Some(c) {
+            self.i += 1;
+            true
+        } else {
+            false
+        }
+    }
+
+    fn ident(&mut self) -> String {
+        let start = self.i;
+        while self.i < self.s.len()
+            && (self.s[self.i].is_ascii_alphanumeric() || self.s[self.i] == b'_')
+        {
+            self.i += 1;
+        }
+        String::from_utf8_lossy(&self.s[start..self.i]).into_owned()
+    }
+
+    fn value(&mut self) -> Result<RonValue, String> {
+        match self.peek() {
+            None => Err("missing value".into()),
+            Some(b'[') => {
+                self.i += 1;
+                Ok(RonValue::List(self.items(b']')?))
+            }
+            Some(b'(') => {
+                self.i += 1;
+                self.group()
+            }
+            Some(b'"') => self.string(),
+            Some(c) if c.is_ascii_digit() || c == b'-' || c == b'+' || c == b'.' => self.number(),
+            Some(c) if c.is_ascii_alphabetic() || c == b'_' => {
+                let name = self.ident();
+                match name.as_str() {
+                    "true" => return Ok(RonValue::Bool(true)),
+                    "false" => return Ok(RonValue::Bool(false)),
+                    "None" => return Ok(RonValue::None),
+                    "inf" | "NaN" => return Err(format!("{name} is not a finite number")),
+                    _ => {}
+                }
+                if self.eat(b'(') {
+                    let inner = self.group()?;
+                    if name == "Some" {
+                        let v = match inner {
+                            RonValue::Tuple(mut xs) if xs.len() == 1 => xs.remove(0),
+                            _ => return Err("Some takes one value".into()),
+                        };
+                        return Ok(RonValue::Some(Box::new(v)));
+                    }
+                    Ok(RonValue::Named(name, Some(Box::new(inner))))
+                } else {
+                    Ok(RonValue::Named(name, None))
+                }
+            }
+            Some(c) => Err(format!("unexpected `{}`", c as char)),
+        }
+    }
+
+    /// After `(`: `k: v, ...` as a struct, or `v, ...` as a tuple, up to `)`.
+    fn group(&mut self) -> Result<RonValue, String> {
+        let save = self.i;
+        self.ws();
+        let key = self.ident();
+        let is_struct = !key.is_empty() && self.peek() == Some(b':');
+        if !is_struct {
+            self.i = save;
+            return Ok(RonValue::Tuple(self.items(b')')?));
+        }
+        self.i = save;
+        let mut fields = Vec::new();
+        loop {
+            if self.eat(b')') {
+                return Ok(RonValue::Struct(fields));
+            }
+            self.ws();
+            let k = self.ident();
+            if k.is_empty() || !self.eat(b':') {
+                return Err("expected `field: value`".into());
+            }
+            fields.push((k, self.value()?));
+            if !self.eat(b',') && self.peek() != Some(b')') {
+                return Err("expected `,` or `)`".into());
+            }
+        }
+    }
+
+    fn items(&mut self, close: u8) -> Result<Vec<RonValue>, String> {
+        let mut xs = Vec::new();
+        loop {
+            if self.eat(close) {
+                return Ok(xs);
+            }
+            xs.push(self.value()?);
+            if !self.eat(b',') && self.peek() != Some(close) {
+                return Err(format!("expected `,` or `{}`", close as char));
+            }
+        }
+    }
+
+    fn string(&mut self) -> Result<RonValue, String> {
+        self.i += 1;
+        let start = self.i;
+        while self.i < self.s.len() && self.s[self.i] != b'"' {
+            self.i += 1;
+        }
+        if self.i == self.s.len() {
+            return Err("unterminated string".into());
+        }
+        let s = String::from_utf8_lossy(&self.s[start..self.i]).into_owned();
+        self.i += 1;
+        Ok(RonValue::Str(s))
+    }
+
+    fn number(&mut self) -> Result<RonValue, String> {
+        let start = self.i;
+        while self.i < self.s.len()
+            && (self.s[self.i].is_ascii_alphanumeric() || b"+-._".contains(&self.s[self.i]))
+        {
+            self.i += 1;
+        }
+        let text: String = String::from_utf8_lossy(&self.s[start..self.i]).replace('_', "");
+        let x: f64 = text
+            .parse()
+            .map_err(|_| format!("`{text}` is not a number"))?;
+        if !x.is_finite() {
+            return Err(format!("{text} is not a finite number"));
+        }
+        Ok(RonValue::Number(x))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ron_values_take_serde_shapes() {
+        let v = Override::new("x", "Constant(torque: 2.0)").unwrap().value;
+        assert_eq!(
+            v.to_json(true).unwrap(),
+            serde_json::json!({"Constant": {"torque": 2.0}})
+        );
+        let v = Override::new("x", "Some(1e-4)").unwrap().value;
+        assert_eq!(v.to_json(false).unwrap(), serde_json::json!(1e-4));
+        let v = Override::new("x", "Polyline([(0, 0), (1.5, -2)])")
+            .unwrap()
+            .value;
+        assert_eq!(
+            v.to_json(true).unwrap(),
+            serde_json::json!({"Polyline": [[0.0, 0.0], [1.5, -2.0]]})
+        );
+        let v = Override::new("x", "Time(30)").unwrap().value;
+        assert_eq!(v.to_json(true).unwrap(), serde_json::json!({"Time": 30.0}));
+        assert!(Override::new("x", "NaN").is_err());
+        assert!(Override::new("x", "(a: 1").is_err());
+    }
+}

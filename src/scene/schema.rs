@@ -1,0 +1,263 @@
+//! The scene contract of DESIGN.md §3: every field a scene file may hold, with its default.
+//!
+//! Units: SI, except angles in degrees (`*_deg`) and the flywheel speed in rpm, as people
+//! think in them. Conversions to radians happen in the accessors, never in the models.
+
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// A whole scene: the hopper, where it stands, what it does, and how to simulate it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// A label for outputs.
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// The rover (paper Table 1).
+    pub hopper: Hopper,
+    /// Gravity, slope, terrain and contact.
+    pub environment: Environment,
+    /// The flywheel speed and the brake.
+    pub maneuver: Maneuver,
+    /// Formulation, initial state, steps, stop condition.
+    #[serde(default)]
+    pub simulation: Simulation,
+    /// Folder of the scene file; relative asset paths resolve against it. Not part of the file.
+    #[serde(skip)]
+    pub source_dir: Option<PathBuf>,
+}
+
+fn default_name() -> String {
+    "scene".to_string()
+}
+
+/// The rover: a disk with spikes and one flywheel at its centre of mass.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hopper {
+    /// kg, total, flywheel included (m).
+    pub mass: f64,
+    /// kg·m², total about the centre of mass with the flywheel locked (the paper's I_r).
+    pub inertia: f64,
+    /// kg·m², the flywheel alone (I_f).
+    pub flywheel_inertia: f64,
+    /// m, centre of mass to spike tip (l).
+    pub spike_length: f64,
+    /// degrees, α: each stance spike from the body's down axis.
+    pub spike_angle_deg: f64,
+    /// Layout of the spikes around the body.
+    #[serde(default)]
+    pub spikes: SpikeLayout,
+}
+
+/// Where the spikes point, in the body frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub enum SpikeLayout {
+    /// Four spikes at ±α about the down axis and ±α about the up axis (the Hedgehog's cut).
+    #[default]
+    Rhombus,
+    /// Spikes at the given angles in degrees, measured counterclockwise from the body's down
+    /// axis; the stance pair is the one at ±`spike_angle_deg`, which must be in the list.
+    Custom(Vec<f64>),
+}
+
+/// The body the rover stands on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Environment {
+    /// m/s², magnitude of the surface gravity (g).
+    pub gravity: f64,
+    /// degrees, β, signed: > 0 when the terrain rises towards +x (the hop direction).
+    #[serde(default)]
+    pub slope_deg: f64,
+    /// Shape of the ground, tilted as a whole by `slope_deg`.
+    #[serde(default)]
+    pub terrain: Terrain,
+    /// Spike-tip contact law.
+    pub contact: Contact,
+}
+
+/// The ground's shape in the terrain frame (x along the unslanted ground, y up), tilted by β.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub enum Terrain {
+    /// The line y = 0.
+    #[default]
+    Plane,
+    /// Straight segments through the points (m), x increasing.
+    Polyline(Vec<(f64, f64)>),
+    /// Heights (m) read from a CSV file at a fixed spacing (m), the first at x = 0.
+    Heightfield {
+        /// CSV file of heights, relative to the scene file.
+        file: String,
+        /// m between samples.
+        spacing: f64,
+        /// The heights, read when the scene is loaded. Not part of the file.
+        #[serde(skip)]
+        heights: Vec<f64>,
+    },
+}
+
+/// Normal spring-damper and Coulomb friction at a spike tip (paper Eq 21).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Contact {
+    /// N/m, K.
+    pub stiffness: f64,
+    /// N·s/m, C (Kelvin–Voigt); with `law: HuntCrossley`, N·s/m² (F = K δ + C δ δ̇).
+    pub damping: f64,
+    /// Coulomb μ, ≥ 0.
+    pub friction: f64,
+    /// The normal force law.
+    #[serde(default)]
+    pub law: ContactLaw,
+    /// Some(e): derive the damping from a coefficient of restitution e in (0, 1] instead of
+    /// `damping` (engine model only; the reduced model keeps `damping`).
+    #[serde(default)]
+    pub restitution: Option<f64>,
+}
+
+/// How the normal force depends on penetration δ and its rate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum ContactLaw {
+    /// F_n = K δ + C δ̇ (paper Eq 21), cut at zero: it never pulls.
+    #[default]
+    KelvinVoigt,
+    /// F_n = K δ + C δ δ̇: damping vanishes with penetration, no force jump at touchdown.
+    HuntCrossley,
+}
+
+/// The hop command.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Maneuver {
+    /// rpm, ≥ 0, flywheel speed relative to the body when the brake engages.
+    pub flywheel_rpm: f64,
+    /// How the flywheel is stopped.
+    pub brake: Brake,
+    /// Some(torque, N·m): simulate the build-up phase with this motor torque (engine model);
+    /// must stay below τ_min (Eq 6).
+    #[serde(default)]
+    pub spin_up: Option<f64>,
+    /// s, hold after the spin-up before the brake engages (engine model, with `spin_up`).
+    #[serde(default = "default_hold")]
+    pub hold_s: f64,
+}
+
+fn default_hold() -> f64 {
+    1.0
+}
+
+/// The brake that transfers the flywheel's momentum to the body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Brake {
+    /// The relative speed is zeroed at once (paper §3.1).
+    Impulsive,
+    /// A constant torque (N·m) opposing the relative speed until it is zero, then locked (§3.2).
+    Constant {
+        /// N·m, τ̄ > 0.
+        torque: f64,
+    },
+}
+
+/// Settings of the simulation, not of the physics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Simulation {
+    /// Reduced model only: the paper's equations or the coupled platform + flywheel.
+    #[serde(default)]
+    pub formulation: Formulation,
+    /// m; None: static equilibrium, δ = m g cos β / K; the paper: Some(1.0e-4).
+    #[serde(default)]
+    pub initial_penetration: Option<f64>,
+    /// s, the engine's step while a tip can reach the terrain.
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+    /// s, the engine's largest step in flight, when no tip can reach the terrain.
+    #[serde(default = "default_flight_dt")]
+    pub flight_dt: f64,
+    /// When a run ends.
+    #[serde(default)]
+    pub stop: Stop,
+    /// Reduced model: the integrator.
+    #[serde(default)]
+    pub integrator: Integrator,
+    /// Reduced model: relative error tolerance per step.
+    #[serde(default = "default_rtol")]
+    pub rtol: f64,
+    /// Reduced model: absolute error tolerance per step (SI units of each state).
+    #[serde(default = "default_atol")]
+    pub atol: f64,
+    /// s, spacing of trajectory CSV rows; None: a sensible rate for the model.
+    #[serde(default)]
+    pub output_interval: Option<f64>,
+    /// s of simulated time after which a run stops with an error.
+    #[serde(default = "default_max_time")]
+    pub max_time: f64,
+}
+
+fn default_dt() -> f64 {
+    1.0e-4
+}
+fn default_flight_dt() -> f64 {
+    1.0e-2
+}
+fn default_rtol() -> f64 {
+    1.0e-8
+}
+fn default_atol() -> f64 {
+    1.0e-10
+}
+fn default_max_time() -> f64 {
+    3600.0
+}
+
+impl Default for Simulation {
+    fn default() -> Self {
+        Simulation {
+            formulation: Formulation::default(),
+            initial_penetration: None,
+            dt: default_dt(),
+            flight_dt: default_flight_dt(),
+            stop: Stop::default(),
+            integrator: Integrator::default(),
+            rtol: default_rtol(),
+            atol: default_atol(),
+            output_interval: None,
+            max_time: default_max_time(),
+        }
+    }
+}
+
+/// The two formulations of the reduced model (DESIGN.md §2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Formulation {
+    /// Inertia about the tip is I_p throughout; the brake acts for Δt = I_f ω_f / τ̄ (Eq 14).
+    Paper,
+    /// Platform (I_r − I_f) and flywheel (I_f) apart; the brake opposes their relative speed.
+    #[default]
+    Coupled,
+}
+
+/// Integrators of the reduced model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Integrator {
+    /// Stiffly accurate linearly implicit Rosenbrock method, suited to the stiff contact.
+    #[default]
+    Rosenbrock,
+    /// Explicit Dormand–Prince 5(4), the baseline (the paper's fifth-order Runge–Kutta).
+    DormandPrince,
+}
+
+/// Stop conditions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub enum Stop {
+    /// At the end of the stride.
+    Liftoff,
+    /// When a spike first touches the ground after the launch.
+    #[default]
+    FirstTouchdown,
+    /// Speed < 1e-4 m/s and rate < 1e-3 rad/s, in contact, for 1 s.
+    Rest,
+    /// After this many seconds.
+    Time(f64),
+}

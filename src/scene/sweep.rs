@@ -1,0 +1,197 @@
+//! Sweep files: a base scene, the paths to vary and their values, the models, the plots.
+
+use super::{Override, Scene, SceneError};
+use crate::summary::Model;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A parameter study over one base scene (DESIGN.md §3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sweep {
+    /// A label for outputs.
+    #[serde(default)]
+    pub name: String,
+    /// The base scene file, relative to the sweep file.
+    pub base: String,
+    /// Fixed overrides applied to the base first: `[("simulation.formulation", "Paper")]`,
+    /// values in RON.
+    #[serde(default)]
+    pub set: Vec<(String, String)>,
+    /// The varied paths; the cases are every combination of their values.
+    pub vary: Vec<Vary>,
+    /// The models run on every case.
+    #[serde(default = "default_models")]
+    pub models: Vec<Model>,
+    /// What each case computes.
+    #[serde(default)]
+    pub task: SweepTask,
+    /// SVG plots drawn from the results.
+    #[serde(default)]
+    pub plots: Vec<PlotSpec>,
+    /// Folder of the sweep file. Not part of the file.
+    #[serde(skip)]
+    pub source_dir: PathBuf,
+}
+
+fn default_models() -> Vec<Model> {
+    vec![Model::Analytic, Model::Reduced]
+}
+
+/// One varied path and its values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vary {
+    /// Dotted scene path, as for `--set`.
+    pub path: String,
+    /// Its values.
+    pub values: Range,
+}
+
+/// Values of a varied path.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Range {
+    /// These numbers.
+    List(Vec<f64>),
+    /// `n` values evenly spaced from `from` to `to`, both included.
+    Linear {
+        /// First value.
+        from: f64,
+        /// Last value.
+        to: f64,
+        /// How many, ≥ 2.
+        n: usize,
+    },
+    /// `n` values evenly spaced in log from `from` to `to` (both > 0), both included.
+    Log {
+        /// First value.
+        from: f64,
+        /// Last value.
+        to: f64,
+        /// How many, ≥ 2.
+        n: usize,
+    },
+    /// RON values, e.g. `["Impulsive", "Constant(torque: 6.0)"]`.
+    Ron(Vec<String>),
+}
+
+/// What a sweep computes for each case.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub enum SweepTask {
+    /// Run the scene: one summary per model.
+    #[default]
+    Run,
+    /// The flywheel speed for a hop of `distance` m (Eq 30; numerically for the reduced model).
+    Plan {
+        /// m, the hop distance back to launch height.
+        distance: f64,
+    },
+}
+
+/// One SVG plot of a summary key against a varied path.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlotSpec {
+    /// Output file name, in the sweep's output folder.
+    pub file: String,
+    /// Title above the plot.
+    #[serde(default)]
+    pub title: String,
+    /// Varied path on the x axis.
+    pub x: String,
+    /// Summary key on the y axis (`flywheel_rpm` for a plan).
+    pub y: String,
+    /// A varied path: one series per value (and per model).
+    #[serde(default)]
+    pub group: Option<String>,
+    /// Log x axis.
+    #[serde(default)]
+    pub log_x: bool,
+    /// Log y axis.
+    #[serde(default)]
+    pub log_y: bool,
+    /// Only these models (default: all of the sweep's).
+    #[serde(default)]
+    pub models: Option<Vec<Model>>,
+}
+
+impl Range {
+    /// The values as override values for `path`.
+    pub fn overrides(&self, path: &str) -> Result<Vec<Override>, SceneError> {
+        let err = |message: String| SceneError::Override {
+            path: path.to_string(),
+            message,
+        };
+        let numbers = |xs: Vec<f64>| xs.into_iter().map(|x| Override::number(path, x)).collect();
+        Ok(match self {
+            Range::List(xs) => numbers(xs.clone()),
+            Range::Linear { from, to, n } => {
+                if *n < 2 {
+                    return Err(err(format!("Linear needs n ≥ 2, not {n}")));
+                }
+                numbers(
+                    (0..*n)
+                        .map(|i| from + (to - from) * i as f64 / (*n - 1) as f64)
+                        .collect(),
+                )
+            }
+            Range::Log { from, to, n } => {
+                if *n < 2 || *from <= 0.0 || *to <= 0.0 {
+                    return Err(err(format!(
+                        "Log needs n ≥ 2 and from, to > 0, not n = {n}, from = {from}, to = {to}"
+                    )));
+                }
+                let (a, b) = (from.ln(), to.ln());
+                numbers(
+                    (0..*n)
+                        .map(|i| (a + (b - a) * i as f64 / (*n - 1) as f64).exp())
+                        .collect(),
+                )
+            }
+            Range::Ron(texts) => texts
+                .iter()
+                .map(|t| Override::new(path, t))
+                .collect::<Result<_, _>>()?,
+        })
+    }
+
+    /// The values as labels for outputs (numbers as written, RON text as given).
+    pub fn labels(&self) -> Result<Vec<String>, SceneError> {
+        Ok(match self {
+            Range::Ron(texts) => texts.clone(),
+            _ => self
+                .overrides("")?
+                .iter()
+                .map(|o| o.number_value().map(|x| x.to_string()).unwrap_or_default())
+                .collect(),
+        })
+    }
+}
+
+impl Sweep {
+    /// Reads a sweep file.
+    pub fn load(path: &Path) -> Result<Sweep, SceneError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            path: origin.clone(),
+            source,
+        })?;
+        let mut sweep: Sweep = ron::from_str(&text).map_err(|e| SceneError::parse(&origin, &e))?;
+        sweep.source_dir = path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| ".".into());
+        Ok(sweep)
+    }
+
+    /// The base scene with the sweep's fixed `set` overrides (and `extra`) applied.
+    pub fn base_scene(&self, extra: &[Override]) -> Result<Scene, SceneError> {
+        let mut overrides = self
+            .set
+            .iter()
+            .map(|(p, v)| Override::new(p, v))
+            .collect::<Result<Vec<_>, _>>()?;
+        overrides.extend_from_slice(extra);
+        Scene::load(&self.source_dir.join(&self.base), &overrides)
+    }
+}

@@ -1,0 +1,294 @@
+//! Range checks: each rule names every field it involves, the value and the allowed range.
+
+use super::{Brake, Scene, SceneError, SpikeLayout, Stop, Terrain};
+use crate::analytic;
+use std::path::Path;
+
+struct Checker<'a> {
+    origin: &'a str,
+}
+
+impl Checker<'_> {
+    fn fail(&self, fields: &[&str], value: String, allowed: &str) -> SceneError {
+        SceneError::Invalid {
+            origin: self.origin.to_string(),
+            fields: fields.iter().map(|f| f.to_string()).collect(),
+            value,
+            allowed: allowed.to_string(),
+        }
+    }
+
+    fn finite(&self, field: &str, v: f64) -> Result<(), SceneError> {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(self.fail(&[field], v.to_string(), "a finite number"))
+        }
+    }
+
+    /// `v` finite and `low < v` (or `low <= v` when `closed`), and `v < high` when given.
+    fn range(
+        &self,
+        field: &str,
+        v: f64,
+        low: f64,
+        closed: bool,
+        high: Option<f64>,
+    ) -> Result<(), SceneError> {
+        self.finite(field, v)?;
+        let above = if closed { v >= low } else { v > low };
+        let below = high.is_none_or(|h| v < h);
+        if above && below {
+            return Ok(());
+        }
+        let lo = if closed {
+            format!("≥ {low}")
+        } else {
+            format!("> {low}")
+        };
+        let allowed = match high {
+            Some(h) => format!("{lo} and < {h}"),
+            None => lo,
+        };
+        Err(self.fail(&[field], v.to_string(), &allowed))
+    }
+
+    fn positive(&self, field: &str, v: f64) -> Result<(), SceneError> {
+        self.range(field, v, 0.0, false, None)
+    }
+
+    fn non_negative(&self, field: &str, v: f64) -> Result<(), SceneError> {
+        self.range(field, v, 0.0, true, None)
+    }
+}
+
+/// The largest stable contact step (s) for explicit stepping of the tip's spring-damper.
+///
+/// The tip's smallest effective mass along the normal is m_eff = 1 / (1/m + l² / (I_r − I_f))
+/// (lever arm l on the platform). Semi-implicit Euler on m_eff ẍ = −K x − C ẋ is stable for
+/// 2 dt C / m_eff + dt² K / m_eff < 4; the bound keeps a factor 2 of margin.
+pub fn contact_step_limit(scene: &Scene) -> f64 {
+    let p = scene.params();
+    let platform = p.inertia - p.flywheel_inertia;
+    let m_eff = 1.0 / (1.0 / p.mass + p.spike_length * p.spike_length / platform);
+    let (k, c) = (p.stiffness / m_eff, p.damping / m_eff);
+    // Largest dt with 2 dt c + dt² k = 2 (half the stability limit).
+    if k == 0.0 {
+        return 1.0 / c.max(f64::MIN_POSITIVE);
+    }
+    (-c + (c * c + 2.0 * k).sqrt()) / k
+}
+
+pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
+    let ch = Checker { origin };
+    let h = &scene.hopper;
+    ch.positive("hopper.mass", h.mass)?;
+    ch.positive("hopper.inertia", h.inertia)?;
+    ch.positive("hopper.flywheel_inertia", h.flywheel_inertia)?;
+    if h.flywheel_inertia >= h.inertia {
+        return Err(ch.fail(
+            &["hopper.flywheel_inertia", "hopper.inertia"],
+            format!("{} ≥ {}", h.flywheel_inertia, h.inertia),
+            "flywheel_inertia < inertia (the inertia is the total, flywheel included)",
+        ));
+    }
+    ch.positive("hopper.spike_length", h.spike_length)?;
+    ch.range(
+        "hopper.spike_angle_deg",
+        h.spike_angle_deg,
+        0.0,
+        false,
+        Some(90.0),
+    )?;
+    if let SpikeLayout::Custom(angles) = &h.spikes {
+        for a in angles {
+            ch.finite("hopper.spikes", *a)?;
+        }
+        let has = |x: f64| angles.iter().any(|a| (a - x).abs() < 1e-9);
+        if !(has(h.spike_angle_deg) && has(-h.spike_angle_deg)) {
+            return Err(ch.fail(
+                &["hopper.spikes", "hopper.spike_angle_deg"],
+                format!("{angles:?}"),
+                "a list that holds the stance pair ±spike_angle_deg",
+            ));
+        }
+    }
+
+    let e = &scene.environment;
+    ch.positive("environment.gravity", e.gravity)?;
+    ch.range(
+        "environment.slope_deg",
+        e.slope_deg,
+        -90.0,
+        false,
+        Some(90.0),
+    )?;
+    let stance = h.spike_angle_deg + e.slope_deg;
+    if !(stance > 0.0 && stance < 90.0) {
+        return Err(ch.fail(
+            &["hopper.spike_angle_deg", "environment.slope_deg"],
+            format!("θ(0) = α + β = {stance}°"),
+            "0° < α + β < 90°",
+        ));
+    }
+    let c = &e.contact;
+    ch.positive("environment.contact.stiffness", c.stiffness)?;
+    ch.non_negative("environment.contact.damping", c.damping)?;
+    ch.non_negative("environment.contact.friction", c.friction)?;
+    if let Some(r) = c.restitution {
+        ch.finite("environment.contact.restitution", r)?;
+        if !(r > 0.0 && r <= 1.0) {
+            return Err(ch.fail(
+                &["environment.contact.restitution"],
+                r.to_string(),
+                "0 < e ≤ 1",
+            ));
+        }
+    }
+    validate_terrain(&ch, &e.terrain)?;
+
+    let m = &scene.maneuver;
+    ch.non_negative("maneuver.flywheel_rpm", m.flywheel_rpm)?;
+    if let Brake::Constant { torque } = m.brake {
+        ch.positive("maneuver.brake.torque", torque)?;
+    }
+    ch.non_negative("maneuver.hold_s", m.hold_s)?;
+    if let Some(tau) = m.spin_up {
+        ch.positive("maneuver.spin_up", tau)?;
+        let tau_min = analytic::tipping_torque(&scene.params());
+        if tau >= tau_min {
+            return Err(ch.fail(
+                &[
+                    "maneuver.spin_up",
+                    "hopper.mass",
+                    "hopper.spike_length",
+                    "hopper.spike_angle_deg",
+                    "environment.gravity",
+                    "environment.slope_deg",
+                ],
+                format!("{tau} N·m"),
+                &format!("< τ_min = m g l sin(α + β) = {tau_min:.6e} N·m (Eq 6)"),
+            ));
+        }
+    }
+
+    let s = &scene.simulation;
+    if let Some(p) = s.initial_penetration {
+        ch.non_negative("simulation.initial_penetration", p)?;
+    }
+    ch.positive("simulation.dt", s.dt)?;
+    let limit = contact_step_limit(scene);
+    if s.dt > limit {
+        return Err(ch.fail(
+            &[
+                "simulation.dt",
+                "environment.contact.stiffness",
+                "environment.contact.damping",
+            ],
+            format!("{} s", s.dt),
+            &format!("≤ {limit:.3e} s, the stable contact step for this K and C"),
+        ));
+    }
+    ch.finite("simulation.flight_dt", s.flight_dt)?;
+    if !(s.flight_dt >= s.dt && s.flight_dt <= 10.0) {
+        return Err(ch.fail(
+            &["simulation.flight_dt", "simulation.dt"],
+            format!("{} s", s.flight_dt),
+            "dt ≤ flight_dt ≤ 10 s",
+        ));
+    }
+    ch.range("simulation.rtol", s.rtol, 1e-14, true, Some(1e-2))?;
+    ch.range("simulation.atol", s.atol, 0.0, false, Some(1e-2))?;
+    if let Some(dt) = s.output_interval {
+        ch.positive("simulation.output_interval", dt)?;
+    }
+    ch.positive("simulation.max_time", s.max_time)?;
+    if let Stop::Time(t) = s.stop {
+        ch.positive("simulation.stop", t)?;
+    }
+    Ok(())
+}
+
+fn validate_terrain(ch: &Checker, terrain: &Terrain) -> Result<(), SceneError> {
+    match terrain {
+        Terrain::Plane => Ok(()),
+        Terrain::Polyline(points) => {
+            if points.len() < 2 {
+                return Err(ch.fail(
+                    &["environment.terrain"],
+                    format!("{} points", points.len()),
+                    "a polyline of at least 2 points",
+                ));
+            }
+            for (x, y) in points {
+                ch.finite("environment.terrain", *x)?;
+                ch.finite("environment.terrain", *y)?;
+            }
+            if points.windows(2).any(|w| w[1].0 <= w[0].0) {
+                return Err(ch.fail(
+                    &["environment.terrain"],
+                    format!("{points:?}"),
+                    "points with x strictly increasing",
+                ));
+            }
+            Ok(())
+        }
+        Terrain::Heightfield {
+            spacing, heights, ..
+        } => {
+            ch.positive("environment.terrain.spacing", *spacing)?;
+            if heights.len() < 2 {
+                return Err(ch.fail(
+                    &["environment.terrain.file"],
+                    format!("{} samples", heights.len()),
+                    "a heightfield of at least 2 samples",
+                ));
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Reads heights (m) from a CSV file: numbers separated by commas or newlines; a first line
+/// that is not numeric is a header; lines starting with `#` are comments.
+pub(super) fn read_heightfield(path: &Path) -> Result<Vec<f64>, SceneError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+        path: file.clone(),
+        source,
+    })?;
+    let mut heights = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cells: Vec<&str> = line
+            .split(',')
+            .map(str::trim)
+            .filter(|c| !c.is_empty())
+            .collect();
+        let parsed: Result<Vec<f64>, _> = cells.iter().map(|c| c.parse::<f64>()).collect();
+        match parsed {
+            Ok(values) => {
+                if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
+                    return Err(SceneError::TerrainFile {
+                        file,
+                        line: i + 1,
+                        message: format!("height {bad} is not finite"),
+                    });
+                }
+                heights.extend(values);
+            }
+            Err(_) if heights.is_empty() && i == 0 => {} // header
+            Err(_) => {
+                return Err(SceneError::TerrainFile {
+                    file,
+                    line: i + 1,
+                    message: format!("`{line}` is not a list of heights in metres"),
+                });
+            }
+        }
+    }
+    Ok(heights)
+}
