@@ -75,6 +75,9 @@ pub struct Environment {
     pub terrain: Terrain,
     /// Spike-tip contact law.
     pub contact: Contact,
+    /// m, where the hopper stands along the terrain's x axis (before the tilt), engine model.
+    #[serde(default)]
+    pub start_x: f64,
 }
 
 /// The ground's shape in the terrain frame (x along the unslanted ground, y up), tilted by β.

@@ -145,6 +145,7 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
             ));
         }
     }
+    ch.finite("environment.start_x", e.start_x)?;
     validate_terrain(&ch, &e.terrain)?;
 
     let m = &scene.maneuver;
