@@ -202,7 +202,7 @@ fn default_dt() -> f64 {
     1.0e-4
 }
 fn default_flight_dt() -> f64 {
-    1.0e-2
+    1.0
 }
 fn default_rtol() -> f64 {
     1.0e-8

@@ -1,0 +1,169 @@
+//! The spike-tip contact law (DESIGN.md §5): a unilateral spring-damper along the ground's
+//! normal and Coulomb friction with a tangential spring anchor (stick–slip).
+//!
+//! Normal: F_n = K δ + C δ̇ (Kelvin–Voigt, paper Eq 21) or K δ + C δ δ̇ (Hunt–Crossley), cut at
+//! zero so the ground never pulls. Tangential: the tip is tied to an anchor on the ground by a
+//! spring K and damper C (the normal pair, so the step that is stable along the normal is
+//! stable along the tangent); while the spring force stays within μ F_n the tip sticks, beyond
+//! it the anchor slides to hold the force at μ F_n (the slip dissipates the spring's excess).
+//! This holds a static pin for any μ (no creep: the anchor only moves in slip) and stays stable
+//! at the contact step for μ from 0.1 to 100 and beyond.
+
+use crate::scene::{ContactLaw, Scene};
+use rapier2d_f64::math::Vector;
+
+/// Normal and tangential laws of one scene, in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactModel {
+    /// The normal law.
+    pub law: ContactLaw,
+    /// N/m, K (normal and tangential).
+    pub stiffness: f64,
+    /// Kelvin–Voigt: N·s/m; Hunt–Crossley: N·s/m² (None: derived per impact from `restitution`).
+    pub damping: Option<f64>,
+    /// Coefficient of restitution the damping is derived from, if given.
+    pub restitution: Option<f64>,
+    /// N·s/m, tangential damper of the stick spring.
+    pub tangential_damping: f64,
+    /// Coulomb μ.
+    pub friction: f64,
+}
+
+/// Damping ratio of a linear spring-damper whose rebound has restitution `e` (0 < e ≤ 1):
+/// e = exp(−π ζ / √(1 − ζ²)) inverted, ζ = −ln e / √(π² + ln² e).
+pub fn damping_ratio_for_restitution(e: f64) -> f64 {
+    let ln = e.ln();
+    -ln / (std::f64::consts::PI.powi(2) + ln * ln).sqrt()
+}
+
+/// Restitution of a linear spring-damper of damping ratio ζ < 1 that separates where the
+/// spring returns to its rest length: e = exp(−π ζ / √(1 − ζ²)).
+pub fn restitution_for_damping_ratio(zeta: f64) -> f64 {
+    (-std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp()
+}
+
+impl ContactModel {
+    /// The contact of `scene`. With `restitution: Some(e)`, the linear law's damping is
+    /// C = 2 ζ √(K m) with ζ from e (the rover's mass m on one spring: a landing on one tip
+    /// along the line through the centre of mass); Hunt–Crossley's is set at each touchdown
+    /// from the tip's approach speed v: C = 3 K (1 − e) / (2 v) (Hunt & Crossley 1975).
+    pub fn from_scene(scene: &Scene) -> ContactModel {
+        let c = &scene.environment.contact;
+        let m = scene.hopper.mass;
+        let damping = match (c.restitution, c.law) {
+            (None, _) => Some(c.damping),
+            (Some(e), ContactLaw::KelvinVoigt) => {
+                Some(2.0 * damping_ratio_for_restitution(e) * (c.stiffness * m).sqrt())
+            }
+            (Some(_), ContactLaw::HuntCrossley) => None,
+        };
+        let tangential_damping = match (c.law, damping) {
+            (ContactLaw::KelvinVoigt, Some(d)) => d,
+            // A viscous tangential damper of the linear law's size at ζ = 0.5, so that a stuck
+            // tip does not ring when the normal law has no fixed C.
+            _ => (c.stiffness * m).sqrt(),
+        };
+        ContactModel {
+            law: c.law,
+            stiffness: c.stiffness,
+            damping,
+            restitution: c.restitution,
+            tangential_damping,
+            friction: c.friction,
+        }
+    }
+}
+
+/// What one tip does against the ground during one step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TipForce {
+    /// N, along the outward normal (≥ 0).
+    pub normal: f64,
+    /// N, along the tangent t = (n_y, −n_x) (towards +x on flat ground).
+    pub tangential: f64,
+    /// Whether the tip slides (|F_t| = μ F_n).
+    pub slipping: bool,
+    /// N, force vector in world axes.
+    pub force: Vector,
+    /// N, the part of the force that is viscous (normal and tangential dampers), world axes.
+    pub viscous: Vector,
+    /// J, spring energy stored (normal ½ K δ² and tangential ½ K s²) at the step's start.
+    pub spring_energy: f64,
+    /// J, the tangential spring's energy released by the anchor's slide (friction loss).
+    pub slip_loss: f64,
+}
+
+/// Contact state of one spike tip: its anchor on the ground while it touches.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TipContact {
+    /// World point where the tangential spring is tied (None: not in contact).
+    pub anchor: Option<Vector>,
+    /// Hunt–Crossley with restitution: the damping set at this contact's touchdown.
+    pub impact_damping: Option<f64>,
+}
+
+impl TipContact {
+    /// The force on a tip at penetration `depth` (m, > 0 inside) with the ground's closest point
+    /// `point`, outward `normal` and the tip's world velocity `velocity`; updates the anchor.
+    pub fn force(
+        &mut self,
+        model: &ContactModel,
+        depth: f64,
+        point: Vector,
+        normal: Vector,
+        velocity: Vector,
+    ) -> TipForce {
+        if depth <= 0.0 {
+            *self = TipContact::default();
+            return TipForce::default();
+        }
+        let k = model.stiffness;
+        let rate = -velocity.dot(normal);
+        let tangent = Vector::new(normal.y, -normal.x);
+        let damping = match (model.damping, model.law) {
+            (Some(c), _) => c,
+            (None, _) => *self.impact_damping.get_or_insert_with(|| {
+                // The approach speed is floored so that a resting touchdown stays finite.
+                let v = rate.max(1e-3);
+                3.0 * k * (1.0 - model.restitution.unwrap_or(1.0)) / (2.0 * v)
+            }),
+        };
+        let elastic = k * depth;
+        let viscous = match model.law {
+            ContactLaw::KelvinVoigt => damping * rate,
+            ContactLaw::HuntCrossley => damping * depth * rate,
+        };
+        let normal_force = (elastic + viscous).max(0.0);
+
+        let anchor = *self.anchor.get_or_insert(point);
+        let mut stretch = (point - anchor).dot(tangent);
+        let limit = model.friction * normal_force;
+        let mut slip_loss = 0.0;
+        let mut slipping = false;
+        if (k * stretch).abs() > limit {
+            // Slide the anchor so the spring holds exactly μ F_n; its excess energy is lost.
+            let held = limit / k * stretch.signum();
+            slip_loss = 0.5 * k * (stretch * stretch - held * held);
+            self.anchor = Some(point - held * tangent);
+            stretch = held;
+            slipping = true;
+        }
+        let spring_t = -k * stretch;
+        let tangential = if slipping {
+            spring_t
+        } else {
+            (spring_t - model.tangential_damping * velocity.dot(tangent)).clamp(-limit, limit)
+        };
+        let viscous_t = tangential - spring_t;
+        let viscous_n = normal_force - elastic;
+        TipForce {
+            normal: normal_force,
+            tangential,
+            slipping,
+            force: normal_force * normal + tangential * tangent,
+            viscous: viscous_n * normal + viscous_t * tangent,
+            spring_energy: 0.5 * k * (depth * depth + stretch * stretch),
+            slip_loss,
+        }
+    }
+}
