@@ -643,14 +643,16 @@ impl Engine {
     }
 
     fn quasi_static(&self, s: &HopperState) -> bool {
+        // At rest on the springs the step-end velocity reads −½ g dt (gravity's half kick).
+        let speed = QUASI_STATIC_SPEED + self.p.gravity * self.dt;
         self.in_contact()
-            && s.velocity.length() < QUASI_STATIC_SPEED
+            && s.velocity.length() < speed
             && s.rate.abs() < QUASI_STATIC_RATE
             && self.forces.iter().all(|f| !f.slipping)
             && self
                 .forces
                 .iter()
-                .all(|f| f.tangential.abs() < 0.99 * self.contact.friction * f.normal)
+                .all(|f| f.tangential.abs() <= 0.99 * self.contact.friction * f.normal)
     }
 
     /// The quasi-static build-up in closed form: the body held in static equilibrium by its
@@ -672,8 +674,6 @@ impl Engine {
         while t < start + duration {
             let w = s.flywheel_rate.abs() + tau * (t - start) / i_f;
             let state = HopperState {
-                velocity: Vector::ZERO,
-                rate: 0.0,
                 flywheel_rate: -w,
                 ..*s
             };
@@ -692,7 +692,7 @@ impl Engine {
             t += spacing;
         }
         let before = self.hopper.kinetic_energy(s);
-        self.hopper.set_velocities(Vector::ZERO, 0.0, -omega_f);
+        self.hopper.set_velocities(s.velocity, s.rate, -omega_f);
         let after_state = self.hopper.state();
         let after = self.hopper.kinetic_energy(&after_state);
         self.ledger.motor_work += after - before;
@@ -906,7 +906,9 @@ impl Engine {
             l.motor_work,
             l.total(),
         ]);
-        let interval = if self.in_contact() || !matches!(self.phase, BrakePhase::Locked) {
+        let interval = if !matches!(self.phase, BrakePhase::SpinUp(_))
+            && (self.in_contact() || !matches!(self.phase, BrakePhase::Locked))
+        {
             self.output.0
         } else {
             self.output.1
