@@ -1,0 +1,767 @@
+//! Adaptive one-step integrators for small autonomous systems y' = f(y) of fixed size N, with
+//! dense output and located events: the explicit Dormand–Prince 5(4) baseline and the stiffly
+//! accurate Rosenbrock method Rodas4 (Hairer & Wanner's RODAS coefficients) for the stiff
+//! contact. Everything lives on the stack: no allocation in a step.
+
+// Index loops mirror the formulas; coefficients are kept as published.
+#![allow(clippy::needless_range_loop, clippy::excessive_precision)]
+
+use crate::SimError;
+
+/// An autonomous system y' = f(y) of N states.
+pub trait System<const N: usize> {
+    /// The right-hand side f(y).
+    fn rhs(&self, y: &[f64; N]) -> [f64; N];
+    /// The Jacobian ∂f/∂y, row i = ∂f_i/∂y (only the implicit method calls it).
+    fn jacobian(&self, y: &[f64; N]) -> [[f64; N]; N];
+}
+
+/// Work counters of an integration.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Evaluations of the right-hand side.
+    pub rhs: u64,
+    /// Evaluations of the Jacobian.
+    pub jacobians: u64,
+    /// LU decompositions of the iteration matrix.
+    pub decompositions: u64,
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected step attempts.
+    pub rejected: u64,
+}
+
+impl std::ops::AddAssign for Stats {
+    fn add_assign(&mut self, o: Stats) {
+        self.rhs += o.rhs;
+        self.jacobians += o.jacobians;
+        self.decompositions += o.decompositions;
+        self.steps += o.steps;
+        self.rejected += o.rejected;
+    }
+}
+
+/// Error tolerances per step: component i may err by atol + rtol |y_i|.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance (the states' SI units).
+    pub atol: f64,
+}
+
+/// One adaptive method: trial steps with an error estimate, and dense output of the last
+/// accepted step.
+pub trait Method<const N: usize> {
+    /// The exponent of the error estimate: err ∝ h^ERROR_ORDER.
+    const ERROR_ORDER: f64;
+    /// Forgets the cached state (after the system changes at a switching event).
+    fn reset(&mut self);
+    /// Tries a step of `h` from `y`; returns the new state and the scaled RMS error (≤ 1: accept).
+    fn attempt<S: System<N>>(
+        &mut self,
+        sys: &S,
+        y: &[f64; N],
+        h: f64,
+        tol: &Tolerance,
+        stats: &mut Stats,
+    ) -> ([f64; N], f64);
+    /// Marks the last attempt accepted and prepares its dense output.
+    fn accept(&mut self, y0: &[f64; N], y1: &[f64; N], h: f64);
+    /// The state at fraction `theta` ∈ [0, 1] of the last accepted step.
+    fn dense(&self, theta: f64) -> [f64; N];
+}
+
+fn axpy<const N: usize>(y: &mut [f64; N], a: f64, x: &[f64; N]) {
+    for i in 0..N {
+        y[i] += a * x[i];
+    }
+}
+
+fn error_norm<const N: usize>(e: &[f64; N], y0: &[f64; N], y1: &[f64; N], tol: &Tolerance) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..N {
+        let sk = tol.atol + tol.rtol * y0[i].abs().max(y1[i].abs());
+        let r = e[i] / sk;
+        sum += r * r;
+    }
+    (sum / N as f64).sqrt()
+}
+
+/// Dormand–Prince 5(4) with FSAL and Hairer's fourth-order dense output.
+#[derive(Debug, Clone)]
+pub struct DormandPrince<const N: usize> {
+    k: [[f64; N]; 7],
+    first_valid: bool,
+    cont: [[f64; N]; 5],
+}
+
+impl<const N: usize> Default for DormandPrince<N> {
+    fn default() -> Self {
+        DormandPrince {
+            k: [[0.0; N]; 7],
+            first_valid: false,
+            cont: [[0.0; N]; 5],
+        }
+    }
+}
+
+mod dp {
+    pub const A: [[f64; 6]; 6] = [
+        [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+        [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+        [
+            19372.0 / 6561.0,
+            -25360.0 / 2187.0,
+            64448.0 / 6561.0,
+            -212.0 / 729.0,
+            0.0,
+            0.0,
+        ],
+        [
+            9017.0 / 3168.0,
+            -355.0 / 33.0,
+            46732.0 / 5247.0,
+            49.0 / 176.0,
+            -5103.0 / 18656.0,
+            0.0,
+        ],
+        [
+            35.0 / 384.0,
+            0.0,
+            500.0 / 1113.0,
+            125.0 / 192.0,
+            -2187.0 / 6784.0,
+            11.0 / 84.0,
+        ],
+    ];
+    /// Fifth-order minus fourth-order weights.
+    pub const E: [f64; 7] = [
+        71.0 / 57600.0,
+        0.0,
+        -71.0 / 16695.0,
+        71.0 / 1920.0,
+        -17253.0 / 339200.0,
+        22.0 / 525.0,
+        -1.0 / 40.0,
+    ];
+    /// Dense output weights (Hairer, Nørsett & Wanner, DOPRI5).
+    pub const D: [f64; 7] = [
+        -12715105075.0 / 11282082432.0,
+        0.0,
+        87487479700.0 / 32700410799.0,
+        -10690763975.0 / 1880347072.0,
+        701980252875.0 / 199316789632.0,
+        -1453857185.0 / 822651844.0,
+        69997945.0 / 29380423.0,
+    ];
+}
+
+impl<const N: usize> Method<N> for DormandPrince<N> {
+    const ERROR_ORDER: f64 = 5.0;
+
+    fn reset(&mut self) {
+        self.first_valid = false;
+    }
+
+    fn attempt<S: System<N>>(
+        &mut self,
+        sys: &S,
+        y: &[f64; N],
+        h: f64,
+        tol: &Tolerance,
+        stats: &mut Stats,
+    ) -> ([f64; N], f64) {
+        if !self.first_valid {
+            self.k[0] = sys.rhs(y);
+            stats.rhs += 1;
+            self.first_valid = true;
+        }
+        let mut yi = *y;
+        for s in 1..7 {
+            yi = *y;
+            for j in 0..s {
+                let a = dp::A[s - 1][j];
+                if a != 0.0 {
+                    axpy(&mut yi, h * a, &self.k[j]);
+                }
+            }
+            self.k[s] = sys.rhs(&yi);
+            stats.rhs += 1;
+        }
+        // Stage 7 is at the fifth-order solution (FSAL).
+        let y1 = yi;
+        let mut e = [0.0; N];
+        for (j, ej) in dp::E.iter().enumerate() {
+            axpy(&mut e, h * ej, &self.k[j]);
+        }
+        (y1, error_norm(&e, y, &y1, tol))
+    }
+
+    fn accept(&mut self, y0: &[f64; N], y1: &[f64; N], h: f64) {
+        let k = &self.k;
+        for i in 0..N {
+            let dy = y1[i] - y0[i];
+            let bspl = h * k[0][i] - dy;
+            self.cont[0][i] = y0[i];
+            self.cont[1][i] = dy;
+            self.cont[2][i] = bspl;
+            self.cont[3][i] = dy - h * k[6][i] - bspl;
+            let mut d = 0.0;
+            for (j, dj) in dp::D.iter().enumerate() {
+                d += dj * k[j][i];
+            }
+            self.cont[4][i] = h * d;
+        }
+        self.k[0] = self.k[6];
+    }
+
+    fn dense(&self, theta: f64) -> [f64; N] {
+        let t1 = 1.0 - theta;
+        let c = &self.cont;
+        let mut y = [0.0; N];
+        for i in 0..N {
+            y[i] = c[0][i] + theta * (c[1][i] + t1 * (c[2][i] + theta * (c[3][i] + t1 * c[4][i])));
+        }
+        y
+    }
+}
+
+/// Rodas4: a stiffly accurate, L-stable Rosenbrock method of order 4 (embedded 3), six stages,
+/// with its third-order dense output. Uses the analytic Jacobian of the system.
+#[derive(Debug, Clone)]
+pub struct Rodas4<const N: usize> {
+    jac: [[f64; N]; N],
+    jac_valid: bool,
+    k: [[f64; N]; 6],
+    y1: [f64; N],
+    y0: [f64; N],
+    h1: [f64; N],
+    h2: [f64; N],
+}
+
+impl<const N: usize> Default for Rodas4<N> {
+    fn default() -> Self {
+        Rodas4 {
+            jac: [[0.0; N]; N],
+            jac_valid: false,
+            k: [[0.0; N]; 6],
+            y1: [0.0; N],
+            y0: [0.0; N],
+            h1: [0.0; N],
+            h2: [0.0; N],
+        }
+    }
+}
+
+mod ro {
+    pub const GAMMA: f64 = 0.25;
+    /// Stage coefficients a_ij (transformed form), stages 2–5.
+    pub const A: [[f64; 4]; 4] = [
+        [1.544, 0.0, 0.0, 0.0],
+        [0.9466785280815826, 0.2557011698983284, 0.0, 0.0],
+        [
+            3.314825187068521,
+            2.896124015972201,
+            0.9986419139977817,
+            0.0,
+        ],
+        [
+            1.221224509226641,
+            6.019134481288629,
+            12.53708332932087,
+            -0.6878860361058950,
+        ],
+    ];
+    /// c_ij / h of the transformed form, stages 2–6.
+    pub const C: [[f64; 5]; 5] = [
+        [-5.6688, 0.0, 0.0, 0.0, 0.0],
+        [-2.430093356833875, -0.2063599157091915, 0.0, 0.0, 0.0],
+        [
+            -0.1073529058151375,
+            -9.594562251023355,
+            -20.47028614809616,
+            0.0,
+            0.0,
+        ],
+        [
+            7.496443313967647,
+            -10.24680431464352,
+            -33.99990352819905,
+            11.70890893206160,
+            0.0,
+        ],
+        [
+            8.083246795921522,
+            -7.981132988064893,
+            -31.52159432874371,
+            16.31930543123136,
+            -6.058818238834054,
+        ],
+    ];
+    /// Dense output coefficients.
+    pub const H: [[f64; 5]; 2] = [
+        [
+            10.12623508344586,
+            -7.487995877610167,
+            -34.80091861555747,
+            -7.992771707568823,
+            1.025137723295662,
+        ],
+        [
+            -0.6762803392801253,
+            6.087714651680015,
+            16.43084320892478,
+            24.76722511418386,
+            -6.594389125716872,
+        ],
+    ];
+}
+
+/// LU decomposition with partial pivoting in place; returns the row permutation, or None
+/// when the matrix is singular.
+fn lu<const N: usize>(a: &mut [[f64; N]; N]) -> Option<[usize; N]> {
+    let mut perm = [0usize; N];
+    for (i, p) in perm.iter_mut().enumerate() {
+        *p = i;
+    }
+    for col in 0..N {
+        let mut piv = col;
+        let mut best = a[col][col].abs();
+        for r in col + 1..N {
+            let v = a[r][col].abs();
+            if v > best {
+                best = v;
+                piv = r;
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return None;
+        }
+        if piv != col {
+            a.swap(piv, col);
+            perm.swap(piv, col);
+        }
+        let inv = 1.0 / a[col][col];
+        for r in col + 1..N {
+            let f = a[r][col] * inv;
+            if f != 0.0 {
+                a[r][col] = f;
+                for c in col + 1..N {
+                    a[r][c] -= f * a[col][c];
+                }
+            } else {
+                a[r][col] = 0.0;
+            }
+        }
+    }
+    Some(perm)
+}
+
+fn lu_solve<const N: usize>(a: &[[f64; N]; N], perm: &[usize; N], b: &[f64; N]) -> [f64; N] {
+    let mut x = [0.0; N];
+    for i in 0..N {
+        let mut s = b[perm[i]];
+        for j in 0..i {
+            s -= a[i][j] * x[j];
+        }
+        x[i] = s;
+    }
+    for i in (0..N).rev() {
+        let mut s = x[i];
+        for j in i + 1..N {
+            s -= a[i][j] * x[j];
+        }
+        x[i] = s / a[i][i];
+    }
+    x
+}
+
+impl<const N: usize> Method<N> for Rodas4<N> {
+    const ERROR_ORDER: f64 = 4.0;
+
+    fn reset(&mut self) {
+        self.jac_valid = false;
+    }
+
+    fn attempt<S: System<N>>(
+        &mut self,
+        sys: &S,
+        y: &[f64; N],
+        h: f64,
+        tol: &Tolerance,
+        stats: &mut Stats,
+    ) -> ([f64; N], f64) {
+        if !self.jac_valid {
+            self.jac = sys.jacobian(y);
+            stats.jacobians += 1;
+            self.jac_valid = true;
+        }
+        // W = I / (h γ) − J.
+        let mut w = self.jac;
+        let d = 1.0 / (h * ro::GAMMA);
+        for (i, row) in w.iter_mut().enumerate() {
+            for v in row.iter_mut() {
+                *v = -*v;
+            }
+            row[i] += d;
+        }
+        stats.decompositions += 1;
+        let Some(perm) = lu(&mut w) else {
+            return ([f64::NAN; N], f64::INFINITY);
+        };
+        let inv_h = 1.0 / h;
+        let f0 = sys.rhs(y);
+        stats.rhs += 1;
+        self.k[0] = lu_solve(&w, &perm, &f0);
+        // Stages 2–5: y_i = y + Σ a_ij k_j; W k_i = f(y_i) + Σ (c_ij / h) k_j.
+        let mut yi = *y;
+        for s in 1..5 {
+            yi = *y;
+            for j in 0..s {
+                axpy(&mut yi, ro::A[s - 1][j], &self.k[j]);
+            }
+            let mut r = sys.rhs(&yi);
+            stats.rhs += 1;
+            for j in 0..s {
+                axpy(&mut r, ro::C[s - 1][j] * inv_h, &self.k[j]);
+            }
+            self.k[s] = lu_solve(&w, &perm, &r);
+        }
+        // Stiffly accurate: stage 6 at y5 + k5; the solution is y6 + k6, and k6 the error.
+        axpy(&mut yi, 1.0, &self.k[4]);
+        let mut r = sys.rhs(&yi);
+        stats.rhs += 1;
+        for j in 0..5 {
+            axpy(&mut r, ro::C[4][j] * inv_h, &self.k[j]);
+        }
+        self.k[5] = lu_solve(&w, &perm, &r);
+        let mut y1 = yi;
+        axpy(&mut y1, 1.0, &self.k[5]);
+        (y1, error_norm(&self.k[5], y, &y1, tol))
+    }
+
+    fn accept(&mut self, y0: &[f64; N], y1: &[f64; N], _h: f64) {
+        self.y0 = *y0;
+        self.y1 = *y1;
+        let mut h1 = [0.0; N];
+        let mut h2 = [0.0; N];
+        for j in 0..5 {
+            axpy(&mut h1, ro::H[0][j], &self.k[j]);
+            axpy(&mut h2, ro::H[1][j], &self.k[j]);
+        }
+        self.h1 = h1;
+        self.h2 = h2;
+        self.jac_valid = false;
+    }
+
+    fn dense(&self, theta: f64) -> [f64; N] {
+        let t1 = 1.0 - theta;
+        let mut y = [0.0; N];
+        for i in 0..N {
+            y[i] = t1 * self.y0[i] + theta * (self.y1[i] + t1 * (self.h1[i] + theta * self.h2[i]));
+        }
+        y
+    }
+}
+
+/// Which sign change of an event function counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Crossing {
+    /// From > 0 to ≤ 0.
+    Falling,
+    /// From < 0 to ≥ 0.
+    Rising,
+}
+
+/// An affine event function g(y) = coef · y + offset and the crossing that triggers it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventFn<const N: usize> {
+    /// Coefficients of the states.
+    pub coef: [f64; N],
+    /// Constant term.
+    pub offset: f64,
+    /// The crossing that counts.
+    pub crossing: Crossing,
+}
+
+impl<const N: usize> EventFn<N> {
+    fn value(&self, y: &[f64; N]) -> f64 {
+        let mut g = self.offset;
+        for i in 0..N {
+            g += self.coef[i] * y[i];
+        }
+        g
+    }
+    fn triggered(&self, g0: f64, g1: f64) -> bool {
+        match self.crossing {
+            Crossing::Falling => g0 > 0.0 && g1 <= 0.0,
+            Crossing::Rising => g0 < 0.0 && g1 >= 0.0,
+        }
+    }
+}
+
+/// How an integration segment ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome<const N: usize> {
+    /// Event `index` occurred at time `t` in state `y`.
+    Event {
+        /// Index into the event list.
+        index: usize,
+        /// s.
+        t: f64,
+        /// The state at the event.
+        y: [f64; N],
+    },
+    /// No event before `t_end`.
+    End {
+        /// s.
+        t: f64,
+        /// The state at `t_end`.
+        y: [f64; N],
+    },
+}
+
+/// An adaptive integrator: a method, its tolerances, the step size it carries between
+/// segments, and the work counters.
+#[derive(Debug, Clone)]
+pub struct Integrator<M, const N: usize> {
+    method: M,
+    tol: Tolerance,
+    h: f64,
+    /// Work so far.
+    pub stats: Stats,
+}
+
+/// The largest factor by which a step may grow.
+const GROW: f64 = 6.0;
+/// The largest factor by which a step may shrink.
+const SHRINK: f64 = 0.2;
+const SAFETY: f64 = 0.9;
+
+impl<M: Method<N> + Default, const N: usize> Integrator<M, N> {
+    /// A new integrator with the given tolerances.
+    pub fn new(tol: Tolerance) -> Self {
+        Integrator {
+            method: M::default(),
+            tol,
+            h: 0.0,
+            stats: Stats::default(),
+        }
+    }
+
+    /// A first step size (Hairer's starting-step heuristic), bounded by `h_max`.
+    fn initial_step<S: System<N>>(&mut self, sys: &S, y: &[f64; N], h_max: f64) -> f64 {
+        let f0 = sys.rhs(y);
+        self.stats.rhs += 1;
+        let sk = |i: usize| self.tol.atol + self.tol.rtol * y[i].abs();
+        let (mut d0, mut d1) = (0.0, 0.0);
+        for i in 0..N {
+            d0 += (y[i] / sk(i)).powi(2);
+            d1 += (f0[i] / sk(i)).powi(2);
+        }
+        let (d0, d1) = ((d0 / N as f64).sqrt(), (d1 / N as f64).sqrt());
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        }
+        .min(h_max);
+        let mut y1 = *y;
+        axpy(&mut y1, h0, &f0);
+        let f1 = sys.rhs(&y1);
+        self.stats.rhs += 1;
+        let mut d2 = 0.0;
+        for i in 0..N {
+            d2 += ((f1[i] - f0[i]) / sk(i)).powi(2);
+        }
+        let d2 = (d2 / N as f64).sqrt() / h0;
+        let h1 = if d1.max(d2) <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d1.max(d2)).powf(1.0 / M::ERROR_ORDER)
+        };
+        (100.0 * h0).min(h1).min(h_max)
+    }
+
+    /// Integrates `sys` from (t0, y0) until the first of `events` or `t_end`. After each
+    /// accepted step, `observe(t_a, t_b, dense)` may sample the step's dense output on
+    /// [t_a, t_b] (the last step is cut at the event). The state at an event comes from a
+    /// true step to the event time, which Newton iterations on the event function refine.
+    pub fn integrate<S, F>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        y0: [f64; N],
+        t_end: f64,
+        events: &[EventFn<N>],
+        mut observe: F,
+    ) -> Result<Outcome<N>, SimError>
+    where
+        S: System<N>,
+        F: FnMut(f64, f64, &dyn Fn(f64) -> [f64; N]),
+    {
+        self.method.reset();
+        let span = t_end - t0;
+        if self.h <= 0.0 {
+            self.h = self.initial_step(sys, &y0, span);
+        }
+        let (mut t, mut y) = (t0, y0);
+        let mut g: [f64; 8] = [0.0; 8];
+        debug_assert!(events.len() <= g.len());
+        for (gi, e) in g.iter_mut().zip(events) {
+            *gi = e.value(&y);
+        }
+        let mut rejected_last = false;
+        loop {
+            let last = t + self.h >= t_end;
+            let h = if last { t_end - t } else { self.h };
+            if h.is_nan() || h <= 1e-15 * t.abs().max(1.0) {
+                return Err(SimError::StepSize {
+                    time_s: t,
+                    step_s: h,
+                });
+            }
+            let (y1, err) = self.method.attempt(sys, &y, h, &self.tol, &mut self.stats);
+            if !err.is_finite() || y1.iter().any(|v| !v.is_finite()) {
+                if h < 1e-12 {
+                    return Err(SimError::Unstable {
+                        time_s: t,
+                        reason: "the state became NaN or infinite".into(),
+                    });
+                }
+                self.stats.rejected += 1;
+                self.h = h * SHRINK;
+                rejected_last = true;
+                continue;
+            }
+            if err > 1.0 {
+                self.stats.rejected += 1;
+                let fac = (SAFETY * err.powf(-1.0 / M::ERROR_ORDER)).max(SHRINK);
+                self.h = h * fac;
+                rejected_last = true;
+                continue;
+            }
+            self.stats.steps += 1;
+            self.method.accept(&y, &y1, h);
+            let mut fac = if err == 0.0 {
+                GROW
+            } else {
+                (SAFETY * err.powf(-1.0 / M::ERROR_ORDER)).clamp(SHRINK, GROW)
+            };
+            if rejected_last {
+                fac = fac.min(1.0);
+            }
+            rejected_last = false;
+            let t1 = t + h;
+            // The earliest triggered event in this step.
+            let mut first: Option<(usize, f64)> = None;
+            for (i, e) in events.iter().enumerate() {
+                let g1 = e.value(&y1);
+                if e.triggered(g[i], g1) {
+                    let theta = self.root(e, g[i], g1);
+                    if first.is_none_or(|(_, th)| theta < th) {
+                        first = Some((i, theta));
+                    }
+                }
+                g[i] = g1;
+            }
+            if let Some((index, theta)) = first {
+                let (te, ye) = self.polish(sys, &events[index], t, &y, theta * h);
+                let method = &self.method;
+                observe(t, te, &|s| method.dense((s - t) / h));
+                if !last {
+                    self.h = h * fac;
+                }
+                return Ok(Outcome::Event {
+                    index,
+                    t: te,
+                    y: ye,
+                });
+            }
+            {
+                let method = &self.method;
+                observe(t, t1, &|s| method.dense((s - t) / h));
+            }
+            if last {
+                return Ok(Outcome::End { t: t_end, y: y1 });
+            }
+            self.h = h * fac;
+            t = t1;
+            y = y1;
+        }
+    }
+
+    /// The root of an event function on the dense output of the last step, as a fraction of
+    /// the step (Illinois regula falsi, bracketing).
+    fn root(&self, e: &EventFn<N>, g0: f64, g1: f64) -> f64 {
+        let (mut a, mut b, mut ga, mut gb) = (0.0, 1.0, g0, g1);
+        let mut side = 0;
+        for _ in 0..100 {
+            let c = (a * gb - b * ga) / (gb - ga);
+            if !(c > a && c < b) || b - a < 1e-15 {
+                break;
+            }
+            let gc = e.value(&self.method.dense(c));
+            if (gc > 0.0) == (ga > 0.0) {
+                a = c;
+                ga = gc;
+                if side == -1 {
+                    gb *= 0.5;
+                }
+                side = -1;
+            } else {
+                b = c;
+                gb = gc;
+                if side == 1 {
+                    ga *= 0.5;
+                }
+                side = 1;
+            }
+            if gc == 0.0 {
+                return c;
+            }
+        }
+        // The end where g has crossed, so the event has happened there.
+        if e.triggered(g0, ga) { a } else { b }
+    }
+
+    /// A true step of `dt` from (t, y) to the event, with Newton corrections of `dt` from the
+    /// event function's rate ġ = coef · f(y).
+    fn polish<S: System<N>>(
+        &mut self,
+        sys: &S,
+        e: &EventFn<N>,
+        t: f64,
+        y: &[f64; N],
+        mut dt: f64,
+    ) -> (f64, [f64; N]) {
+        let tol = self.tol;
+        let mut best = (dt, self.method.dense(1.0));
+        for _ in 0..3 {
+            if dt <= 0.0 {
+                return (t, *y);
+            }
+            // The method's dense data stays that of the accepted step.
+            let mut m = M::default();
+            let (ye, _) = m.attempt(sys, y, dt, &tol, &mut self.stats);
+            best = (dt, ye);
+            let f = sys.rhs(&ye);
+            self.stats.rhs += 1;
+            let (gv, mut rate) = (e.value(&ye), 0.0);
+            for i in 0..N {
+                rate += e.coef[i] * f[i];
+            }
+            if rate == 0.0 {
+                break;
+            }
+            let step = gv / rate;
+            dt -= step;
+            if step.abs() <= 1e-14 * (t + dt).abs().max(1e-3) {
+                break;
+            }
+        }
+        (t + best.0, best.1)
+    }
+}

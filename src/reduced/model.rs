@@ -1,0 +1,246 @@
+//! The stance equations: Eq 27 corrected on slopes (DESIGN.md §2), with the flywheel's
+//! relative speed as a fifth state.
+//!
+//! State y = (y_c, θ, ẏ_c, θ̇, s): the tip's position along the surface normal (m, < 0 inside),
+//! the stance angle (rad), their rates, and s (rad/s) the flywheel's speed relative to the body
+//! in the sense that drives the hop (s > 0 spins the flywheel clockwise relative to the body,
+//! so the brake turns the body clockwise, θ decreasing).
+
+use super::integrator::System;
+
+/// Index of y_c in the state.
+pub const YC: usize = 0;
+/// Index of θ.
+pub const TH: usize = 1;
+/// Index of ẏ_c.
+pub const VC: usize = 2;
+/// Index of θ̇.
+pub const W: usize = 3;
+/// Index of the flywheel's relative speed s.
+pub const S: usize = 4;
+
+/// Eq 27 on a slope for one phase of the stride (brake on, or flywheel locked):
+///
+/// m (ÿ_c − l sin φ θ̈ − l cos φ θ̇²) + C ẏ_c + K y_c + m g cos β = 0
+/// I θ̈ − m l sin φ ÿ_c − m g l sin θ = −τ
+/// ṡ = −τ / I_f + κ θ̈
+///
+/// with φ = θ − β. `Paper`: I = I_p throughout, κ = 0 (the brake lasts exactly Eq 14's Δt).
+/// `Coupled` while braking: I = I_p − I_f (the platform alone about the tip), κ = 1 (the brake
+/// acts on the relative speed). Locked: I = I_p, τ = 0, ṡ = 0.
+#[derive(Debug, Clone, Copy)]
+pub struct Stance {
+    m: f64,
+    l: f64,
+    k: f64,
+    c: f64,
+    mg_cos_beta: f64,
+    mgl: f64,
+    sin_beta: f64,
+    cos_beta: f64,
+    beta: f64,
+    inertia: f64,
+    torque: f64,
+    s_rate: f64,
+    kappa: f64,
+}
+
+/// The physical constants the stance equations need, in SI units.
+#[derive(Debug, Clone, Copy)]
+pub struct Constants {
+    /// kg.
+    pub mass: f64,
+    /// m.
+    pub spike_length: f64,
+    /// N/m.
+    pub stiffness: f64,
+    /// N·s/m.
+    pub damping: f64,
+    /// m/s².
+    pub gravity: f64,
+    /// rad.
+    pub slope: f64,
+    /// kg·m², I_f.
+    pub flywheel_inertia: f64,
+}
+
+impl Stance {
+    /// A phase with body inertia about the tip `inertia` (kg·m²), brake torque `torque` on the
+    /// body (N·m, clockwise), and `coupled` whether the brake acts on the relative speed.
+    pub fn new(k: &Constants, inertia: f64, torque: f64, coupled: bool) -> Stance {
+        let (sin_beta, cos_beta) = k.slope.sin_cos();
+        Stance {
+            m: k.mass,
+            l: k.spike_length,
+            k: k.stiffness,
+            c: k.damping,
+            mg_cos_beta: k.mass * k.gravity * cos_beta,
+            mgl: k.mass * k.gravity * k.spike_length,
+            sin_beta,
+            cos_beta,
+            beta: k.slope,
+            inertia,
+            torque,
+            s_rate: if torque == 0.0 {
+                0.0
+            } else {
+                -torque / k.flywheel_inertia
+            },
+            kappa: if coupled && torque != 0.0 { 1.0 } else { 0.0 },
+        }
+    }
+
+    /// (ÿ_c, θ̈) from Eq 27's mass matrix, and the pieces the Jacobian reuses.
+    #[inline(always)]
+    fn accelerations(&self, y: &[f64; 5]) -> Accel {
+        let (sp, cp) = (y[TH] - self.beta).sin_cos();
+        let sin_th = sp * self.cos_beta + cp * self.sin_beta;
+        let cos_th = cp * self.cos_beta - sp * self.sin_beta;
+        let (m, l, inertia) = (self.m, self.l, self.inertia);
+        let w = y[W];
+        let mls = m * l * sp;
+        let f1 = m * l * cp * w * w - self.c * y[VC] - self.k * y[YC] - self.mg_cos_beta;
+        let f2 = self.mgl * sin_th - self.torque;
+        let inv_det = 1.0 / (m * inertia - mls * mls);
+        Accel {
+            a: (inertia * f1 + mls * f2) * inv_det,
+            b: (mls * f1 + m * f2) * inv_det,
+            sp,
+            cp,
+            cos_th,
+            f1,
+            mls,
+            inv_det,
+        }
+    }
+
+    /// The normal contact force F_n = −K y_c − C ẏ_c (N, Eq 21; negative: the spring would pull).
+    pub fn normal_force(&self, y: &[f64; 5]) -> f64 {
+        -self.k * y[YC] - self.c * y[VC]
+    }
+
+    /// (ÿ_c, θ̈) at the state (m/s², rad/s²).
+    pub fn acceleration(&self, y: &[f64; 5]) -> (f64, f64) {
+        let a = self.accelerations(y);
+        (a.a, a.b)
+    }
+}
+
+struct Accel {
+    a: f64,
+    b: f64,
+    sp: f64,
+    cp: f64,
+    cos_th: f64,
+    f1: f64,
+    mls: f64,
+    inv_det: f64,
+}
+
+impl System<5> for Stance {
+    #[inline]
+    fn rhs(&self, y: &[f64; 5]) -> [f64; 5] {
+        let acc = self.accelerations(y);
+        [y[VC], y[W], acc.a, acc.b, self.s_rate + self.kappa * acc.b]
+    }
+
+    fn jacobian(&self, y: &[f64; 5]) -> [[f64; 5]; 5] {
+        let Accel {
+            a,
+            b,
+            sp,
+            cp,
+            cos_th,
+            f1,
+            mls,
+            inv_det,
+        } = self.accelerations(y);
+        let (m, l, inertia) = (self.m, self.l, self.inertia);
+        let w = y[W];
+        let f2 = self.mgl * (sp * self.cos_beta + cp * self.sin_beta) - self.torque;
+        // Partial derivatives of f1, f2 and det = m I − (m l sin φ)².
+        let f1_y = -self.k;
+        let f1_v = -self.c;
+        let f1_w = 2.0 * m * l * cp * w;
+        let f1_th = -m * l * sp * w * w;
+        let f2_th = self.mgl * cos_th;
+        let mlc = m * l * cp;
+        let det_th = -2.0 * mls * mlc;
+        let na_th = inertia * f1_th + mlc * f2 + mls * f2_th;
+        let nb_th = mlc * f1 + mls * f1_th + m * f2_th;
+        let a_th = (na_th - a * det_th) * inv_det;
+        let b_th = (nb_th - b * det_th) * inv_det;
+        let ia = inertia * inv_det;
+        let ib = mls * inv_det;
+        let row_a = [ia * f1_y, a_th, ia * f1_v, ia * f1_w, 0.0];
+        let row_b = [ib * f1_y, b_th, ib * f1_v, ib * f1_w, 0.0];
+        let k = self.kappa;
+        [
+            [0.0, 0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0, 0.0],
+            row_a,
+            row_b,
+            [k * row_b[0], k * row_b[1], k * row_b[2], k * row_b[3], 0.0],
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn constants() -> Constants {
+        Constants {
+            mass: 2.3,
+            spike_length: 0.168,
+            stiffness: 1e4,
+            damping: 1e3,
+            gravity: 5.8e-3,
+            slope: 0.26,
+            flywheel_inertia: 9.5e-4,
+        }
+    }
+
+    #[test]
+    fn jacobian_matches_central_differences() {
+        let k = constants();
+        let i_p = 0.013 + 2.3 * 0.168 * 0.168;
+        let sys = Stance::new(&k, i_p - 9.5e-4, 3.0, true);
+        let y = [-3e-5, 0.9, 2e-4, -1.7, 100.0];
+        let j = sys.jacobian(&y);
+        for col in 0..5 {
+            let h = 1e-6 * y[col].abs().max(1e-3);
+            let (mut yp, mut ym) = (y, y);
+            yp[col] += h;
+            ym[col] -= h;
+            let (fp, fm) = (sys.rhs(&yp), sys.rhs(&ym));
+            for row in 0..5 {
+                let fd = (fp[row] - fm[row]) / (2.0 * h);
+                let scale = fd.abs().max(j[row][col].abs()).max(1e-6);
+                assert!(
+                    (fd - j[row][col]).abs() / scale < 1e-6,
+                    "J[{row}][{col}] = {} vs {fd}",
+                    j[row][col]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn equations_satisfy_eq27_residuals() {
+        // Put the accelerations back into both lines of Eq 27 (corrected).
+        let k = constants();
+        let inertia = 0.078;
+        let sys = Stance::new(&k, inertia, 2.0, false);
+        let y = [-1e-4, 1.0, -3e-4, -2.0, 50.0];
+        let (a, b) = sys.acceleration(&y);
+        let (m, l, g, beta) = (k.mass, k.spike_length, k.gravity, k.slope);
+        let phi = y[TH] - beta;
+        let r1 = m * (a - l * phi.sin() * b - l * phi.cos() * y[W] * y[W])
+            + k.damping * y[VC]
+            + k.stiffness * y[YC]
+            + m * g * beta.cos();
+        let r2 = inertia * b - m * l * phi.sin() * a - m * g * l * y[TH].sin() + 2.0;
+        assert!(r1.abs() < 1e-12 && r2.abs() < 1e-12, "{r1} {r2}");
+    }
+}
