@@ -765,3 +765,112 @@ impl<M: Method<N> + Default, const N: usize> Integrator<M, N> {
         (t + best.0, best.1)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y'' = −ω² y as a first-order system, y(0) = 1, y'(0) = 0: y = cos ω t.
+    struct Oscillator(f64);
+    impl System<2> for Oscillator {
+        fn rhs(&self, y: &[f64; 2]) -> [f64; 2] {
+            [y[1], -self.0 * self.0 * y[0]]
+        }
+        fn jacobian(&self, _: &[f64; 2]) -> [[f64; 2]; 2] {
+            [[0.0, 1.0], [-self.0 * self.0, 0.0]]
+        }
+    }
+
+    /// y' = −λ (y − cos t): stiff, tracking cos t after a transient.
+    struct Stiff(f64);
+    impl System<2> for Stiff {
+        fn rhs(&self, y: &[f64; 2]) -> [f64; 2] {
+            // y[1] is time.
+            [-self.0 * (y[0] - y[1].cos()), 1.0]
+        }
+        fn jacobian(&self, y: &[f64; 2]) -> [[f64; 2]; 2] {
+            [[-self.0, -self.0 * y[1].sin()], [0.0, 0.0]]
+        }
+    }
+
+    const TOL: Tolerance = Tolerance {
+        rtol: 1e-10,
+        atol: 1e-12,
+    };
+
+    fn check_oscillator<M: Method<2> + Default>() {
+        let w = 3.0;
+        let sys = Oscillator(w);
+        let mut integ = Integrator::<M, 2>::new(TOL);
+        let mut worst_dense: f64 = 0.0;
+        let falling = EventFn {
+            coef: [1.0, 0.0],
+            offset: 0.0,
+            crossing: Crossing::Falling,
+        };
+        let out = integ
+            .integrate(&sys, 0.0, [1.0, 0.0], 10.0, &[falling], |a, b, d| {
+                for i in 0..8 {
+                    let t = a + (b - a) * (i as f64 + 0.5) / 8.0;
+                    worst_dense = worst_dense.max((d(t)[0] - (w * t).cos()).abs());
+                }
+            })
+            .expect("integrate");
+        let Outcome::Event { t, y, index } = out else {
+            panic!("no event")
+        };
+        assert_eq!(index, 0);
+        let exact = std::f64::consts::PI / (2.0 * w);
+        // The root of the numerical solution, to round-off; its time as exact as the solution.
+        assert!(y[0].abs() < 1e-13, "g = {} at the event", y[0]);
+        assert!((t - exact).abs() < 1e-10, "event at {t}, exact {exact}");
+        assert!(worst_dense < 1e-7, "dense output error {worst_dense}");
+        // Through to the end without events.
+        let out = integ
+            .integrate(&sys, 0.0, [1.0, 0.0], 10.0, &[], |_, _, _| {})
+            .expect("integrate");
+        let Outcome::End { y, .. } = out else {
+            panic!("unexpected event")
+        };
+        assert!((y[0] - (30.0f64).cos()).abs() < 1e-7, "{}", y[0]);
+    }
+
+    #[test]
+    fn dormand_prince_solves_the_oscillator_and_locates_its_zero() {
+        check_oscillator::<DormandPrince<2>>();
+    }
+
+    #[test]
+    fn rodas4_solves_the_oscillator_and_locates_its_zero() {
+        check_oscillator::<Rodas4<2>>();
+    }
+
+    #[test]
+    fn rodas4_steps_over_a_stiff_transient_where_dp5_is_stability_limited() {
+        let lambda = 1e5;
+        let sys = Stiff(lambda);
+        let tol = Tolerance {
+            rtol: 1e-6,
+            atol: 1e-8,
+        };
+        let mut ro = Integrator::<Rodas4<2>, 2>::new(tol);
+        let Outcome::End { y, .. } = ro
+            .integrate(&sys, 0.0, [0.0, 0.0], 1.0, &[], |_, _, _| {})
+            .expect("rodas")
+        else {
+            panic!()
+        };
+        // y ≈ cos t + sin t / λ after the transient.
+        assert!((y[0] - (1f64.cos() + 1f64.sin() / lambda)).abs() < 1e-6);
+        let mut dp = Integrator::<DormandPrince<2>, 2>::new(tol);
+        dp.integrate(&sys, 0.0, [0.0, 0.0], 1.0, &[], |_, _, _| {})
+            .expect("dp5");
+        // DP5's stability bound is |λ h| ≈ 3.3.
+        assert!(
+            dp.stats.steps as f64 > 0.9 * lambda / 3.3,
+            "{}",
+            dp.stats.steps
+        );
+        assert!(ro.stats.steps < 200, "{}", ro.stats.steps);
+    }
+}

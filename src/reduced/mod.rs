@@ -28,6 +28,8 @@ pub struct Stride {
     pub state: [f64; 5],
     /// s, when the brake stopped the flywheel, if before liftoff.
     pub flywheel_stop_s: Option<f64>,
+    /// The state when the flywheel stopped, if before liftoff.
+    pub flywheel_stop_state: Option<[f64; 5]>,
     /// m/s, the centre of mass's velocity at liftoff in world axes: ẏ_c n + l θ̇ (−cos θ, −sin θ).
     pub velocity: (f64, f64),
     /// Hop angle, speed and ranges from that velocity.
@@ -194,6 +196,7 @@ where
     let mut t = 0.0;
     let mut y = setup.y0;
     let mut flywheel_stop_s = None;
+    let mut flywheel_stop_state = None;
     let mut braking = setup.p.brake_torque.is_some();
     loop {
         let sys = match setup.p.brake_torque {
@@ -221,6 +224,7 @@ where
                         liftoff_s: te,
                         state: ye,
                         flywheel_stop_s,
+                        flywheel_stop_state,
                         velocity: (v[0], v[1]),
                         launch,
                         stats: integ.stats,
@@ -242,6 +246,7 @@ where
                 _ if braking => {
                     debug_assert_eq!(index, STOP);
                     flywheel_stop_s = Some(te);
+                    flywheel_stop_state = Some(ye);
                     braking = false;
                     t = te;
                     y = ye;
