@@ -142,9 +142,14 @@ impl Range {
                     )));
                 }
                 let (a, b) = (from.ln(), to.ln());
+                // The ends exactly as written; exp(ln x) may miss x by an ulp.
                 numbers(
                     (0..*n)
-                        .map(|i| (a + (b - a) * i as f64 / (*n - 1) as f64).exp())
+                        .map(|i| match i {
+                            0 => *from,
+                            i if i == *n - 1 => *to,
+                            i => (a + (b - a) * i as f64 / (*n - 1) as f64).exp(),
+                        })
                         .collect(),
                 )
             }

@@ -1,5 +1,13 @@
 //! Studies: one run of any model, sweeps, comparisons, inverse planning.
 
+mod plan;
+mod sweep;
+
+pub use plan::{Plan, plan};
+pub use sweep::{
+    CaseOutput, CaseResult, SweepOptions, SweepResults, case_count, expand, run_sweep,
+};
+
 use crate::scene::Scene;
 use crate::{Error, Model, RunOutput, analytic, engine, reduced};
 

@@ -1,0 +1,80 @@
+//! CSV tables: a run's trajectory and a sweep's `results.csv` (DESIGN.md §4).
+//!
+//! Numbers are written in Rust's shortest round-trip form, so the same results give the same
+//! bytes.
+
+use crate::scene::SweepTask;
+use crate::study::SweepResults;
+use crate::{Error, Summary, Trajectory};
+
+fn csv_error(e: impl std::fmt::Display) -> Error {
+    Error::Output {
+        path: "<csv>".into(),
+        message: e.to_string(),
+    }
+}
+
+fn table(header: &[String], rows: impl Iterator<Item = Vec<String>>) -> Result<Vec<u8>, Error> {
+    let mut w = ::csv::Writer::from_writer(Vec::new());
+    w.write_record(header).map_err(csv_error)?;
+    for row in rows {
+        w.write_record(&row).map_err(csv_error)?;
+    }
+    w.into_inner().map_err(csv_error)
+}
+
+/// The trajectory as CSV: a header of its column names, one line per sample.
+pub fn trajectory_csv(trajectory: &Trajectory) -> Result<Vec<u8>, Error> {
+    table(
+        &trajectory.columns,
+        trajectory
+            .rows
+            .iter()
+            .map(|r| r.iter().map(f64::to_string).collect()),
+    )
+}
+
+/// The column names of `results.csv`: the varied paths, `model`, `flywheel_rpm` for a plan,
+/// [`Summary::CSV_KEYS`], then `error`.
+pub fn results_columns(results: &SweepResults) -> Vec<String> {
+    let mut cols = results.paths.clone();
+    cols.push("model".into());
+    if matches!(results.task, SweepTask::Plan { .. }) {
+        cols.push("flywheel_rpm".into());
+    }
+    cols.extend(Summary::CSV_KEYS.iter().map(|k| k.to_string()));
+    cols.push("error".into());
+    cols
+}
+
+/// A sweep's `results.csv`: one row per case and model, in case order. A failed run keeps
+/// its varied values and model, empty result cells and the message in `error`.
+pub fn results_csv(results: &SweepResults) -> Result<Vec<u8>, Error> {
+    let plan = matches!(results.task, SweepTask::Plan { .. });
+    let rows = results.cases.iter().flat_map(|case| {
+        results
+            .models
+            .iter()
+            .zip(&case.outputs)
+            .map(move |(model, output)| {
+                let mut row = case.labels.clone();
+                row.push(model.name().into());
+                match output {
+                    Ok(out) => {
+                        if plan {
+                            row.push(out.value("flywheel_rpm").unwrap_or(f64::NAN).to_string());
+                        }
+                        row.extend(out.summary().csv_row());
+                        row.push(String::new());
+                    }
+                    Err(message) => {
+                        let blanks = Summary::CSV_KEYS.len() + usize::from(plan);
+                        row.extend(std::iter::repeat_n(String::new(), blanks));
+                        row.push(message.clone());
+                    }
+                }
+                row
+            })
+    });
+    table(&results_columns(results), rows)
+}

@@ -1,0 +1,43 @@
+//! The summary JSON object of DESIGN.md §4 (keys in [`Summary`]'s order, units in the names).
+
+use crate::study::Plan;
+use crate::{Error, Summary};
+use serde::Serialize;
+
+fn render(value: &impl Serialize) -> Result<String, Error> {
+    let mut text = serde_json::to_string_pretty(value).map_err(|e| Error::Output {
+        path: "<json>".into(),
+        message: e.to_string(),
+    })?;
+    text.push('\n');
+    Ok(text)
+}
+
+/// The summary as one pretty-printed JSON object, ending with a newline. Keys a model does
+/// not compute are left out; non-finite numbers are `null`.
+pub fn summary_json(summary: &Summary) -> Result<String, Error> {
+    render(summary)
+}
+
+#[derive(Serialize)]
+struct PlanJson<'a> {
+    flywheel_rpm: f64,
+    #[serde(flatten)]
+    summary: &'a Summary,
+}
+
+/// A plan as one JSON object: `flywheel_rpm`, then the summary keys of the hop at that speed,
+/// with the plan's notes before the hop's.
+pub fn plan_json(plan: &Plan) -> Result<String, Error> {
+    let mut summary = plan.summary.clone();
+    summary.notes = plan
+        .notes
+        .iter()
+        .chain(&plan.summary.notes)
+        .cloned()
+        .collect();
+    render(&PlanJson {
+        flywheel_rpm: plan.flywheel_rpm,
+        summary: &summary,
+    })
+}

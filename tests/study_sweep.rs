@@ -1,0 +1,202 @@
+//! Sweeps: expansion order, log ranges, validation before running, determinism across jobs,
+//! and the results against the closed forms computed here by hand.
+
+use hopsim::output::csv::results_csv;
+use hopsim::scene::{Range, SceneError, Sweep, SweepTask, Vary};
+use hopsim::study::{SweepOptions, case_count, expand, run_sweep};
+use hopsim::{Error, Model};
+use std::path::PathBuf;
+
+fn scenes_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
+}
+
+fn sweep(vary: Vec<(&str, Range)>, set: &[(&str, &str)], models: Vec<Model>) -> Sweep {
+    Sweep {
+        name: "test".into(),
+        base: "hedgehog_phobos.ron".into(),
+        set: set
+            .iter()
+            .map(|(p, v)| (p.to_string(), v.to_string()))
+            .collect(),
+        vary: vary
+            .into_iter()
+            .map(|(path, values)| Vary {
+                path: path.into(),
+                values,
+            })
+            .collect(),
+        models,
+        task: SweepTask::Run,
+        plots: Vec::new(),
+        source_dir: scenes_dir(),
+    }
+}
+
+fn opts(jobs: usize) -> SweepOptions {
+    SweepOptions {
+        jobs: Some(jobs),
+        progress: false,
+    }
+}
+
+/// Table 1: m, I_r, I_f, l.
+const M: f64 = 2.3;
+const IR: f64 = 0.013;
+const IF: f64 = 9.5e-4;
+const L: f64 = 0.168;
+const G: f64 = 5.8e-3;
+
+#[test]
+fn impulsive_cases_follow_eq_29_and_eq_20_in_case_order() {
+    let s = sweep(
+        vec![
+            ("environment.slope_deg", Range::List(vec![0.0, 10.0, 20.0])),
+            ("maneuver.flywheel_rpm", Range::List(vec![1000.0, 5000.0])),
+        ],
+        &[("maneuver.brake", "Impulsive")],
+        vec![Model::Analytic],
+    );
+    let r = run_sweep(&s, &opts(2)).expect("sweep runs");
+    assert_eq!(r.cases.len(), 6);
+    let ip = IR + M * L * L;
+    for (i, case) in r.cases.iter().enumerate() {
+        // The last varied path changes fastest.
+        let beta = [0.0, 10.0, 20.0][i / 2];
+        let rpm = [1000.0, 5000.0][i % 2];
+        assert_eq!(case.values, vec![Some(beta), Some(rpm)]);
+        let s = case.outputs[0].as_ref().expect("analytic runs").summary();
+        let speed = L * IF * rpm * std::f64::consts::PI / 30.0 / ip;
+        let gamma = (45.0f64 + beta).to_radians();
+        assert!((s.hop_angle_deg - (45.0 + beta)).abs() < 1e-9);
+        assert!((s.hop_speed_mps - speed).abs() < 1e-12);
+        let range = speed * speed * (2.0 * gamma).sin() / G;
+        assert!((s.range_flat_m - range).abs() < 1e-9 * range.abs());
+    }
+}
+
+#[test]
+fn results_csv_is_the_same_for_one_and_two_jobs() {
+    let s = sweep(
+        vec![
+            ("environment.slope_deg", Range::List(vec![0.0, 15.0])),
+            (
+                "maneuver.brake.torque",
+                Range::Log {
+                    from: 1.0,
+                    to: 100.0,
+                    n: 7,
+                },
+            ),
+        ],
+        &[],
+        vec![Model::Analytic, Model::Reduced],
+    );
+    let one = results_csv(&run_sweep(&s, &opts(1)).expect("sweep runs")).expect("csv");
+    let two = results_csv(&run_sweep(&s, &opts(2)).expect("sweep runs")).expect("csv");
+    assert_eq!(one, two);
+    let text = String::from_utf8(one).expect("utf-8");
+    assert_eq!(text.lines().count(), 1 + 2 * 7 * 2);
+}
+
+#[test]
+fn log_range_is_geometric_with_exact_ends() {
+    let s = sweep(
+        vec![(
+            "environment.gravity",
+            Range::Log {
+                from: 1e-5,
+                to: 1e-1,
+                n: 9,
+            },
+        )],
+        &[],
+        vec![Model::Analytic],
+    );
+    let scenes = expand(&s).expect("expands");
+    let g: Vec<f64> = scenes.iter().map(|s| s.environment.gravity).collect();
+    assert_eq!(g.len(), 9);
+    assert!((g[0] - 1e-5).abs() < 1e-17 && (g[8] - 1e-1).abs() < 1e-13);
+    for w in g.windows(2) {
+        assert!((w[1] / w[0] - 10f64.sqrt()).abs() < 1e-12, "{w:?}");
+    }
+}
+
+#[test]
+fn constant_brake_cases_follow_eqs_14_and_18() {
+    let s = sweep(
+        vec![(
+            "maneuver.brake.torque",
+            Range::Linear {
+                from: 10.0,
+                to: 50.0,
+                n: 3,
+            },
+        )],
+        &[],
+        vec![Model::Analytic],
+    );
+    let r = run_sweep(&s, &opts(1)).expect("sweep runs");
+    let ip = IR + M * L * L;
+    let w = 5000.0 * std::f64::consts::PI / 30.0;
+    for (case, tau) in r.cases.iter().zip([10.0, 30.0, 50.0]) {
+        let s = case.outputs[0].as_ref().expect("runs").summary();
+        let dt = IF * w / tau;
+        let theta = 45f64.to_radians() - 0.5 * tau * dt * dt / ip;
+        assert!((s.stride_duration_s - dt).abs() < 1e-12);
+        assert!((s.hop_angle_deg - theta.to_degrees()).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn an_invalid_case_fails_the_sweep_naming_the_case() {
+    let s = sweep(
+        vec![
+            ("maneuver.flywheel_rpm", Range::List(vec![1000.0, 2000.0])),
+            ("hopper.mass", Range::List(vec![2.3, -1.0])),
+        ],
+        &[],
+        vec![Model::Analytic],
+    );
+    assert_eq!(case_count(&s).expect("counts"), 4);
+    match run_sweep(&s, &opts(1)) {
+        Err(Error::Scene(SceneError::Invalid { origin, fields, .. })) => {
+            assert_eq!(fields, vec!["hopper.mass".to_string()]);
+            assert!(origin.contains("case 2 of 4"), "{origin}");
+            assert!(origin.contains("hopper.mass = -1"), "{origin}");
+        }
+        other => panic!("expected an invalid-value error, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_path_that_does_not_exist_fails_the_sweep() {
+    let s = sweep(
+        vec![("hopper.wings", Range::List(vec![1.0]))],
+        &[],
+        vec![Model::Analytic],
+    );
+    let e = run_sweep(&s, &opts(1)).expect_err("no such field");
+    assert!(e.to_string().contains("wings"), "{e}");
+}
+
+#[test]
+fn a_failing_run_keeps_its_error_in_its_row() {
+    // 0.01 N·m takes Δt = I_f ω_f / τ̄ ≈ 50 s to stop the flywheel: far past max_time.
+    let s = sweep(
+        vec![("maneuver.brake.torque", Range::List(vec![0.01, 50.0]))],
+        &[("simulation.max_time", "1.0")],
+        vec![Model::Reduced],
+    );
+    let r = run_sweep(&s, &opts(2)).expect("the sweep goes on");
+    assert!(r.cases[0].outputs[0].is_err());
+    assert!(r.cases[1].outputs[0].is_ok(), "{:?}", r.cases[1].outputs[0]);
+    assert_eq!(r.failures(), 1);
+    let text = String::from_utf8(results_csv(&r).expect("csv")).expect("utf-8");
+    let row = text.lines().nth(1).expect("a row");
+    let message = r.cases[0].outputs[0].as_ref().expect_err("failed");
+    assert!(
+        !message.is_empty() && row.contains(message.as_str()),
+        "{row}"
+    );
+}
