@@ -148,7 +148,7 @@ fn plots_are_svg_with_labelled_axes_and_a_legend() {
     assert_eq!(files.len(), 3);
     for (file, y_label) in [
         ("angle.svg", "hop angle [deg]"),
-        ("range.svg", "range flat [m]"),
+        ("range.svg", "hop distance to launch height (Eq 20) [m]"),
     ] {
         let svg = std::fs::read_to_string(dir.join(file)).expect("reads");
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
@@ -204,6 +204,7 @@ fn axis_labels_carry_units_from_the_names() {
         ("environment.slope_deg", "slope [deg]"),
         ("hopper.spike_length", "spike length [m]"),
         ("efficiency", "efficiency"),
+        ("range_slope_m", "hop distance along the slope [m]"),
     ] {
         assert_eq!(axis_label(key), label);
     }

@@ -71,6 +71,8 @@ pub fn axis_label(key: &str) -> String {
     match last {
         "flywheel_rpm" => return with_unit("flywheel speed", "rpm"),
         "tau_min_Nm" => return with_unit("τ_min", "N·m"),
+        "range_flat_m" => return with_unit("hop distance to launch height (Eq 20)", "m"),
+        "range_slope_m" => return with_unit("hop distance along the slope", "m"),
         "flywheel_stopped_before_liftoff" => {
             return "flywheel stopped before liftoff (1 = yes)".into();
         }
