@@ -1,5 +1,7 @@
 //! The rapier multibody model: hopper, brake controller, contact law, terrain, stepping.
 
+pub mod terrain;
+
 use crate::scene::Scene;
 use crate::{RunOutput, SimError};
 

@@ -1,0 +1,530 @@
+//! The ground under the hopper: the scene's [`Terrain`] tilted by the slope β, with exact
+//! closest-point queries for the spike-tip contact law.
+//!
+//! The terrain frame has x along the untilted ground and y up; the world is that frame rotated
+//! by β = `environment.slope_deg` (counterclockwise, so β > 0 rises towards +x) about the
+//! terrain origin. A `Polyline` or `Heightfield` is the graph of a piecewise-linear height
+//! h(x) through its samples; beyond its first and last sample it continues **flat** (in the
+//! terrain frame) at the end height, so the ground is defined for every x and never runs
+//! away as an extrapolated rough segment would.
+//!
+//! Queries cost O(log n): a bounding-box hierarchy over groups of segments is searched
+//! branch-and-bound, nearest first, so the closest point is found even on a steep terrain
+//! where it lies several samples away from the point's abscissa. No query allocates.
+
+use crate::SimError;
+use crate::scene::{Scene, Terrain};
+use rapier2d_f64::math::Vector as DVec2;
+
+/// Segments per leaf of the bounding-box hierarchy.
+const LEAF: usize = 8;
+/// Greatest depth of the hierarchy: 2^48 leaves is beyond any heightfield in memory.
+const MAX_LEVELS: usize = 48;
+
+/// The ground in world coordinates: the terrain frame (x along the untilted ground, y up)
+/// rotated by β = `environment.slope_deg` about the terrain origin.
+#[derive(Debug, Clone)]
+pub struct Ground {
+    cos_b: f64,
+    sin_b: f64,
+    profile: Profile,
+}
+
+/// Closest point on the ground to a world point (see [`Ground::query`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfaceQuery {
+    /// m, signed distance: > 0 above the ground, < 0 inside it (penetration is −distance).
+    pub distance: f64,
+    /// Outward unit normal of the closest feature, world frame.
+    pub normal: DVec2,
+    /// m, the closest point on the ground, world frame.
+    pub point: DVec2,
+}
+
+#[derive(Debug, Clone)]
+enum Profile {
+    Plane,
+    Graph(Graph),
+}
+
+/// A piecewise-linear height profile in the terrain frame, flat beyond its ends.
+#[derive(Debug, Clone)]
+struct Graph {
+    /// Vertices, x strictly increasing, at least two.
+    pts: Vec<DVec2>,
+    /// m, Some(spacing) for a heightfield (x_i = i·spacing): the segment of an x is found by
+    /// division instead of bisection.
+    spacing: Option<f64>,
+    /// Bounding boxes: `levels[0][k]` covers segments `k·LEAF .. (k+1)·LEAF`, each higher level
+    /// pairs the boxes below it; the last level is the single root.
+    levels: Vec<Vec<Aabb>>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Aabb {
+    lo: DVec2,
+    hi: DVec2,
+}
+
+impl Aabb {
+    fn union(self, o: Aabb) -> Aabb {
+        Aabb {
+            lo: self.lo.min(o.lo),
+            hi: self.hi.max(o.hi),
+        }
+    }
+
+    /// Squared distance from `q` to the box (0 inside).
+    fn distance_sq(&self, q: DVec2) -> f64 {
+        let d = (self.lo - q).max(q - self.hi).max(DVec2::ZERO);
+        d.length_squared()
+    }
+}
+
+/// Where on the profile a closest point lies.
+#[derive(Debug, Clone, Copy)]
+enum Feature {
+    /// Inside segment i (between vertices i and i + 1).
+    Segment(usize),
+    /// The flat continuation beyond the first or the last vertex.
+    Ray,
+    /// Vertex i (a segment's end or the start of a ray).
+    Vertex(usize),
+}
+
+impl Graph {
+    fn new(pts: Vec<DVec2>, spacing: Option<f64>) -> Graph {
+        let nseg = pts.len() - 1;
+        let mut level: Vec<Aabb> = (0..nseg.div_ceil(LEAF))
+            .map(|k| {
+                let last = ((k + 1) * LEAF).min(nseg);
+                let first = pts[k * LEAF];
+                pts[k * LEAF + 1..=last].iter().fold(
+                    Aabb {
+                        lo: first,
+                        hi: first,
+                    },
+                    |b, &p| Aabb {
+                        lo: b.lo.min(p),
+                        hi: b.hi.max(p),
+                    },
+                )
+            })
+            .collect();
+        let mut levels = Vec::new();
+        while level.len() > 1 {
+            let up = level
+                .chunks(2)
+                .map(|c| c.iter().skip(1).fold(c[0], |a, &b| a.union(b)))
+                .collect();
+            levels.push(std::mem::replace(&mut level, up));
+        }
+        levels.push(level);
+        Graph {
+            pts,
+            spacing,
+            levels,
+        }
+    }
+
+    fn first(&self) -> DVec2 {
+        self.pts[0]
+    }
+
+    fn last(&self) -> DVec2 {
+        self.pts[self.pts.len() - 1]
+    }
+
+    /// Index i of the segment [x_i, x_{i+1}] that holds x, clamped to the profile.
+    fn segment_of(&self, x: f64) -> usize {
+        let nseg = self.pts.len() - 1;
+        let i = match self.spacing {
+            Some(s) => {
+                let f = (x / s).floor();
+                if f.is_nan() || f < 0.0 {
+                    0
+                } else {
+                    (f as usize).min(nseg - 1)
+                }
+            }
+            None => self.pts.partition_point(|p| p.x <= x).saturating_sub(1),
+        };
+        // Bisection and rounding of x / s can land one off at a vertex; settle it.
+        let mut i = i.min(nseg - 1);
+        while i > 0 && x < self.pts[i].x {
+            i -= 1;
+        }
+        while i + 1 < nseg && x >= self.pts[i + 1].x {
+            i += 1;
+        }
+        i
+    }
+
+    /// Height h(x), flat beyond the ends.
+    fn height(&self, x: f64) -> f64 {
+        if x <= self.first().x {
+            return self.first().y;
+        }
+        if x >= self.last().x {
+            return self.last().y;
+        }
+        let i = self.segment_of(x);
+        let (a, b) = (self.pts[i], self.pts[i + 1]);
+        let t = (x - a.x) / (b.x - a.x);
+        a.y + t * (b.y - a.y)
+    }
+
+    fn segment_normal(&self, i: usize) -> DVec2 {
+        let d = self.pts[i + 1] - self.pts[i];
+        DVec2::new(-d.y, d.x) / d.length()
+    }
+
+    /// Outward normal at vertex i: the mean of the normals of the two features meeting there.
+    fn vertex_normal(&self, i: usize) -> DVec2 {
+        let up = DVec2::Y;
+        let before = if i == 0 {
+            up
+        } else {
+            self.segment_normal(i - 1)
+        };
+        let after = if i + 1 == self.pts.len() {
+            up
+        } else {
+            self.segment_normal(i)
+        };
+        // The sum of two unit normals of a graph never vanishes: both have y > 0.
+        (before + after).normalize()
+    }
+
+    /// Closest point of segment i to q: (squared distance, point, feature).
+    fn closest_on_segment(&self, i: usize, q: DVec2) -> (f64, DVec2, Feature) {
+        let (a, b) = (self.pts[i], self.pts[i + 1]);
+        let d = b - a;
+        let t = (q - a).dot(d) / d.length_squared();
+        let (c, f) = if t <= 0.0 {
+            (a, Feature::Vertex(i))
+        } else if t >= 1.0 {
+            (b, Feature::Vertex(i + 1))
+        } else {
+            (a + d * t, Feature::Segment(i))
+        };
+        ((q - c).length_squared(), c, f)
+    }
+
+    /// Closest point of the two flat continuations beyond the ends.
+    fn closest_on_rays(&self, q: DVec2) -> (f64, DVec2, Feature) {
+        let (a, b) = (self.first(), self.last());
+        let left = if q.x < a.x {
+            (DVec2::new(q.x, a.y), Feature::Ray)
+        } else {
+            (a, Feature::Vertex(0))
+        };
+        let right = if q.x > b.x {
+            (DVec2::new(q.x, b.y), Feature::Ray)
+        } else {
+            (b, Feature::Vertex(self.pts.len() - 1))
+        };
+        let dl = (q - left.0).length_squared();
+        let dr = (q - right.0).length_squared();
+        if dl <= dr {
+            (dl, left.0, left.1)
+        } else {
+            (dr, right.0, right.1)
+        }
+    }
+
+    /// Branch-and-bound over the hierarchy. With `exact`, leaves are searched segment by
+    /// segment and the closest point is returned; without, leaves count by their box, which
+    /// gives a lower bound on the squared distance (point and feature then meaningless).
+    fn search(&self, q: DVec2, exact: bool) -> (f64, DVec2, Feature) {
+        let mut best = self.closest_on_rays(q);
+        if exact {
+            // A good first bound: the segment under q.
+            let under = self.closest_on_segment(self.segment_of(q.x), q);
+            if under.0 < best.0 {
+                best = under;
+            }
+        }
+        let nseg = self.pts.len() - 1;
+        let top = self.levels.len() - 1;
+        let mut stack = [(0usize, 0usize); 2 * MAX_LEVELS + 2];
+        stack[0] = (top, 0);
+        let mut len = 1;
+        while len > 0 {
+            len -= 1;
+            let (level, k) = stack[len];
+            let bbox = self.levels[level][k];
+            let d2 = bbox.distance_sq(q);
+            if d2 >= best.0 {
+                continue;
+            }
+            if level == 0 {
+                if exact {
+                    for i in k * LEAF..((k + 1) * LEAF).min(nseg) {
+                        let c = self.closest_on_segment(i, q);
+                        if c.0 < best.0 {
+                            best = c;
+                        }
+                    }
+                } else {
+                    best = (d2, best.1, best.2);
+                }
+                continue;
+            }
+            let below = &self.levels[level - 1];
+            let (a, b) = (2 * k, 2 * k + 1);
+            if b >= below.len() {
+                stack[len] = (level - 1, a);
+                len += 1;
+                continue;
+            }
+            // Push the farther child first so the nearer is searched first.
+            let (da, db) = (below[a].distance_sq(q), below[b].distance_sq(q));
+            let (near, far) = if da <= db { (a, b) } else { (b, a) };
+            stack[len] = (level - 1, far);
+            stack[len + 1] = (level - 1, near);
+            len += 2;
+        }
+        best
+    }
+
+    fn normal(&self, f: Feature) -> DVec2 {
+        match f {
+            Feature::Segment(i) => self.segment_normal(i),
+            Feature::Ray => DVec2::Y,
+            Feature::Vertex(i) => self.vertex_normal(i),
+        }
+    }
+
+    /// Exact closest point in the terrain frame: (signed distance, normal, point).
+    fn query(&self, q: DVec2) -> (f64, DVec2, DVec2) {
+        let (d2, c, f) = self.search(q, true);
+        let above = q.y >= self.height(q.x);
+        let sign = if above { 1.0 } else { -1.0 };
+        let dist = d2.sqrt();
+        let normal = match f {
+            // At a vertex the direction to q is the normal, and it varies continuously; too
+            // close to the vertex for that direction to be accurate, take the vertices' mean.
+            Feature::Vertex(_) if dist > 1e-12 * (1.0 + c.abs().max_element()) => {
+                (q - c) * (sign / dist)
+            }
+            _ => self.normal(f),
+        };
+        (sign * dist, normal, c)
+    }
+}
+
+impl Ground {
+    /// The ground of a loaded scene (heights already read by [`Scene::load`] or
+    /// [`Scene::prepare`]).
+    pub fn from_scene(scene: &Scene) -> Result<Ground, SimError> {
+        let beta = scene.environment.slope_deg.to_radians();
+        let bad = |what: String| SimError::NotApplicable(format!("environment.terrain: {what}"));
+        let profile = match &scene.environment.terrain {
+            Terrain::Plane => Profile::Plane,
+            Terrain::Polyline(points) => {
+                let pts: Vec<DVec2> = points.iter().map(|&(x, y)| DVec2::new(x, y)).collect();
+                check_profile(&pts).map_err(bad)?;
+                Profile::Graph(Graph::new(pts, None))
+            }
+            Terrain::Heightfield {
+                file,
+                spacing,
+                heights,
+            } => {
+                if !(spacing.is_finite() && *spacing > 0.0) {
+                    return Err(bad(format!("spacing {spacing} m is not > 0")));
+                }
+                if heights.len() < 2 {
+                    return Err(bad(format!(
+                        "{file}: {} height samples loaded (at least 2; load the scene with \
+                         Scene::load or Scene::prepare to read the file)",
+                        heights.len()
+                    )));
+                }
+                let pts: Vec<DVec2> = heights
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &h)| DVec2::new(i as f64 * spacing, h))
+                    .collect();
+                check_profile(&pts).map_err(bad)?;
+                Profile::Graph(Graph::new(pts, Some(*spacing)))
+            }
+        };
+        Ok(Ground {
+            cos_b: beta.cos(),
+            sin_b: beta.sin(),
+            profile,
+        })
+    }
+
+    /// Terrain frame to world frame (rotation by β).
+    pub fn to_world(&self, t: DVec2) -> DVec2 {
+        DVec2::new(
+            self.cos_b * t.x - self.sin_b * t.y,
+            self.sin_b * t.x + self.cos_b * t.y,
+        )
+    }
+
+    /// World frame to terrain frame (rotation by −β).
+    pub fn to_terrain(&self, w: DVec2) -> DVec2 {
+        DVec2::new(
+            self.cos_b * w.x + self.sin_b * w.y,
+            -self.sin_b * w.x + self.cos_b * w.y,
+        )
+    }
+
+    /// m, terrain-frame height h(x) at terrain-frame abscissa x (0 for a plane; flat beyond the
+    /// ends of a polyline or heightfield).
+    pub fn height_at(&self, x: f64) -> f64 {
+        match &self.profile {
+            Profile::Plane => 0.0,
+            Profile::Graph(g) => g.height(x),
+        }
+    }
+
+    /// Closest point on the ground to world point p: signed distance (> 0 above ground,
+    /// measured along the outward normal of the closest feature), outward unit normal, closest
+    /// point, all in the world frame.
+    ///
+    /// Exact for every terrain. "Above" means above the graph of h in the terrain frame, so the
+    /// sign is unambiguous at vertices. The normal is the closest segment's normal, or at a
+    /// vertex (convex or concave) the direction from the vertex to p, which turns continuously
+    /// between the two segments' normals. Beyond the ends the ground is flat at the end height.
+    /// O(log n) in the number of samples, no allocation.
+    pub fn query(&self, p: DVec2) -> SurfaceQuery {
+        let q = self.to_terrain(p);
+        let (distance, normal, point) = match &self.profile {
+            Profile::Plane => (q.y, DVec2::Y, DVec2::new(q.x, 0.0)),
+            Profile::Graph(g) => g.query(q),
+        };
+        SurfaceQuery {
+            distance,
+            normal: self.to_world(normal),
+            point: self.to_world(point),
+        }
+    }
+
+    /// m, a lower bound on `query(p).distance`, cheaper to get: for flight stepping (no tip
+    /// can reach the ground within a step while its clearance exceeds its travel).
+    ///
+    /// Exact for a plane and for points inside the ground; above a polyline or heightfield
+    /// it is the distance to the nearest bounding box of a group of segments, which
+    /// underestimates by at most the height range within a group of samples (a few cm on
+    /// rough ground) and is 0 near the surface.
+    pub fn clearance_lower_bound(&self, p: DVec2) -> f64 {
+        let q = self.to_terrain(p);
+        match &self.profile {
+            Profile::Plane => q.y,
+            Profile::Graph(g) => {
+                if q.y < g.height(q.x) {
+                    g.query(q).0
+                } else {
+                    g.search(q, false).0.sqrt()
+                }
+            }
+        }
+    }
+
+    /// World point on the surface and its outward unit normal at terrain-frame abscissa x.
+    /// Exactly at a vertex the normal is the mean of the two segments' normals.
+    pub fn surface_at(&self, x: f64) -> (DVec2, DVec2) {
+        let (point, normal) = match &self.profile {
+            Profile::Plane => (DVec2::new(x, 0.0), DVec2::Y),
+            Profile::Graph(g) => {
+                let point = DVec2::new(x, g.height(x));
+                let normal = if x < g.first().x || x > g.last().x {
+                    DVec2::Y
+                } else {
+                    let i = g.segment_of(x);
+                    if x == g.pts[i].x {
+                        g.vertex_normal(i)
+                    } else if x == g.pts[i + 1].x {
+                        g.vertex_normal(i + 1)
+                    } else {
+                        g.segment_normal(i)
+                    }
+                };
+                (point, normal)
+            }
+        };
+        (self.to_world(point), self.to_world(normal))
+    }
+
+    /// World polyline outline of the ground between world x0 and x1 (x0 < x1), for plots:
+    /// the surface points at the ends and every vertex in between, in order along the terrain.
+    /// On a slope the ends are the terrain abscissae whose surface points first reach x0 and
+    /// x1, so the outline may overhang the interval by a little where the ground is steep.
+    pub fn outline(&self, x0: f64, x1: f64) -> Vec<DVec2> {
+        let (s0, s1) = match &self.profile {
+            Profile::Plane => (
+                self.abscissa_of(x0, 0.0, 0.0),
+                self.abscissa_of(x1, 0.0, 0.0),
+            ),
+            Profile::Graph(g) => {
+                let (lo, hi) = g.levels[g.levels.len() - 1]
+                    .first()
+                    .map(|b| (b.lo.y, b.hi.y))
+                    .unwrap_or((0.0, 0.0));
+                (self.abscissa_of(x0, lo, hi), self.abscissa_of(x1, lo, hi))
+            }
+        };
+        let (s0, s1) = (s0.min(s1), s0.max(s1));
+        let mut out = vec![self.surface_at(s0).0];
+        if let Profile::Graph(g) = &self.profile {
+            let start = g.pts.partition_point(|p| p.x <= s0);
+            let end = g.pts.partition_point(|p| p.x < s1);
+            out.extend(g.pts[start..end].iter().map(|&p| self.to_world(p)));
+        }
+        out.push(self.surface_at(s1).0);
+        out
+    }
+
+    /// A terrain abscissa s whose surface point has world x = `xw`. The surface's world x is
+    /// s cos β − h(s) sin β with h in [lo, hi], so s lies between (xw + lo sin β) / cos β and
+    /// (xw + hi sin β) / cos β; bisection finds it there.
+    fn abscissa_of(&self, xw: f64, lo: f64, hi: f64) -> f64 {
+        let a = (xw + lo * self.sin_b) / self.cos_b;
+        let b = (xw + hi * self.sin_b) / self.cos_b;
+        match &self.profile {
+            Profile::Plane => a,
+            Profile::Graph(g) => {
+                let world_x = |s: f64| self.cos_b * s - self.sin_b * g.height(s);
+                let (mut l, mut r) = (a.min(b), a.max(b));
+                if world_x(l) >= xw {
+                    return l;
+                }
+                if world_x(r) <= xw {
+                    return r;
+                }
+                for _ in 0..80 {
+                    let m = 0.5 * (l + r);
+                    if world_x(m) < xw {
+                        l = m;
+                    } else {
+                        r = m;
+                    }
+                }
+                0.5 * (l + r)
+            }
+        }
+    }
+
+    /// The slope β in radians.
+    pub fn slope(&self) -> f64 {
+        self.sin_b.atan2(self.cos_b)
+    }
+}
+
+fn check_profile(pts: &[DVec2]) -> Result<(), String> {
+    if pts.len() < 2 {
+        return Err(format!("{} points (at least 2)", pts.len()));
+    }
+    if pts.iter().any(|p| !p.is_finite()) {
+        return Err("a point is not finite".into());
+    }
+    if pts.windows(2).any(|w| w[1].x <= w[0].x) {
+        return Err("x must increase strictly".into());
+    }
+    Ok(())
+}
