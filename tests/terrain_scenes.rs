@@ -1,0 +1,117 @@
+//! Shipped scenes load, and terrain files that are missing or malformed give errors that name
+//! the file (and the line).
+
+use hopsim::engine::terrain::Ground;
+use hopsim::prelude::*;
+use hopsim::scene::SceneError;
+use std::path::{Path, PathBuf};
+
+#[test]
+fn every_shipped_scene_loads_and_has_a_ground() {
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir("scenes").unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            let scene = Scene::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+            Ground::from_scene(&scene).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            names.push(path);
+        }
+    }
+    for want in [
+        "landing_flat.ron",
+        "landing_slope.ron",
+        "landing_heightfield.ron",
+        "hop_boulders.ron",
+    ] {
+        assert!(
+            names.iter().any(|p| p.ends_with(want)),
+            "{want} not shipped"
+        );
+    }
+}
+
+/// The asset read through a scene: 6001 samples, the start zone level, boulders in the field.
+#[test]
+fn heightfield_scene_reads_the_asset() {
+    let scene = Scene::load(Path::new("scenes/landing_heightfield.ron"), &[]).unwrap();
+    let Terrain::Heightfield {
+        heights, spacing, ..
+    } = &scene.environment.terrain
+    else {
+        panic!("not a heightfield")
+    };
+    assert_eq!(heights.len(), 6001);
+    assert_eq!(*spacing, 0.05);
+    let ground = Ground::from_scene(&scene).unwrap();
+    let x0 = scene.environment.start_x;
+    let level = ground.height_at(x0);
+    for k in -100..=100 {
+        let x = x0 + 0.05 * k as f64;
+        assert!((ground.height_at(x) - level).abs() < 1e-9);
+    }
+    // A boulder field: somewhere in 30–80 m the ground stands 0.2 m above its undulation.
+    let peak = (600..1600)
+        .map(|i| heights[i] - heights[i.saturating_sub(20)].min(heights[(i + 20).min(6000)]))
+        .fold(f64::MIN, f64::max);
+    assert!(peak > 0.2, "{peak}");
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hopsim-terrain-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A copy of the heightfield scene whose terrain file is `file`, in `dir`.
+fn scene_with_file(dir: &Path, file: &str) -> PathBuf {
+    let text = std::fs::read_to_string("scenes/landing_heightfield.ron")
+        .unwrap()
+        .replace("../assets/rough_boulders.csv", file);
+    let path = dir.join("scene.ron");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn missing_terrain_file_names_the_file() {
+    let dir = temp_dir("missing");
+    let err = Scene::load(&scene_with_file(&dir, "nowhere.csv"), &[]).unwrap_err();
+    let msg = err.to_string();
+    assert!(msg.contains("nowhere.csv"), "{msg}");
+    assert!(matches!(err, SceneError::Io { .. }), "{msg}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn malformed_terrain_line_names_file_and_line() {
+    let dir = temp_dir("malformed");
+    std::fs::write(
+        dir.join("bad.csv"),
+        "height_m\n0.0\n0.01\n# note\n0.02, oops\n0.0\n",
+    )
+    .unwrap();
+    let err = Scene::load(&scene_with_file(&dir, "bad.csv"), &[]).unwrap_err();
+    let msg = err.to_string();
+    match &err {
+        SceneError::TerrainFile { file, line, .. } => {
+            assert!(file.ends_with("bad.csv"), "{msg}");
+            assert_eq!(*line, 5, "{msg}");
+        }
+        _ => panic!("not a terrain file error: {msg}"),
+    }
+    assert!(msg.contains("bad.csv:5"), "{msg}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn heightfield_of_one_sample_is_refused() {
+    let dir = temp_dir("short");
+    std::fs::write(dir.join("one.csv"), "0.0\n").unwrap();
+    let err = Scene::load(&scene_with_file(&dir, "one.csv"), &[]).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        msg.contains("environment.terrain.file") && msg.contains("2"),
+        "{msg}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
