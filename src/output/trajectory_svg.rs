@@ -1,0 +1,600 @@
+//! An SVG picture of one trajectory: the centre-of-mass path, the body drawn at intervals and
+//! the terrain.
+//!
+//! A 200 m hop of a 0.17 m rover cannot show the body at one scale, so the picture has three
+//! panels, each with equal x and y scales: the whole path with time markers (the body is a
+//! dot there), and two true-scale zooms, on the stride and launch and on the landing (the
+//! first return of the centre of mass to within a spike length of the ground; the end of the
+//! run when there is none), where the body is drawn to scale at intervals.
+//!
+//! The body is drawn as a schematic disk of radius 0.55 l with its spikes to scale (length l,
+//! at the scene's layout), rotated by the trajectory's `angle_deg` from the initial attitude,
+//! which is read off the first row (the forward stance spike points from the origin, the
+//! forward tip's initial contact point, to the centre of mass).
+
+use crate::engine::terrain::Ground;
+use crate::scene::{Scene, SpikeLayout};
+use crate::{Error, Trajectory};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use rapier2d_f64::math::Vector as DVec2;
+use std::path::Path;
+
+/// px, the whole picture.
+const WIDTH: u32 = 1200;
+const HEIGHT: u32 = 960;
+/// px, the full-path panel's height; the zooms share the rest.
+const TOP_HEIGHT: u32 = 440;
+/// px, chart margins and label areas (used to size the windows for equal scales).
+const MARGIN: u32 = 12;
+const X_LABELS: u32 = 40;
+const Y_LABELS: u32 = 64;
+const CAPTION: u32 = 28;
+/// Disk radius over spike length, for the schematic body.
+const BODY_RADIUS: f64 = 0.55;
+/// Zoom half-width in spike lengths.
+const ZOOM_HALF_WIDTH: f64 = 4.0;
+
+const GROUND_FILL: RGBColor = RGBColor(215, 205, 190);
+const GROUND_EDGE: RGBColor = RGBColor(120, 100, 80);
+const PATH: RGBColor = RGBColor(30, 90, 180);
+const BODY: RGBColor = RGBColor(200, 60, 40);
+
+/// Writes the SVG of `traj` (a run of `scene` on `ground`) to `path`, through a temporary file
+/// renamed into place, so a failure leaves no half-written file.
+///
+/// `origin` is the world point of the trajectory's origin (the forward stance tip's initial
+/// contact point), so the ground can be drawn in the trajectory's frame.
+pub fn write_trajectory_svg(
+    path: &Path,
+    scene: &Scene,
+    traj: &Trajectory,
+    ground: &Ground,
+    origin: DVec2,
+) -> Result<(), Error> {
+    let fail = |message: String| Error::Output {
+        path: path.display().to_string(),
+        message,
+    };
+    let svg = render(scene, traj, ground, origin).map_err(fail)?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| fail("not a file name".into()))?;
+    let tmp = path.with_file_name(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    std::fs::write(&tmp, svg)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            // Best effort: the temporary may not exist if the write itself failed.
+            let _ = std::fs::remove_file(&tmp);
+            fail(e.to_string())
+        })
+}
+
+/// The SVG text that [`write_trajectory_svg`] writes.
+pub fn trajectory_svg(
+    scene: &Scene,
+    traj: &Trajectory,
+    ground: &Ground,
+    origin: DVec2,
+) -> Result<String, Error> {
+    render(scene, traj, ground, origin).map_err(|message| Error::Output {
+        path: "trajectory SVG".into(),
+        message,
+    })
+}
+
+/// The base columns the picture needs, checked finite.
+struct Path2 {
+    t: Vec<f64>,
+    pos: Vec<DVec2>,
+    angle: Vec<f64>,
+}
+
+impl Path2 {
+    fn from(traj: &Trajectory) -> Result<Path2, String> {
+        let col = |name: &str| {
+            traj.column(name)
+                .ok_or_else(|| format!("the trajectory has no column `{name}`"))
+        };
+        let (it, ix, iy, ia) = (col("t_s")?, col("x_m")?, col("y_m")?, col("angle_deg")?);
+        if traj.rows.is_empty() {
+            return Err("the trajectory has no rows".into());
+        }
+        let mut p = Path2 {
+            t: Vec::with_capacity(traj.rows.len()),
+            pos: Vec::with_capacity(traj.rows.len()),
+            angle: Vec::with_capacity(traj.rows.len()),
+        };
+        for (r, row) in traj.rows.iter().enumerate() {
+            let get = |i: usize| {
+                row.get(i)
+                    .copied()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        format!("row {r}: `{}` is missing or not finite", traj.columns[i])
+                    })
+            };
+            p.t.push(get(it)?);
+            p.pos.push(DVec2::new(get(ix)?, get(iy)?));
+            p.angle.push(get(ia)?.to_radians());
+        }
+        Ok(p)
+    }
+}
+
+/// A window in the trajectory frame (m).
+#[derive(Clone, Copy)]
+struct Window {
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+impl Window {
+    /// The smallest window around `lo`–`hi` whose aspect is `w_px : h_px`, so both axes get
+    /// the same metres per pixel, with a 5 % border.
+    fn equal_scale(lo: DVec2, hi: DVec2, w_px: f64, h_px: f64) -> Window {
+        let c = (lo + hi) * 0.5;
+        let mut half = (hi - lo) * 0.55;
+        if half.x * h_px < half.y * w_px {
+            half.x = half.y * w_px / h_px;
+        } else {
+            half.y = half.x * h_px / w_px;
+        }
+        Window {
+            x0: c.x - half.x,
+            x1: c.x + half.x,
+            y0: c.y - half.y,
+            y1: c.y + half.y,
+        }
+    }
+
+    fn contains(&self, p: DVec2, border: f64) -> bool {
+        p.x >= self.x0 - border
+            && p.x <= self.x1 + border
+            && p.y >= self.y0 - border
+            && p.y <= self.y1 + border
+    }
+}
+
+/// Pixel size of a panel's plotting area (the panel less margins, labels and caption).
+fn plot_px(w: u32, h: u32) -> (f64, f64) {
+    (
+        (w - 2 * MARGIN - Y_LABELS) as f64,
+        (h - 2 * MARGIN - X_LABELS - CAPTION) as f64,
+    )
+}
+
+fn render(
+    scene: &Scene,
+    traj: &Trajectory,
+    ground: &Ground,
+    origin: DVec2,
+) -> Result<String, String> {
+    let path = Path2::from(traj)?;
+    let l = scene.hopper.spike_length;
+    let alpha = scene.hopper.spike_angle_deg.to_radians();
+    let spikes: Vec<f64> = match &scene.hopper.spikes {
+        SpikeLayout::Rhombus => vec![
+            alpha,
+            -alpha,
+            std::f64::consts::PI - alpha,
+            std::f64::consts::PI + alpha,
+        ],
+        SpikeLayout::Custom(a) => a.iter().map(|d| d.to_radians()).collect(),
+    };
+    // The forward stance spike (at +α from the down axis) points from the centre of mass to
+    // the origin at the start: that fixes the initial attitude.
+    let p0 = path.pos[0];
+    let attitude0 = if p0.length() > 0.0 {
+        p0.y.atan2(p0.x) - (std::f64::consts::FRAC_PI_2 + alpha)
+    } else {
+        ground.slope()
+    };
+    let body = Body {
+        l,
+        spikes,
+        attitude0,
+    };
+
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (top, bottom) = root.split_vertically(TOP_HEIGHT);
+        let (left, right) = bottom.split_horizontally(WIDTH / 2);
+
+        // Full path: the bounding box of the path and a body's reach around it.
+        let (mut lo, mut hi) = (path.pos[0], path.pos[0]);
+        for &p in &path.pos {
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        let reach = DVec2::splat(2.0 * l);
+        let (w, h) = plot_px(WIDTH, TOP_HEIGHT);
+        let full = Window::equal_scale(lo - reach, hi + reach, w, h);
+        let step = marker_step(path.t[path.t.len() - 1] - path.t[0]);
+        let markers = time_markers(&path.t, step);
+        let caption = format!(
+            "Centre-of-mass path, equal scales; dots every {step} s (t from the brake), ▲ start, ■ end"
+        );
+        draw_panel(
+            &top,
+            &caption,
+            full,
+            &path,
+            ground,
+            origin,
+            &body,
+            &[],
+            &markers,
+            2400,
+        )?;
+
+        // The zooms, at true scale.
+        let (w, h) = plot_px(WIDTH / 2, HEIGHT - TOP_HEIGHT);
+        let half = DVec2::new(ZOOM_HALF_WIDTH * l, ZOOM_HALF_WIDTH * l * h / w);
+        let launch_centre = p0 + DVec2::new(1.5 * l, 1.5 * l);
+        let launch = Window::equal_scale(launch_centre - half, launch_centre + half, w, h);
+        let bodies = body_frames(&path, launch, l);
+        draw_panel(
+            &left,
+            "Stride and launch, true scale",
+            launch,
+            &path,
+            ground,
+            origin,
+            &body,
+            &bodies,
+            &[],
+            usize::MAX,
+        )?;
+
+        let (centre, title) = match landing_index(&path, ground, origin, l) {
+            // The descent comes in from the upper left: keep the ground low in the window.
+            Some(i) => (
+                path.pos[i] + DVec2::new(1.0 * l, 1.5 * l),
+                format!("Landing from t = {:.2} s, true scale", path.t[i]),
+            ),
+            None => (
+                path.pos[path.pos.len() - 1],
+                "End of the run, true scale".to_string(),
+            ),
+        };
+        let landing = Window::equal_scale(centre - half, centre + half, w, h);
+        let bodies = body_frames(&path, landing, l);
+        draw_panel(
+            &right,
+            &title,
+            landing,
+            &path,
+            ground,
+            origin,
+            &body,
+            &bodies,
+            &[],
+            usize::MAX,
+        )?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}
+
+/// The rover's outline in the trajectory frame.
+struct Body {
+    l: f64,
+    /// rad, spike directions from the body's down axis, counterclockwise.
+    spikes: Vec<f64>,
+    /// rad, the body's attitude at the start.
+    attitude0: f64,
+}
+
+/// 1, 2 or 5 × 10^k seconds, for at most about 25 markers over `duration`.
+fn marker_step(duration: f64) -> f64 {
+    let raw = (duration / 25.0).max(1e-6);
+    let decade = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * decade)
+        .find(|&s| s >= raw)
+        .unwrap_or(10.0 * decade)
+}
+
+/// Row indices at the first row at or after each multiple of `step`.
+fn time_markers(t: &[f64], step: f64) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut next = (t[0] / step).ceil() * step;
+    for (i, &ti) in t.iter().enumerate() {
+        if ti >= next {
+            out.push(i);
+            next = (ti / step).floor() * step + step;
+        }
+    }
+    out
+}
+
+/// The first row after the centre of mass has been clear of the ground by 2 l where it comes
+/// back within 1.1 l of it: the first touchdown, give or take a row.
+fn landing_index(path: &Path2, ground: &Ground, origin: DVec2, l: f64) -> Option<usize> {
+    let clearance = |p: DVec2| ground.query(origin + p).distance;
+    let lift = path.pos.iter().position(|&p| clearance(p) > 2.0 * l)?;
+    (lift..path.pos.len()).find(|&i| clearance(path.pos[i]) < 1.1 * l)
+}
+
+/// Rows to draw the body at, wholly inside `window`: the first, then one whenever the centre
+/// has moved by 1.1 l (the disks just apart), and the last; at most 40.
+fn body_frames(path: &Path2, window: Window, l: f64) -> Vec<usize> {
+    let mut out: Vec<usize> = Vec::new();
+    let mut last_inside = None;
+    for i in 0..path.pos.len() {
+        if !window.contains(path.pos[i], -l) {
+            continue;
+        }
+        last_inside = Some(i);
+        let draw = out
+            .last()
+            .is_none_or(|&j| (path.pos[i] - path.pos[j]).length() >= 1.1 * l);
+        if draw && out.len() < 39 {
+            out.push(i);
+        }
+    }
+    if let Some(i) = last_inside.filter(|i| out.last() != Some(i)) {
+        out.push(i);
+    }
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+fn draw_panel(
+    area: &DrawingArea<SVGBackend, Shift>,
+    caption: &str,
+    win: Window,
+    path: &Path2,
+    ground: &Ground,
+    origin: DVec2,
+    body: &Body,
+    bodies: &[usize],
+    markers: &[usize],
+    max_outline: usize,
+) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 16))
+        .margin(MARGIN)
+        .x_label_area_size(X_LABELS)
+        .y_label_area_size(Y_LABELS)
+        .build_cartesian_2d(win.x0..win.x1, win.y0..win.y1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m), from the forward stance tip at the start")
+        .y_desc("y (m), up")
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(err)?;
+
+    // The ground in the trajectory frame, filled down to the bottom of the window.
+    let mut outline: Vec<(f64, f64)> = ground
+        .outline(origin.x + win.x0, origin.x + win.x1)
+        .iter()
+        .map(|&p| (p.x - origin.x, p.y - origin.y))
+        .collect();
+    if outline.len() > max_outline {
+        let k = outline.len().div_ceil(max_outline);
+        let last = outline[outline.len() - 1];
+        outline = outline.iter().copied().step_by(k).collect();
+        outline.push(last);
+    }
+    // Plotters clamps what lies outside the plotting area onto its edge: clip first.
+    let below = win.y0 - (win.y1 - win.y0);
+    let mut fill = outline.clone();
+    if let (Some(&first), Some(&last)) = (outline.first(), outline.last()) {
+        fill.push((last.0, below));
+        fill.push((first.0, below));
+    }
+    let fill = clip_polygon(&fill, &win);
+    if fill.len() >= 3 {
+        chart
+            .draw_series(std::iter::once(Polygon::new(fill, GROUND_FILL.filled())))
+            .map_err(err)?;
+    }
+    let pts: Vec<DVec2> = outline.iter().map(|&(x, y)| DVec2::new(x, y)).collect();
+    chart
+        .draw_series(
+            clip_polyline(&pts, &win)
+                .into_iter()
+                .map(|run| PathElement::new(run, GROUND_EDGE.stroke_width(2))),
+        )
+        .map_err(err)?;
+
+    // The centre-of-mass path.
+    chart
+        .draw_series(
+            clip_polyline(&thin(&path.pos, (win.x1 - win.x0) / 4000.0), &win)
+                .into_iter()
+                .map(|run| PathElement::new(run, PATH.stroke_width(1))),
+        )
+        .map_err(err)?;
+
+    for &i in bodies {
+        draw_body(&mut chart, body, path.pos[i], path.angle[i]).map_err(err)?;
+    }
+    for &i in markers {
+        let p = path.pos[i];
+        if !win.contains(p, 0.0) {
+            continue;
+        }
+        chart
+            .draw_series(std::iter::once(Circle::new((p.x, p.y), 3, PATH.filled())))
+            .map_err(err)?;
+    }
+    if !markers.is_empty() {
+        let (s, e) = (path.pos[0], path.pos[path.pos.len() - 1]);
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new(
+                (s.x, s.y),
+                7,
+                RGBColor(30, 150, 60).filled(),
+            )))
+            .map_err(err)?;
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at((e.x, e.y)) + Rectangle::new([(-5, -5), (5, 5)], BODY.filled()),
+            ))
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The schematic body at centre `c`, turned by `angle` (rad) from its initial attitude.
+fn draw_body(
+    chart: &mut Chart,
+    body: &Body,
+    c: DVec2,
+    angle: f64,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    let psi = body.attitude0 + angle;
+    // The disk as a polygon: a Circle's radius is in pixels, not metres.
+    let r = BODY_RADIUS * body.l;
+    let disk: Vec<(f64, f64)> = (0..48)
+        .map(|k| {
+            let a = 2.0 * std::f64::consts::PI * k as f64 / 48.0;
+            (c.x + r * a.cos(), c.y + r * a.sin())
+        })
+        .collect();
+    chart.draw_series(std::iter::once(Polygon::new(disk.clone(), BODY.mix(0.12))))?;
+    let mut ring = disk;
+    ring.push(ring[0]);
+    chart.draw_series(std::iter::once(PathElement::new(ring, BODY.mix(0.8))))?;
+    for &s in &body.spikes {
+        // Down axis (0, −1) turned by s, then by the attitude ψ.
+        let a = psi + s;
+        let tip = c + DVec2::new(a.sin(), -a.cos()) * body.l;
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(c.x, c.y), (tip.x, tip.y)],
+            BODY.stroke_width(2),
+        )))?;
+    }
+    Ok(())
+}
+
+/// The parts of a polyline inside the window (Liang–Barsky on each segment), as runs.
+fn clip_polyline(pts: &[DVec2], win: &Window) -> Vec<Vec<(f64, f64)>> {
+    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut open = false;
+    for w in pts.windows(2) {
+        let Some((a, b)) = clip_segment(w[0], w[1], win) else {
+            open = false;
+            continue;
+        };
+        let continues = open && a == w[0];
+        if !continues {
+            runs.push(vec![(a.x, a.y)]);
+        }
+        if let Some(run) = runs.last_mut() {
+            run.push((b.x, b.y));
+        }
+        open = b == w[1];
+    }
+    runs
+}
+
+/// The part of segment a–b inside the window, if any.
+fn clip_segment(a: DVec2, b: DVec2, win: &Window) -> Option<(DVec2, DVec2)> {
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-d.x, a.x - win.x0),
+        (d.x, win.x1 - a.x),
+        (-d.y, a.y - win.y0),
+        (d.y, win.y1 - a.y),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    if t0 > t1 {
+        return None;
+    }
+    let at = |t: f64| {
+        if t == 0.0 {
+            a
+        } else if t == 1.0 {
+            b
+        } else {
+            a + d * t
+        }
+    };
+    Some((at(t0), at(t1)))
+}
+
+/// A polygon clipped to the window (Sutherland–Hodgman, one edge at a time).
+fn clip_polygon(poly: &[(f64, f64)], win: &Window) -> Vec<(f64, f64)> {
+    let mut pts: Vec<DVec2> = poly.iter().map(|&(x, y)| DVec2::new(x, y)).collect();
+    // Each edge as (inside test, intersection with the edge line).
+    let edges: [(usize, f64, f64); 4] = [
+        (0, win.x0, 1.0),
+        (0, win.x1, -1.0),
+        (1, win.y0, 1.0),
+        (1, win.y1, -1.0),
+    ];
+    for (axis, at, side) in edges {
+        let inside = |p: DVec2| side * (p[axis] - at) >= 0.0;
+        let mut out = Vec::with_capacity(pts.len() + 4);
+        for (i, &cur) in pts.iter().enumerate() {
+            let prev = pts[(i + pts.len() - 1) % pts.len()];
+            let cross = |p: DVec2, q: DVec2| p + (q - p) * ((at - p[axis]) / (q[axis] - p[axis]));
+            match (inside(prev), inside(cur)) {
+                (true, true) => out.push(cur),
+                (true, false) => out.push(cross(prev, cur)),
+                (false, true) => {
+                    out.push(cross(prev, cur));
+                    out.push(cur);
+                }
+                (false, false) => {}
+            }
+        }
+        pts = out;
+        if pts.is_empty() {
+            break;
+        }
+    }
+    pts.iter().map(|p| (p.x, p.y)).collect()
+}
+
+/// The points of a path that lie at least `tol` from the previous one kept, and the last:
+/// a long run's path at sub-pixel spacing only bloats the file.
+fn thin(pts: &[DVec2], tol: f64) -> Vec<DVec2> {
+    let mut out: Vec<DVec2> = Vec::with_capacity(pts.len().min(8192));
+    for &p in pts {
+        if out.last().is_none_or(|&q| (p - q).length() >= tol) {
+            out.push(p);
+        }
+    }
+    if let (Some(&last), Some(&kept)) = (pts.last(), out.last())
+        && kept != last
+    {
+        out.push(last);
+    }
+    out
+}
