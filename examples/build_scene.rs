@@ -43,7 +43,10 @@ fn main() -> Result<(), Error> {
         source_dir: None,
     }
     // The same checks as a scene file gets, and `--set`-style overrides.
-    .prepare(&[Override::parse("environment.slope_deg=5")?], "build_scene")?;
+    .prepare(
+        &[Override::parse("environment.slope_deg=5")?],
+        "build_scene",
+    )?;
 
     for model in [Model::Analytic, Model::Reduced, Model::Engine] {
         let run = run(&scene, model)?;

@@ -78,3 +78,13 @@ pub fn results_csv(results: &SweepResults) -> Result<Vec<u8>, Error> {
     });
     table(&results_columns(results), rows)
 }
+
+/// A run's events as CSV: `time_s,kind,detail`.
+pub fn events_csv(events: &[crate::Event]) -> Result<Vec<u8>, Error> {
+    table(
+        &["time_s".into(), "kind".into(), "detail".into()],
+        events
+            .iter()
+            .map(|e| vec![e.time_s.to_string(), e.kind.clone(), e.detail.clone()]),
+    )
+}

@@ -6,6 +6,8 @@
 pub mod csv;
 pub mod json;
 pub mod plot;
+pub mod text;
+pub mod trajectory_svg;
 
 use crate::Error;
 use crate::scene::Sweep;
@@ -64,6 +66,29 @@ pub fn write_sweep(
         files.push((
             dir.join(name),
             plot::sweep_plot(spec, results)?.into_bytes(),
+        ));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
+    for (path, bytes) in &files {
+        write_atomic(path, bytes)?;
+    }
+    Ok(files.into_iter().map(|(p, _)| p).collect())
+}
+
+/// Writes one run into `dir` (created if missing): `summary.json`, `events.csv`, and for the
+/// models that have one, `trajectory.csv`. Every file is rendered before the first is written.
+pub fn write_run(dir: &Path, run: &crate::RunOutput) -> Result<Vec<PathBuf>, Error> {
+    let mut files = vec![
+        (
+            dir.join("summary.json"),
+            json::summary_json(&run.summary)?.into_bytes(),
+        ),
+        (dir.join("events.csv"), csv::events_csv(&run.events)?),
+    ];
+    if !run.trajectory.rows.is_empty() {
+        files.push((
+            dir.join("trajectory.csv"),
+            csv::trajectory_csv(&run.trajectory)?,
         ));
     }
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;

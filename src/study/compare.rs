@@ -45,7 +45,12 @@ pub fn compare(scene: &Scene) -> Result<Comparison, Error> {
     let engine = super::run(scene, Model::Engine)?;
     let assumptions = columns
         .iter()
-        .map(|c| (c.label.clone(), differences(scene, &c.run.summary, &engine.summary)))
+        .map(|c| {
+            (
+                c.label.clone(),
+                differences(scene, &c.run.summary, &engine.summary),
+            )
+        })
         .collect();
     columns.push(Column {
         label: "engine".into(),
@@ -66,14 +71,20 @@ fn differences(scene: &Scene, model: &Summary, engine: &Summary) -> Vec<String> 
         "pin vs friction: the stance tip is pinned; the engine has Coulomb μ = {} (max |F_t|/F_n \
          = {}, the stance tip {})",
         p.friction,
-        engine.max_friction_ratio.map(fmt_value).unwrap_or_else(|| "-".into()),
+        engine
+            .max_friction_ratio
+            .map(fmt_value)
+            .unwrap_or_else(|| "-".into()),
         if slipped { "slipped" } else { "held" }
     );
     let skips = engine.skips.unwrap_or(0);
     let single = format!(
         "single liftoff vs skips: one liftoff ends the stride; the engine launched after {skips} \
          skip(s), first liftoff at {} s",
-        engine.first_liftoff_s.map(fmt_value).unwrap_or_else(|| "-".into())
+        engine
+            .first_liftoff_s
+            .map(fmt_value)
+            .unwrap_or_else(|| "-".into())
     );
     match model.model {
         Model::Analytic => {
@@ -147,20 +158,30 @@ impl Comparison {
         out.push('\n');
         let engine = &self.columns[self.columns.len() - 1].run.summary;
         for (key, label) in ROWS {
-            let values: Vec<Option<f64>> =
-                self.columns.iter().map(|c| c.run.summary.value(key)).collect();
+            let values: Vec<Option<f64>> = self
+                .columns
+                .iter()
+                .map(|c| c.run.summary.value(key))
+                .collect();
             if values.iter().all(Option::is_none) {
                 continue;
             }
             let _ = write!(out, "{label:<30}");
             for v in &values {
-                let _ = write!(out, "{:>w$}", v.map(fmt_value).unwrap_or_else(|| "-".into()));
+                let _ = write!(
+                    out,
+                    "{:>w$}",
+                    v.map(fmt_value).unwrap_or_else(|| "-".into())
+                );
             }
             out.push('\n');
         }
         out.push_str("\ndifference from the engine:\n");
         for (key, label) in ROWS.iter().filter(|(k, _)| {
-            matches!(*k, "stride_duration_s" | "hop_angle_deg" | "hop_speed_mps" | "range_flat_m")
+            matches!(
+                *k,
+                "stride_duration_s" | "hop_angle_deg" | "hop_speed_mps" | "range_flat_m"
+            )
         }) {
             let Some(e) = engine.value(key) else { continue };
             let _ = write!(out, "{label:<30}");

@@ -1,8 +1,10 @@
 //! Studies: one run of any model, sweeps, comparisons, inverse planning.
 
+mod compare;
 mod plan;
 mod sweep;
 
+pub use compare::{Column, Comparison, compare};
 pub use plan::{Plan, plan};
 pub use sweep::{
     CaseOutput, CaseResult, SweepOptions, SweepResults, case_count, expand, run_sweep,
