@@ -56,7 +56,12 @@ pub fn summary_text(s: &Summary) -> String {
         let _ = writeln!(out, "  {:<30} {b}", "bounces");
     }
     if let (Some(t), Some(x)) = (s.rest_time_s, s.rest_x_m) {
-        let _ = writeln!(out, "  rest at t = {} s, x = {} m", fmt_value(t), fmt_value(x));
+        let _ = writeln!(
+            out,
+            "  rest at t = {} s, x = {} m",
+            fmt_value(t),
+            fmt_value(x)
+        );
     }
     for n in &s.notes {
         let _ = writeln!(out, "  note: {n}");
