@@ -3,27 +3,34 @@
 //!
 //! Normal: F_n = K δ + C δ̇ (Kelvin–Voigt, paper Eq 21) or K δ + C δ δ̇ (Hunt–Crossley), cut at
 //! zero so the ground never pulls. Tangential: the tip is tied to an anchor on the ground by a
-//! spring K and damper C (the normal pair, so the step that is stable along the normal is
-//! stable along the tangent); while the spring force stays within μ F_n the tip sticks, beyond
-//! it the anchor slides to hold the force at μ F_n (the slip dissipates the spring's excess).
-//! This holds a static pin for any μ (no creep: the anchor only moves in slip) and stays stable
-//! at the contact step for μ from 0.1 to 100 and beyond.
+//! spring and damper; while the spring force stays within μ F_n the tip sticks, beyond it the
+//! anchor slides to hold the force at μ F_n (the slip dissipates the spring's excess). The stick
+//! spring is a regularisation of Coulomb's ideal stick, not a property of the ground: it is the
+//! stiffest the contact step integrates accurately (ω_t dt = √κ with κ = [`STICK_STEP`], against
+//! the tip's smallest effective mass), critically damped, and never softer than K. Sticking
+//! thus tends to the ideal as dt → 0, holds a static pin for any μ (no creep: the anchor only
+//! moves in slip) and stays stable at the contact step for μ from 0.1 to 100 and beyond.
 
 use crate::scene::{ContactLaw, Scene};
 use rapier2d_f64::math::Vector;
+
+/// κ = k_t dt² / m_eff of the stick spring (see the module notes).
+pub const STICK_STEP: f64 = 0.05;
 
 /// Normal and tangential laws of one scene, in SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactModel {
     /// The normal law.
     pub law: ContactLaw,
-    /// N/m, K (normal and tangential).
+    /// N/m, K.
     pub stiffness: f64,
     /// Kelvin–Voigt: N·s/m; Hunt–Crossley: N·s/m² (None: derived per impact from `restitution`).
     pub damping: Option<f64>,
     /// Coefficient of restitution the damping is derived from, if given.
     pub restitution: Option<f64>,
-    /// N·s/m, tangential damper of the stick spring.
+    /// N/m, the stick spring.
+    pub tangential_stiffness: f64,
+    /// N·s/m, its damper.
     pub tangential_damping: f64,
     /// Coulomb μ.
     pub friction: f64,
@@ -50,6 +57,14 @@ impl ContactModel {
     pub fn from_scene(scene: &Scene) -> ContactModel {
         let c = &scene.environment.contact;
         let m = scene.hopper.mass;
+        let h = &scene.hopper;
+        let m_eff =
+            1.0 / (1.0 / m + h.spike_length * h.spike_length / (h.inertia - h.flywheel_inertia));
+        let dt = scene.simulation.dt;
+        let tangential_stiffness = (STICK_STEP * m_eff / (dt * dt)).max(c.stiffness);
+        // Critically damped, but within half the explicit stability bound when K sets k_t.
+        let bound = (2.0 - dt * dt * tangential_stiffness / m_eff).max(0.0) * m_eff / (2.0 * dt);
+        let tangential_damping = (2.0 * (tangential_stiffness * m_eff).sqrt()).min(bound);
         let damping = match (c.restitution, c.law) {
             (None, _) => Some(c.damping),
             (Some(e), ContactLaw::KelvinVoigt) => {
@@ -57,17 +72,12 @@ impl ContactModel {
             }
             (Some(_), ContactLaw::HuntCrossley) => None,
         };
-        let tangential_damping = match (c.law, damping) {
-            (ContactLaw::KelvinVoigt, Some(d)) => d,
-            // A viscous tangential damper of the linear law's size at ζ = 0.5, so that a stuck
-            // tip does not ring when the normal law has no fixed C.
-            _ => (c.stiffness * m).sqrt(),
-        };
         ContactModel {
             law: c.law,
             stiffness: c.stiffness,
             damping,
             restitution: c.restitution,
+            tangential_stiffness,
             tangential_damping,
             friction: c.friction,
         }
@@ -79,6 +89,9 @@ impl ContactModel {
 pub struct TipForce {
     /// N, along the outward normal (≥ 0).
     pub normal: f64,
+    /// N, the normal law before its cut at zero (K δ + damping while inside; −K × the distance
+    /// outside): its sign tells contact, its zero crossing the instant of liftoff or touchdown.
+    pub raw_normal: f64,
     /// N, along the tangent t = (n_y, −n_x) (towards +x on flat ground).
     pub tangential: f64,
     /// Whether the tip slides (|F_t| = μ F_n).
@@ -115,7 +128,10 @@ impl TipContact {
     ) -> TipForce {
         if depth <= 0.0 {
             *self = TipContact::default();
-            return TipForce::default();
+            return TipForce {
+                raw_normal: model.stiffness * depth,
+                ..TipForce::default()
+            };
         }
         let k = model.stiffness;
         let rate = -velocity.dot(normal);
@@ -140,15 +156,16 @@ impl TipContact {
         let limit = model.friction * normal_force;
         let mut slip_loss = 0.0;
         let mut slipping = false;
-        if (k * stretch).abs() > limit {
+        let k_t = model.tangential_stiffness;
+        if (k_t * stretch).abs() > limit {
             // Slide the anchor so the spring holds exactly μ F_n; its excess energy is lost.
-            let held = limit / k * stretch.signum();
-            slip_loss = 0.5 * k * (stretch * stretch - held * held);
+            let held = limit / k_t * stretch.signum();
+            slip_loss = 0.5 * k_t * (stretch * stretch - held * held);
             self.anchor = Some(point - held * tangent);
             stretch = held;
             slipping = true;
         }
-        let spring_t = -k * stretch;
+        let spring_t = -k_t * stretch;
         let tangential = if slipping {
             spring_t
         } else {
@@ -158,11 +175,12 @@ impl TipContact {
         let viscous_n = normal_force - elastic;
         TipForce {
             normal: normal_force,
+            raw_normal: elastic + viscous,
             tangential,
             slipping,
             force: normal_force * normal + tangential * tangent,
             viscous: viscous_n * normal + viscous_t * tangent,
-            spring_energy: 0.5 * k * (depth * depth + stretch * stretch),
+            spring_energy: 0.5 * (k * depth * depth + k_t * stretch * stretch),
             slip_loss,
         }
     }

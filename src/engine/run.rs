@@ -162,6 +162,7 @@ pub struct Engine {
     // Contact bookkeeping from the previous step's start.
     airborne: bool,
     lowest: f64,
+    contact_measure: f64,
     prev_time: f64,
     // Events of the hop.
     brake_stop: Option<f64>,
@@ -268,6 +269,7 @@ impl Engine {
             trajectory: Trajectory::new(&columns),
             airborne: false,
             lowest: 0.0,
+            contact_measure: 0.0,
             prev_time: time,
             brake_stop: None,
             first_liftoff: None,
@@ -365,7 +367,7 @@ impl Engine {
             *tip = TipContact::default();
         }
         self.evaluate_contacts();
-        self.airborne = self.forces.iter().all(|f| f.normal == 0.0) && self.lowest > 0.0;
+        self.airborne = !self.in_contact();
         let s = self.hopper.state();
         self.ledger = Ledger {
             kinetic: self.hopper.kinetic_energy(&s),
@@ -397,8 +399,9 @@ impl Engine {
         self.hopper.set_joint_friction(torque);
     }
 
-    /// Tip forces at the current state; updates the anchors. Returns nothing; sets `lowest`
-    /// (the smallest tip distance to the ground, m, negative inside).
+    /// Tip forces at the current state; updates the anchors; sets `lowest` (the smallest tip
+    /// distance to the ground, m, negative inside) and `contact_measure` (the largest uncut
+    /// normal force, N, > 0 in contact).
     fn evaluate_contacts(&mut self) {
         let s = self.hopper.state();
         let mut lowest = f64::INFINITY;
@@ -410,10 +413,18 @@ impl Engine {
             self.forces[i] = self.tips[i].force(&self.contact, -q.distance, q.point, q.normal, v);
         }
         self.lowest = lowest;
+        self.contact_measure = self
+            .forces
+            .iter()
+            .map(|f| f.raw_normal)
+            .fold(f64::NEG_INFINITY, f64::max);
     }
 
+    /// Whether the ground pushes on any tip (the stride ends when this falls to zero, as in the
+    /// reduced model; a tip inside the ground whose spring-damper force is cut at zero is
+    /// leaving it).
     fn in_contact(&self) -> bool {
-        self.lowest < 0.0
+        self.forces.iter().any(|f| f.normal > 0.0)
     }
 
     /// s, the longest step in which no tip can reach the ground (bounds from the tips' speed
@@ -518,7 +529,7 @@ impl Engine {
         self.ledger.motor_work += h * motor * rel_mean;
         self.prev_time = self.time;
         self.time += h;
-        let prev_lowest = self.lowest;
+        let prev_measure = self.contact_measure;
         let prev_airborne = self.airborne;
         self.evaluate_contacts();
         self.update_state_ledger(&s1);
@@ -527,7 +538,7 @@ impl Engine {
             self.output_flight(&s, h);
         }
         self.controller(&s1);
-        self.contact_events(&s1, prev_airborne, prev_lowest, h);
+        self.contact_events(&s1, prev_airborne, prev_measure, h);
         if kind != StepKind::Flight && self.time + 1e-12 >= self.next_output {
             self.record_row(&s1);
         }
@@ -735,7 +746,7 @@ impl Engine {
     }
 
     /// Liftoff, touchdown, launch, rest; friction statistics.
-    fn contact_events(&mut self, s: &HopperState, prev_airborne: bool, prev_lowest: f64, h: f64) {
+    fn contact_events(&mut self, s: &HopperState, prev_airborne: bool, prev_measure: f64, h: f64) {
         let braked = self.time > 0.0;
         if braked {
             for f in &self.forces {
@@ -749,10 +760,10 @@ impl Engine {
             }
         }
         let airborne = !self.in_contact();
-        // Crossing time of the lowest tip, interpolated within the step.
-        let span = self.lowest - prev_lowest;
+        // Zero crossing of the contact force, interpolated within the step.
+        let span = self.contact_measure - prev_measure;
         let frac = if span != 0.0 {
-            (-prev_lowest / span).clamp(0.0, 1.0)
+            (-prev_measure / span).clamp(0.0, 1.0)
         } else {
             1.0
         };
