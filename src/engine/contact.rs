@@ -102,7 +102,7 @@ pub struct TipForce {
     pub viscous: Vector,
     /// J, spring energy stored (normal ½ K δ² and tangential ½ K s²) at the step's start.
     pub spring_energy: f64,
-    /// J, the tangential spring's energy released by the anchor's slide (friction loss).
+    /// J, dissipated by the anchor's slide (μ F_n times its length).
     pub slip_loss: f64,
 }
 
@@ -158,9 +158,11 @@ impl TipContact {
         let mut slipping = false;
         let k_t = model.tangential_stiffness;
         if (k_t * stretch).abs() > limit {
-            // Slide the anchor so the spring holds exactly μ F_n; its excess energy is lost.
+            // Slide the anchor so the spring holds exactly μ F_n. The slide dissipates μ F_n
+            // times its length: the work the tip did against the held force while it moved
+            // (the spring's excess beyond that is the step's discretisation, not friction).
             let held = limit / k_t * stretch.signum();
-            slip_loss = 0.5 * k_t * (stretch * stretch - held * held);
+            slip_loss = limit * (stretch - held).abs();
             self.anchor = Some(point - held * tangent);
             stretch = held;
             slipping = true;

@@ -937,14 +937,18 @@ impl Engine {
         }
     }
 
-    /// Runs to the stop condition (`simulation.stop`), or to rest if the hopper never
-    /// launches, and reports the hop.
+    /// Runs to the stop condition (`simulation.stop`), or to rest if the hopper comes to rest
+    /// without launching while the stop waits for the hop, and reports the hop.
     pub fn run(mut self) -> Result<RunOutput, SimError> {
         let s = self.hopper.state();
         self.record_row(&s);
         let max_time = self.scene.simulation.max_time;
         while !self.done() {
-            if self.rest.is_some() && self.launch.is_none() {
+            let waits_for_hop = matches!(
+                self.scene.simulation.stop,
+                Stop::Liftoff | Stop::FirstTouchdown
+            );
+            if waits_for_hop && self.rest.is_some() && self.launch.is_none() {
                 break;
             }
             if self.time > max_time {
