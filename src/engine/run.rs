@@ -529,7 +529,7 @@ impl Engine {
         self.ledger.motor_work += h * motor * rel_mean;
         self.prev_time = self.time;
         self.time += h;
-        let prev_measure = self.contact_measure;
+        let prev = (self.contact_measure, self.lowest);
         let prev_airborne = self.airborne;
         self.evaluate_contacts();
         self.update_state_ledger(&s1);
@@ -537,8 +537,8 @@ impl Engine {
         if kind == StepKind::Flight {
             self.output_flight(&s, h);
         }
-        self.controller(&s1);
-        self.contact_events(&s1, prev_airborne, prev_measure, h);
+        self.controller(&s, &s1, h);
+        self.contact_events(&s1, prev_airborne, prev, h);
         if kind != StepKind::Flight && self.time + 1e-12 >= self.next_output {
             self.record_row(&s1);
         }
@@ -594,7 +594,7 @@ impl Engine {
     }
 
     /// The brake controller's transitions after a step.
-    fn controller(&mut self, s: &HopperState) {
+    fn controller(&mut self, before: &HopperState, s: &HopperState, h: f64) {
         let omega_f = self.p.flywheel_speed;
         match self.phase {
             BrakePhase::SpinUp(tau) if s.flywheel_rate.abs() >= omega_f => {
@@ -604,11 +604,17 @@ impl Engine {
                 self.time = 0.0;
                 self.engage_brake(s);
             }
-            BrakePhase::Braking(_) if s.flywheel_rate.abs() <= 1e-9 * omega_f.max(1.0) => {
-                self.brake_stop = Some(self.time);
+            BrakePhase::Braking(torque) if s.flywheel_rate.abs() <= 1e-9 * omega_f.max(1.0) => {
+                // The stop instant within the step, at the full torque's deceleration of the
+                // relative speed (platform free: the upper bound of the rate).
+                let i_f = self.hopper.flywheel_inertia();
+                let decel = torque * (1.0 / i_f + 1.0 / self.hopper.platform_inertia());
+                let frac = (before.flywheel_rate.abs() / (decel * h)).min(1.0);
+                self.brake_stop = Some(self.time - h + frac * h);
                 self.phase = BrakePhase::Locked;
                 self.set_brake_friction();
-                self.event(
+                self.event_at(
+                    self.time - h + frac * h,
                     "flywheel_stopped",
                     format!("brake loss {:.6} J; locked", self.ledger.brake_loss),
                 );
@@ -746,7 +752,13 @@ impl Engine {
     }
 
     /// Liftoff, touchdown, launch, rest; friction statistics.
-    fn contact_events(&mut self, s: &HopperState, prev_airborne: bool, prev_measure: f64, h: f64) {
+    fn contact_events(
+        &mut self,
+        s: &HopperState,
+        prev_airborne: bool,
+        (prev_measure, prev_lowest): (f64, f64),
+        h: f64,
+    ) {
         let braked = self.time > 0.0;
         if braked {
             for f in &self.forces {
@@ -760,16 +772,25 @@ impl Engine {
             }
         }
         let airborne = !self.in_contact();
-        // Zero crossing of the contact force, interpolated within the step.
-        let span = self.contact_measure - prev_measure;
-        let frac = if span != 0.0 {
-            (-prev_measure / span).clamp(0.0, 1.0)
-        } else {
-            1.0
+        // Liftoff at the contact force's zero crossing (but not before a brake stop in the same
+        // step: the force drops when the brake torque ends), touchdown at the lowest tip's.
+        let cross = |before: f64, now: f64| {
+            let span = now - before;
+            let frac = if span != 0.0 {
+                (-before / span).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            self.prev_time + frac * h
         };
-        let crossing = self.prev_time + frac * h;
+        let liftoff_time = cross(prev_measure, self.contact_measure)
+            .max(self.brake_stop.unwrap_or(f64::NEG_INFINITY).min(self.time));
+        let touchdown_time = cross(prev_lowest, self.lowest);
+        // The state at the crossing, back along the (ballistic) step.
+        let now = self.time;
+        let at = |t: f64| s.position - s.velocity * (now - t);
         if airborne && !prev_airborne && braked {
-            let time = crossing;
+            let time = liftoff_time;
             let energy = self.mechanical_energy(s);
             if self.first_liftoff.is_none() {
                 self.first_liftoff = Some(time);
@@ -784,13 +805,13 @@ impl Engine {
             self.event_at(time, "liftoff", String::new());
         }
         if !airborne && prev_airborne && braked {
-            let time = crossing;
+            let time = touchdown_time;
             self.flight_start = None;
             if self.launch.is_some() {
                 let first = self.touchdowns.is_empty();
                 self.touchdowns.push(TouchdownRecord {
                     time,
-                    position: s.position - self.origin,
+                    position: at(time) - self.origin,
                     speed: s.velocity.length(),
                     energy: self.mechanical_energy(s),
                     energy_after: None,

@@ -1,0 +1,148 @@
+//! The engine's hop against independent figures: the rigid-pin impulsive hop (Eq 29), the
+//! ballistic flight in closed form, and the reduced model in its Coupled formulation where the
+//! assumptions coincide.
+
+use hopsim::scene::{Formulation, Override, Scene};
+use hopsim::{Model, RunOutput, study};
+use std::path::Path;
+
+fn scene(sets: &[&str]) -> Scene {
+    let sets: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+    Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &sets).unwrap()
+}
+
+fn engine(scene: &Scene) -> RunOutput {
+    hopsim::engine::simulate(scene).unwrap()
+}
+
+#[test]
+fn impulsive_hop_matches_the_rigid_pin_and_lands_on_the_ballistic_path() {
+    let s = scene(&["maneuver.brake=Impulsive"]);
+    let p = s.params();
+    let out = engine(&s);
+    let sum = &out.summary;
+    // Eq 29: speed l I_f ω_f / I_p at α + β. The compliant contact lets the body spin about its
+    // centre of mass for the first milliseconds; at K = 1e4, C = 1e3 that costs 0.1 % (see
+    // examples/engine_compliance.rs), so 0.5 % and 0.05° bound it with margin.
+    let pin = p.spike_length * p.flywheel_inertia * p.flywheel_speed / p.inertia_about_tip();
+    assert!(
+        (sum.hop_speed_mps / pin - 1.0).abs() < 5e-3,
+        "{} vs {pin}",
+        sum.hop_speed_mps
+    );
+    assert!(
+        (sum.hop_angle_deg - 45.0).abs() < 0.05,
+        "{}",
+        sum.hop_angle_deg
+    );
+    assert!(sum.stride_duration_s < 0.05, "{}", sum.stride_duration_s);
+
+    // The first touchdown lies on the closed-form parabola from the launch state, at the height
+    // where a spike first meets the ground (y between l cos(45°) and l above the ground).
+    let td = &sum.touchdowns.as_ref().unwrap()[0];
+    let t = &out.trajectory;
+    let col = |n: &str| t.column(n).unwrap();
+    let launch = t
+        .rows
+        .iter()
+        .find(|r| r[0] >= sum.stride_duration_s + 0.5)
+        .unwrap();
+    let (t0, x0, y0, vx, vy) = (
+        launch[0],
+        launch[col("x_m")],
+        launch[col("y_m")],
+        launch[col("vx_mps")],
+        launch[col("vy_mps")],
+    );
+    let g = p.gravity;
+    // Descending root of y0 + vy τ − ½ g τ² = y_td.
+    let tau = (vy + (vy * vy + 2.0 * g * (y0 - td.y_m)).sqrt()) / g;
+    assert!(
+        (t0 + tau - td.time_s).abs() < 1e-6,
+        "{} vs {}",
+        t0 + tau,
+        td.time_s
+    );
+    assert!(
+        (x0 + vx * tau - td.x_m).abs() < 1e-6,
+        "{} vs {}",
+        x0 + vx * tau,
+        td.x_m
+    );
+    let l = p.spike_length;
+    assert!(td.y_m > 0.7 * l && td.y_m <= 1.0001 * l, "{}", td.y_m);
+    // Eq 20 back to launch height, within the touchdown geometry (a spike length or so).
+    assert!(
+        (td.x_m - sum.range_flat_m).abs() < 2.0 * l,
+        "{} vs {}",
+        td.x_m,
+        sum.range_flat_m
+    );
+}
+
+#[test]
+fn engine_agrees_with_the_coupled_reduced_model_at_high_friction_above_tau_star() {
+    for (torque, beta) in [(6.0, 0.0), (20.0, 0.0), (10.0, 15.0), (50.0, -15.0)] {
+        let mut s = scene(&[
+            "environment.contact.friction=10",
+            &format!("environment.slope_deg={beta}"),
+            &format!("maneuver.brake=Constant(torque: {torque})"),
+            "simulation.stop=Liftoff",
+        ]);
+        s.simulation.formulation = Formulation::Coupled;
+        let red = study::run(&s, Model::Reduced).unwrap().summary;
+        let eng = study::run(&s, Model::Engine).unwrap().summary;
+        let dv = eng.hop_speed_mps / red.hop_speed_mps - 1.0;
+        let dg = eng.hop_angle_deg - red.hop_angle_deg;
+        assert!(dv.abs() < 0.01, "τ̄ {torque} β {beta}: speed {dv:e}");
+        assert!(dg.abs() < 1.0, "τ̄ {torque} β {beta}: angle {dg}°");
+        assert!(eng.flywheel_stopped_before_liftoff);
+        assert_eq!(eng.skips, Some(0));
+    }
+}
+
+#[test]
+fn constant_brake_above_tau_star_stops_the_flywheel_in_eq_14_time() {
+    let s = scene(&["environment.contact.friction=10", "simulation.stop=Liftoff"]);
+    let p = s.params();
+    let out = engine(&s);
+    let stop = out
+        .events
+        .iter()
+        .find(|e| e.kind == "flywheel_stopped")
+        .unwrap();
+    // The platform is nearly held by the stance, so Δt lies between I_f ω_f / τ̄ (Eq 14, body
+    // held) and I_f (I_r − I_f) ω_f / (I_r τ̄) (body free).
+    let held = p.flywheel_inertia * p.flywheel_speed / 6.0;
+    let free = held * (p.inertia - p.flywheel_inertia) / p.inertia;
+    assert!(
+        stop.time_s <= held + 1e-4 && stop.time_s >= free,
+        "{}",
+        stop.time_s
+    );
+    assert!(out.summary.first_liftoff_s.unwrap() > stop.time_s);
+}
+
+#[test]
+fn two_runs_give_identical_bytes() {
+    let s = scene(&[
+        "maneuver.brake=Constant(torque: 2.0)",
+        "environment.contact.friction=0.7",
+    ]);
+    let a = engine(&s);
+    let b = engine(&s);
+    let bits = |o: &RunOutput| -> Vec<u64> {
+        o.trajectory
+            .rows
+            .iter()
+            .flatten()
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(
+        serde_json::to_string(&a.summary).unwrap(),
+        serde_json::to_string(&b.summary).unwrap()
+    );
+    assert_eq!(a.events, b.events);
+}
