@@ -157,6 +157,7 @@ pub struct Engine {
     start_height: f64,
     ledger: Ledger,
     energy_scale: f64,
+    damping_generated: f64,
     events: Vec<Event>,
     trajectory: Trajectory,
     // Contact bookkeeping from the previous step's start.
@@ -265,6 +266,7 @@ impl Engine {
             start_height: centre.y,
             ledger: Ledger::default(),
             energy_scale,
+            damping_generated: 0.0,
             events: Vec::new(),
             trajectory: Trajectory::new(&columns),
             airborne: false,
@@ -449,6 +451,10 @@ impl Engine {
 
     /// Takes one step and returns how.
     pub fn step(&mut self) -> Result<StepKind, SimError> {
+        if self.phase == BrakePhase::Hold && self.time >= 0.0 {
+            let s = self.hopper.state();
+            self.engage_brake(&s);
+        }
         let s = self.hopper.state();
         if let BrakePhase::SpinUp(tau) = self.phase
             && self.time >= self.spin_up_settle
@@ -517,7 +523,11 @@ impl Engine {
             if f.viscous != Vector::ZERO {
                 let r = levers.get(i).copied().unwrap_or_default();
                 let v_tip = v_mean + cross_scalar(w_mean, r);
-                self.ledger.damping_loss -= h * f.viscous.dot(v_tip);
+                let loss = -h * f.viscous.dot(v_tip);
+                self.ledger.damping_loss += loss;
+                // A passive damper only takes energy; an explicit one past its stable step
+                // overshoots and gives it back.
+                self.damping_generated += (-loss).max(0.0);
             }
         }
         let rel_mean = 0.5 * (s.flywheel_rate + s1.flywheel_rate);
@@ -564,6 +574,15 @@ impl Engine {
             });
         }
         let scale = self.energy_scale.max(self.ledger.motor_work.abs());
+        if self.damping_generated > ENERGY_TOLERANCE * scale {
+            return Err(SimError::Unstable {
+                time_s: self.time,
+                reason: format!(
+                    "the contact dampers returned {:.3e} J: the explicit contact step is                      unstable for this K and C; reduce simulation.dt",
+                    self.damping_generated
+                ),
+            });
+        }
         let growth = self.ledger.total() - self.initial_total();
         if growth > ENERGY_TOLERANCE * scale {
             return Err(SimError::Unstable {
@@ -595,14 +614,15 @@ impl Engine {
 
     /// The brake controller's transitions after a step.
     fn controller(&mut self, before: &HopperState, s: &HopperState, h: f64) {
+        if self.phase == BrakePhase::Hold && self.time >= -1e-12 {
+            self.time = self.time.max(0.0);
+            self.engage_brake(s);
+            return;
+        }
         let omega_f = self.p.flywheel_speed;
         match self.phase {
             BrakePhase::SpinUp(tau) if s.flywheel_rate.abs() >= omega_f => {
                 self.end_spin_up(tau, s);
-            }
-            BrakePhase::Hold if self.time >= -1e-12 => {
-                self.time = 0.0;
-                self.engage_brake(s);
             }
             BrakePhase::Braking(torque) if s.flywheel_rate.abs() <= 1e-9 * omega_f.max(1.0) => {
                 // The stop instant within the step, at the full torque's deceleration of the
