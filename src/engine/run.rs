@@ -150,6 +150,7 @@ pub struct Engine {
     dt: f64,
     flight_dt: f64,
     steps: usize,
+    flight_steps: usize,
     output: (f64, f64),
     next_output: f64,
     origin: Vector,
@@ -259,6 +260,7 @@ impl Engine {
             dt: sim.dt,
             flight_dt: sim.flight_dt,
             steps: 0,
+            flight_steps: 0,
             output,
             next_output: time,
             origin: front,
@@ -298,7 +300,10 @@ impl Engine {
             );
         }
         engine.evaluate_contacts();
-        engine.ledger.kinetic = engine.hopper.kinetic_energy(&engine.hopper.state());
+        let s = engine.hopper.state();
+        engine.ledger.kinetic = engine.hopper.kinetic_energy(&s);
+        engine.ledger.spring = engine.forces.iter().map(|f| f.spring_energy).sum();
+        engine.record_row(&s);
         Ok(engine)
     }
 
@@ -342,9 +347,14 @@ impl Engine {
         self.origin
     }
 
-    /// Steps taken so far.
+    /// Steps taken so far (all kinds; a closed-form spin-up counts as one).
     pub fn steps(&self) -> usize {
         self.steps
+    }
+
+    /// Of [`Engine::steps`], those taken in free flight (longer than `simulation.dt`).
+    pub fn flight_steps(&self) -> usize {
+        self.flight_steps
     }
 
     /// The transitions so far, in time order.
@@ -378,6 +388,8 @@ impl Engine {
             ..Ledger::default()
         };
         self.energy_scale = self.energy_scale.max(self.ledger.total().abs());
+        self.trajectory.rows.clear();
+        self.record_row(&s);
     }
 
     fn event(&mut self, kind: &str, detail: String) {
@@ -461,6 +473,7 @@ impl Engine {
             && self.quasi_static(&s)
         {
             self.advance_spin_up(tau, &s);
+            self.steps += 1;
             return Ok(StepKind::QuasiStatic);
         }
         let torque_free = matches!(self.phase, BrakePhase::Locked | BrakePhase::Released);
@@ -545,6 +558,7 @@ impl Engine {
         self.update_state_ledger(&s1);
         self.check(&s1)?;
         if kind == StepKind::Flight {
+            self.flight_steps += 1;
             self.output_flight(&s, h);
         }
         self.controller(&s, &s1, h);
@@ -981,14 +995,18 @@ impl Engine {
     /// Runs to the stop condition (`simulation.stop`), or to rest if the hopper comes to rest
     /// without launching while the stop waits for the hop, and reports the hop.
     pub fn run(mut self) -> Result<RunOutput, SimError> {
-        let s = self.hopper.state();
-        self.record_row(&s);
+        self.run_to_stop()?;
+        Ok(self.into_output())
+    }
+
+    /// Steps until the stop condition (see [`Engine::run`]); `simulation.max_time` guards it.
+    pub fn run_to_stop(&mut self) -> Result<(), SimError> {
         let max_time = self.scene.simulation.max_time;
+        let waits_for_hop = matches!(
+            self.scene.simulation.stop,
+            Stop::Liftoff | Stop::FirstTouchdown
+        );
         while !self.done() {
-            let waits_for_hop = matches!(
-                self.scene.simulation.stop,
-                Stop::Liftoff | Stop::FirstTouchdown
-            );
             if waits_for_hop && self.rest.is_some() && self.launch.is_none() {
                 break;
             }
@@ -1006,12 +1024,7 @@ impl Engine {
             }
             self.step()?;
         }
-        let s = self.hopper.state();
-        if self.trajectory.rows.last().map(|r| r[0]) != Some(self.time) {
-            self.record_row(&s);
-        }
-        self.event("stop", format!("{:?}", self.scene.simulation.stop));
-        Ok(self.finish())
+        Ok(())
     }
 
     /// The summary of the run so far.
@@ -1090,7 +1103,13 @@ impl Engine {
         }
     }
 
-    fn finish(mut self) -> RunOutput {
+    /// The run's output: summary, trajectory (with a last row at the current time) and events.
+    pub fn into_output(mut self) -> RunOutput {
+        let s = self.hopper.state();
+        if self.trajectory.rows.last().map(|r| r[0]) != Some(self.time) {
+            self.record_row(&s);
+        }
+        self.event("stop", format!("{:?}", self.scene.simulation.stop));
         let summary = self.summary();
         self.events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
         RunOutput {
