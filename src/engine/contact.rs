@@ -64,7 +64,7 @@ impl ContactModel {
         let tangential_stiffness = (STICK_STEP * m_eff / (dt * dt)).max(c.stiffness);
         // Critically damped, but within half the explicit stability bound when K sets k_t.
         let bound = (2.0 - dt * dt * tangential_stiffness / m_eff).max(0.0) * m_eff / (2.0 * dt);
-        let tangential_damping = (2.0 * (tangential_stiffness * m_eff).sqrt()).min(bound);
+        let tangential_damping = bound;
         let damping = match (c.restitution, c.law) {
             (None, _) => Some(c.damping),
             (Some(e), ContactLaw::KelvinVoigt) => {
