@@ -306,3 +306,42 @@ fn unilateral_restitution(zeta: f64) -> f64 {
     }
     -v(hi)
 }
+
+#[test]
+fn restitution_setting_gives_that_rebound_on_one_tip() {
+    for e in [0.3, 0.6] {
+        let s = scene(&[
+            &format!("environment.contact.restitution=Some({e})"),
+            "maneuver.flywheel_rpm=0",
+            "maneuver.brake=Impulsive",
+        ]);
+        let p = s.params();
+        let mut engine = Engine::new(&s).unwrap();
+        // The forward spike straight down under the centre of mass: one spring carrying m.
+        engine.set_state(HopperState {
+            position: Vector::new(0.0, p.spike_length + 1e-4),
+            angle: -p.spike_angle,
+            velocity: Vector::new(0.0, -0.2),
+            rate: 0.0,
+            flywheel_rate: 0.0,
+        });
+        let touching = |e: &Engine| e.tip_forces().iter().any(|f| f.normal > 0.0);
+        let (mut v_in, mut v_out) = (None, None);
+        for _ in 0..20_000 {
+            let before = engine.state().velocity.y;
+            engine.step().unwrap();
+            if touching(&engine) && v_in.is_none() {
+                v_in = Some(before);
+            }
+            if v_in.is_some() && !touching(&engine) {
+                v_out = Some(engine.state().velocity.y);
+                break;
+            }
+        }
+        let measured = -v_out.unwrap() / v_in.unwrap();
+        assert!(
+            (measured / e - 1.0).abs() < 0.02,
+            "e = {e}: rebound {measured}"
+        );
+    }
+}

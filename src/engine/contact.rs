@@ -36,24 +36,76 @@ pub struct ContactModel {
     pub friction: f64,
 }
 
-/// Damping ratio of a linear spring-damper whose rebound has restitution `e` (0 < e ≤ 1):
-/// e = exp(−π ζ / √(1 − ζ²)) inverted, ζ = −ln e / √(π² + ln² e).
-pub fn damping_ratio_for_restitution(e: f64) -> f64 {
-    let ln = e.ln();
-    -ln / (std::f64::consts::PI.powi(2) + ln * ln).sqrt()
-}
-
 /// Restitution of a linear spring-damper of damping ratio ζ < 1 that separates where the
 /// spring returns to its rest length: e = exp(−π ζ / √(1 − ζ²)).
 pub fn restitution_for_damping_ratio(zeta: f64) -> f64 {
     (-std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp()
 }
 
+/// Restitution of the unilateral linear law (cut at zero force, so it separates when
+/// K x + C ẋ = 0, before the rest length, and never pulls) at damping ratio ζ, from the closed
+/// form x = e^(−ζ ω t) sin(ω_d t) / ω_d: above [`restitution_for_damping_ratio`] (by 2 % at
+/// ζ = 0.1, 8.6 % at ζ = 0.2), and above zero for any ζ ≥ 1.
+pub fn unilateral_restitution(zeta: f64) -> f64 {
+    if zeta <= 0.0 {
+        return 1.0;
+    }
+    // In units of ω = 1: x(t) and ẋ(t) for a unit entry speed, damped harmonic or not.
+    let (x, v): (Box<dyn Fn(f64) -> f64>, Box<dyn Fn(f64) -> f64>) = if zeta < 1.0 {
+        let wd = (1.0 - zeta * zeta).sqrt();
+        (
+            Box::new(move |t: f64| (-zeta * t).exp() * (wd * t).sin() / wd),
+            Box::new(move |t: f64| {
+                (-zeta * t).exp() * (wd * (wd * t).cos() - zeta * (wd * t).sin()) / wd
+            }),
+        )
+    } else {
+        let s = (zeta * zeta - 1.0).sqrt().max(1e-9);
+        let (a, b) = (-zeta + s, -zeta - s);
+        (
+            Box::new(move |t: f64| ((a * t).exp() - (b * t).exp()) / (a - b)),
+            Box::new(move |t: f64| (a * (a * t).exp() - b * (b * t).exp()) / (a - b)),
+        )
+    };
+    let force = |t: f64| x(t) + 2.0 * zeta * v(t);
+    // The force starts at 2ζ > 0; step out to its first sign change, then bisect.
+    let (mut lo, mut hi) = (0.0, 0.05);
+    while force(hi) > 0.0 && hi < 1e4 {
+        lo = hi;
+        hi *= 1.5;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if force(mid) > 0.0 { lo = mid } else { hi = mid }
+    }
+    (-v(hi)).max(0.0)
+}
+
+/// Damping ratio whose unilateral rebound ([`unilateral_restitution`]) is `e` (0 < e ≤ 1).
+pub fn damping_ratio_for_restitution(e: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, 1.0);
+    while unilateral_restitution(hi) > e && hi < 1e3 {
+        hi *= 2.0;
+    }
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if unilateral_restitution(mid) > e {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 impl ContactModel {
     /// The contact of `scene`. With `restitution: Some(e)`, the linear law's damping is
-    /// C = 2 ζ √(K m) with ζ from e (the rover's mass m on one spring: a landing on one tip
-    /// along the line through the centre of mass); Hunt–Crossley's is set at each touchdown
-    /// from the tip's approach speed v: C = 3 K (1 − e) / (2 v) (Hunt & Crossley 1975).
+    /// C = 2 ζ √(K m) with the ζ whose rebound *with the cut-off* is e
+    /// ([`damping_ratio_for_restitution`]; the two-sided law's e = exp(−π ζ / √(1 − ζ²)) would
+    /// overshoot e by up to 20 % at ζ = 0.3), for the rover's mass m on one spring: a landing on
+    /// one tip along the line through the centre of mass. Hunt–Crossley's damping is set at each
+    /// touchdown from the tip's approach speed v: C = 3 K (1 − e) / (2 v) (Hunt & Crossley 1975,
+    /// accurate for e near 1; with this linear spring e = 0.9 gives 0.91, e = 0.5 gives 0.66).
     pub fn from_scene(scene: &Scene) -> ContactModel {
         let c = &scene.environment.contact;
         let m = scene.hopper.mass;
