@@ -51,22 +51,21 @@ pub fn unilateral_restitution(zeta: f64) -> f64 {
         return 1.0;
     }
     // In units of ω = 1: x(t) and ẋ(t) for a unit entry speed, damped harmonic or not.
-    let (x, v): (Box<dyn Fn(f64) -> f64>, Box<dyn Fn(f64) -> f64>) = if zeta < 1.0 {
-        let wd = (1.0 - zeta * zeta).sqrt();
-        (
-            Box::new(move |t: f64| (-zeta * t).exp() * (wd * t).sin() / wd),
-            Box::new(move |t: f64| {
-                (-zeta * t).exp() * (wd * (wd * t).cos() - zeta * (wd * t).sin()) / wd
-            }),
-        )
-    } else {
-        let s = (zeta * zeta - 1.0).sqrt().max(1e-9);
-        let (a, b) = (-zeta + s, -zeta - s);
-        (
-            Box::new(move |t: f64| ((a * t).exp() - (b * t).exp()) / (a - b)),
-            Box::new(move |t: f64| (a * (a * t).exp() - b * (b * t).exp()) / (a - b)),
-        )
+    let motion = |t: f64| -> (f64, f64) {
+        if zeta < 1.0 {
+            let wd = (1.0 - zeta * zeta).sqrt();
+            let decay = (-zeta * t).exp();
+            let (sin, cos) = (wd * t).sin_cos();
+            (decay * sin / wd, decay * (wd * cos - zeta * sin) / wd)
+        } else {
+            let s = (zeta * zeta - 1.0).sqrt().max(1e-9);
+            let (a, b) = (-zeta + s, -zeta - s);
+            let (ea, eb) = ((a * t).exp(), (b * t).exp());
+            ((ea - eb) / (a - b), (a * ea - b * eb) / (a - b))
+        }
     };
+    let x = |t: f64| motion(t).0;
+    let v = |t: f64| motion(t).1;
     let force = |t: f64| x(t) + 2.0 * zeta * v(t);
     // The force starts at 2ζ > 0; step out to its first sign change, then bisect.
     let (mut lo, mut hi) = (0.0, 0.05);
