@@ -8,7 +8,9 @@ use crate::scene::{Brake, Params, Scene, Stop};
 use crate::{Event, Launch, Model, RunOutput, SimError, Summary, Touchdown, Trajectory, analytic};
 use rapier2d_f64::math::Vector;
 
-/// Trajectory columns the engine adds to the contract's base columns: summed contact forces,
+/// Trajectory columns the engine adds to the contract's base columns (whose `flywheel_rpm` is
+/// the flywheel's speed relative to the body, positive in its spin sense: clockwise, the sense
+/// whose braking hops the rover to +x): summed contact forces,
 /// whether any tip slides, how many tips touch, and the energy ledger (J), whose sum
 /// `energy_total_J` = kinetic + potential + spring + damping + friction + brake losses − motor
 /// work stays constant.
@@ -40,7 +42,8 @@ const REST_DURATION: f64 = 1.0;
 const LOCK_TORQUE: f64 = 1e9;
 /// Relative energy growth beyond the ledger taken as instability.
 const ENERGY_TOLERANCE: f64 = 0.02;
-/// Default output spacing (s) while a tip can touch the ground, and in flight or quasi-static.
+/// Default output spacing (s) while a tip can touch the ground (ten times longer after the
+/// launch), and in flight or quasi-static.
 const OUTPUT_CONTACT: f64 = 1e-3;
 const OUTPUT_FLIGHT: f64 = 0.1;
 /// Spin-up: the body counts as quasi-static below these speeds (m/s, rad/s) ...
@@ -152,6 +155,7 @@ pub struct Engine {
     steps: usize,
     flight_steps: usize,
     output: (f64, f64),
+    output_given: bool,
     next_output: f64,
     origin: Vector,
     start_angle: f64,
@@ -262,6 +266,7 @@ impl Engine {
             steps: 0,
             flight_steps: 0,
             output,
+            output_given: sim.output_interval.is_some(),
             next_output: time,
             origin: front,
             start_angle: angle,
@@ -972,12 +977,13 @@ impl Engine {
             l.motor_work,
             l.total(),
         ]);
-        let interval = if !matches!(self.phase, BrakePhase::SpinUp(_))
-            && (self.in_contact() || !matches!(self.phase, BrakePhase::Locked))
-        {
-            self.output.0
-        } else {
-            self.output.1
+        let contact = !matches!(self.phase, BrakePhase::SpinUp(_))
+            && (self.in_contact() || !matches!(self.phase, BrakePhase::Locked));
+        let interval = match (contact, self.launch.is_some(), self.output_given) {
+            (false, _, _) => self.output.1,
+            // Landings and settling, which may last minutes, at a tenth of the stride's rate.
+            (true, true, false) => 10.0 * self.output.0,
+            (true, _, _) => self.output.0,
         };
         self.next_output = self.time + interval;
     }
