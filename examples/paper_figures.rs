@@ -4,10 +4,14 @@
 //! bisection on the stride model), the α = 30° gain, the longer spike's loss, and the
 //! flywheel speeds of Fig 4.
 //!
-//! `cargo run --release --example paper_figures [OUT_DIR] [--only NAME]...`
+//! `cargo run --release --example paper_figures [OUT_DIR] [--only NAME]... [--set PATH=RON]...`
+//!
+//! `--set` adds a fixed override to every sweep, after its own (e.g.
+//! `--set simulation.formulation=Coupled --set simulation.initial_penetration=None` for
+//! hopsim's defaults instead of the paper's settings).
 
 use hopsim::output::write_sweep;
-use hopsim::scene::{Brake, Scene, Sweep};
+use hopsim::scene::{Brake, Formulation, Scene, Sweep};
 use hopsim::study::{SweepOptions, SweepResults, expand, run, run_sweep};
 use hopsim::{Error, Model};
 use std::collections::BTreeMap;
@@ -19,10 +23,15 @@ const SWEEPS: [&str; 6] = ["fig2_3", "fig4", "fig5_8", "fig6_9", "fig7", "fig10"
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut out = PathBuf::from("out/paper");
     let mut only = Vec::new();
+    let mut extra = Vec::new();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         if a == "--only" {
             only.push(args.next().ok_or("--only needs a sweep name")?);
+        } else if a == "--set" {
+            let spec = args.next().ok_or("--set needs PATH=RON")?;
+            let (path, value) = spec.split_once('=').ok_or("--set needs PATH=RON")?;
+            extra.push((path.to_string(), value.to_string()));
         } else {
             out = PathBuf::from(a);
         }
@@ -33,7 +42,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if !only.is_empty() && !only.iter().any(|o| o == name) {
             continue;
         }
-        let sweep = Sweep::load(&dir.join(format!("{name}.ron")))?;
+        let mut sweep = Sweep::load(&dir.join(format!("{name}.ron")))?;
+        sweep.set.extend(extra.iter().cloned());
         let start = Instant::now();
         let results = run_sweep(
             &sweep,
@@ -156,8 +166,7 @@ fn feasible_speeds(r: &SweepResults) {
         let decade = (g.log10() - g.log10().round()).abs() < 1e-9;
         if decade || (g - 5.8e-3).abs() < 1e-4 {
             println!(
-                "  g = {:<8} analytic {:>10.1} rpm, reduced {:>10.1} rpm",
-                c.labels[0],
+                "  g = {g:<8.1e} m/s²: analytic {:>10.1} rpm, reduced {:>10.1} rpm",
                 value(r, i, Model::Analytic, "flywheel_rpm").unwrap_or(f64::NAN),
                 value(r, i, Model::Reduced, "flywheel_rpm").unwrap_or(f64::NAN)
             );
@@ -169,12 +178,20 @@ fn feasible_speeds(r: &SweepResults) {
 fn switch_torques(name: &str, sweep: &Sweep, r: &SweepResults) -> Result<(), Error> {
     let scenes = expand(sweep)?;
     println!("(ii) τ* for {name} (reduced model, bisection on the switch):");
+    // In the Paper formulation the brake acts for exactly Δt = I_f ω_f / τ̄ (Eq 14): the
+    // flywheel stops before liftoff when Δt is shorter than the stride. This side test does
+    // not depend on the stride model catching its flywheel-stop event; the Coupled
+    // formulation has no such Δt and uses the model's flag.
     let stopped = |s: &Scene, torque: f64| -> Result<bool, Error> {
         let mut s = s.clone();
         s.maneuver.brake = Brake::Constant { torque };
-        Ok(run(&s, Model::Reduced)?
-            .summary
-            .flywheel_stopped_before_liftoff)
+        let summary = run(&s, Model::Reduced)?.summary;
+        Ok(match s.simulation.formulation {
+            Formulation::Paper => {
+                hopsim::analytic::brake_duration(&s.params(), torque) < summary.stride_duration_s
+            }
+            Formulation::Coupled => summary.flywheel_stopped_before_liftoff,
+        })
     };
     let mut i = 0;
     while i + 1 < r.cases.len() {
@@ -187,28 +204,39 @@ fn switch_torques(name: &str, sweep: &Sweep, r: &SweepResults) -> Result<(), Err
             {
                 let (mut lo, mut hi) = (a.values[1].unwrap_or(0.0), b.values[1].unwrap_or(0.0));
                 let lo_state = sa > 0.5;
+                let mut failed = None;
                 for _ in 0..40 {
                     let mid = (lo * hi).sqrt();
-                    if stopped(&scenes[i], mid)? == lo_state {
-                        lo = mid
-                    } else {
-                        hi = mid
+                    match stopped(&scenes[i], mid) {
+                        Ok(state) if state == lo_state => lo = mid,
+                        Ok(_) => hi = mid,
+                        Err(e) => {
+                            failed = Some(format!(
+                                "bisection stopped at {mid:.7} N·m, bracket {lo:.7} … {hi:.7}: {e}"
+                            ));
+                            break;
+                        }
                     }
                 }
+                let critical = hopsim::reduced::critical_torque(&scenes[i])
+                    .map(|t| format!("{t:.6} N·m"))
+                    .unwrap_or_else(|e| format!("— ({e})"));
                 let at = |k: usize, key: &str| value(r, k, Model::Reduced, key).unwrap_or(f64::NAN);
                 println!(
-                    "  β = {}°: switch {} → {} at τ* = {:.6} N·m (grid {} … {}); hop angle {:.3}° → \
-                     {:.3}°, range_flat {:.3} → {:.3} m",
+                    "  β = {}°: switch {} → {} at τ* = {:.7} N·m (grid {:.4} … {:.4}; \
+                     reduced::critical_torque {critical}); hop angle {:.3}° → {:.3}°, range_flat \
+                     {:.3} → {:.3} m{}",
                     a.labels[0],
                     lo_state,
                     !lo_state,
                     0.5 * (lo + hi),
-                    a.labels[1],
-                    b.labels[1],
+                    a.values[1].unwrap_or(f64::NAN),
+                    b.values[1].unwrap_or(f64::NAN),
                     at(i, "hop_angle_deg"),
                     at(i + 1, "hop_angle_deg"),
                     at(i, "range_flat_m"),
                     at(i + 1, "range_flat_m"),
+                    failed.map(|f| format!(" [{f}]")).unwrap_or_default(),
                 );
             }
         }
@@ -220,6 +248,38 @@ fn switch_torques(name: &str, sweep: &Sweep, r: &SweepResults) -> Result<(), Err
 /// The ratio of two torque sweeps' hop distances, case by case, per slope, over 6–100 N·m.
 fn compare(title: &str, base: &SweepResults, other: &SweepResults) {
     println!("{title}, reduced model, torques 6–100 N·m:");
+    for key in ["range_flat_m", "range_slope_m"] {
+        let mut crossings = Vec::new();
+        for i in 1..base.cases.len() {
+            let c = &base.cases[i];
+            if c.labels[0] != base.cases[i - 1].labels[0] {
+                continue;
+            }
+            // Differences within 1e-6 relative are the same hop (below τ* the flywheel
+            // speed does not enter the stride): no crossing.
+            let d = |k: usize| {
+                let (x, y) = (
+                    value(base, k, Model::Reduced, key)?,
+                    value(other, k, Model::Reduced, key)?,
+                );
+                Some(y - x).filter(|d| d.abs() > 1e-6 * x.abs())
+            };
+            if let (Some(a), Some(b)) = (d(i - 1), d(i))
+                && (a < 0.0) != (b < 0.0)
+            {
+                crossings.push(format!(
+                    "β = {}°: {} between {:.4} and {:.4} N·m",
+                    c.labels[0],
+                    if b > 0.0 { "gains" } else { "loses" },
+                    base.cases[i - 1].values[1].unwrap_or(f64::NAN),
+                    c.values[1].unwrap_or(f64::NAN)
+                ));
+            }
+        }
+        if !crossings.is_empty() {
+            println!("  {key} changes sign: {}", crossings.join("; "));
+        }
+    }
     for key in ["range_flat_m", "range_slope_m"] {
         let mut by_slope: BTreeMap<String, (f64, f64, f64, f64)> = BTreeMap::new();
         for (i, c) in base.cases.iter().enumerate() {
