@@ -10,10 +10,17 @@ use crate::SimError;
 
 /// An autonomous system y' = f(y) of N states.
 pub trait System<const N: usize> {
+    /// A factorization of the Rosenbrock iteration matrix W = d I − J.
+    type Factors;
     /// The right-hand side f(y).
     fn rhs(&self, y: &[f64; N]) -> [f64; N];
-    /// The Jacobian ∂f/∂y, row i = ∂f_i/∂y (only the implicit method calls it).
+    /// The Jacobian ∂f/∂y, row i = ∂f_i/∂y (only the implicit methods call it).
     fn jacobian(&self, y: &[f64; N]) -> [[f64; N]; N];
+    /// Factors W = d I − J, or None when it is singular. [`DenseLu`] does it for any system;
+    /// a system may exploit its structure.
+    fn factor(&self, jac: &[[f64; N]; N], d: f64) -> Option<Self::Factors>;
+    /// Solves W x = r with the factors.
+    fn solve(&self, w: &Self::Factors, r: &[f64; N]) -> [f64; N];
 }
 
 /// Work counters of an integration.
@@ -319,63 +326,76 @@ mod ro {
     ];
 }
 
-/// LU decomposition with partial pivoting in place; returns the row permutation, or None
-/// when the matrix is singular.
-fn lu<const N: usize>(a: &mut [[f64; N]; N]) -> Option<[usize; N]> {
-    let mut perm = [0usize; N];
-    for (i, p) in perm.iter_mut().enumerate() {
-        *p = i;
-    }
-    for col in 0..N {
-        let mut piv = col;
-        let mut best = a[col][col].abs();
-        for r in col + 1..N {
-            let v = a[r][col].abs();
-            if v > best {
-                best = v;
-                piv = r;
+/// W = d I − J by LU decomposition with partial pivoting: the generic factorization.
+#[derive(Debug, Clone, Copy)]
+pub struct DenseLu<const N: usize> {
+    lu: [[f64; N]; N],
+    perm: [usize; N],
+}
+
+impl<const N: usize> DenseLu<N> {
+    /// Factors d I − `jac`; None when singular.
+    pub fn new(jac: &[[f64; N]; N], d: f64) -> Option<Self> {
+        let mut a = *jac;
+        for (i, row) in a.iter_mut().enumerate() {
+            for v in row.iter_mut() {
+                *v = -*v;
             }
+            row[i] += d;
         }
-        if best == 0.0 || !best.is_finite() {
-            return None;
+        let mut perm = [0usize; N];
+        for (i, p) in perm.iter_mut().enumerate() {
+            *p = i;
         }
-        if piv != col {
-            a.swap(piv, col);
-            perm.swap(piv, col);
-        }
-        let inv = 1.0 / a[col][col];
-        for r in col + 1..N {
-            let f = a[r][col] * inv;
-            if f != 0.0 {
+        for col in 0..N {
+            let mut piv = col;
+            let mut best = a[col][col].abs();
+            for r in col + 1..N {
+                let v = a[r][col].abs();
+                if v > best {
+                    best = v;
+                    piv = r;
+                }
+            }
+            if best == 0.0 || !best.is_finite() {
+                return None;
+            }
+            if piv != col {
+                a.swap(piv, col);
+                perm.swap(piv, col);
+            }
+            let inv = 1.0 / a[col][col];
+            for r in col + 1..N {
+                let f = a[r][col] * inv;
                 a[r][col] = f;
                 for c in col + 1..N {
                     a[r][c] -= f * a[col][c];
                 }
-            } else {
-                a[r][col] = 0.0;
             }
         }
+        Some(DenseLu { lu: a, perm })
     }
-    Some(perm)
-}
 
-fn lu_solve<const N: usize>(a: &[[f64; N]; N], perm: &[usize; N], b: &[f64; N]) -> [f64; N] {
-    let mut x = [0.0; N];
-    for i in 0..N {
-        let mut s = b[perm[i]];
-        for j in 0..i {
-            s -= a[i][j] * x[j];
+    /// Solves (d I − J) x = b.
+    pub fn solve(&self, b: &[f64; N]) -> [f64; N] {
+        let a = &self.lu;
+        let mut x = [0.0; N];
+        for i in 0..N {
+            let mut s = b[self.perm[i]];
+            for j in 0..i {
+                s -= a[i][j] * x[j];
+            }
+            x[i] = s;
         }
-        x[i] = s;
-    }
-    for i in (0..N).rev() {
-        let mut s = x[i];
-        for j in i + 1..N {
-            s -= a[i][j] * x[j];
+        for i in (0..N).rev() {
+            let mut s = x[i];
+            for j in i + 1..N {
+                s -= a[i][j] * x[j];
+            }
+            x[i] = s / a[i][i];
         }
-        x[i] = s / a[i][i];
+        x
     }
-    x
 }
 
 impl<const N: usize> Method<N> for Rodas4<N> {
@@ -399,22 +419,14 @@ impl<const N: usize> Method<N> for Rodas4<N> {
             self.jac_valid = true;
         }
         // W = I / (h γ) − J.
-        let mut w = self.jac;
-        let d = 1.0 / (h * ro::GAMMA);
-        for (i, row) in w.iter_mut().enumerate() {
-            for v in row.iter_mut() {
-                *v = -*v;
-            }
-            row[i] += d;
-        }
         stats.decompositions += 1;
-        let Some(perm) = lu(&mut w) else {
+        let Some(w) = sys.factor(&self.jac, 1.0 / (h * ro::GAMMA)) else {
             return ([f64::NAN; N], f64::INFINITY);
         };
         let inv_h = 1.0 / h;
         let f0 = sys.rhs(y);
         stats.rhs += 1;
-        self.k[0] = lu_solve(&w, &perm, &f0);
+        self.k[0] = sys.solve(&w, &f0);
         // Stages 2–5: y_i = y + Σ a_ij k_j; W k_i = f(y_i) + Σ (c_ij / h) k_j.
         let mut yi = *y;
         for s in 1..5 {
@@ -427,7 +439,7 @@ impl<const N: usize> Method<N> for Rodas4<N> {
             for j in 0..s {
                 axpy(&mut r, ro::C[s - 1][j] * inv_h, &self.k[j]);
             }
-            self.k[s] = lu_solve(&w, &perm, &r);
+            self.k[s] = sys.solve(&w, &r);
         }
         // Stiffly accurate: stage 6 at y5 + k5; the solution is y6 + k6, and k6 the error.
         axpy(&mut yi, 1.0, &self.k[4]);
@@ -436,7 +448,7 @@ impl<const N: usize> Method<N> for Rodas4<N> {
         for j in 0..5 {
             axpy(&mut r, ro::C[4][j] * inv_h, &self.k[j]);
         }
-        self.k[5] = lu_solve(&w, &perm, &r);
+        self.k[5] = sys.solve(&w, &r);
         let mut y1 = yi;
         axpy(&mut y1, 1.0, &self.k[5]);
         (y1, error_norm(&self.k[5], y, &y1, tol))
@@ -773,6 +785,13 @@ mod tests {
     /// y'' = −ω² y as a first-order system, y(0) = 1, y'(0) = 0: y = cos ω t.
     struct Oscillator(f64);
     impl System<2> for Oscillator {
+        type Factors = DenseLu<2>;
+        fn factor(&self, jac: &[[f64; 2]; 2], d: f64) -> Option<DenseLu<2>> {
+            DenseLu::new(jac, d)
+        }
+        fn solve(&self, w: &DenseLu<2>, r: &[f64; 2]) -> [f64; 2] {
+            w.solve(r)
+        }
         fn rhs(&self, y: &[f64; 2]) -> [f64; 2] {
             [y[1], -self.0 * self.0 * y[0]]
         }
@@ -784,6 +803,13 @@ mod tests {
     /// y' = −λ (y − cos t): stiff, tracking cos t after a transient.
     struct Stiff(f64);
     impl System<2> for Stiff {
+        type Factors = DenseLu<2>;
+        fn factor(&self, jac: &[[f64; 2]; 2], d: f64) -> Option<DenseLu<2>> {
+            DenseLu::new(jac, d)
+        }
+        fn solve(&self, w: &DenseLu<2>, r: &[f64; 2]) -> [f64; 2] {
+            w.solve(r)
+        }
         fn rhs(&self, y: &[f64; 2]) -> [f64; 2] {
             // y[1] is time.
             [-self.0 * (y[0] - y[1].cos()), 1.0]

@@ -137,7 +137,63 @@ struct Accel {
     inv_det: f64,
 }
 
+/// W = d I − J for the stance equations, reduced to a 2×2 solve: the first two rows of J are
+/// the kinematics (ẏ_c, θ̇), and the flywheel row only feeds back through θ̈.
+#[derive(Debug, Clone, Copy)]
+pub struct StanceFactors {
+    d: f64,
+    /// Inverse of the 2×2 Schur complement in (x_v, x_w).
+    inv: [[f64; 2]; 2],
+    /// (∂ÿ_c/∂y_c, ∂ÿ_c/∂θ, ∂θ̈/∂y_c, ∂θ̈/∂θ).
+    position: [f64; 4],
+    /// The flywheel row of J (its last entry is zero).
+    flywheel: [f64; 4],
+}
+
 impl System<5> for Stance {
+    type Factors = StanceFactors;
+
+    fn factor(&self, j: &[[f64; 5]; 5], d: f64) -> Option<StanceFactors> {
+        // Rows 0, 1: x_y = (x_v + r_0) / d, x_θ = (x_w + r_1) / d; substituted into rows 2, 3
+        // (the Schur complement on the d I block, well conditioned for large d).
+        let (ay, ath, av, aw) = (j[2][0], j[2][1], j[2][2], j[2][3]);
+        let (by, bth, bv, bw) = (j[3][0], j[3][1], j[3][2], j[3][3]);
+        let inv_d = 1.0 / d;
+        let m00 = d - av - ay * inv_d;
+        let m01 = -aw - ath * inv_d;
+        let m10 = -bv - by * inv_d;
+        let m11 = d - bw - bth * inv_d;
+        let det = m00 * m11 - m01 * m10;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let inv_det = 1.0 / det;
+        Some(StanceFactors {
+            d,
+            inv: [
+                [m11 * inv_det, -m01 * inv_det],
+                [-m10 * inv_det, m00 * inv_det],
+            ],
+            position: [ay, ath, by, bth],
+            flywheel: [j[4][0], j[4][1], j[4][2], j[4][3]],
+        })
+    }
+
+    #[inline]
+    fn solve(&self, w: &StanceFactors, r: &[f64; 5]) -> [f64; 5] {
+        let inv_d = 1.0 / w.d;
+        let [ay, ath, by, bth] = w.position;
+        let q0 = r[2] + (ay * r[0] + ath * r[1]) * inv_d;
+        let q1 = r[3] + (by * r[0] + bth * r[1]) * inv_d;
+        let x2 = w.inv[0][0] * q0 + w.inv[0][1] * q1;
+        let x3 = w.inv[1][0] * q0 + w.inv[1][1] * q1;
+        let x0 = (x2 + r[0]) * inv_d;
+        let x1 = (x3 + r[1]) * inv_d;
+        let f = &w.flywheel;
+        let x4 = (r[4] + f[0] * x0 + f[1] * x1 + f[2] * x2 + f[3] * x3) * inv_d;
+        [x0, x1, x2, x3, x4]
+    }
+
     #[inline]
     fn rhs(&self, y: &[f64; 5]) -> [f64; 5] {
         let acc = self.accelerations(y);
@@ -223,6 +279,36 @@ mod tests {
                     j[row][col]
                 );
             }
+        }
+    }
+
+    #[test]
+    fn structured_solve_matches_dense_lu() {
+        use crate::reduced::integrator::DenseLu;
+        let k = constants();
+        let sys = Stance::new(&k, 0.077, 3.0, true);
+        let y = [-3e-5, 0.9, 2e-4, -1.7, 100.0];
+        let j = sys.jacobian(&y);
+        let r = [0.3, -1.2, 7.0, 0.01, -4.0];
+        // d = 1 / (γ h) for steps h from 1 s down to 1e-7 s.
+        for d in [4.0, 1e2, 1e4, 1e7] {
+            let x = sys.solve(&sys.factor(&j, d).expect("regular"), &r);
+            let xd = DenseLu::new(&j, d).expect("regular").solve(&r);
+            // Residuals of (d I − J) x = r, on the scale of the terms summed.
+            let residual = |x: &[f64; 5]| {
+                let mut worst: f64 = 0.0;
+                for i in 0..5 {
+                    let (mut s, mut scale) = (d * x[i] - r[i], (d * x[i]).abs() + r[i].abs());
+                    for c in 0..5 {
+                        s -= j[i][c] * x[c];
+                        scale += (j[i][c] * x[c]).abs();
+                    }
+                    worst = worst.max(s.abs() / scale);
+                }
+                worst
+            };
+            assert!(residual(&x) < 1e-14, "{}", residual(&x));
+            assert!(residual(&xd) < 1e-14);
         }
     }
 
