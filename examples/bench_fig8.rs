@@ -7,6 +7,7 @@
 //! `cargo run --release --example bench_fig8` (add `-- --quick` for one repetition).
 
 use hopsim::prelude::*;
+use hopsim::reduced::integrator::{DormandPrince, Method, Rodas4, Rodas5P};
 use hopsim::reduced::{self, Stats, Stride};
 use hopsim::scene::Integrator;
 use rayon::prelude::*;
@@ -40,23 +41,35 @@ fn scenes(integrator: Integrator, rtol: f64, atol: f64) -> Vec<Scene> {
     out
 }
 
-fn sweep(scenes: &[Scene]) -> Vec<Stride> {
+fn sweep<M: Method<5> + Default>(scenes: &[Scene]) -> Vec<Stride> {
     scenes
         .iter()
-        .map(|s| reduced::stride(s).expect("stride"))
+        .map(|s| reduced::stride_with::<M>(s).expect("stride"))
         .collect()
 }
 
-/// Best wall time of `reps` runs of the sweep, in seconds, and the last results.
-fn time(scenes: &[Scene], reps: usize) -> (f64, Vec<Stride>) {
-    let mut best = f64::INFINITY;
+/// This thread's CPU time in seconds (Linux), which other processes on a shared machine do not
+/// inflate; None elsewhere.
+fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// Best wall time and best CPU time of `reps` runs of the sweep, in seconds, and the last results.
+fn time<M: Method<5> + Default>(scenes: &[Scene], reps: usize) -> (f64, f64, Vec<Stride>) {
+    let (mut wall, mut cpu) = (f64::INFINITY, f64::INFINITY);
     let mut last = Vec::new();
     for _ in 0..reps {
+        let c0 = thread_cpu_s();
         let t0 = Instant::now();
-        last = sweep(scenes);
-        best = best.min(t0.elapsed().as_secs_f64());
+        last = sweep::<M>(scenes);
+        wall = wall.min(t0.elapsed().as_secs_f64());
+        if let (Some(a), Some(b)) = (c0, thread_cpu_s()) {
+            cpu = cpu.min(b - a);
+        }
     }
-    (best, last)
+    (wall, cpu, last)
 }
 
 fn total(strides: &[Stride]) -> Stats {
@@ -84,26 +97,27 @@ fn deviation(a: &[Stride], reference: &[Stride]) -> [f64; 4] {
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let reps = if quick { 1 } else { 20 };
-    let reference = sweep(&scenes(Integrator::DormandPrince, 1e-12, 1e-14));
+    let reference = sweep::<DormandPrince<5>>(&scenes(Integrator::DormandPrince, 1e-12, 1e-14));
     println!("Fig 8 sweep: 600 strides (200 torques 0.01–100 N·m × β 0/15/30°), 5000 rpm,");
     println!("Paper formulation, initial penetration 1e-4 m, rtol 1e-8, atol 1e-10.");
-    println!("Reference for scale: scipy solve_ivp RK45, 5.7 s, 735,840 RHS evaluations.\n");
+    println!("Reference for scale: scipy solve_ivp RK45, 5.7 s, 735,840 RHS evaluations.");
+    println!("Best of {reps} runs; strides/s and x scipy from the wall time; cpu ms");
     println!(
-        "{:<22} {:>10} {:>12} {:>10} {:>9} {:>9} {:>9} {:>8} | max dev. from DP5 at 1e-12/1e-14: stride, speed, range (rel), angle (°)",
-        "method", "wall ms", "strides/s", "RHS", "Jac", "steps", "rejected", "vs scipy"
+        "is this thread's CPU time, which other processes on a shared machine do not inflate.\n"
     );
-    for (name, integ) in [
-        ("Rodas4 (Rosenbrock)", Integrator::Rosenbrock),
-        ("Dormand-Prince 5(4)", Integrator::DormandPrince),
-    ] {
-        let sc = scenes(integ, 1e-8, 1e-10);
-        let (wall, res) = time(&sc, reps);
+    println!(
+        "{:<22} {:>8} {:>8} {:>10} {:>10} {:>9} {:>9} {:>9} {:>8} | max dev. from DP5 at 1e-12/1e-14: stride, speed, range (rel), angle (°)",
+        "method", "wall ms", "cpu ms", "strides/s", "RHS", "Jac", "steps", "rejected", "vs scipy"
+    );
+    let sc = scenes(Integrator::Rosenbrock, 1e-8, 1e-10);
+    let print = |name: &str, (wall, cpu, res): (f64, f64, Vec<Stride>)| {
         let st = total(&res);
         let d = deviation(&res, &reference);
         println!(
-            "{:<22} {:>10.2} {:>12.0} {:>10} {:>9} {:>9} {:>9} {:>7.0}x | {:.1e} {:.1e} {:.1e} {:.1e}",
+            "{:<22} {:>8.2} {:>8.2} {:>10.0} {:>10} {:>9} {:>9} {:>9} {:>7.0}x | {:.1e} {:.1e} {:.1e} {:.1e}",
             name,
             wall * 1e3,
+            cpu * 1e3,
             600.0 / wall,
             st.rhs,
             st.jacobians,
@@ -115,8 +129,10 @@ fn main() {
             d[2],
             d[3]
         );
-    }
-    let sc = scenes(Integrator::Rosenbrock, 1e-8, 1e-10);
+    };
+    print("Rodas5P", time::<Rodas5P<5>>(&sc, reps));
+    print("Rodas4", time::<Rodas4<5>>(&sc, reps));
+    print("Dormand-Prince 5(4)", time::<DormandPrince<5>>(&sc, reps));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()
@@ -126,16 +142,21 @@ fn main() {
         let t0 = Instant::now();
         let n = pool.install(|| {
             sc.par_iter()
-                .map(|s| reduced::stride(s).map(|_| 1usize).unwrap_or(0))
+                .map(|s| {
+                    reduced::stride_with::<Rodas5P<5>>(s)
+                        .map(|_| 1usize)
+                        .unwrap_or(0)
+                })
                 .sum::<usize>()
         });
         assert_eq!(n, 600);
         best = best.min(t0.elapsed().as_secs_f64());
     }
     println!(
-        "{:<22} {:>10.2} {:>12.0}   (rayon, 2 threads, shared machine)",
-        "Rodas4, 2 threads",
+        "{:<22} {:>8.2} {:>8} {:>10.0}   (rayon, 2 threads, shared machine)",
+        "Rodas5P, 2 threads",
         best * 1e3,
+        "",
         600.0 / best
     );
 

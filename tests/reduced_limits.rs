@@ -294,3 +294,52 @@ fn simulate_reports_the_contract() {
     let out = reduced::simulate(&s).expect("run");
     assert!(out.summary.notes.iter().any(|n| n.contains("no landing")));
 }
+
+#[test]
+fn critical_torque_agrees_between_methods() {
+    // τ*: the flywheel stops just at liftoff. The stiff default at default tolerances against
+    // Dormand–Prince at 1e-12 / 1e-14; the liftoff and stop times cross with a slope of about
+    // 8e-3 s per N·m there, so 1e-9 s in the events is 1e-7 N·m in τ*.
+    for beta in [0.0, 15.0, 30.0] {
+        let mut s = base(&[
+            "simulation.formulation=Paper",
+            "simulation.initial_penetration=Some(1.0e-4)",
+        ]);
+        s.environment.slope_deg = beta;
+        let a = reduced::critical_torque(&s).expect("τ*");
+        s.simulation.integrator = hopsim::scene::Integrator::DormandPrince;
+        s.simulation.rtol = 1e-12;
+        s.simulation.atol = 1e-14;
+        let b = reduced::critical_torque(&s).expect("τ*");
+        assert!((a / b - 1.0).abs() < 1e-6, "β {beta}: τ* {a} vs {b}");
+        // Eq 14 at τ* lasts as long as the stride.
+        s.maneuver.brake = Brake::Constant { torque: b * 1.001 };
+        let st = reduced::stride(&s).expect("stride");
+        assert!(st.flywheel_stop_s.is_some());
+        s.maneuver.brake = Brake::Constant { torque: b * 0.999 };
+        assert!(
+            reduced::stride(&s)
+                .expect("stride")
+                .flywheel_stop_s
+                .is_none()
+        );
+    }
+}
+
+#[test]
+fn flywheel_stop_at_the_liftoff_instant_is_a_liftoff() {
+    // At τ* the stop and F_n = 0 coincide to round-off; the stride must end in liftoff there,
+    // not miss it and vault over the tip.
+    let mut s = base(&[
+        "simulation.formulation=Paper",
+        "simulation.initial_penetration=Some(1.0e-4)",
+        "environment.slope_deg=15",
+    ]);
+    let tau = reduced::critical_torque(&s).expect("τ*");
+    for f in [1.0 - 1e-9, 1.0, 1.0 + 1e-9] {
+        s.maneuver.brake = Brake::Constant { torque: tau * f };
+        let st = reduced::stride(&s).expect("stride at τ*");
+        let dt = analytic::brake_duration(&s.params(), tau * f);
+        assert!((st.liftoff_s - dt).abs() < 1e-8, "{} vs {dt}", st.liftoff_s);
+    }
+}

@@ -1,7 +1,7 @@
 //! Adaptive one-step integrators for small autonomous systems y' = f(y) of fixed size N, with
 //! dense output and located events: the explicit Dormand–Prince 5(4) baseline and the stiffly
-//! accurate Rosenbrock method Rodas4 (Hairer & Wanner's RODAS coefficients) for the stiff
-//! contact. Everything lives on the stack: no allocation in a step.
+//! accurate Rosenbrock methods Rodas4 (Hairer & Wanner's RODAS) and Rodas5P (Steinebach)
+//! for the stiff contact. Everything lives on the stack: no allocation in a step.
 
 // Index loops mirror the formulas; coefficients are kept as published.
 #![allow(clippy::needless_range_loop, clippy::excessive_precision)]
@@ -235,71 +235,91 @@ impl<const N: usize> Method<N> for DormandPrince<N> {
     }
 }
 
-/// Rodas4: a stiffly accurate, L-stable Rosenbrock method of order 4 (embedded 3), six stages,
-/// with its third-order dense output. Uses the analytic Jacobian of the system.
-#[derive(Debug, Clone)]
-pub struct Rodas4<const N: usize> {
-    jac: [[f64; N]; N],
-    jac_valid: bool,
-    k: [[f64; N]; 6],
-    y1: [f64; N],
-    y0: [f64; N],
-    h1: [f64; N],
-    h2: [f64; N],
+/// The coefficients of a stiffly accurate Rosenbrock method in Hairer's transformed form:
+/// stage i solves W k_i = f(y_i) + Σ_j (C_ij / h) k_j with W = I / (h γ) − J; the first stages
+/// take y_i = y + Σ_j A_ij k_j, the later ones y_i = y_(i−1) + k_(i−1), and the solution is
+/// y_s + k_s, with k_s the error estimate. The dense output is
+/// (1 − θ) y₀ + θ (y₁ + (1 − θ) (H₁ + θ (H₂ + θ (…)))) with H_r = Σ_j H_rj k_j.
+pub trait Tableau {
+    /// γ, the diagonal.
+    const GAMMA: f64;
+    /// The exponent of the error estimate.
+    const ERROR_ORDER: f64;
+    /// A rows for stages 2, 3, ….
+    const A: &'static [&'static [f64]];
+    /// C / h rows for stages 2, …, s.
+    const C: &'static [&'static [f64]];
+    /// Dense output rows.
+    const H: &'static [&'static [f64]];
 }
 
-impl<const N: usize> Default for Rodas4<N> {
+/// Rodas4 (Hairer & Wanner's RODAS): order 4 (embedded 3), six stages, L-stable, with its
+/// third-order dense output.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Rodas4Tableau;
+
+/// Rodas5P (Steinebach 2023): order 5 (embedded 4), eight stages, L-stable, with a
+/// fourth-order dense output.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Rodas5PTableau;
+
+/// A stiffly accurate Rosenbrock method with the analytic Jacobian of the system and the
+/// system's own factorization of W.
+#[derive(Debug, Clone)]
+pub struct Rosenbrock<T, const N: usize> {
+    jac: [[f64; N]; N],
+    jac_valid: bool,
+    k: [[f64; N]; 8],
+    y0: [f64; N],
+    y1: [f64; N],
+    dense: [[f64; N]; 3],
+    tableau: std::marker::PhantomData<T>,
+}
+
+/// Rodas4 on N states.
+pub type Rodas4<const N: usize> = Rosenbrock<Rodas4Tableau, N>;
+/// Rodas5P on N states.
+pub type Rodas5P<const N: usize> = Rosenbrock<Rodas5PTableau, N>;
+
+impl<T, const N: usize> Default for Rosenbrock<T, N> {
     fn default() -> Self {
-        Rodas4 {
+        Rosenbrock {
             jac: [[0.0; N]; N],
             jac_valid: false,
-            k: [[0.0; N]; 6],
-            y1: [0.0; N],
+            k: [[0.0; N]; 8],
             y0: [0.0; N],
-            h1: [0.0; N],
-            h2: [0.0; N],
+            y1: [0.0; N],
+            dense: [[0.0; N]; 3],
+            tableau: std::marker::PhantomData,
         }
     }
 }
 
-mod ro {
-    pub const GAMMA: f64 = 0.25;
-    /// Stage coefficients a_ij (transformed form), stages 2–5.
-    pub const A: [[f64; 4]; 4] = [
-        [1.544, 0.0, 0.0, 0.0],
-        [0.9466785280815826, 0.2557011698983284, 0.0, 0.0],
-        [
-            3.314825187068521,
-            2.896124015972201,
-            0.9986419139977817,
-            0.0,
-        ],
-        [
+impl Tableau for Rodas4Tableau {
+    const GAMMA: f64 = 0.25;
+    const ERROR_ORDER: f64 = 4.0;
+    const A: &'static [&'static [f64]] = &[
+        &[1.544],
+        &[0.9466785280815826, 0.2557011698983284],
+        &[3.314825187068521, 2.896124015972201, 0.9986419139977817],
+        &[
             1.221224509226641,
             6.019134481288629,
             12.53708332932087,
             -0.6878860361058950,
         ],
     ];
-    /// c_ij / h of the transformed form, stages 2–6.
-    pub const C: [[f64; 5]; 5] = [
-        [-5.6688, 0.0, 0.0, 0.0, 0.0],
-        [-2.430093356833875, -0.2063599157091915, 0.0, 0.0, 0.0],
-        [
-            -0.1073529058151375,
-            -9.594562251023355,
-            -20.47028614809616,
-            0.0,
-            0.0,
-        ],
-        [
+    const C: &'static [&'static [f64]] = &[
+        &[-5.6688],
+        &[-2.430093356833875, -0.2063599157091915],
+        &[-0.1073529058151375, -9.594562251023355, -20.47028614809616],
+        &[
             7.496443313967647,
             -10.24680431464352,
             -33.99990352819905,
             11.70890893206160,
-            0.0,
         ],
-        [
+        &[
             8.083246795921522,
             -7.981132988064893,
             -31.52159432874371,
@@ -307,21 +327,110 @@ mod ro {
             -6.058818238834054,
         ],
     ];
-    /// Dense output coefficients.
-    pub const H: [[f64; 5]; 2] = [
-        [
+    const H: &'static [&'static [f64]] = &[
+        &[
             10.12623508344586,
             -7.487995877610167,
             -34.80091861555747,
             -7.992771707568823,
             1.025137723295662,
         ],
-        [
+        &[
             -0.6762803392801253,
             6.087714651680015,
             16.43084320892478,
             24.76722511418386,
             -6.594389125716872,
+        ],
+    ];
+}
+
+impl Tableau for Rodas5PTableau {
+    const GAMMA: f64 = 0.21193756319429014;
+    const ERROR_ORDER: f64 = 5.0;
+    const A: &'static [&'static [f64]] = &[
+        &[3.0],
+        &[2.849394379747939, 0.45842242204463923],
+        &[-6.954028509809101, 2.489845061869568, -10.358996098473584],
+        &[
+            2.8029986275628964,
+            0.5072464736228206,
+            -0.3988312541770524,
+            -0.04721187230404641,
+        ],
+        &[
+            -7.502846399306121,
+            2.561846144803919,
+            -11.627539656261098,
+            -0.18268767659942256,
+            0.030198172008377946,
+        ],
+    ];
+    const C: &'static [&'static [f64]] = &[
+        &[-14.155112264123755],
+        &[-17.97296035885952, -2.859693295451294],
+        &[147.12150275711716, -1.41221402718213, 71.68940251302358],
+        &[
+            165.43517024871676,
+            -0.4592823456491126,
+            42.90938336958603,
+            -5.961986721573306,
+        ],
+        &[
+            24.854864614690072,
+            -3.0009227002832186,
+            47.4931110020768,
+            5.5814197821558125,
+            -0.6610691825249471,
+        ],
+        &[
+            30.91273214028599,
+            -3.1208243349937974,
+            77.79954646070892,
+            34.28646028294783,
+            -19.097331116725623,
+            -28.087943162872662,
+        ],
+        &[
+            37.80277123390563,
+            -3.2571969029072276,
+            112.26918849496327,
+            66.9347231244047,
+            -40.06618937091002,
+            -54.66780262877968,
+            -9.48861652309627,
+        ],
+    ];
+    const H: &'static [&'static [f64]] = &[
+        &[
+            25.948786856663858,
+            -2.5579724845846235,
+            10.433815404888879,
+            -2.3679251022685204,
+            0.524948541321073,
+            1.1241088310450404,
+            0.4272876194431874,
+            -0.17202221070155493,
+        ],
+        &[
+            -9.91568850695171,
+            -0.9689944594115154,
+            3.0438037242978453,
+            -24.495224566215796,
+            20.176138334709044,
+            15.98066361424651,
+            -6.789040303419874,
+            -6.710236069923372,
+        ],
+        &[
+            11.419903575922262,
+            2.8879645146136994,
+            72.92137995996029,
+            80.12511834622643,
+            -52.072871366152654,
+            -59.78993625266729,
+            -0.15582684282751913,
+            4.883087185713722,
         ],
     ];
 }
@@ -398,8 +507,8 @@ impl<const N: usize> DenseLu<N> {
     }
 }
 
-impl<const N: usize> Method<N> for Rodas4<N> {
-    const ERROR_ORDER: f64 = 4.0;
+impl<T: Tableau, const N: usize> Method<N> for Rosenbrock<T, N> {
+    const ERROR_ORDER: f64 = T::ERROR_ORDER;
 
     fn reset(&mut self) {
         self.jac_valid = false;
@@ -418,61 +527,61 @@ impl<const N: usize> Method<N> for Rodas4<N> {
             stats.jacobians += 1;
             self.jac_valid = true;
         }
-        // W = I / (h γ) − J.
         stats.decompositions += 1;
-        let Some(w) = sys.factor(&self.jac, 1.0 / (h * ro::GAMMA)) else {
+        let Some(w) = sys.factor(&self.jac, 1.0 / (h * T::GAMMA)) else {
             return ([f64::NAN; N], f64::INFINITY);
         };
         let inv_h = 1.0 / h;
         let f0 = sys.rhs(y);
         stats.rhs += 1;
         self.k[0] = sys.solve(&w, &f0);
-        // Stages 2–5: y_i = y + Σ a_ij k_j; W k_i = f(y_i) + Σ (c_ij / h) k_j.
+        let stages = T::C.len() + 1;
         let mut yi = *y;
-        for s in 1..5 {
-            yi = *y;
-            for j in 0..s {
-                axpy(&mut yi, ro::A[s - 1][j], &self.k[j]);
+        for s in 1..stages {
+            if let Some(a) = T::A.get(s - 1) {
+                yi = *y;
+                for (j, aj) in a.iter().enumerate() {
+                    axpy(&mut yi, *aj, &self.k[j]);
+                }
+            } else {
+                let prev = self.k[s - 1];
+                axpy(&mut yi, 1.0, &prev);
             }
             let mut r = sys.rhs(&yi);
             stats.rhs += 1;
-            for j in 0..s {
-                axpy(&mut r, ro::C[s - 1][j] * inv_h, &self.k[j]);
+            for (j, cj) in T::C[s - 1].iter().enumerate() {
+                axpy(&mut r, cj * inv_h, &self.k[j]);
             }
             self.k[s] = sys.solve(&w, &r);
         }
-        // Stiffly accurate: stage 6 at y5 + k5; the solution is y6 + k6, and k6 the error.
-        axpy(&mut yi, 1.0, &self.k[4]);
-        let mut r = sys.rhs(&yi);
-        stats.rhs += 1;
-        for j in 0..5 {
-            axpy(&mut r, ro::C[4][j] * inv_h, &self.k[j]);
-        }
-        self.k[5] = sys.solve(&w, &r);
-        let mut y1 = yi;
-        axpy(&mut y1, 1.0, &self.k[5]);
-        (y1, error_norm(&self.k[5], y, &y1, tol))
+        let err = self.k[stages - 1];
+        axpy(&mut yi, 1.0, &err);
+        (yi, error_norm(&err, y, &yi, tol))
     }
 
     fn accept(&mut self, y0: &[f64; N], y1: &[f64; N], _h: f64) {
         self.y0 = *y0;
         self.y1 = *y1;
-        let mut h1 = [0.0; N];
-        let mut h2 = [0.0; N];
-        for j in 0..5 {
-            axpy(&mut h1, ro::H[0][j], &self.k[j]);
-            axpy(&mut h2, ro::H[1][j], &self.k[j]);
+        for (r, row) in T::H.iter().enumerate() {
+            let mut d = [0.0; N];
+            for (j, hj) in row.iter().enumerate() {
+                axpy(&mut d, *hj, &self.k[j]);
+            }
+            self.dense[r] = d;
         }
-        self.h1 = h1;
-        self.h2 = h2;
         self.jac_valid = false;
     }
 
     fn dense(&self, theta: f64) -> [f64; N] {
         let t1 = 1.0 - theta;
+        let rows = T::H.len();
         let mut y = [0.0; N];
         for i in 0..N {
-            y[i] = t1 * self.y0[i] + theta * (self.y1[i] + t1 * (self.h1[i] + theta * self.h2[i]));
+            let mut inner = self.dense[rows - 1][i];
+            for r in (0..rows - 1).rev() {
+                inner = self.dense[r][i] + theta * inner;
+            }
+            y[i] = t1 * self.y0[i] + theta * (self.y1[i] + t1 * inner);
         }
         y
     }
@@ -869,6 +978,11 @@ mod tests {
     #[test]
     fn rodas4_solves_the_oscillator_and_locates_its_zero() {
         check_oscillator::<Rodas4<2>>();
+    }
+
+    #[test]
+    fn rodas5p_solves_the_oscillator_and_locates_its_zero() {
+        check_oscillator::<Rodas5P<2>>();
     }
 
     #[test]

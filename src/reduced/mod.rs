@@ -15,7 +15,7 @@ use crate::scene::{Brake, ContactLaw, Formulation, Integrator, Params, Scene, St
 use crate::summary::{Event, Launch, Model, RunOutput, Summary, Trajectory};
 use crate::{SimError, scene::radps_to_rpm};
 pub use integrator::Stats;
-use integrator::{Crossing, DormandPrince, EventFn, Method, Outcome, Rodas4, Tolerance};
+use integrator::{Crossing, DormandPrince, EventFn, Method, Outcome, Rodas5P, Tolerance};
 use model::{Constants, S, Stance, TH, VC, W, YC};
 
 /// The end of a stride: the liftoff state and what it cost to compute.
@@ -198,6 +198,18 @@ where
     let mut flywheel_stop_s = None;
     let mut flywheel_stop_state = None;
     let mut braking = setup.p.brake_torque.is_some();
+    let liftoff = |te: f64, ye: [f64; 5], stop: Option<(f64, [f64; 5])>, stats| {
+        let (_, v) = setup.kinematics(&ye);
+        Stride {
+            liftoff_s: te,
+            state: ye,
+            flywheel_stop_s: stop.map(|s| s.0),
+            flywheel_stop_state: stop.map(|s| s.1),
+            velocity: (v[0], v[1]),
+            launch: Launch::from_velocity(v[0], v[1], setup.p.gravity, setup.p.slope),
+            stats,
+        }
+    };
     loop {
         let sys = match setup.p.brake_torque {
             Some(torque) if braking => setup.braking(torque),
@@ -218,17 +230,8 @@ where
                 y: ye,
             } => match index {
                 LIFTOFF => {
-                    let (_, v) = setup.kinematics(&ye);
-                    let launch = Launch::from_velocity(v[0], v[1], setup.p.gravity, setup.p.slope);
-                    return Ok(Stride {
-                        liftoff_s: te,
-                        state: ye,
-                        flywheel_stop_s,
-                        flywheel_stop_state,
-                        velocity: (v[0], v[1]),
-                        launch,
-                        stats: integ.stats,
-                    });
+                    let stop = flywheel_stop_s.zip(flywheel_stop_state);
+                    return Ok(liftoff(te, ye, stop, integ.stats));
                 }
                 SURFACE => {
                     return Err(SimError::NotApplicable(format!(
@@ -251,6 +254,10 @@ where
                     t = te;
                     y = ye;
                     y[S] = 0.0;
+                    // Stop and liftoff at one instant: F_n may already be at zero (round-off).
+                    if -setup.p.stiffness * y[YC] - setup.p.damping * y[VC] <= 0.0 {
+                        return Ok(liftoff(te, y, Some((te, ye)), integ.stats));
+                    }
                 }
                 _ => {
                     debug_assert_eq!(index, FALLBACK);
@@ -266,7 +273,7 @@ where
 
 /// Integrates the stride of a validated scene to liftoff, without building a trajectory.
 ///
-/// Uses `simulation.integrator` (Rodas4 for `Rosenbrock`, or Dormand–Prince 5(4)) at
+/// Uses `simulation.integrator` (Rodas5P for `Rosenbrock`, or Dormand–Prince 5(4)) at
 /// `simulation.rtol` / `atol`; liftoff and the flywheel stop are located to far below 1e-9 s.
 /// Errors: `NotApplicable` for a Hunt–Crossley contact, no flywheel speed, no initial
 /// penetration, or a stride that ends without liftoff (the spike reaches the surface normal,
@@ -274,24 +281,37 @@ where
 pub fn stride(scene: &Scene) -> Result<Stride, SimError> {
     let setup = Setup::new(scene)?;
     match scene.simulation.integrator {
-        Integrator::Rosenbrock => run::<Rodas4<5>, _>(&setup, |_, _, _| {}),
+        Integrator::Rosenbrock => run::<Rodas5P<5>, _>(&setup, |_, _, _| {}),
         Integrator::DormandPrince => run::<DormandPrince<5>, _>(&setup, |_, _, _| {}),
     }
+}
+
+/// [`stride`] with an integration method chosen in code (e.g. [`integrator::Rodas4`],
+/// [`integrator::Rodas5P`], [`integrator::DormandPrince`]), whatever `simulation.integrator` says.
+pub fn stride_with<M: Method<5> + Default>(scene: &Scene) -> Result<Stride, SimError> {
+    run::<M, _>(&Setup::new(scene)?, |_, _, _| {})
 }
 
 /// The brake torque τ* (N·m) at which the flywheel stops exactly at liftoff: above it the brake
 /// ends during the stance, below it the hop leaves with the flywheel still turning.
 ///
-/// Bisection on log τ̄ between 2 τ_min (Eq 6) and 10⁴ N·m, to 1e-9 relative; the scene's brake
-/// torque is replaced.
+/// Bisection on log τ̄ up to 10⁴ N·m, to 1e-9 relative; the lower end starts at 2 τ_min (Eq 6)
+/// and doubles while the stride ends without liftoff there. The scene's brake torque is replaced.
 pub fn critical_torque(scene: &Scene) -> Result<f64, SimError> {
     let mut s = scene.clone();
     let mut stops_first = |torque: f64| -> Result<bool, SimError> {
         s.maneuver.brake = Brake::Constant { torque };
         Ok(stride(&s)?.flywheel_stop_s.is_some())
     };
-    let (mut lo, mut hi) = (2.0 * analytic::tipping_torque(&scene.params()), 1.0e4);
-    if stops_first(lo)? || !stops_first(hi)? {
+    let (mut lo, hi) = (2.0 * analytic::tipping_torque(&scene.params()), 1.0e4);
+    let low_end = loop {
+        match stops_first(lo) {
+            Err(SimError::NotApplicable(_)) if lo < hi => lo *= 2.0,
+            other => break other?,
+        }
+    };
+    let mut hi = hi;
+    if low_end || !stops_first(hi)? {
         return Err(SimError::NotApplicable(format!(
             "τ* is not between {lo:.3e} and {hi:.1e} N·m"
         )));
@@ -361,7 +381,7 @@ pub fn simulate(scene: &Scene) -> Result<RunOutput, SimError> {
         next += 1;
     };
     let st = match scene.simulation.integrator {
-        Integrator::Rosenbrock => run::<Rodas4<5>, _>(&setup, observe)?,
+        Integrator::Rosenbrock => run::<Rodas5P<5>, _>(&setup, observe)?,
         Integrator::DormandPrince => run::<DormandPrince<5>, _>(&setup, observe)?,
     };
     traj.rows.push(row(st.liftoff_s, &st.state));
