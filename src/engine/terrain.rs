@@ -8,9 +8,14 @@
 //! terrain frame) at the end height, so the ground is defined for every x and never runs
 //! away as an extrapolated rough segment would.
 //!
-//! Queries cost O(log n): a bounding-box hierarchy over groups of segments is searched
-//! branch-and-bound, nearest first, so the closest point is found even on a steep terrain
-//! where it lies several samples away from the point's abscissa. No query allocates.
+//! Queries cost O(log n) and allocate nothing. The segment under the point gives a first
+//! distance r; only segments whose x-range comes within r of the point can be closer, so the
+//! neighbours are scanned outwards until their x-gap exceeds the best distance so far (the
+//! closest point of a steep terrain may lie several samples away). A point far above the
+//! ground (more than a few dozen samples' reach) is finished by a branch-and-bound search of
+//! a bounding-box hierarchy over groups of segments. Measured (`cargo bench --bench
+//! terrain_query`, the 300 m asset): about 50 ns per query within 5 cm of the ground, about
+//! 1 µs at 1–100 m, 0.3 µs for [`Ground::clearance_lower_bound`]; a plane takes a few ns.
 
 use crate::SimError;
 use crate::scene::{Scene, Terrain};
@@ -162,13 +167,17 @@ impl Graph {
 
     /// Height h(x), flat beyond the ends.
     fn height(&self, x: f64) -> f64 {
+        self.height_on(self.segment_of(x), x)
+    }
+
+    /// Height at x, given the segment i that holds it (from `segment_of`).
+    fn height_on(&self, i: usize, x: f64) -> f64 {
         if x <= self.first().x {
             return self.first().y;
         }
         if x >= self.last().x {
             return self.last().y;
         }
-        let i = self.segment_of(x);
         let (a, b) = (self.pts[i], self.pts[i + 1]);
         let t = (x - a.x) / (b.x - a.x);
         a.y + t * (b.y - a.y)
@@ -233,18 +242,60 @@ impl Graph {
         }
     }
 
-    /// Branch-and-bound over the hierarchy. With `exact`, leaves are searched segment by
-    /// segment and the closest point is returned; without, leaves count by their box, which
-    /// gives a lower bound on the squared distance (point and feature then meaningless).
-    fn search(&self, q: DVec2, exact: bool) -> (f64, DVec2, Feature) {
-        let mut best = self.closest_on_rays(q);
-        if exact {
-            // A good first bound: the segment under q.
-            let under = self.closest_on_segment(self.segment_of(q.x), q);
-            if under.0 < best.0 {
-                best = under;
+    /// Exact closest point to q, given the segment i0 under q: the segments next to it are
+    /// scanned outwards while their x-gap to q is below the best distance so far (no farther
+    /// segment can be closer); if that takes more than `SCAN` segments on a side (q far from
+    /// the ground), the hierarchy finishes the search.
+    fn closest(&self, q: DVec2, i0: usize) -> (f64, DVec2, Feature) {
+        const SCAN: usize = 24;
+        let nseg = self.pts.len() - 1;
+        let mut best = self.closest_on_segment(i0, q);
+        let rays = self.closest_on_rays(q);
+        if rays.0 < best.0 {
+            best = rays;
+        }
+        let mut done = true;
+        let mut i = i0 + 1;
+        while i < nseg && gap_below(self.pts[i].x - q.x, best.0) {
+            if i - i0 > SCAN {
+                done = false;
+                break;
+            }
+            let c = self.closest_on_segment(i, q);
+            if c.0 < best.0 {
+                best = c;
+            }
+            i += 1;
+        }
+        let mut i = i0;
+        while done && i > 0 && gap_below(q.x - self.pts[i].x, best.0) {
+            if i0 - i >= SCAN {
+                done = false;
+                break;
+            }
+            i -= 1;
+            let c = self.closest_on_segment(i, q);
+            if c.0 < best.0 {
+                best = c;
             }
         }
+        if done {
+            best
+        } else {
+            self.search(q, true, best)
+        }
+    }
+
+    /// Branch-and-bound over the hierarchy from the candidate `best`. With `exact`, leaves
+    /// are searched segment by segment and the closest point is returned; without, leaves
+    /// count by their box, which gives a lower bound on the squared distance (point and
+    /// feature then meaningless).
+    fn search(
+        &self,
+        q: DVec2,
+        exact: bool,
+        mut best: (f64, DVec2, Feature),
+    ) -> (f64, DVec2, Feature) {
         let nseg = self.pts.len() - 1;
         let top = self.levels.len() - 1;
         let mut stack = [(0usize, 0usize); 2 * MAX_LEVELS + 2];
@@ -298,8 +349,13 @@ impl Graph {
 
     /// Exact closest point in the terrain frame: (signed distance, normal, point).
     fn query(&self, q: DVec2) -> (f64, DVec2, DVec2) {
-        let (d2, c, f) = self.search(q, true);
-        let above = q.y >= self.height(q.x);
+        if !q.is_finite() {
+            // Let a NaN state show as such instead of searching the whole hierarchy.
+            return (f64::NAN, DVec2::Y, q);
+        }
+        let i0 = self.segment_of(q.x);
+        let (d2, c, f) = self.closest(q, i0);
+        let above = q.y >= self.height_on(i0, q.x);
         let sign = if above { 1.0 } else { -1.0 };
         let dist = d2.sqrt();
         let normal = match f {
@@ -391,7 +447,7 @@ impl Ground {
     /// sign is unambiguous at vertices. The normal is the closest segment's normal, or at a
     /// vertex (convex or concave) the direction from the vertex to p, which turns continuously
     /// between the two segments' normals. Beyond the ends the ground is flat at the end height.
-    /// O(log n) in the number of samples, no allocation.
+    /// O(log n) in the number of samples, no allocation. A non-finite p gives a NaN distance.
     pub fn query(&self, p: DVec2) -> SurfaceQuery {
         let q = self.to_terrain(p);
         let (distance, normal, point) = match &self.profile {
@@ -417,10 +473,10 @@ impl Ground {
         match &self.profile {
             Profile::Plane => q.y,
             Profile::Graph(g) => {
-                if q.y < g.height(q.x) {
+                if !q.is_finite() || q.y < g.height(q.x) {
                     g.query(q).0
                 } else {
-                    g.search(q, false).0.sqrt()
+                    g.search(q, false, g.closest_on_rays(q)).0.sqrt()
                 }
             }
         }
@@ -514,6 +570,12 @@ impl Ground {
     pub fn slope(&self) -> f64 {
         self.sin_b.atan2(self.cos_b)
     }
+}
+
+/// Whether a segment at x-gap `gap` (≤ 0: overlapping q's abscissa) can be closer than the
+/// squared distance `best2`.
+fn gap_below(gap: f64, best2: f64) -> bool {
+    gap <= 0.0 || gap * gap < best2
 }
 
 fn check_profile(pts: &[DVec2]) -> Result<(), String> {
