@@ -74,6 +74,19 @@ pub fn write_trajectory_svg(
         })
 }
 
+/// [`write_trajectory_svg`] with the scene's own ground and the engine's origin: the surface
+/// point at terrain abscissa `environment.start_x`, where the engine stands the forward stance
+/// tip.
+pub fn write_scene_trajectory_svg(
+    path: &Path,
+    scene: &Scene,
+    traj: &Trajectory,
+) -> Result<(), Error> {
+    let ground = Ground::from_scene(scene)?;
+    let (origin, _) = ground.surface_at(scene.environment.start_x);
+    write_trajectory_svg(path, scene, traj, &ground, origin)
+}
+
 /// The SVG text that [`write_trajectory_svg`] writes.
 pub fn trajectory_svg(
     scene: &Scene,
