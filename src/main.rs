@@ -214,7 +214,7 @@ fn default_out(file: &Path) -> PathBuf {
     Path::new("out").join(stem.unwrap_or_else(|| "sweep".into()))
 }
 
-fn write_run(dir: &Path, _scene: &Scene, run: &RunOutput) -> Result<()> {
-    output::write_run(dir, run).with_context(|| format!("writing to {}", dir.display()))?;
+fn write_run(dir: &Path, scene: &Scene, run: &RunOutput) -> Result<()> {
+    output::write_run(dir, scene, run).with_context(|| format!("writing to {}", dir.display()))?;
     Ok(())
 }

@@ -75,9 +75,14 @@ pub fn write_sweep(
     Ok(files.into_iter().map(|(p, _)| p).collect())
 }
 
-/// Writes one run into `dir` (created if missing): `summary.json`, `events.csv`, and for the
-/// models that have one, `trajectory.csv`. Every file is rendered before the first is written.
-pub fn write_run(dir: &Path, run: &crate::RunOutput) -> Result<Vec<PathBuf>, Error> {
+/// Writes one run of `scene` into `dir` (created if missing): `summary.json`, `events.csv`,
+/// and for the models that have a trajectory, `trajectory.csv` and `trajectory.svg` (the
+/// path over the scene's ground). Every file is rendered before the first is written.
+pub fn write_run(
+    dir: &Path,
+    scene: &crate::scene::Scene,
+    run: &crate::RunOutput,
+) -> Result<Vec<PathBuf>, Error> {
     let mut files = vec![
         (
             dir.join("summary.json"),
@@ -90,6 +95,10 @@ pub fn write_run(dir: &Path, run: &crate::RunOutput) -> Result<Vec<PathBuf>, Err
             dir.join("trajectory.csv"),
             csv::trajectory_csv(&run.trajectory)?,
         ));
+        let ground = crate::engine::Ground::from_scene(scene)?;
+        let (origin, _) = ground.surface_at(scene.environment.start_x);
+        let svg = trajectory_svg::trajectory_svg(scene, &run.trajectory, &ground, origin)?;
+        files.push((dir.join("trajectory.svg"), svg.into_bytes()));
     }
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     for (path, bytes) in &files {

@@ -43,12 +43,14 @@ pub fn compare(scene: &Scene) -> Result<Comparison, Error> {
         });
     }
     let engine = super::run(scene, Model::Engine)?;
+    let formulations = [formulation, formulation, Formulation::Coupled];
     let assumptions = columns
         .iter()
-        .map(|c| {
+        .zip(formulations)
+        .map(|(c, f)| {
             (
                 c.label.clone(),
-                differences(scene, &c.run.summary, &engine.summary),
+                differences(scene, f, &c.run.summary, &engine.summary),
             )
         })
         .collect();
@@ -63,7 +65,12 @@ pub fn compare(scene: &Scene) -> Result<Comparison, Error> {
 }
 
 /// What a model assumes that the engine does not, in the scene's numbers.
-fn differences(scene: &Scene, model: &Summary, engine: &Summary) -> Vec<String> {
+fn differences(
+    scene: &Scene,
+    formulation: Formulation,
+    model: &Summary,
+    engine: &Summary,
+) -> Vec<String> {
     let p = scene.params();
     let mut out = Vec::new();
     let slipped = engine.stance_slipped.unwrap_or(false);
@@ -104,7 +111,7 @@ fn differences(scene: &Scene, model: &Summary, engine: &Summary) -> Vec<String> 
         Model::Reduced => {
             out.push(pin);
             out.push(single);
-            if scene.simulation.formulation == Formulation::Paper {
+            if formulation == Formulation::Paper {
                 out.push(
                     "paper vs coupled formulation: I_p throughout and the brake acts for Δt; the \
                      engine's platform and flywheel are separate bodies"
@@ -150,7 +157,12 @@ impl Comparison {
     /// engine in percent (degrees for the hop angle), then the assumptions.
     pub fn to_table(&self) -> String {
         let mut out = String::new();
-        let w = 16;
+        let w = 2 + self
+            .columns
+            .iter()
+            .map(|c| c.label.chars().count())
+            .max()
+            .unwrap_or(0);
         let _ = write!(out, "{:<30}", "");
         for c in &self.columns {
             let _ = write!(out, "{:>w$}", c.label);
