@@ -39,6 +39,8 @@ const GROUND_FILL: RGBColor = RGBColor(215, 205, 190);
 const GROUND_EDGE: RGBColor = RGBColor(120, 100, 80);
 const PATH: RGBColor = RGBColor(30, 90, 180);
 const BODY: RGBColor = RGBColor(200, 60, 40);
+/// The body after the deepest point of the landing impact.
+const REBOUND: RGBColor = RGBColor(20, 130, 110);
 
 /// Writes the SVG of `traj` (a run of `scene` on `ground`) to `path`, through a temporary file
 /// renamed into place, so a failure leaves no half-written file.
@@ -247,14 +249,20 @@ fn render(
             &[],
             &markers,
             2400,
+            usize::MAX,
         )?;
 
         // The zooms, at true scale.
+        let clearance: Vec<f64> = path
+            .pos
+            .iter()
+            .map(|&p| ground.query(origin + p).distance)
+            .collect();
         let (w, h) = plot_px(WIDTH / 2, HEIGHT - TOP_HEIGHT);
         let half = DVec2::new(ZOOM_HALF_WIDTH * l, ZOOM_HALF_WIDTH * l * h / w);
         let launch_centre = p0 + DVec2::new(1.5 * l, 1.5 * l);
         let launch = Window::equal_scale(launch_centre - half, launch_centre + half, w, h);
-        let bodies = body_frames(&path, launch, l);
+        let (bodies, _) = body_frames(&path, launch, l, &clearance);
         draw_panel(
             &left,
             "Stride and launch, true scale",
@@ -266,9 +274,10 @@ fn render(
             &bodies,
             &[],
             usize::MAX,
+            usize::MAX,
         )?;
 
-        let (centre, title) = match landing_index(&path, ground, origin, l) {
+        let (centre, title) = match landing_index(&path, &clearance, l) {
             // The descent comes in from the upper left: keep the ground low in the window.
             Some(i) => (
                 path.pos[i] + DVec2::new(1.0 * l, 1.5 * l),
@@ -280,7 +289,8 @@ fn render(
             ),
         };
         let landing = Window::equal_scale(centre - half, centre + half, w, h);
-        let bodies = body_frames(&path, landing, l);
+        let (bodies, deepest) = body_frames(&path, landing, l, &clearance);
+        let title = format!("{title} (red: to the deepest point, green: after)");
         draw_panel(
             &right,
             &title,
@@ -292,6 +302,7 @@ fn render(
             &bodies,
             &[],
             usize::MAX,
+            deepest.map_or(usize::MAX, |i| i + 1),
         )?;
         root.present().map_err(|e| e.to_string())?;
     }
@@ -332,34 +343,45 @@ fn time_markers(t: &[f64], step: f64) -> Vec<usize> {
 }
 
 /// The first row after the centre of mass has been clear of the ground by 2 l where it comes
-/// back within 1.1 l of it: the first touchdown, give or take a row.
-fn landing_index(path: &Path2, ground: &Ground, origin: DVec2, l: f64) -> Option<usize> {
-    let clearance = |p: DVec2| ground.query(origin + p).distance;
-    let lift = path.pos.iter().position(|&p| clearance(p) > 2.0 * l)?;
-    (lift..path.pos.len()).find(|&i| clearance(path.pos[i]) < 1.1 * l)
+/// back within 1.1 l of it (`clearance`: the centre's distance to the ground per row): the
+/// first touchdown, give or take a row.
+fn landing_index(path: &Path2, clearance: &[f64], l: f64) -> Option<usize> {
+    let lift = clearance.iter().position(|&c| c > 2.0 * l)?;
+    (lift..path.pos.len()).find(|&i| clearance[i] < 1.1 * l)
 }
 
 /// Rows to draw the body at, wholly inside `window`: the first, then one whenever the centre
-/// has moved by 1.1 l (the disks just apart), and the last; at most 40.
-fn body_frames(path: &Path2, window: Window, l: f64) -> Vec<usize> {
+/// has moved by 1.1 l (the disks just apart), the last, and the row where the centre comes
+/// closest to the ground (the deepest point of an impact, also returned); at most 40.
+fn body_frames(
+    path: &Path2,
+    window: Window,
+    l: f64,
+    clearance: &[f64],
+) -> (Vec<usize>, Option<usize>) {
     let mut out: Vec<usize> = Vec::new();
     let mut last_inside = None;
+    let mut lowest: Option<usize> = None;
     for i in 0..path.pos.len() {
         if !window.contains(path.pos[i], -l) {
             continue;
         }
         last_inside = Some(i);
+        if lowest.is_none_or(|j| clearance[i] < clearance[j]) {
+            lowest = Some(i);
+        }
         let draw = out
             .last()
             .is_none_or(|&j| (path.pos[i] - path.pos[j]).length() >= 1.1 * l);
-        if draw && out.len() < 39 {
+        if draw && out.len() < 38 {
             out.push(i);
         }
     }
-    if let Some(i) = last_inside.filter(|i| out.last() != Some(i)) {
-        out.push(i);
-    }
-    out
+    out.extend(last_inside);
+    out.extend(lowest);
+    out.sort_unstable();
+    out.dedup();
+    (out, lowest)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -374,6 +396,7 @@ fn draw_panel(
     bodies: &[usize],
     markers: &[usize],
     max_outline: usize,
+    rebound_from: usize,
 ) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<std::io::Error>| e.to_string();
     let mut chart = ChartBuilder::on(area)
@@ -435,7 +458,8 @@ fn draw_panel(
         .map_err(err)?;
 
     for &i in bodies {
-        draw_body(&mut chart, body, path.pos[i], path.angle[i]).map_err(err)?;
+        let colour = if i >= rebound_from { REBOUND } else { BODY };
+        draw_body(&mut chart, body, path.pos[i], path.angle[i], colour).map_err(err)?;
     }
     for &i in markers {
         let p = path.pos[i];
@@ -476,6 +500,7 @@ fn draw_body(
     body: &Body,
     c: DVec2,
     angle: f64,
+    colour: RGBColor,
 ) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
     let psi = body.attitude0 + angle;
     // The disk as a polygon: a Circle's radius is in pixels, not metres.
@@ -486,17 +511,20 @@ fn draw_body(
             (c.x + r * a.cos(), c.y + r * a.sin())
         })
         .collect();
-    chart.draw_series(std::iter::once(Polygon::new(disk.clone(), BODY.mix(0.12))))?;
+    chart.draw_series(std::iter::once(Polygon::new(
+        disk.clone(),
+        colour.mix(0.12),
+    )))?;
     let mut ring = disk;
     ring.push(ring[0]);
-    chart.draw_series(std::iter::once(PathElement::new(ring, BODY.mix(0.8))))?;
+    chart.draw_series(std::iter::once(PathElement::new(ring, colour.mix(0.8))))?;
     for &s in &body.spikes {
         // Down axis (0, −1) turned by s, then by the attitude ψ.
         let a = psi + s;
         let tip = c + DVec2::new(a.sin(), -a.cos()) * body.l;
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(c.x, c.y), (tip.x, tip.y)],
-            BODY.stroke_width(2),
+            colour.stroke_width(2),
         )))?;
     }
     Ok(())
