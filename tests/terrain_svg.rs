@@ -183,3 +183,26 @@ fn bad_trajectory_is_an_output_error_and_writes_nothing() {
     assert!(matches!(err, Error::Output { .. }), "{err}");
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// A run that never leaves the ground (one row, or a build-up with negative times and no
+/// flight) still gives a picture: the second zoom then shows the end of the run.
+#[test]
+fn runs_without_a_flight_render() {
+    let scene = load("landing_heightfield.ron");
+    let ground = Ground::from_scene(&scene).unwrap();
+    let (origin, _) = ground.surface_at(scene.environment.start_x);
+    let full = ballistic(&scene, 0.3, 45.0);
+    let mut one = Trajectory::new(&[]);
+    one.rows.push(full.rows[0].clone());
+    let mut build_up = Trajectory::new(&[]);
+    for k in 0..500 {
+        let mut row = full.rows[0].clone();
+        row[0] = -330.0 + k as f64;
+        build_up.rows.push(row);
+    }
+    for traj in [one, build_up] {
+        let svg = trajectory_svg(&scene, &traj, &ground, origin).unwrap();
+        check_svg(&svg);
+        assert!(svg.contains("End of the run"));
+    }
+}
