@@ -315,7 +315,7 @@ fn critical_torque_agrees_between_methods() {
         // Eq 14 at τ* lasts as long as the stride.
         s.maneuver.brake = Brake::Constant { torque: b * 1.001 };
         let st = reduced::stride(&s).expect("stride");
-        assert!(st.flywheel_stop_s.is_some());
+        assert!(st.flywheel_stop_s.is_some(), "β {beta}: τ* {b}, {st:?}");
         s.maneuver.brake = Brake::Constant { torque: b * 0.999 };
         assert!(
             reduced::stride(&s)

@@ -16,6 +16,10 @@ pub trait System<const N: usize> {
     fn rhs(&self, y: &[f64; N]) -> [f64; N];
     /// The Jacobian ∂f/∂y, row i = ∂f_i/∂y (only the implicit methods call it).
     fn jacobian(&self, y: &[f64; N]) -> [[f64; N]; N];
+    /// f(y) and ∂f/∂y together (a system may share their work).
+    fn rhs_jacobian(&self, y: &[f64; N]) -> ([f64; N], [[f64; N]; N]) {
+        (self.rhs(y), self.jacobian(y))
+    }
     /// Factors W = d I − J, or None when it is singular. [`DenseLu`] does it for any system;
     /// a system may exploit its structure.
     fn factor(&self, jac: &[[f64; N]; N], d: f64) -> Option<Self::Factors>;
@@ -73,8 +77,10 @@ pub trait Method<const N: usize> {
         tol: &Tolerance,
         stats: &mut Stats,
     ) -> ([f64; N], f64);
-    /// Marks the last attempt accepted and prepares its dense output.
+    /// Marks the last attempt accepted.
     fn accept(&mut self, y0: &[f64; N], y1: &[f64; N], h: f64);
+    /// Prepares the dense output of the accepted step (before `dense`, before the next attempt).
+    fn build_dense(&mut self);
     /// The state at fraction `theta` ∈ [0, 1] of the last accepted step.
     fn dense(&self, theta: f64) -> [f64; N];
 }
@@ -100,6 +106,9 @@ fn error_norm<const N: usize>(e: &[f64; N], y0: &[f64; N], y1: &[f64; N], tol: &
 pub struct DormandPrince<const N: usize> {
     k: [[f64; N]; 7],
     first_valid: bool,
+    /// The last stage becomes the next first stage at the next attempt (FSAL).
+    fsal_pending: bool,
+    step: ([f64; N], [f64; N], f64),
     cont: [[f64; N]; 5],
 }
 
@@ -108,6 +117,8 @@ impl<const N: usize> Default for DormandPrince<N> {
         DormandPrince {
             k: [[0.0; N]; 7],
             first_valid: false,
+            fsal_pending: false,
+            step: ([0.0; N], [0.0; N], 0.0),
             cont: [[0.0; N]; 5],
         }
     }
@@ -170,6 +181,7 @@ impl<const N: usize> Method<N> for DormandPrince<N> {
 
     fn reset(&mut self) {
         self.first_valid = false;
+        self.fsal_pending = false;
     }
 
     fn attempt<S: System<N>>(
@@ -180,7 +192,10 @@ impl<const N: usize> Method<N> for DormandPrince<N> {
         tol: &Tolerance,
         stats: &mut Stats,
     ) -> ([f64; N], f64) {
-        if !self.first_valid {
+        if self.fsal_pending {
+            self.k[0] = self.k[6];
+            self.fsal_pending = false;
+        } else if !self.first_valid {
             self.k[0] = sys.rhs(y);
             stats.rhs += 1;
             self.first_valid = true;
@@ -207,6 +222,12 @@ impl<const N: usize> Method<N> for DormandPrince<N> {
     }
 
     fn accept(&mut self, y0: &[f64; N], y1: &[f64; N], h: f64) {
+        self.step = (*y0, *y1, h);
+        self.fsal_pending = true;
+    }
+
+    fn build_dense(&mut self) {
+        let (y0, y1, h) = (&self.step.0, &self.step.1, self.step.2);
         let k = &self.k;
         for i in 0..N {
             let dy = y1[i] - y0[i];
@@ -221,7 +242,6 @@ impl<const N: usize> Method<N> for DormandPrince<N> {
             }
             self.cont[4][i] = h * d;
         }
-        self.k[0] = self.k[6];
     }
 
     fn dense(&self, theta: f64) -> [f64; N] {
@@ -245,12 +265,29 @@ pub trait Tableau {
     const GAMMA: f64;
     /// The exponent of the error estimate.
     const ERROR_ORDER: f64;
-    /// A rows for stages 2, 3, ….
-    const A: &'static [&'static [f64]];
-    /// C / h rows for stages 2, …, s.
-    const C: &'static [&'static [f64]];
-    /// Dense output rows.
-    const H: &'static [&'static [f64]];
+    /// The number of stages s (at most 8).
+    const STAGES: usize;
+    /// The number of stages after the first that use A (the others add the previous k).
+    const A_ROWS: usize;
+    /// The number of dense output rows (at most 3).
+    const H_ROWS: usize;
+    /// A rows for stages 2, 3, … (zero-padded).
+    const A: [[f64; 7]; 7];
+    /// C / h rows for stages 2, …, s (zero-padded).
+    const C: [[f64; 7]; 7];
+    /// Dense output rows (zero-padded).
+    const H: [[f64; 8]; 3];
+}
+
+/// Pads a coefficient row to a fixed length.
+const fn pad<const M: usize>(row: &[f64]) -> [f64; M] {
+    let mut out = [0.0; M];
+    let mut i = 0;
+    while i < row.len() {
+        out[i] = row[i];
+        i += 1;
+    }
+    out
 }
 
 /// Rodas4 (Hairer & Wanner's RODAS): order 4 (embedded 3), six stages, L-stable, with its
@@ -267,6 +304,7 @@ pub struct Rodas5PTableau;
 /// system's own factorization of W.
 #[derive(Debug, Clone)]
 pub struct Rosenbrock<T, const N: usize> {
+    f0: [f64; N],
     jac: [[f64; N]; N],
     jac_valid: bool,
     k: [[f64; N]; 8],
@@ -284,6 +322,7 @@ pub type Rodas5P<const N: usize> = Rosenbrock<Rodas5PTableau, N>;
 impl<T, const N: usize> Default for Rosenbrock<T, N> {
     fn default() -> Self {
         Rosenbrock {
+            f0: [0.0; N],
             jac: [[0.0; N]; N],
             jac_valid: false,
             k: [[0.0; N]; 8],
@@ -298,100 +337,114 @@ impl<T, const N: usize> Default for Rosenbrock<T, N> {
 impl Tableau for Rodas4Tableau {
     const GAMMA: f64 = 0.25;
     const ERROR_ORDER: f64 = 4.0;
-    const A: &'static [&'static [f64]] = &[
-        &[1.544],
-        &[0.9466785280815826, 0.2557011698983284],
-        &[3.314825187068521, 2.896124015972201, 0.9986419139977817],
-        &[
+    const STAGES: usize = 6;
+    const A_ROWS: usize = 4;
+    const H_ROWS: usize = 2;
+    const A: [[f64; 7]; 7] = [
+        pad(&[1.544]),
+        pad(&[0.9466785280815826, 0.2557011698983284]),
+        pad(&[3.314825187068521, 2.896124015972201, 0.9986419139977817]),
+        pad(&[
             1.221224509226641,
             6.019134481288629,
             12.53708332932087,
             -0.6878860361058950,
-        ],
+        ]),
+        [0.0; 7],
+        [0.0; 7],
+        [0.0; 7],
     ];
-    const C: &'static [&'static [f64]] = &[
-        &[-5.6688],
-        &[-2.430093356833875, -0.2063599157091915],
-        &[-0.1073529058151375, -9.594562251023355, -20.47028614809616],
-        &[
+    const C: [[f64; 7]; 7] = [
+        pad(&[-5.6688]),
+        pad(&[-2.430093356833875, -0.2063599157091915]),
+        pad(&[-0.1073529058151375, -9.594562251023355, -20.47028614809616]),
+        pad(&[
             7.496443313967647,
             -10.24680431464352,
             -33.99990352819905,
             11.70890893206160,
-        ],
-        &[
+        ]),
+        pad(&[
             8.083246795921522,
             -7.981132988064893,
             -31.52159432874371,
             16.31930543123136,
             -6.058818238834054,
-        ],
+        ]),
+        [0.0; 7],
+        [0.0; 7],
     ];
-    const H: &'static [&'static [f64]] = &[
-        &[
+    const H: [[f64; 8]; 3] = [
+        pad(&[
             10.12623508344586,
             -7.487995877610167,
             -34.80091861555747,
             -7.992771707568823,
             1.025137723295662,
-        ],
-        &[
+        ]),
+        pad(&[
             -0.6762803392801253,
             6.087714651680015,
             16.43084320892478,
             24.76722511418386,
             -6.594389125716872,
-        ],
+        ]),
+        [0.0; 8],
     ];
 }
 
 impl Tableau for Rodas5PTableau {
     const GAMMA: f64 = 0.21193756319429014;
     const ERROR_ORDER: f64 = 5.0;
-    const A: &'static [&'static [f64]] = &[
-        &[3.0],
-        &[2.849394379747939, 0.45842242204463923],
-        &[-6.954028509809101, 2.489845061869568, -10.358996098473584],
-        &[
+    const STAGES: usize = 8;
+    const A_ROWS: usize = 5;
+    const H_ROWS: usize = 3;
+    const A: [[f64; 7]; 7] = [
+        pad(&[3.0]),
+        pad(&[2.849394379747939, 0.45842242204463923]),
+        pad(&[-6.954028509809101, 2.489845061869568, -10.358996098473584]),
+        pad(&[
             2.8029986275628964,
             0.5072464736228206,
             -0.3988312541770524,
             -0.04721187230404641,
-        ],
-        &[
+        ]),
+        pad(&[
             -7.502846399306121,
             2.561846144803919,
             -11.627539656261098,
             -0.18268767659942256,
             0.030198172008377946,
-        ],
+        ]),
+        [0.0; 7],
+        [0.0; 7],
     ];
-    const C: &'static [&'static [f64]] = &[
-        &[-14.155112264123755],
-        &[-17.97296035885952, -2.859693295451294],
-        &[147.12150275711716, -1.41221402718213, 71.68940251302358],
-        &[
+    const C: [[f64; 7]; 7] = [
+        pad(&[-14.155112264123755]),
+        pad(&[-17.97296035885952, -2.859693295451294]),
+        pad(&[147.12150275711716, -1.41221402718213, 71.68940251302358]),
+        pad(&[
             165.43517024871676,
             -0.4592823456491126,
             42.90938336958603,
             -5.961986721573306,
-        ],
-        &[
+        ]),
+        pad(&[
             24.854864614690072,
             -3.0009227002832186,
             47.4931110020768,
             5.5814197821558125,
             -0.6610691825249471,
-        ],
-        &[
+        ]),
+        pad(&[
             30.91273214028599,
             -3.1208243349937974,
             77.79954646070892,
             34.28646028294783,
             -19.097331116725623,
             -28.087943162872662,
-        ],
-        &[
+        ]),
+        pad(&[
             37.80277123390563,
             -3.2571969029072276,
             112.26918849496327,
@@ -399,10 +452,10 @@ impl Tableau for Rodas5PTableau {
             -40.06618937091002,
             -54.66780262877968,
             -9.48861652309627,
-        ],
+        ]),
     ];
-    const H: &'static [&'static [f64]] = &[
-        &[
+    const H: [[f64; 8]; 3] = [
+        pad(&[
             25.948786856663858,
             -2.5579724845846235,
             10.433815404888879,
@@ -411,8 +464,8 @@ impl Tableau for Rodas5PTableau {
             1.1241088310450404,
             0.4272876194431874,
             -0.17202221070155493,
-        ],
-        &[
+        ]),
+        pad(&[
             -9.91568850695171,
             -0.9689944594115154,
             3.0438037242978453,
@@ -421,8 +474,8 @@ impl Tableau for Rodas5PTableau {
             15.98066361424651,
             -6.789040303419874,
             -6.710236069923372,
-        ],
-        &[
+        ]),
+        pad(&[
             11.419903575922262,
             2.8879645146136994,
             72.92137995996029,
@@ -431,7 +484,7 @@ impl Tableau for Rodas5PTableau {
             -59.78993625266729,
             -0.15582684282751913,
             4.883087185713722,
-        ],
+        ]),
     ];
 }
 
@@ -523,7 +576,8 @@ impl<T: Tableau, const N: usize> Method<N> for Rosenbrock<T, N> {
         stats: &mut Stats,
     ) -> ([f64; N], f64) {
         if !self.jac_valid {
-            self.jac = sys.jacobian(y);
+            (self.f0, self.jac) = sys.rhs_jacobian(y);
+            stats.rhs += 1;
             stats.jacobians += 1;
             self.jac_valid = true;
         }
@@ -532,16 +586,13 @@ impl<T: Tableau, const N: usize> Method<N> for Rosenbrock<T, N> {
             return ([f64::NAN; N], f64::INFINITY);
         };
         let inv_h = 1.0 / h;
-        let f0 = sys.rhs(y);
-        stats.rhs += 1;
-        self.k[0] = sys.solve(&w, &f0);
-        let stages = T::C.len() + 1;
+        self.k[0] = sys.solve(&w, &self.f0);
         let mut yi = *y;
-        for s in 1..stages {
-            if let Some(a) = T::A.get(s - 1) {
+        for s in 1..T::STAGES {
+            if s <= T::A_ROWS {
                 yi = *y;
-                for (j, aj) in a.iter().enumerate() {
-                    axpy(&mut yi, *aj, &self.k[j]);
+                for j in 0..s {
+                    axpy(&mut yi, T::A[s - 1][j], &self.k[j]);
                 }
             } else {
                 let prev = self.k[s - 1];
@@ -549,12 +600,12 @@ impl<T: Tableau, const N: usize> Method<N> for Rosenbrock<T, N> {
             }
             let mut r = sys.rhs(&yi);
             stats.rhs += 1;
-            for (j, cj) in T::C[s - 1].iter().enumerate() {
-                axpy(&mut r, cj * inv_h, &self.k[j]);
+            for j in 0..s {
+                axpy(&mut r, T::C[s - 1][j] * inv_h, &self.k[j]);
             }
             self.k[s] = sys.solve(&w, &r);
         }
-        let err = self.k[stages - 1];
+        let err = self.k[T::STAGES - 1];
         axpy(&mut yi, 1.0, &err);
         (yi, error_norm(&err, y, &yi, tol))
     }
@@ -562,19 +613,22 @@ impl<T: Tableau, const N: usize> Method<N> for Rosenbrock<T, N> {
     fn accept(&mut self, y0: &[f64; N], y1: &[f64; N], _h: f64) {
         self.y0 = *y0;
         self.y1 = *y1;
-        for (r, row) in T::H.iter().enumerate() {
+        self.jac_valid = false;
+    }
+
+    fn build_dense(&mut self) {
+        for r in 0..T::H_ROWS {
             let mut d = [0.0; N];
-            for (j, hj) in row.iter().enumerate() {
-                axpy(&mut d, *hj, &self.k[j]);
+            for j in 0..T::STAGES {
+                axpy(&mut d, T::H[r][j], &self.k[j]);
             }
             self.dense[r] = d;
         }
-        self.jac_valid = false;
     }
 
     fn dense(&self, theta: f64) -> [f64; N] {
         let t1 = 1.0 - theta;
-        let rows = T::H.len();
+        let rows = T::H_ROWS;
         let mut y = [0.0; N];
         for i in 0..N {
             let mut inner = self.dense[rows - 1][i];
@@ -706,23 +760,24 @@ impl<M: Method<N> + Default, const N: usize> Integrator<M, N> {
         (100.0 * h0).min(h1).min(h_max)
     }
 
-    /// Integrates `sys` from (t0, y0) until the first of `events` or `t_end`. After each
-    /// accepted step, `observe(t_a, t_b, dense)` may sample the step's dense output on
-    /// [t_a, t_b] (the last step is cut at the event). The state at an event comes from a
+    /// Integrates `sys` from `start` = (t0, y0) until the first of `events` or `t_end`. With `sample`,
+    /// after each accepted step `observe(t_a, t_b, dense)` may sample the step's dense output
+    /// on [t_a, t_b] (the last step is cut at the event); without, `observe` is not called. The state at an event comes from a
     /// true step to the event time, which Newton iterations on the event function refine.
     pub fn integrate<S, F>(
         &mut self,
         sys: &S,
-        t0: f64,
-        y0: [f64; N],
+        start: (f64, [f64; N]),
         t_end: f64,
         events: &[EventFn<N>],
+        sample: bool,
         mut observe: F,
     ) -> Result<Outcome<N>, SimError>
     where
         S: System<N>,
         F: FnMut(f64, f64, &dyn Fn(f64) -> [f64; N]),
     {
+        let (t0, y0) = start;
         self.method.reset();
         let span = t_end - t0;
         if self.h <= 0.0 {
@@ -766,6 +821,9 @@ impl<M: Method<N> + Default, const N: usize> Integrator<M, N> {
             }
             self.stats.steps += 1;
             self.method.accept(&y, &y1, h);
+            if sample {
+                self.method.build_dense();
+            }
             let mut fac = if err == 0.0 {
                 GROW
             } else {
@@ -781,6 +839,9 @@ impl<M: Method<N> + Default, const N: usize> Integrator<M, N> {
             for (i, e) in events.iter().enumerate() {
                 let g1 = e.value(&y1);
                 if e.triggered(g[i], g1) {
+                    if first.is_none() && !sample {
+                        self.method.build_dense();
+                    }
                     let theta = self.root(e, g[i], g1);
                     if first.is_none_or(|(_, th)| theta < th) {
                         first = Some((i, theta));
@@ -791,7 +852,9 @@ impl<M: Method<N> + Default, const N: usize> Integrator<M, N> {
             if let Some((index, theta)) = first {
                 let (te, ye) = self.polish(sys, &events[index], t, &y, theta * h);
                 let method = &self.method;
-                observe(t, te, &|s| method.dense((s - t) / h));
+                if sample {
+                    observe(t, te, &|s| method.dense((s - t) / h));
+                }
                 if !last {
                     self.h = h * fac;
                 }
@@ -801,7 +864,7 @@ impl<M: Method<N> + Default, const N: usize> Integrator<M, N> {
                     y: ye,
                 });
             }
-            {
+            if sample {
                 let method = &self.method;
                 observe(t, t1, &|s| method.dense((s - t) / h));
             }
@@ -815,37 +878,37 @@ impl<M: Method<N> + Default, const N: usize> Integrator<M, N> {
     }
 
     /// The root of an event function on the dense output of the last step, as a fraction of
-    /// the step (Illinois regula falsi, bracketing).
+    /// the step: Illinois regula falsi, bracketing, with a bisection where rounding puts the
+    /// iterate on an end. Returns the end of the final bracket where the event has happened.
     fn root(&self, e: &EventFn<N>, g0: f64, g1: f64) -> f64 {
         let (mut a, mut b, mut ga, mut gb) = (0.0, 1.0, g0, g1);
         let mut side = 0;
-        for _ in 0..100 {
-            let c = (a * gb - b * ga) / (gb - ga);
-            if !(c > a && c < b) || b - a < 1e-15 {
+        for _ in 0..200 {
+            if b - a <= 1e-15 {
                 break;
             }
+            let mut c = (a * gb - b * ga) / (gb - ga);
+            if !(c > a && c < b) {
+                c = 0.5 * (a + b);
+            }
             let gc = e.value(&self.method.dense(c));
-            if (gc > 0.0) == (ga > 0.0) {
-                a = c;
-                ga = gc;
-                if side == -1 {
-                    gb *= 0.5;
-                }
-                side = -1;
-            } else {
+            if e.triggered(g0, gc) {
                 b = c;
                 gb = gc;
                 if side == 1 {
                     ga *= 0.5;
                 }
                 side = 1;
-            }
-            if gc == 0.0 {
-                return c;
+            } else {
+                a = c;
+                ga = gc;
+                if side == -1 {
+                    gb *= 0.5;
+                }
+                side = -1;
             }
         }
-        // The end where g has crossed, so the event has happened there.
-        if e.triggered(g0, ga) { a } else { b }
+        b
     }
 
     /// A true step of `dt` from (t, y) to the event, with Newton corrections of `dt` from the
@@ -944,12 +1007,19 @@ mod tests {
             crossing: Crossing::Falling,
         };
         let out = integ
-            .integrate(&sys, 0.0, [1.0, 0.0], 10.0, &[falling], |a, b, d| {
-                for i in 0..8 {
-                    let t = a + (b - a) * (i as f64 + 0.5) / 8.0;
-                    worst_dense = worst_dense.max((d(t)[0] - (w * t).cos()).abs());
-                }
-            })
+            .integrate(
+                &sys,
+                (0.0, [1.0, 0.0]),
+                10.0,
+                &[falling],
+                true,
+                |a, b, d| {
+                    for i in 0..8 {
+                        let t = a + (b - a) * (i as f64 + 0.5) / 8.0;
+                        worst_dense = worst_dense.max((d(t)[0] - (w * t).cos()).abs());
+                    }
+                },
+            )
             .expect("integrate");
         let Outcome::Event { t, y, index } = out else {
             panic!("no event")
@@ -962,7 +1032,7 @@ mod tests {
         assert!(worst_dense < 1e-7, "dense output error {worst_dense}");
         // Through to the end without events.
         let out = integ
-            .integrate(&sys, 0.0, [1.0, 0.0], 10.0, &[], |_, _, _| {})
+            .integrate(&sys, (0.0, [1.0, 0.0]), 10.0, &[], false, |_, _, _| {})
             .expect("integrate");
         let Outcome::End { y, .. } = out else {
             panic!("unexpected event")
@@ -980,6 +1050,61 @@ mod tests {
         check_oscillator::<Rodas4<2>>();
     }
 
+    /// a' = −1, b' = −0.5: linear, solved exactly by every method in one long step.
+    struct Ramps;
+    impl System<2> for Ramps {
+        type Factors = DenseLu<2>;
+        fn rhs(&self, _: &[f64; 2]) -> [f64; 2] {
+            [-1.0, -0.5]
+        }
+        fn jacobian(&self, _: &[f64; 2]) -> [[f64; 2]; 2] {
+            [[0.0; 2]; 2]
+        }
+        fn factor(&self, jac: &[[f64; 2]; 2], d: f64) -> Option<DenseLu<2>> {
+            DenseLu::new(jac, d)
+        }
+        fn solve(&self, w: &DenseLu<2>, r: &[f64; 2]) -> [f64; 2] {
+            w.solve(r)
+        }
+    }
+
+    fn earliest_of_two_events_in_one_step<M: Method<2> + Default>() {
+        let falling = |i: usize| {
+            let mut coef = [0.0; 2];
+            coef[i] = 1.0;
+            EventFn {
+                coef,
+                offset: 0.0,
+                crossing: Crossing::Falling,
+            }
+        };
+        let mut integ = Integrator::<M, 2>::new(TOL);
+        // b reaches zero at 0.6, a at 0.3: a must win although listed second.
+        let out = integ
+            .integrate(
+                &Ramps,
+                (0.0, [0.3, 0.3]),
+                1.0,
+                &[falling(1), falling(0)],
+                false,
+                |_, _, _| {},
+            )
+            .expect("integrate");
+        let Outcome::Event { index, t, .. } = out else {
+            panic!("no event")
+        };
+        assert_eq!(index, 1);
+        assert!((t - 0.3).abs() < 1e-13, "{t}");
+    }
+
+    #[test]
+    fn events_in_one_step_come_in_time_order_regression() {
+        // Regula falsi landing exactly on a linear root once returned the step's end.
+        earliest_of_two_events_in_one_step::<DormandPrince<2>>();
+        earliest_of_two_events_in_one_step::<Rodas5P<2>>();
+        earliest_of_two_events_in_one_step::<Rodas4<2>>();
+    }
+
     #[test]
     fn rodas5p_solves_the_oscillator_and_locates_its_zero() {
         check_oscillator::<Rodas5P<2>>();
@@ -995,7 +1120,7 @@ mod tests {
         };
         let mut ro = Integrator::<Rodas4<2>, 2>::new(tol);
         let Outcome::End { y, .. } = ro
-            .integrate(&sys, 0.0, [0.0, 0.0], 1.0, &[], |_, _, _| {})
+            .integrate(&sys, (0.0, [0.0, 0.0]), 1.0, &[], false, |_, _, _| {})
             .expect("rodas")
         else {
             panic!()
@@ -1003,7 +1128,7 @@ mod tests {
         // y ≈ cos t + sin t / λ after the transient.
         assert!((y[0] - (1f64.cos() + 1f64.sin() / lambda)).abs() < 1e-6);
         let mut dp = Integrator::<DormandPrince<2>, 2>::new(tol);
-        dp.integrate(&sys, 0.0, [0.0, 0.0], 1.0, &[], |_, _, _| {})
+        dp.integrate(&sys, (0.0, [0.0, 0.0]), 1.0, &[], false, |_, _, _| {})
             .expect("dp5");
         // DP5's stability bound is |λ h| ≈ 3.3.
         assert!(

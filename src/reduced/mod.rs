@@ -187,7 +187,7 @@ fn events(setup: &Setup, braking: bool) -> ([EventFn<5>; 4], usize) {
 
 /// Integrates the stride of `setup` with method `M`, calling `observe` on each step's dense
 /// output (see [`integrator::Integrator::integrate`]).
-fn run<M, F>(setup: &Setup, mut observe: F) -> Result<Stride, SimError>
+fn run<M, F>(setup: &Setup, sample: bool, mut observe: F) -> Result<Stride, SimError>
 where
     M: Method<5> + Default,
     F: FnMut(f64, f64, &dyn Fn(f64) -> [f64; 5]),
@@ -216,7 +216,8 @@ where
             _ => setup.locked(),
         };
         let (ev, n) = events(setup, braking);
-        let outcome = integ.integrate(&sys, t, y, setup.max_time, &ev[..n], &mut observe)?;
+        let outcome =
+            integ.integrate(&sys, (t, y), setup.max_time, &ev[..n], sample, &mut observe)?;
         match outcome {
             Outcome::End { t, .. } => {
                 return Err(SimError::Timeout {
@@ -281,15 +282,15 @@ where
 pub fn stride(scene: &Scene) -> Result<Stride, SimError> {
     let setup = Setup::new(scene)?;
     match scene.simulation.integrator {
-        Integrator::Rosenbrock => run::<Rodas5P<5>, _>(&setup, |_, _, _| {}),
-        Integrator::DormandPrince => run::<DormandPrince<5>, _>(&setup, |_, _, _| {}),
+        Integrator::Rosenbrock => run::<Rodas5P<5>, _>(&setup, false, |_, _, _| {}),
+        Integrator::DormandPrince => run::<DormandPrince<5>, _>(&setup, false, |_, _, _| {}),
     }
 }
 
 /// [`stride`] with an integration method chosen in code (e.g. [`integrator::Rodas4`],
 /// [`integrator::Rodas5P`], [`integrator::DormandPrince`]), whatever `simulation.integrator` says.
 pub fn stride_with<M: Method<5> + Default>(scene: &Scene) -> Result<Stride, SimError> {
-    run::<M, _>(&Setup::new(scene)?, |_, _, _| {})
+    run::<M, _>(&Setup::new(scene)?, false, |_, _, _| {})
 }
 
 /// The brake torque τ* (N·m) at which the flywheel stops exactly at liftoff: above it the brake
@@ -360,8 +361,9 @@ pub fn simulate(scene: &Scene) -> Result<RunOutput, SimError> {
             x[0],
             x[1],
             (y[TH] - setup.y0[TH]).to_degrees(),
-            v[0],
-            v[1],
+            // + 0.0 turns −0 into 0 in the CSV.
+            v[0] + 0.0,
+            v[1] + 0.0,
             y[W],
             radps_to_rpm(y[S]),
             y[YC],
@@ -381,8 +383,8 @@ pub fn simulate(scene: &Scene) -> Result<RunOutput, SimError> {
         next += 1;
     };
     let st = match scene.simulation.integrator {
-        Integrator::Rosenbrock => run::<Rodas5P<5>, _>(&setup, observe)?,
-        Integrator::DormandPrince => run::<DormandPrince<5>, _>(&setup, observe)?,
+        Integrator::Rosenbrock => run::<Rodas5P<5>, _>(&setup, true, observe)?,
+        Integrator::DormandPrince => run::<DormandPrince<5>, _>(&setup, true, observe)?,
     };
     traj.rows.push(row(st.liftoff_s, &st.state));
 

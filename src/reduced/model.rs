@@ -8,6 +8,53 @@
 
 use super::integrator::System;
 
+/// (sin x, cos x) for the moderate angles of a stance (|x| ≤ 100 rad), to about 1 ulp: the
+/// argument is reduced by π/2 to |r| ≤ π/4 (Cody–Waite: the leading part of π/2 has 33
+/// significant bits, so q · PIO2_HI is exact), where Taylor polynomials of degree 17 and 16
+/// are exact to below 1e-18. Cheaper than the general library call, which was a quarter of the
+/// stride's cost.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    const PIO2_HI: f64 = 1.570_796_326_734_125_6;
+    const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
+    // 1.5 · 2^52: adding it rounds to an integer held in the low bits.
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    if x.is_nan() || x.abs() > 100.0 {
+        return x.sin_cos();
+    }
+    let shifted = x * std::f64::consts::FRAC_2_PI + ROUND;
+    let quadrant = shifted.to_bits() & 3;
+    let q = shifted - ROUND;
+    let r = (x - q * PIO2_HI) - q * PIO2_LO;
+    let r2 = r * r;
+    // sin r = r (1 − r²/3! + r⁴/5! − …), cos r = 1 − r²/2! + r⁴/4! − …
+    let s = r
+        * (1.0
+            + r2 * (-1.0 / 6.0
+                + r2 * (1.0 / 120.0
+                    + r2 * (-1.0 / 5040.0
+                        + r2 * (1.0 / 362_880.0
+                            + r2 * (-1.0 / 39_916_800.0
+                                + r2 * (1.0 / 6_227_020_800.0
+                                    + r2 * (-1.0 / 1_307_674_368_000.0
+                                        + r2 * (1.0 / 355_687_428_096_000.0)))))))));
+    let c = 1.0
+        + r2 * (-0.5
+            + r2 * (1.0 / 24.0
+                + r2 * (-1.0 / 720.0
+                    + r2 * (1.0 / 40_320.0
+                        + r2 * (-1.0 / 3_628_800.0
+                            + r2 * (1.0 / 479_001_600.0
+                                + r2 * (-1.0 / 87_178_291_200.0
+                                    + r2 * (1.0 / 20_922_789_888_000.0))))))));
+    match quadrant {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 /// Index of y_c in the state.
 pub const YC: usize = 0;
 /// Index of θ.
@@ -93,7 +140,7 @@ impl Stance {
     /// (ÿ_c, θ̈) from Eq 27's mass matrix, and the pieces the Jacobian reuses.
     #[inline(always)]
     fn accelerations(&self, y: &[f64; 5]) -> Accel {
-        let (sp, cp) = (y[TH] - self.beta).sin_cos();
+        let (sp, cp) = sin_cos(y[TH] - self.beta);
         let sin_th = sp * self.cos_beta + cp * self.sin_beta;
         let cos_th = cp * self.cos_beta - sp * self.sin_beta;
         let (m, l, inertia) = (self.m, self.l, self.inertia);
@@ -200,7 +247,21 @@ impl System<5> for Stance {
         [y[VC], y[W], acc.a, acc.b, self.s_rate + self.kappa * acc.b]
     }
 
+    fn rhs_jacobian(&self, y: &[f64; 5]) -> ([f64; 5], [[f64; 5]; 5]) {
+        let acc = self.accelerations(y);
+        let f = [y[VC], y[W], acc.a, acc.b, self.s_rate + self.kappa * acc.b];
+        (f, self.jacobian_from(y, acc))
+    }
+
     fn jacobian(&self, y: &[f64; 5]) -> [[f64; 5]; 5] {
+        self.jacobian_from(y, self.accelerations(y))
+    }
+}
+
+impl Stance {
+    /// ∂f/∂y at `y`, given the accelerations there.
+    #[inline(always)]
+    fn jacobian_from(&self, y: &[f64; 5], acc: Accel) -> [[f64; 5]; 5] {
         let Accel {
             a,
             b,
@@ -210,7 +271,7 @@ impl System<5> for Stance {
             f1,
             mls,
             inv_det,
-        } = self.accelerations(y);
+        } = acc;
         let (m, l, inertia) = (self.m, self.l, self.inertia);
         let w = y[W];
         let f2 = self.mgl * (sp * self.cos_beta + cp * self.sin_beta) - self.torque;
@@ -280,6 +341,19 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn sin_cos_matches_the_library_to_round_off() {
+        let mut worst: f64 = 0.0;
+        for i in 0..200_001 {
+            let x = -20.0 + 40.0 * i as f64 / 200_000.0;
+            let (s, c) = sin_cos(x);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        assert!(worst < 5e-16, "{worst}");
+        let (s, c) = sin_cos(f64::NAN);
+        assert!(s.is_nan() && c.is_nan());
     }
 
     #[test]
