@@ -150,6 +150,7 @@ pub struct Engine {
     dt: f64,
     flight_dt: f64,
     steps: usize,
+    flight_steps: usize,
     output: (f64, f64),
     next_output: f64,
     origin: Vector,
@@ -157,6 +158,7 @@ pub struct Engine {
     start_height: f64,
     ledger: Ledger,
     energy_scale: f64,
+    damping_generated: f64,
     events: Vec<Event>,
     trajectory: Trajectory,
     // Contact bookkeeping from the previous step's start.
@@ -258,6 +260,7 @@ impl Engine {
             dt: sim.dt,
             flight_dt: sim.flight_dt,
             steps: 0,
+            flight_steps: 0,
             output,
             next_output: time,
             origin: front,
@@ -265,6 +268,7 @@ impl Engine {
             start_height: centre.y,
             ledger: Ledger::default(),
             energy_scale,
+            damping_generated: 0.0,
             events: Vec::new(),
             trajectory: Trajectory::new(&columns),
             airborne: false,
@@ -296,7 +300,10 @@ impl Engine {
             );
         }
         engine.evaluate_contacts();
-        engine.ledger.kinetic = engine.hopper.kinetic_energy(&engine.hopper.state());
+        let s = engine.hopper.state();
+        engine.ledger.kinetic = engine.hopper.kinetic_energy(&s);
+        engine.ledger.spring = engine.forces.iter().map(|f| f.spring_energy).sum();
+        engine.record_row(&s);
         Ok(engine)
     }
 
@@ -340,9 +347,14 @@ impl Engine {
         self.origin
     }
 
-    /// Steps taken so far.
+    /// Steps taken so far (all kinds; a closed-form spin-up counts as one).
     pub fn steps(&self) -> usize {
         self.steps
+    }
+
+    /// Of [`Engine::steps`], those taken in free flight (longer than `simulation.dt`).
+    pub fn flight_steps(&self) -> usize {
+        self.flight_steps
     }
 
     /// The transitions so far, in time order.
@@ -376,6 +388,8 @@ impl Engine {
             ..Ledger::default()
         };
         self.energy_scale = self.energy_scale.max(self.ledger.total().abs());
+        self.trajectory.rows.clear();
+        self.record_row(&s);
     }
 
     fn event(&mut self, kind: &str, detail: String) {
@@ -449,12 +463,17 @@ impl Engine {
 
     /// Takes one step and returns how.
     pub fn step(&mut self) -> Result<StepKind, SimError> {
+        if self.phase == BrakePhase::Hold && self.time >= 0.0 {
+            let s = self.hopper.state();
+            self.engage_brake(&s);
+        }
         let s = self.hopper.state();
         if let BrakePhase::SpinUp(tau) = self.phase
             && self.time >= self.spin_up_settle
             && self.quasi_static(&s)
         {
             self.advance_spin_up(tau, &s);
+            self.steps += 1;
             return Ok(StepKind::QuasiStatic);
         }
         let torque_free = matches!(self.phase, BrakePhase::Locked | BrakePhase::Released);
@@ -517,7 +536,11 @@ impl Engine {
             if f.viscous != Vector::ZERO {
                 let r = levers.get(i).copied().unwrap_or_default();
                 let v_tip = v_mean + cross_scalar(w_mean, r);
-                self.ledger.damping_loss -= h * f.viscous.dot(v_tip);
+                let loss = -h * f.viscous.dot(v_tip);
+                self.ledger.damping_loss += loss;
+                // A passive damper only takes energy; an explicit one past its stable step
+                // overshoots and gives it back.
+                self.damping_generated += (-loss).max(0.0);
             }
         }
         let rel_mean = 0.5 * (s.flywheel_rate + s1.flywheel_rate);
@@ -529,16 +552,17 @@ impl Engine {
         self.ledger.motor_work += h * motor * rel_mean;
         self.prev_time = self.time;
         self.time += h;
-        let prev_measure = self.contact_measure;
+        let prev = (self.contact_measure, self.lowest);
         let prev_airborne = self.airborne;
         self.evaluate_contacts();
         self.update_state_ledger(&s1);
         self.check(&s1)?;
         if kind == StepKind::Flight {
+            self.flight_steps += 1;
             self.output_flight(&s, h);
         }
-        self.controller(&s1);
-        self.contact_events(&s1, prev_airborne, prev_measure, h);
+        self.controller(&s, &s1, h);
+        self.contact_events(&s1, prev_airborne, prev, h);
         if kind != StepKind::Flight && self.time + 1e-12 >= self.next_output {
             self.record_row(&s1);
         }
@@ -564,6 +588,15 @@ impl Engine {
             });
         }
         let scale = self.energy_scale.max(self.ledger.motor_work.abs());
+        if self.damping_generated > ENERGY_TOLERANCE * scale {
+            return Err(SimError::Unstable {
+                time_s: self.time,
+                reason: format!(
+                    "the contact dampers returned {:.3e} J: the explicit contact step is                      unstable for this K and C; reduce simulation.dt",
+                    self.damping_generated
+                ),
+            });
+        }
         let growth = self.ledger.total() - self.initial_total();
         if growth > ENERGY_TOLERANCE * scale {
             return Err(SimError::Unstable {
@@ -594,21 +627,28 @@ impl Engine {
     }
 
     /// The brake controller's transitions after a step.
-    fn controller(&mut self, s: &HopperState) {
+    fn controller(&mut self, before: &HopperState, s: &HopperState, h: f64) {
+        if self.phase == BrakePhase::Hold && self.time >= -1e-12 {
+            self.time = self.time.max(0.0);
+            self.engage_brake(s);
+            return;
+        }
         let omega_f = self.p.flywheel_speed;
         match self.phase {
             BrakePhase::SpinUp(tau) if s.flywheel_rate.abs() >= omega_f => {
                 self.end_spin_up(tau, s);
             }
-            BrakePhase::Hold if self.time >= -1e-12 => {
-                self.time = 0.0;
-                self.engage_brake(s);
-            }
-            BrakePhase::Braking(_) if s.flywheel_rate.abs() <= 1e-9 * omega_f.max(1.0) => {
-                self.brake_stop = Some(self.time);
+            BrakePhase::Braking(torque) if s.flywheel_rate.abs() <= 1e-9 * omega_f.max(1.0) => {
+                // The stop instant within the step, at the full torque's deceleration of the
+                // relative speed (platform free: the upper bound of the rate).
+                let i_f = self.hopper.flywheel_inertia();
+                let decel = torque * (1.0 / i_f + 1.0 / self.hopper.platform_inertia());
+                let frac = (before.flywheel_rate.abs() / (decel * h)).min(1.0);
+                self.brake_stop = Some(self.time - h + frac * h);
                 self.phase = BrakePhase::Locked;
                 self.set_brake_friction();
-                self.event(
+                self.event_at(
+                    self.time - h + frac * h,
                     "flywheel_stopped",
                     format!("brake loss {:.6} J; locked", self.ledger.brake_loss),
                 );
@@ -746,7 +786,13 @@ impl Engine {
     }
 
     /// Liftoff, touchdown, launch, rest; friction statistics.
-    fn contact_events(&mut self, s: &HopperState, prev_airborne: bool, prev_measure: f64, h: f64) {
+    fn contact_events(
+        &mut self,
+        s: &HopperState,
+        prev_airborne: bool,
+        (prev_measure, prev_lowest): (f64, f64),
+        h: f64,
+    ) {
         let braked = self.time > 0.0;
         if braked {
             for f in &self.forces {
@@ -760,16 +806,25 @@ impl Engine {
             }
         }
         let airborne = !self.in_contact();
-        // Zero crossing of the contact force, interpolated within the step.
-        let span = self.contact_measure - prev_measure;
-        let frac = if span != 0.0 {
-            (-prev_measure / span).clamp(0.0, 1.0)
-        } else {
-            1.0
+        // Liftoff at the contact force's zero crossing (but not before a brake stop in the same
+        // step: the force drops when the brake torque ends), touchdown at the lowest tip's.
+        let cross = |before: f64, now: f64| {
+            let span = now - before;
+            let frac = if span != 0.0 {
+                (-before / span).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            self.prev_time + frac * h
         };
-        let crossing = self.prev_time + frac * h;
+        let liftoff_time = cross(prev_measure, self.contact_measure)
+            .max(self.brake_stop.unwrap_or(f64::NEG_INFINITY).min(self.time));
+        let touchdown_time = cross(prev_lowest, self.lowest);
+        // The state at the crossing, back along the (ballistic) step.
+        let now = self.time;
+        let at = |t: f64| s.position - s.velocity * (now - t);
         if airborne && !prev_airborne && braked {
-            let time = crossing;
+            let time = liftoff_time;
             let energy = self.mechanical_energy(s);
             if self.first_liftoff.is_none() {
                 self.first_liftoff = Some(time);
@@ -784,13 +839,13 @@ impl Engine {
             self.event_at(time, "liftoff", String::new());
         }
         if !airborne && prev_airborne && braked {
-            let time = crossing;
+            let time = touchdown_time;
             self.flight_start = None;
             if self.launch.is_some() {
                 let first = self.touchdowns.is_empty();
                 self.touchdowns.push(TouchdownRecord {
                     time,
-                    position: s.position - self.origin,
+                    position: at(time) - self.origin,
                     speed: s.velocity.length(),
                     energy: self.mechanical_energy(s),
                     energy_after: None,
@@ -940,14 +995,18 @@ impl Engine {
     /// Runs to the stop condition (`simulation.stop`), or to rest if the hopper comes to rest
     /// without launching while the stop waits for the hop, and reports the hop.
     pub fn run(mut self) -> Result<RunOutput, SimError> {
-        let s = self.hopper.state();
-        self.record_row(&s);
+        self.run_to_stop()?;
+        Ok(self.into_output())
+    }
+
+    /// Steps until the stop condition (see [`Engine::run`]); `simulation.max_time` guards it.
+    pub fn run_to_stop(&mut self) -> Result<(), SimError> {
         let max_time = self.scene.simulation.max_time;
+        let waits_for_hop = matches!(
+            self.scene.simulation.stop,
+            Stop::Liftoff | Stop::FirstTouchdown
+        );
         while !self.done() {
-            let waits_for_hop = matches!(
-                self.scene.simulation.stop,
-                Stop::Liftoff | Stop::FirstTouchdown
-            );
             if waits_for_hop && self.rest.is_some() && self.launch.is_none() {
                 break;
             }
@@ -965,12 +1024,7 @@ impl Engine {
             }
             self.step()?;
         }
-        let s = self.hopper.state();
-        if self.trajectory.rows.last().map(|r| r[0]) != Some(self.time) {
-            self.record_row(&s);
-        }
-        self.event("stop", format!("{:?}", self.scene.simulation.stop));
-        Ok(self.finish())
+        Ok(())
     }
 
     /// The summary of the run so far.
@@ -1049,7 +1103,13 @@ impl Engine {
         }
     }
 
-    fn finish(mut self) -> RunOutput {
+    /// The run's output: summary, trajectory (with a last row at the current time) and events.
+    pub fn into_output(mut self) -> RunOutput {
+        let s = self.hopper.state();
+        if self.trajectory.rows.last().map(|r| r[0]) != Some(self.time) {
+            self.record_row(&s);
+        }
+        self.event("stop", format!("{:?}", self.scene.simulation.stop));
         let summary = self.summary();
         self.events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
         RunOutput {
