@@ -3,7 +3,9 @@
 
 use hopsim::Trajectory;
 use hopsim::engine::terrain::Ground;
-use hopsim::output::trajectory_svg::{trajectory_svg, write_trajectory_svg};
+use hopsim::output::trajectory_svg::{
+    trajectory_svg, write_scene_trajectory_svg, write_trajectory_svg,
+};
 use hopsim::prelude::*;
 use rapier2d_f64::math::Vector as DVec2;
 use std::path::{Path, PathBuf};
@@ -143,6 +145,12 @@ fn ballistic_hop_on_slope_and_heightfield() {
         let traj = ballistic(&scene, 0.5, 50.0);
         let svg = trajectory_svg(&scene, &traj, &ground, origin).unwrap();
         check_svg(&svg);
+        // The scene's own ground and origin give the same picture.
+        let dir = temp_dir("scene");
+        let path = dir.join("hop.svg");
+        write_scene_trajectory_svg(&path, &scene, &traj).unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), svg);
+        std::fs::remove_dir_all(dir).unwrap();
     }
 }
 
@@ -174,4 +182,27 @@ fn bad_trajectory_is_an_output_error_and_writes_nothing() {
     .unwrap_err();
     assert!(matches!(err, Error::Output { .. }), "{err}");
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// A run that never leaves the ground (one row, or a build-up with negative times and no
+/// flight) still gives a picture: the second zoom then shows the end of the run.
+#[test]
+fn runs_without_a_flight_render() {
+    let scene = load("landing_heightfield.ron");
+    let ground = Ground::from_scene(&scene).unwrap();
+    let (origin, _) = ground.surface_at(scene.environment.start_x);
+    let full = ballistic(&scene, 0.3, 45.0);
+    let mut one = Trajectory::new(&[]);
+    one.rows.push(full.rows[0].clone());
+    let mut build_up = Trajectory::new(&[]);
+    for k in 0..500 {
+        let mut row = full.rows[0].clone();
+        row[0] = -330.0 + k as f64;
+        build_up.rows.push(row);
+    }
+    for traj in [one, build_up] {
+        let svg = trajectory_svg(&scene, &traj, &ground, origin).unwrap();
+        check_svg(&svg);
+        assert!(svg.contains("End of the run"));
+    }
 }
