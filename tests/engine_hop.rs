@@ -146,3 +146,26 @@ fn two_runs_give_identical_bytes() {
     );
     assert_eq!(a.events, b.events);
 }
+
+#[test]
+fn a_sliding_stance_tip_launches_along_the_friction_cone() {
+    // μ < cot α: the stance tip slides through the stride; the ground's force then lies on the
+    // edge of the friction cone, atan μ from the normal, and so does the hop: γ = 90° − atan μ + β.
+    for (mu, beta) in [(0.5f64, 0.0), (0.7, 0.0), (0.7, 30.0)] {
+        let s = scene(&[
+            &format!("environment.contact.friction={mu}"),
+            &format!("environment.slope_deg={beta}"),
+            "maneuver.brake=Constant(torque: 2.0)",
+            "simulation.stop=Liftoff",
+        ]);
+        let sum = engine(&s).summary;
+        let cone = 90.0 - mu.atan().to_degrees() + beta;
+        assert!(
+            (sum.hop_angle_deg - cone).abs() < 0.1,
+            "μ {mu} β {beta}: {} vs {cone}",
+            sum.hop_angle_deg
+        );
+        assert_eq!(sum.stance_slipped, Some(true));
+        assert!((sum.max_friction_ratio.unwrap() - mu).abs() < 1e-9);
+    }
+}
