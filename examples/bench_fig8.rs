@@ -133,6 +133,15 @@ fn main() {
     print("Rodas5P", time::<Rodas5P<5>>(&sc, reps));
     print("Rodas4", time::<Rodas4<5>>(&sc, reps));
     print("Dormand-Prince 5(4)", time::<DormandPrince<5>>(&sc, reps));
+    // The same accuracy as the baseline (DP5, and so scipy's RK45, at 1e-8 / 1e-10) at looser
+    // tolerances: the fifth-order Rosenbrock method is more accurate per tolerance.
+    for (rtol, atol) in [(1e-7, 1e-9), (1e-6, 1e-8)] {
+        let loose = scenes(Integrator::Rosenbrock, rtol, atol);
+        print(
+            &format!("Rodas5P {rtol:.0e}/{atol:.0e}"),
+            time::<Rodas5P<5>>(&loose, reps),
+        );
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()

@@ -55,7 +55,7 @@ const SUFFIX_UNITS: [(&str, &str); 10] = [
 ];
 
 /// The axis label for a scene path or summary key: words and a unit in brackets, e.g.
-/// `hop_angle_deg` → "hop angle [deg]", `maneuver.brake.torque` → "brake torque [N·m]".
+/// `hop_angle_deg` → "hop angle \[deg\]", `maneuver.brake.torque` → "brake torque \[N·m\]".
 pub fn axis_label(key: &str) -> String {
     let with_unit = |name: &str, unit: &str| {
         if unit.is_empty() {
