@@ -137,25 +137,12 @@ pub fn summarize(scene: &Scene) -> Summary {
         p.slope,
     );
     Summary {
-        model: Model::Analytic,
-        tau_min_Nm: tau_min,
         efficiency: energy_efficiency(&p),
         stride_duration_s: stride,
-        hop_angle_deg: launch.hop_angle_deg,
-        hop_speed_mps: launch.hop_speed_mps,
         body_rate_radps: rate,
-        range_flat_m: launch.range_flat_m,
-        range_slope_m: launch.range_slope_m,
         flywheel_stopped_before_liftoff: true,
-        first_liftoff_s: None,
-        skips: None,
-        touchdowns: None,
-        bounces: None,
-        rest_time_s: None,
-        rest_x_m: None,
-        max_friction_ratio: None,
-        stance_slipped: None,
         notes,
+        ..Summary::from_launch(Model::Analytic, tau_min, &launch)
     }
 }
 

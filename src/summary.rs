@@ -114,6 +114,32 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// The hop quantities of `launch` with the engine's keys unset; the caller fills in the
+    /// efficiency, stride, body rate, flywheel flag and notes.
+    pub fn from_launch(model: Model, tau_min_nm: f64, launch: &Launch) -> Summary {
+        Summary {
+            model,
+            tau_min_Nm: tau_min_nm,
+            efficiency: 0.0,
+            stride_duration_s: 0.0,
+            hop_angle_deg: launch.hop_angle_deg,
+            hop_speed_mps: launch.hop_speed_mps,
+            body_rate_radps: 0.0,
+            range_flat_m: launch.range_flat_m,
+            range_slope_m: launch.range_slope_m,
+            flywheel_stopped_before_liftoff: false,
+            first_liftoff_s: None,
+            skips: None,
+            touchdowns: None,
+            bounces: None,
+            rest_time_s: None,
+            rest_x_m: None,
+            max_friction_ratio: None,
+            stance_slipped: None,
+            notes: Vec::new(),
+        }
+    }
+
     /// Column names of [`Summary::csv_row`], in order (the scalar summary keys).
     pub const CSV_KEYS: [&'static str; 17] = [
         "tau_min_Nm",

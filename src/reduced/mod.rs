@@ -449,25 +449,12 @@ pub fn simulate(scene: &Scene) -> Result<RunOutput, SimError> {
     let efficiency = (p.mass * v2 + p.inertia * w * w)
         / (p.flywheel_inertia * p.flywheel_speed * p.flywheel_speed);
     let summary = Summary {
-        model: Model::Reduced,
-        tau_min_Nm: analytic::tipping_torque(&p),
         efficiency,
         stride_duration_s: st.liftoff_s,
-        hop_angle_deg: st.launch.hop_angle_deg,
-        hop_speed_mps: st.launch.hop_speed_mps,
         body_rate_radps: -w,
-        range_flat_m: st.launch.range_flat_m,
-        range_slope_m: st.launch.range_slope_m,
         flywheel_stopped_before_liftoff: p.brake_torque.is_none() || st.flywheel_stop_s.is_some(),
-        first_liftoff_s: None,
-        skips: None,
-        touchdowns: None,
-        bounces: None,
-        rest_time_s: None,
-        rest_x_m: None,
-        max_friction_ratio: None,
-        stance_slipped: None,
         notes,
+        ..Summary::from_launch(Model::Reduced, analytic::tipping_torque(&p), &st.launch)
     };
     Ok(RunOutput {
         summary,
