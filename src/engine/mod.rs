@@ -21,8 +21,9 @@
 //!   the touchdown falls within a contact step and is interpolated there.
 //! - **Events** (times from the brake): *liftoff* when the ground's last push falls to zero
 //!   (the uncut law's zero crossing, as the reduced model's F_n = 0), *touchdown* when a tip
-//!   reaches the ground. The *launch* is the liftoff of the first flight in which every tip
-//!   rises half a spike length above the ground, or that lasts over 2 s; touchdowns between the
+//!   reaches the ground. The *launch* is the liftoff of the first flight in which, once the
+//!   brake has stopped, every tip rises half a spike length above the ground, or that lasts over
+//!   2 s (a body the brake still spins sweeps its tips clear and strikes again); touchdowns between the
 //!   first liftoff and the launch are *skips*; after it, *landing* and *touchdown*s, with
 //!   *bounces* the liftoffs after the landing. *Rest*: speed < 1e-4 m/s and rate < 1e-3 rad/s
 //!   in contact for 1 s.
@@ -61,8 +62,8 @@ use crate::{RunOutput, SimError};
 /// Summary keys (DESIGN.md §4) plus the engine's own: the first liftoff, the skips (tip
 /// touchdowns between the first liftoff and the launch), every touchdown after the launch,
 /// bounces, rest, the largest friction ratio and whether the stance slipped. The launch is the
-/// liftoff of the first flight that carries the hop: one in which every tip rises at least
-/// half a spike length above the ground, or that lasts longer than 2 s.
+/// liftoff of the first flight that carries the hop: one in which, once the brake has stopped,
+/// every tip rises at least half a spike length above the ground, or that lasts longer than 2 s.
 pub fn simulate(scene: &Scene) -> Result<RunOutput, SimError> {
     Engine::new(scene)?.run()
 }

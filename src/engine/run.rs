@@ -29,8 +29,8 @@ pub const TRAJECTORY_COLUMNS: [&str; 12] = [
     "energy_total_J",
 ];
 
-/// A flight carries the hop (is the launch) once every tip rises this many spike lengths above
-/// the ground ...
+/// A flight carries the hop (is the launch) once the brake has stopped and every tip rises this
+/// many spike lengths above the ground ...
 const LAUNCH_CLEARANCE: f64 = 0.5;
 /// ... or once it has lasted this long (s).
 const LAUNCH_DURATION: f64 = 2.0;
@@ -865,8 +865,11 @@ impl Engine {
                 self.event_at(time, "touchdown", "skip before the launch".into());
             }
         }
+        // A body still spun by the brake can sweep its tips clear for an instant and strike
+        // again: its flight is the launch only once the brake has stopped.
         if airborne
             && self.launch.is_none()
+            && !matches!(self.phase, BrakePhase::Braking(_))
             && let Some(start) = self.flight_start
             && (self.lowest > LAUNCH_CLEARANCE * self.p.spike_length
                 || self.time - start.time > LAUNCH_DURATION)
