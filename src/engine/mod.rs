@@ -20,8 +20,9 @@
 //!   the body's speeds), up to `simulation.flight_dt`, shrinking to `dt` on the approach, so
 //!   the touchdown falls within a contact step and is interpolated there.
 //! - **Events** (times from the brake): *liftoff* when the ground's last push falls to zero
-//!   (the uncut law's zero crossing, as the reduced model's F_n = 0), *touchdown* when a tip
-//!   reaches the ground. The *launch* is the liftoff of the first flight in which, once the
+//!   (the uncut law's zero crossing, as the reduced model's F_n = 0), counted once every tip is
+//!   out of the ground (a push the damper's cut-off zeroes for a step while a tip is still in is
+//!   no flight), *touchdown* when a tip then reaches the ground. The *launch* is the liftoff of the first flight in which, once the
 //!   brake has stopped, every tip rises half a spike length above the ground, or that lasts over
 //!   2 s (a body the brake still spins sweeps its tips clear and strikes again); touchdowns between the
 //!   first liftoff and the launch are *skips*; after it, *landing* and *touchdown*s, with

@@ -174,6 +174,9 @@ pub struct Engine {
     brake_stop: Option<f64>,
     first_liftoff: Option<f64>,
     flight_start: Option<LiftoffRecord>,
+    /// A liftoff (and the mechanical energy then, J) not yet a flight: no tip has left the
+    /// ground since the force fell to zero.
+    pending_liftoff: Option<(LiftoffRecord, f64)>,
     launch: Option<LiftoffRecord>,
     skips: usize,
     touchdowns: Vec<TouchdownRecord>,
@@ -283,6 +286,7 @@ impl Engine {
             brake_stop: None,
             first_liftoff: None,
             flight_start: None,
+            pending_liftoff: None,
             launch: None,
             skips: 0,
             touchdowns: Vec::new(),
@@ -829,10 +833,21 @@ impl Engine {
         let now = self.time;
         let at = |t: f64| s.position - s.velocity * (now - t);
         if airborne && !prev_airborne && braked {
-            let time = liftoff_time;
-            let energy = self.mechanical_energy(s);
+            let record = LiftoffRecord {
+                time: liftoff_time,
+                state: *s,
+            };
+            self.pending_liftoff = Some((record, self.mechanical_energy(s)));
+        }
+        // The push can fall to zero while a tip is still in the ground (the damper's cut-off):
+        // the liftoff counts once every tip is out, so such a dropout is neither a liftoff nor,
+        // when the push returns, a skip.
+        if airborne
+            && self.lowest > 0.0
+            && let Some((record, energy)) = self.pending_liftoff.take()
+        {
             if self.first_liftoff.is_none() {
-                self.first_liftoff = Some(time);
+                self.first_liftoff = Some(record.time);
             }
             if let Some(last) = self.touchdowns.last_mut()
                 && last.energy_after.is_none()
@@ -840,10 +855,10 @@ impl Engine {
                 last.energy_after = Some(energy);
                 self.bounces += 1;
             }
-            self.flight_start = Some(LiftoffRecord { time, state: *s });
-            self.event_at(time, "liftoff", String::new());
+            self.flight_start = Some(record);
+            self.event_at(record.time, "liftoff", String::new());
         }
-        if !airborne && prev_airborne && braked {
+        if !airborne && prev_airborne && braked && self.pending_liftoff.take().is_none() {
             let time = touchdown_time;
             self.flight_start = None;
             if self.launch.is_some() {
