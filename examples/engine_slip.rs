@@ -1,6 +1,9 @@
 //! What the engine shows that the paper's pinned model cannot: below τ* and at realistic
-//! friction the stance tip slips, the lower spikes skip on the ground after the first liftoff,
-//! and the real launch leaves at another angle. Reduced model (Coupled, pinned tip) beside it.
+//! friction the stance tip slips and the launch leaves at another angle. Reduced model (Coupled,
+//! pinned tip) beside it. No skips on Phobos: the brake spins the body after the first liftoff,
+//! but the next spike sweeps past 22–40 mm above the ground (the centre has risen faster than
+//! the spin brings it round; gravity takes back ~0.1 mm meanwhile); `tests/engine_skips.rs`
+//! has scenes at 0.3–1 m/s² where it strikes.
 //!
 //! `cargo run --release --example engine_slip`
 use hopsim::scene::{Formulation, Override, Scene};
