@@ -157,6 +157,26 @@ fn impulsive_brake_dissipates_the_relative_energy_and_keeps_the_spin_momentum() 
     assert!((engine.hopper().spin_momentum(&after) / l0 - 1.0).abs() < 1e-12);
 }
 
+/// Steps a falling hopper through one impact: −(vertical speed after) / (vertical speed before),
+/// the speeds taken at the steps where the first tip starts and the last tip stops pushing.
+fn vertical_rebound(engine: &mut Engine) -> f64 {
+    let touching = |e: &Engine| e.tip_forces().iter().any(|f| f.normal > 0.0);
+    let mut v_in = None;
+    for _ in 0..20_000 {
+        let before = engine.state().velocity.y;
+        engine.step().unwrap();
+        if touching(engine) && v_in.is_none() {
+            v_in = Some(before);
+        }
+        if let Some(v_in) = v_in
+            && !touching(engine)
+        {
+            return -engine.state().velocity.y / v_in;
+        }
+    }
+    panic!("no rebound within 20 000 steps");
+}
+
 #[test]
 fn flat_drop_rebounds_with_the_restitution_of_the_unilateral_linear_law() {
     // Two tips land together: m ẍ = −2 K x − 2 C ẋ, so ζ = C / √(2 K m).
@@ -179,21 +199,7 @@ fn flat_drop_rebounds_with_the_restitution_of_the_unilateral_linear_law() {
         rate: 0.0,
         flywheel_rate: 0.0,
     });
-    let touching = |e: &Engine| e.tip_forces().iter().any(|f| f.normal > 0.0);
-    let mut v_in = None;
-    let mut v_out = None;
-    for _ in 0..20_000 {
-        let before = engine.state().velocity.y;
-        engine.step().unwrap();
-        if touching(&engine) && v_in.is_none() {
-            v_in = Some(before);
-        }
-        if v_in.is_some() && !touching(&engine) {
-            v_out = Some(engine.state().velocity.y);
-            break;
-        }
-    }
-    let e = -v_out.unwrap() / v_in.unwrap();
+    let e = vertical_rebound(&mut engine);
     // The cut-off ends the contact when K x + C ẋ = 0, before the spring's rest length: the
     // damper never pulls, so e is that of the unilateral oscillator, above the linear law's
     // exp(−π ζ / √(1 − ζ²)) (by 8.6 % at ζ = 0.2, 2 % at ζ = 0.1).
@@ -325,20 +331,7 @@ fn restitution_setting_gives_that_rebound_on_one_tip() {
             rate: 0.0,
             flywheel_rate: 0.0,
         });
-        let touching = |e: &Engine| e.tip_forces().iter().any(|f| f.normal > 0.0);
-        let (mut v_in, mut v_out) = (None, None);
-        for _ in 0..20_000 {
-            let before = engine.state().velocity.y;
-            engine.step().unwrap();
-            if touching(&engine) && v_in.is_none() {
-                v_in = Some(before);
-            }
-            if v_in.is_some() && !touching(&engine) {
-                v_out = Some(engine.state().velocity.y);
-                break;
-            }
-        }
-        let measured = -v_out.unwrap() / v_in.unwrap();
+        let measured = vertical_rebound(&mut engine);
         assert!(
             (measured / e - 1.0).abs() < 0.02,
             "e = {e}: rebound {measured}"

@@ -66,6 +66,20 @@ fn quiet() -> SweepOptions {
     }
 }
 
+/// The summary keys of DESIGN.md §4, in the contract's order, written out here (not taken
+/// from the code) so that the tests check the contract.
+const SUMMARY_KEYS: [&str; 9] = [
+    "tau_min_Nm",
+    "efficiency",
+    "stride_duration_s",
+    "hop_angle_deg",
+    "hop_speed_mps",
+    "body_rate_radps",
+    "range_flat_m",
+    "range_slope_m",
+    "flywheel_stopped_before_liftoff",
+];
+
 #[test]
 fn write_atomic_replaces_the_file_and_leaves_no_temporary() {
     let dir = scratch("atomic");
@@ -83,20 +97,10 @@ fn write_atomic_replaces_the_file_and_leaves_no_temporary() {
 fn results_csv_has_the_contract_columns() {
     let sweep = torque_sweep(Vec::new());
     let results = run_sweep(&sweep, &quiet()).expect("runs");
-    let contract = [
-        "environment.slope_deg",
-        "maneuver.brake.torque",
-        "model",
-        "tau_min_Nm",
-        "efficiency",
-        "stride_duration_s",
-        "hop_angle_deg",
-        "hop_speed_mps",
-        "body_rate_radps",
-        "range_flat_m",
-        "range_slope_m",
-        "flywheel_stopped_before_liftoff",
-    ];
+    let contract = ["environment.slope_deg", "maneuver.brake.torque", "model"]
+        .into_iter()
+        .chain(SUMMARY_KEYS)
+        .collect::<Vec<_>>();
     let cols = results_columns(&results);
     assert_eq!(&cols[..contract.len()], &contract[..]);
     assert_eq!(cols.last().map(String::as_str), Some("error"));
@@ -216,18 +220,7 @@ fn json_has_the_contract_keys() {
     let summary = run(&scene, Model::Analytic).expect("runs").summary;
     let v: serde_json::Value =
         serde_json::from_str(&summary_json(&summary).expect("json")).expect("parses");
-    for key in [
-        "model",
-        "tau_min_Nm",
-        "efficiency",
-        "stride_duration_s",
-        "hop_angle_deg",
-        "hop_speed_mps",
-        "body_rate_radps",
-        "range_flat_m",
-        "range_slope_m",
-        "flywheel_stopped_before_liftoff",
-    ] {
+    for key in std::iter::once("model").chain(SUMMARY_KEYS) {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     assert_eq!(v["model"], "analytic");
