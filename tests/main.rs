@@ -1,0 +1,18 @@
+//! The integration tests, one binary (ripgrep's layout): each module a subject.
+
+mod analytic;
+mod cli;
+mod determinism;
+mod engine_hop;
+mod engine_physics;
+mod engine_skips;
+mod output_files;
+mod reduced_accuracy;
+mod reduced_limits;
+mod scene_errors;
+mod study_paper_scenes;
+mod study_plan;
+mod study_sweep;
+mod terrain_query;
+mod terrain_scenes;
+mod terrain_svg;
