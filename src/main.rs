@@ -100,6 +100,12 @@ impl SceneArgs {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Ctrl-C, SIGTERM or SIGHUP: no staging folder of a half-written output outlives the process.
+    let _ = ctrlc::set_handler(|| {
+        output::remove_staging();
+        eprintln!("interrupted");
+        std::process::exit(130);
+    });
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -187,13 +193,9 @@ fn execute(command: Command) -> Result<()> {
             let scene = scene.load()?;
             let comparison = study::compare(&scene)?;
             if let Some(dir) = &out {
-                output::write_atomic(
-                    &dir.join("comparison.json"),
-                    comparison.to_json().as_bytes(),
-                )?;
-                if let Some(engine) = comparison.columns.last() {
-                    write_run(dir, &scene, &engine.run)?;
-                }
+                let engine = comparison.columns.last().map(|c| &c.run);
+                output::write_comparison(dir, &scene, &comparison.to_json(), engine)
+                    .with_context(|| format!("writing to {}", dir.display()))?;
             }
             if json {
                 print(&comparison.to_json())

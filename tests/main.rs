@@ -7,6 +7,7 @@ mod engine_hop;
 mod engine_physics;
 mod engine_skips;
 mod output_files;
+mod output_folder;
 mod reduced_accuracy;
 mod reduced_limits;
 mod scene_errors;

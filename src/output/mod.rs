@@ -1,13 +1,17 @@
 //! Outputs: summary JSON, CSV tables and trajectories, SVG plots, and atomic file writes.
 //!
-//! Everything is rendered to bytes first and written last, so an error leaves no partial
-//! output; output paths never enter the bytes, so a result is the same wherever it goes.
+//! Everything is rendered to bytes first and written last, and a run's folder is written whole
+//! or not at all ([`write_folder`]); output paths never enter the bytes, so a result is the same
+//! wherever it goes.
 
 pub mod csv;
+mod folder;
 pub mod json;
 pub mod plot;
 pub mod text;
 pub mod trajectory_svg;
+
+pub use folder::{MARKER, remove_staging, write_folder};
 
 use crate::Error;
 use crate::scene::Sweep;
@@ -46,63 +50,74 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     })
 }
 
-/// Writes a sweep's `results.csv` and the plots its file asks for into `dir` (created if
-/// missing) and returns the paths written, in that order. Every file is rendered before the
-/// first is written: a plot that cannot be drawn leaves `dir` untouched.
+/// Writes a sweep's `results.csv` and the plots its file asks for as the whole content of `dir`
+/// (see [`write_folder`]) and returns the paths written, in that order. Every file is rendered
+/// before the first is written: a plot that cannot be drawn leaves `dir` untouched.
 pub fn write_sweep(
     dir: &Path,
     sweep: &Sweep,
     results: &SweepResults,
 ) -> Result<Vec<PathBuf>, Error> {
-    let mut files = vec![(dir.join("results.csv"), csv::results_csv(results)?)];
+    let mut files = vec![("results.csv".to_string(), csv::results_csv(results)?)];
     for spec in &sweep.plots {
-        let name = Path::new(&spec.file);
-        if name.components().count() != 1 || name.file_name().is_none() {
-            return Err(output_error(
-                name,
-                "a plot's `file` must be a plain file name (it is written into the output folder)",
-            ));
-        }
         files.push((
-            dir.join(name),
+            spec.file.clone(),
             plot::sweep_plot(spec, results)?.into_bytes(),
         ));
     }
-    std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
-    for (path, bytes) in &files {
-        write_atomic(path, bytes)?;
-    }
-    Ok(files.into_iter().map(|(p, _)| p).collect())
+    write_folder(dir, &files)
 }
 
-/// Writes one run of `scene` into `dir` (created if missing): `summary.json`, `events.csv`,
-/// and for the models that have a trajectory, `trajectory.csv` and `trajectory.svg` (the
-/// path over the scene's ground). Every file is rendered before the first is written.
-pub fn write_run(
-    dir: &Path,
+/// The files of one run of `scene`: `summary.json`, `events.csv`, and for the models that have
+/// a trajectory, `trajectory.csv` and `trajectory.svg` (the path over the scene's ground).
+pub fn run_files(
     scene: &crate::scene::Scene,
     run: &crate::RunOutput,
-) -> Result<Vec<PathBuf>, Error> {
+) -> Result<Vec<(String, Vec<u8>)>, Error> {
     let mut files = vec![
         (
-            dir.join("summary.json"),
+            "summary.json".to_string(),
             json::summary_json(&run.summary)?.into_bytes(),
         ),
-        (dir.join("events.csv"), csv::events_csv(&run.events)?),
+        ("events.csv".to_string(), csv::events_csv(&run.events)?),
     ];
     if !run.trajectory.rows.is_empty() {
         files.push((
-            dir.join("trajectory.csv"),
+            "trajectory.csv".to_string(),
             csv::trajectory_csv(&run.trajectory)?,
         ));
         let ground = crate::engine::Ground::from_scene(scene)?;
         let (origin, _) = ground.surface_at(scene.environment.start_x);
         let svg = trajectory_svg::trajectory_svg(scene, &run.trajectory, &ground, origin)?;
-        files.push((dir.join("trajectory.svg"), svg.into_bytes()));
+        files.push(("trajectory.svg".to_string(), svg.into_bytes()));
     }
-    std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
-    for (path, bytes) in &files {
-        write_atomic(path, bytes)?;
+    Ok(files)
+}
+
+/// Writes one run of `scene` ([`run_files`]) as the whole content of `dir` (see
+/// [`write_folder`]) and returns the paths written.
+pub fn write_run(
+    dir: &Path,
+    scene: &crate::scene::Scene,
+    run: &crate::RunOutput,
+) -> Result<Vec<PathBuf>, Error> {
+    write_folder(dir, &run_files(scene, run)?)
+}
+
+/// Writes a comparison as the whole content of `dir`: `comparison.json` and, when the engine
+/// ran, its run's files ([`run_files`]).
+pub fn write_comparison(
+    dir: &Path,
+    scene: &crate::scene::Scene,
+    comparison_json: &str,
+    engine: Option<&crate::RunOutput>,
+) -> Result<Vec<PathBuf>, Error> {
+    let mut files = vec![(
+        "comparison.json".to_string(),
+        comparison_json.as_bytes().to_vec(),
+    )];
+    if let Some(run) = engine {
+        files.extend(run_files(scene, run)?);
     }
-    Ok(files.into_iter().map(|(p, _)| p).collect())
+    write_folder(dir, &files)
 }

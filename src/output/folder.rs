@@ -1,0 +1,185 @@
+//! An output folder that holds one whole run: its files appear together or not at all.
+//!
+//! The files are written into a staging folder beside the target (same file system), then the
+//! staging folder takes the target's place by rename. An earlier run's folder is replaced whole,
+//! so none of its files stays beside the new ones; a folder that no hopsim run wrote (no
+//! [`MARKER`] file) is refused rather than deleted. A failed write (a full disk, a name the file
+//! system refuses) removes the staging folder and leaves the target as it was. Staging folders
+//! in progress are registered so that a signal handler can remove them ([`remove_staging`]); a
+//! run killed outright leaves one, which the next write beside it removes once its process is
+//! gone.
+
+use super::output_error;
+use crate::Error;
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The file that marks a folder as one hopsim run's output; it lists the run's files.
+pub const MARKER: &str = ".hopsim-run";
+
+/// Staging folders being written, for [`remove_staging`].
+static STAGING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Writes `files` (plain file names and their bytes) as the whole content of `dir` and returns
+/// the paths written, in order. `dir` may be missing (it is created, with its parents), empty,
+/// or an earlier run's output folder (replaced whole); any other folder is refused.
+pub fn write_folder(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>, Error> {
+    let mut seen = HashSet::new();
+    for (name, _) in files {
+        let path = Path::new(name);
+        if name == MARKER || path.components().count() != 1 || path.file_name().is_none() {
+            return Err(output_error(
+                &dir.join(name),
+                "an output file needs a plain file name (it is written into the output folder)",
+            ));
+        }
+        if !seen.insert(name.as_str()) {
+            return Err(output_error(
+                &dir.join(name),
+                "two outputs of this run have this file name; one would overwrite the other",
+            ));
+        }
+    }
+    check_replaceable(dir)?;
+    let name = dir
+        .file_name()
+        .ok_or_else(|| output_error(dir, "the output folder needs a name"))?
+        .to_string_lossy()
+        .into_owned();
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).map_err(|e| output_error(&parent, e))?;
+    remove_stale(&parent, &name);
+    let pid = std::process::id();
+    let staging = parent.join(format!(".{name}.hopsim-{pid}.tmp"));
+    let old = parent.join(format!(".{name}.hopsim-{pid}.old"));
+    register(&staging);
+    let result = stage(&staging, files).and_then(|()| swap(&staging, dir, &old));
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&staging);
+    }
+    unregister(&staging);
+    result?;
+    Ok(files.iter().map(|(n, _)| dir.join(n)).collect())
+}
+
+/// Removes every staging folder still being written: for a signal handler, before it exits.
+pub fn remove_staging() {
+    let staging = STAGING.lock().map(|s| s.clone()).unwrap_or_default();
+    for dir in staging {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
+
+fn register(staging: &Path) {
+    if let Ok(mut s) = STAGING.lock() {
+        s.push(staging.to_path_buf());
+    }
+}
+
+fn unregister(staging: &Path) {
+    if let Ok(mut s) = STAGING.lock() {
+        s.retain(|p| p != staging);
+    }
+}
+
+/// `dir` is missing, empty, or holds an earlier run (its marker).
+fn check_replaceable(dir: &Path) -> Result<(), Error> {
+    let meta = match std::fs::symlink_metadata(dir) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(output_error(dir, e)),
+    };
+    if !meta.is_dir() {
+        return Err(output_error(dir, "exists and is not a folder"));
+    }
+    if dir.join(MARKER).is_file() {
+        return Ok(());
+    }
+    let mut entries = std::fs::read_dir(dir).map_err(|e| output_error(dir, e))?;
+    match entries.next() {
+        None => Ok(()),
+        Some(entry) => {
+            let first = entry
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .unwrap_or_default();
+            Err(output_error(
+                dir,
+                format!(
+                    "holds files no hopsim run wrote (`{first}`…); give a new or empty folder, \
+                     or one an earlier run wrote"
+                ),
+            ))
+        }
+    }
+}
+
+fn stage(staging: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
+    let _ = std::fs::remove_dir_all(staging);
+    std::fs::create_dir(staging).map_err(|e| output_error(staging, e))?;
+    let mut listing = String::new();
+    for (name, bytes) in files {
+        write_synced(&staging.join(name), bytes)?;
+        listing.push_str(name);
+        listing.push('\n');
+    }
+    write_synced(&staging.join(MARKER), listing.as_bytes())
+}
+
+fn write_synced(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    use std::io::Write;
+    let mut file = std::fs::File::create(path).map_err(|e| output_error(path, e))?;
+    file.write_all(bytes)
+        .and_then(|()| file.sync_all())
+        .map_err(|e| output_error(path, e))
+}
+
+/// The staging folder takes `dir`'s place; an earlier `dir` moves aside first and is deleted
+/// once the new one is in place (or moved back if that fails).
+fn swap(staging: &Path, dir: &Path, old: &Path) -> Result<(), Error> {
+    let had_old = dir.exists();
+    if had_old {
+        let _ = std::fs::remove_dir_all(old);
+        std::fs::rename(dir, old).map_err(|e| output_error(dir, e))?;
+    }
+    if let Err(e) = std::fs::rename(staging, dir) {
+        if had_old {
+            let _ = std::fs::rename(old, dir);
+        }
+        return Err(output_error(dir, e));
+    }
+    if had_old {
+        let _ = std::fs::remove_dir_all(old);
+    }
+    Ok(())
+}
+
+/// Removes staging and set-aside folders for `name` in `parent` left by processes that are gone
+/// (killed while writing). Only where the system shows which processes live (`/proc`).
+fn remove_stale(parent: &Path, name: &str) {
+    let proc = Path::new("/proc");
+    if !proc.join("self").exists() {
+        return;
+    }
+    let prefix = format!(".{name}.hopsim-");
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let Some(rest) = file.strip_prefix(&prefix) else {
+            continue;
+        };
+        let pid = rest
+            .strip_suffix(".tmp")
+            .or_else(|| rest.strip_suffix(".old"));
+        if let Some(pid) = pid.and_then(|p| p.parse::<u32>().ok())
+            && !proc.join(pid.to_string()).exists()
+        {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
+}
