@@ -10,6 +10,7 @@ mod output_files;
 mod output_folder;
 mod reduced_accuracy;
 mod reduced_limits;
+mod robustness;
 mod scene_errors;
 mod study_paper_scenes;
 mod study_plan;
