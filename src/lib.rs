@@ -14,6 +14,7 @@ pub mod reduced;
 pub mod scene;
 pub mod study;
 mod summary;
+pub mod terrain_gen;
 
 pub use error::{Error, SimError};
 pub use summary::{Event, Launch, Model, RunOutput, Summary, Touchdown, Trajectory};

@@ -16,3 +16,4 @@ mod study_sweep;
 mod terrain_query;
 mod terrain_scenes;
 mod terrain_svg;
+mod terrain_gen;

@@ -384,17 +384,22 @@ impl Ground {
                 Profile::Graph(Graph::new(pts, None))
             }
             Terrain::Heightfield {
-                file,
-                spacing,
-                heights,
+                spacing, heights, ..
+            }
+            | Terrain::Generated {
+                spacing, heights, ..
             } => {
                 if !(spacing.is_finite() && *spacing > 0.0) {
                     return Err(bad(format!("spacing {spacing} m is not > 0")));
                 }
                 if heights.len() < 2 {
+                    let source = match &scene.environment.terrain {
+                        Terrain::Heightfield { file, .. } => format!("{file}: "),
+                        _ => String::new(),
+                    };
                     return Err(bad(format!(
-                        "{file}: {} height samples loaded (at least 2; load the scene with \
-                         Scene::load or Scene::prepare to read the file)",
+                        "{source}{} height samples loaded (at least 2; load the scene with \
+                         Scene::load or Scene::prepare to read or generate them)",
                         heights.len()
                     )));
                 }

@@ -34,6 +34,17 @@ pub fn trajectory_csv(trajectory: &Trajectory) -> Result<Vec<u8>, Error> {
     )
 }
 
+/// A profile sampled every `spacing` m from x = 0 as CSV with columns `x_m,y_m`.
+pub fn profile_csv(spacing: f64, heights: &[f64]) -> Result<Vec<u8>, Error> {
+    table(
+        &["x_m".into(), "y_m".into()],
+        heights
+            .iter()
+            .enumerate()
+            .map(|(i, h)| vec![(i as f64 * spacing).to_string(), h.to_string()]),
+    )
+}
+
 /// The column names of `results.csv`: the varied paths, `model`, `flywheel_rpm` for a plan,
 /// [`Summary::CSV_KEYS`], then `error`.
 pub fn results_columns(results: &SweepResults) -> Vec<String> {

@@ -77,7 +77,7 @@ pub fn write_sweep(
 
 /// Writes one run of `scene` into `dir` (created if missing): `summary.json`, `events.csv`,
 /// and for the models that have a trajectory, `trajectory.csv` and `trajectory.svg` (the
-/// path over the scene's ground). Every file is rendered before the first is written.
+/// path over the scene's ground); for `Generated` terrain, the realized profile `terrain.csv`. Every file is rendered before the first is written.
 pub fn write_run(
     dir: &Path,
     scene: &crate::scene::Scene,
@@ -99,6 +99,15 @@ pub fn write_run(
         let (origin, _) = ground.surface_at(scene.environment.start_x);
         let svg = trajectory_svg::trajectory_svg(scene, &run.trajectory, &ground, origin)?;
         files.push((dir.join("trajectory.svg"), svg.into_bytes()));
+    }
+    if let crate::scene::Terrain::Generated {
+        spacing, heights, ..
+    } = &scene.environment.terrain
+    {
+        files.push((
+            dir.join("terrain.csv"),
+            csv::profile_csv(*spacing, heights)?,
+        ));
     }
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     for (path, bytes) in &files {

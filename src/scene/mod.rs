@@ -114,15 +114,43 @@ impl Scene {
     pub fn prepare(self, overrides: &[Override], origin: &str) -> Result<Scene, SceneError> {
         let mut scene = apply_overrides(&self, overrides)?;
         scene.source_dir = self.source_dir.clone();
-        scene.read_terrain_files()?;
+        scene.read_terrain_files(origin)?;
         validate::validate(&scene, origin)?;
         Ok(scene)
     }
 
-    fn read_terrain_files(&mut self) -> Result<(), SceneError> {
-        if let Terrain::Heightfield { file, heights, .. } = &mut self.environment.terrain {
-            let dir = self.source_dir.clone().unwrap_or_else(|| ".".into());
-            *heights = validate::read_heightfield(&dir.join(file.as_str()))?;
+    fn read_terrain_files(&mut self, origin: &str) -> Result<(), SceneError> {
+        match &mut self.environment.terrain {
+            Terrain::Heightfield { file, heights, .. } => {
+                let dir = self.source_dir.clone().unwrap_or_else(|| ".".into());
+                *heights = validate::read_heightfield(&dir.join(file.as_str()))?;
+            }
+            Terrain::Generated {
+                length,
+                spacing,
+                seed,
+                roughness,
+                boulders,
+                heights,
+            } => {
+                // Checked before generating: the checks bound the memory and time it takes.
+                validate::validate_generated(
+                    origin,
+                    *length,
+                    *spacing,
+                    roughness.as_ref(),
+                    boulders.as_ref(),
+                )?;
+                *heights = crate::terrain_gen::generate(
+                    *length,
+                    *spacing,
+                    *seed,
+                    roughness.as_ref(),
+                    boulders.as_ref(),
+                )
+                .heights;
+            }
+            Terrain::Plane | Terrain::Polyline(_) => {}
         }
         Ok(())
     }

@@ -55,6 +55,7 @@ impl Override {
     pub fn number_value(&self) -> Option<f64> {
         match self.value {
             RonValue::Number(x) => Some(x),
+            RonValue::Integer(n) => Some(n as f64),
             _ => None,
         }
     }
@@ -166,6 +167,8 @@ fn set_path(tree: &mut Value, o: &Override) -> Result<(), SceneError> {
 #[derive(Debug, Clone, PartialEq)]
 enum RonValue {
     Number(f64),
+    /// A literal of digits alone, kept exact (a `u64` seed does not fit an f64).
+    Integer(u64),
     Bool(bool),
     Str(String),
     None,
@@ -184,6 +187,7 @@ impl RonValue {
             RonValue::Number(x) => serde_json::Number::from_f64(*x)
                 .map(Value::Number)
                 .ok_or_else(|| format!("{x} is not a finite number"))?,
+            RonValue::Integer(n) => Value::Number((*n).into()),
             RonValue::Bool(b) => Value::Bool(*b),
             RonValue::Str(s) => Value::String(s.clone()),
             RonValue::None => Value::Null,
@@ -357,6 +361,13 @@ impl Parser<'_> {
             self.i += 1;
         }
         let text: String = String::from_utf8_lossy(&self.s[start..self.i]).replace('_', "");
+        if let Some(n) = text
+            .parse::<u64>()
+            .ok()
+            .filter(|_| text.bytes().all(|c| c.is_ascii_digit()))
+        {
+            return Ok(RonValue::Integer(n));
+        }
         let x: f64 = text
             .parse()
             .map_err(|_| format!("`{text}` is not a number"))?;
@@ -385,10 +396,16 @@ mod tests {
             .value;
         assert_eq!(
             v.to_json(true).unwrap(),
-            serde_json::json!({"Polyline": [[0.0, 0.0], [1.5, -2.0]]})
+            serde_json::json!({"Polyline": [[0, 0], [1.5, -2.0]]})
         );
         let v = Override::new("x", "Time(30)").unwrap().value;
-        assert_eq!(v.to_json(true).unwrap(), serde_json::json!({"Time": 30.0}));
+        assert_eq!(v.to_json(true).unwrap(), serde_json::json!({"Time": 30}));
+        // Digits alone stay exact: a u64 seed above 2^53.
+        let v = Override::new("x", "18446744073709551557").unwrap().value;
+        assert_eq!(
+            v.to_json(false).unwrap(),
+            serde_json::json!(18446744073709551557u64)
+        );
         assert!(Override::new("x", "NaN").is_err());
         assert!(Override::new("x", "(a: 1").is_err());
     }

@@ -82,6 +82,7 @@ pub struct Environment {
 
 /// The ground's shape in the terrain frame (x along the unslanted ground, y up), tilted by β.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
 pub enum Terrain {
     /// The line y = 0.
     #[default]
@@ -98,6 +99,67 @@ pub enum Terrain {
         #[serde(skip)]
         heights: Vec<f64>,
     },
+    /// One seeded realization of a rough surface with boulders (issue 7), sampled every
+    /// `spacing` m from x = 0 to the multiple of `spacing` nearest `length`; generated when the
+    /// scene is loaded (`crate::terrain_gen`), then a heightfield like `Heightfield`'s.
+    Generated {
+        /// m, the profile's length from x = 0 (flat beyond its ends, like a heightfield).
+        length: f64,
+        /// m between samples, > 0; at most `terrain_gen::MAX_INTERVALS` intervals.
+        spacing: f64,
+        /// Seed of the realization: the same seed gives the same profile, bit for bit.
+        seed: u64,
+        /// The self-affine rough surface; None: flat between the boulders.
+        #[serde(default)]
+        roughness: Option<Roughness>,
+        /// The boulder field; None: no boulders.
+        #[serde(default)]
+        boulders: Option<Boulders>,
+        /// The realized heights (m), generated when the scene is loaded. Not part of the file.
+        #[serde(skip)]
+        heights: Vec<f64>,
+    },
+}
+
+/// A self-affine (von Kármán) rough surface: Gaussian heights with power spectrum
+/// P(q) ∝ (1 + q² a²)^−(H + ½), whose structure function grows as r^2H below the correlation
+/// length and saturates above it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Roughness {
+    /// m, RMS height (the process's standard deviation), > 0.
+    pub rms: f64,
+    /// m, correlation length: the lag at which the autocorrelation falls to 1/e; > spacing.
+    pub correlation: f64,
+    /// Hurst exponent H in (0, 1]: the structure function ∝ r^2H at lags ≪ the correlation
+    /// length (0.5: exponential autocorrelation; 1: smoothest).
+    #[serde(default = "default_hurst")]
+    pub hurst: f64,
+}
+
+fn default_hurst() -> f64 {
+    0.8
+}
+
+/// Boulders whose diameters follow the truncated cumulative power law N(>D) ∝ D^−b on
+/// [d_min, d_max] (b ≈ 2.5–3.5 on Itokawa, Ryugu and Bennu), at uniform positions, each a
+/// half-disk of radius D/2 centred on the rough surface (height D/2 above it).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Boulders {
+    /// 1/m, mean number of boulders per metre of profile (all have d_min ≤ D ≤ d_max), ≥ 0.
+    pub density: f64,
+    /// m, smallest diameter, > 0.
+    pub d_min: f64,
+    /// m, largest diameter, > d_min.
+    pub d_max: f64,
+    /// b, the cumulative power law's exponent, > 0.
+    #[serde(default = "default_boulder_exponent")]
+    pub exponent: f64,
+}
+
+fn default_boulder_exponent() -> f64 {
+    3.0
 }
 
 /// Normal spring-damper and Coulomb friction at a spike tip (paper Eq 21).

@@ -1,6 +1,6 @@
 //! Range checks: each rule names every field it involves, the value and the allowed range.
 
-use super::{Brake, Scene, SceneError, SpikeLayout, Stop, Terrain};
+use super::{Boulders, Brake, Roughness, Scene, SceneError, SpikeLayout, Stop, Terrain};
 use crate::analytic;
 use std::path::Path;
 
@@ -247,7 +247,80 @@ fn validate_terrain(ch: &Checker, terrain: &Terrain) -> Result<(), SceneError> {
             }
             Ok(())
         }
+        // Checked by `validate_generated` before the heights were generated.
+        Terrain::Generated { .. } => Ok(()),
     }
+}
+
+/// The fields of `Terrain::Generated`, checked before generating: they bound its size.
+pub(super) fn validate_generated(
+    origin: &str,
+    length: f64,
+    spacing: f64,
+    roughness: Option<&Roughness>,
+    boulders: Option<&Boulders>,
+) -> Result<(), SceneError> {
+    use crate::terrain_gen::{MAX_BOULDERS, MAX_INTERVALS};
+    let ch = Checker { origin };
+    ch.positive("environment.terrain.spacing", spacing)?;
+    ch.positive("environment.terrain.length", length)?;
+    if length / spacing > MAX_INTERVALS {
+        return Err(ch.fail(
+            &["environment.terrain.length", "environment.terrain.spacing"],
+            format!("{length} / {spacing} = {} intervals", length / spacing),
+            &format!("length / spacing ≤ {MAX_INTERVALS}"),
+        ));
+    }
+    if let Some(r) = roughness {
+        ch.positive("environment.terrain.roughness.rms", r.rms)?;
+        ch.finite("environment.terrain.roughness.correlation", r.correlation)?;
+        if !(r.correlation > spacing && r.correlation < length) {
+            return Err(ch.fail(
+                &[
+                    "environment.terrain.roughness.correlation",
+                    "environment.terrain.spacing",
+                    "environment.terrain.length",
+                ],
+                r.correlation.to_string(),
+                &format!("spacing < correlation < length ({spacing} to {length} m)"),
+            ));
+        }
+        ch.finite("environment.terrain.roughness.hurst", r.hurst)?;
+        if !(r.hurst > 0.0 && r.hurst <= 1.0) {
+            return Err(ch.fail(
+                &["environment.terrain.roughness.hurst"],
+                r.hurst.to_string(),
+                "0 < hurst ≤ 1",
+            ));
+        }
+    }
+    if let Some(b) = boulders {
+        ch.non_negative("environment.terrain.boulders.density", b.density)?;
+        ch.positive("environment.terrain.boulders.d_min", b.d_min)?;
+        ch.finite("environment.terrain.boulders.d_max", b.d_max)?;
+        if b.d_max <= b.d_min {
+            return Err(ch.fail(
+                &[
+                    "environment.terrain.boulders.d_max",
+                    "environment.terrain.boulders.d_min",
+                ],
+                format!("{} ≤ {}", b.d_max, b.d_min),
+                "d_max > d_min",
+            ));
+        }
+        ch.positive("environment.terrain.boulders.exponent", b.exponent)?;
+        if b.density * length > MAX_BOULDERS {
+            return Err(ch.fail(
+                &[
+                    "environment.terrain.boulders.density",
+                    "environment.terrain.length",
+                ],
+                format!("{} · {length} = {} boulders", b.density, b.density * length),
+                &format!("density · length ≤ {MAX_BOULDERS}"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Reads heights (m) from a CSV file: numbers separated by commas or newlines; a first line
