@@ -13,7 +13,7 @@ mod scene_errors;
 mod study_paper_scenes;
 mod study_plan;
 mod study_sweep;
+mod terrain_gen;
 mod terrain_query;
 mod terrain_scenes;
 mod terrain_svg;
-mod terrain_gen;
