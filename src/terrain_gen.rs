@@ -91,6 +91,16 @@ pub fn generate(
 pub fn rough_surface(r: &Roughness, spacing: f64, n: usize, rng: &mut ChaCha20Rng) -> Vec<f64> {
     let a = von_karman_scale(r.correlation, r.hurst);
     let period = n as f64 * spacing;
+    // ln(1 + (q a)²) without overflow: a grows without bound as H → 0.
+    let ln_spectrum = |f: f64| {
+        let qa = (std::f64::consts::TAU * f / period * a).abs();
+        if qa > 1.0 {
+            2.0 * qa.ln() + (1.0 / (qa * qa)).ln_1p()
+        } else {
+            (qa * qa).ln_1p()
+        }
+    };
+    let lowest = ln_spectrum(1.0);
     let weights: Vec<f64> = (0..n)
         .map(|j| {
             // Signed frequency index: j above n/2 stands for the negative frequency j − n.
@@ -99,11 +109,11 @@ pub fn rough_surface(r: &Roughness, spacing: f64, n: usize, rng: &mut ChaCha20Rn
             } else {
                 j as f64 - n as f64
             };
-            let qa = std::f64::consts::TAU * f / period * a;
             if j == 0 {
                 0.0
             } else {
-                (1.0 + qa * qa).powf(-(r.hurst + 0.5))
+                // P(q) / P(q_1): the lowest frequency has weight 1.
+                (-(r.hurst + 0.5) * (ln_spectrum(f) - lowest)).exp()
             }
         })
         .collect();
@@ -126,19 +136,20 @@ pub fn rough_surface(r: &Roughness, spacing: f64, n: usize, rng: &mut ChaCha20Rn
 }
 
 /// m, the von Kármán scale a of a surface whose autocorrelation falls to 1/e at `correlation`
-/// m: a = ξ / z_H with ρ_H(z_H) = 1/e, found by bisection (ρ_H decreases monotonically).
+/// m: a = ξ / z_H with ρ_H(z_H) = 1/e, found by bisection in ln z (ρ_H decreases
+/// monotonically; z_H falls like 2 (1 − 1/e)^(1/2H) as H → 0, hence the wide bracket).
 pub fn von_karman_scale(correlation: f64, hurst: f64) -> f64 {
     let target = (-1.0f64).exp();
-    let (mut lo, mut hi) = (1e-6, 50.0);
-    for _ in 0..100 {
+    let (mut lo, mut hi) = (1e-300f64.ln(), 50f64.ln());
+    for _ in 0..80 {
         let mid = 0.5 * (lo + hi);
-        if von_karman_autocorrelation(mid, hurst) > target {
+        if von_karman_autocorrelation(mid.exp(), hurst) > target {
             lo = mid;
         } else {
             hi = mid;
         }
     }
-    correlation / (0.5 * (lo + hi))
+    correlation / (0.5 * (lo + hi)).exp()
 }
 
 /// ρ_H(z) = 2^(1−H) / Γ(H) · z^H K_H(z): the von Kármán autocorrelation at lag z = r / a,
@@ -155,7 +166,7 @@ pub fn von_karman_autocorrelation(z: f64, hurst: f64) -> f64 {
 /// integrand is cut where it has fallen by e^−40.
 fn bessel_k(nu: f64, z: f64) -> f64 {
     let t_max = (1.0 + 40.0 / z).acosh() + 1.0;
-    let steps = 2000;
+    let steps = ((t_max / 0.005).ceil() as usize).max(1000);
     let h = t_max / steps as f64;
     let f = |t: f64| (-z * t.cosh()).exp() * (nu * t).cosh();
     let inner: f64 = (1..steps).map(|i| f(i as f64 * h)).sum();

@@ -80,18 +80,18 @@ fn series_autocorrelation(z: f64, nu: f64) -> f64 {
     g(1.0 - nu) * sum
 }
 
-/// z_ν where the series autocorrelation falls to 1/e, by bisection.
+/// z_ν where the series autocorrelation falls to 1/e, by bisection in ln z.
 fn series_e_folding(nu: f64) -> f64 {
-    let (mut lo, mut hi) = (1e-3, 10.0);
-    for _ in 0..60 {
+    let (mut lo, mut hi) = (-60.0f64, 3.0f64);
+    for _ in 0..80 {
         let mid = 0.5 * (lo + hi);
-        if series_autocorrelation(mid, nu) > (-1.0f64).exp() {
+        if series_autocorrelation(mid.exp(), nu) > (-1.0f64).exp() {
             lo = mid
         } else {
             hi = mid
         }
     }
-    0.5 * (lo + hi)
+    (0.5 * (lo + hi)).exp()
 }
 
 /// Sample standard deviation.
@@ -181,7 +181,7 @@ fn structure_function_slope_gives_the_hurst_exponent() {
 #[test]
 fn von_karman_scale_matches_the_series_e_folding() {
     // The generator's quadrature of K_ν against the power series, for the scale a = ξ / z_H.
-    for hurst in [0.2, 0.5, 0.8, 0.95] {
+    for hurst in [0.05, 0.2, 0.5, 0.8, 0.95] {
         let got = hopsim::terrain_gen::von_karman_scale(1.0, hurst);
         let want = 1.0 / series_e_folding(hurst);
         assert!(
