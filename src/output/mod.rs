@@ -68,8 +68,9 @@ pub fn write_sweep(
     write_folder(dir, &files)
 }
 
-/// The files of one run of `scene`: `summary.json`, `events.csv`, and for the models that have
-/// a trajectory, `trajectory.csv` and `trajectory.svg` (the path over the scene's ground).
+/// The files of one run of `scene`: `summary.json`, `events.csv`, for the models that have a
+/// trajectory `trajectory.csv` and `trajectory.svg` (the path over the scene's ground), and for
+/// `Generated` terrain the realized profile `terrain.csv`.
 pub fn run_files(
     scene: &crate::scene::Scene,
     run: &crate::RunOutput,
@@ -90,6 +91,15 @@ pub fn run_files(
         let (origin, _) = ground.surface_at(scene.environment.start_x);
         let svg = trajectory_svg::trajectory_svg(scene, &run.trajectory, &ground, origin)?;
         files.push(("trajectory.svg".to_string(), svg.into_bytes()));
+    }
+    if let crate::scene::Terrain::Generated {
+        spacing, heights, ..
+    } = &scene.environment.terrain
+    {
+        files.push((
+            "terrain.csv".to_string(),
+            csv::profile_csv(*spacing, heights)?,
+        ));
     }
     Ok(files)
 }
