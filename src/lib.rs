@@ -16,7 +16,10 @@ pub mod study;
 mod summary;
 
 pub use error::{Error, SimError};
-pub use summary::{Event, Launch, Model, RunOutput, Summary, Touchdown, Trajectory};
+pub use summary::{
+    BrakeEngagement, Event, EventKind, FlywheelStop, KeyKind, Launch, Model, PinLiftoff, RunOutput,
+    SUMMARY_KEYS, Summary, SummaryKey, Touchdown, Trajectory, summary_key,
+};
 
 /// What a Rust user needs to build and run a scene.
 pub mod prelude {

@@ -36,16 +36,10 @@ pub struct ContactModel {
     pub friction: f64,
 }
 
-/// Restitution of a linear spring-damper of damping ratio ζ < 1 that separates where the
-/// spring returns to its rest length: e = exp(−π ζ / √(1 − ζ²)).
-pub fn restitution_for_damping_ratio(zeta: f64) -> f64 {
-    (-std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp()
-}
-
 /// Restitution of the unilateral linear law (cut at zero force, so it separates when
 /// K x + C ẋ = 0, before the rest length, and never pulls) at damping ratio ζ, from the closed
-/// form x = e^(−ζ ω t) sin(ω_d t) / ω_d: above [`restitution_for_damping_ratio`] (by 2 % at
-/// ζ = 0.1, 8.6 % at ζ = 0.2), and above zero for any ζ ≥ 1.
+/// form x = e^(−ζ ω t) sin(ω_d t) / ω_d: above the two-sided spring-damper's e = exp(−π ζ / √(1 − ζ²))
+/// (by 2 % at ζ = 0.1, 8.6 % at ζ = 0.2), and above zero for any ζ ≥ 1.
 pub fn unilateral_restitution(zeta: f64) -> f64 {
     if zeta <= 0.0 {
         return 1.0;

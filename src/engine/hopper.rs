@@ -1,5 +1,7 @@
-//! The hopper as a rapier2d-f64 multibody: the platform (spikes, mass m − m_f, inertia
-//! I_r − I_f) as the free root, the flywheel (m_f, I_f) on a revolute joint at the centre of mass.
+//! The hopper as a rapier2d-f64 multibody: the platform (mass m − m_f, inertia I_r − I_f) as
+//! the free root, the flywheel (m_f, I_f) on a revolute joint at the centre of mass. The spikes
+//! are massless tip points in the body frame: the contact law is the engine's, so rapier holds
+//! no collider.
 
 use crate::scene::{Scene, SpikeLayout};
 use rapier2d_f64::math::Vector;
@@ -89,7 +91,6 @@ impl HopperBody {
         let m_f = FLYWHEEL_MASS_FRACTION * p.mass;
         let platform_inertia = p.inertia - p.flywheel_inertia;
         let mut bodies = RigidBodySet::new();
-        let mut colliders = ColliderSet::new();
         let mut multibody_joints = MultibodyJointSet::new();
         let body = |mass: f64, inertia: f64| {
             RigidBodyBuilder::dynamic()
@@ -99,13 +100,6 @@ impl HopperBody {
         };
         let platform = bodies.insert(body(p.mass - m_f, platform_inertia));
         let flywheel = bodies.insert(body(m_f, p.flywheel_inertia));
-        for tip in &tips {
-            // Massless spikes: the mass properties above are the whole rover's.
-            let spike = ColliderBuilder::segment(Vector::ZERO, *tip)
-                .density(0.0)
-                .build();
-            colliders.insert_with_parent(spike, platform, &mut bodies);
-        }
         let revolute = RevoluteJointBuilder::new()
             .local_anchor1(Vector::ZERO)
             .local_anchor2(Vector::ZERO)
@@ -125,7 +119,7 @@ impl HopperBody {
             broad_phase: BroadPhaseBvh::new(),
             narrow_phase: NarrowPhase::new(),
             bodies,
-            colliders,
+            colliders: ColliderSet::new(),
             impulse_joints: ImpulseJointSet::new(),
             multibody_joints,
             soft_bodies: SoftBodySet::new(),

@@ -1,39 +1,42 @@
-//! The rapier multibody model: hopper, brake controller, contact law, terrain, stepping.
+//! The rapier multibody model, as stages that [`Engine::step`] calls in a fixed order, each in
+//! its own file with its own state (rapier's `pipeline/` is the model):
 //!
-//! - **Hopper** ([`HopperBody`]): a rapier2d-f64 multibody, the platform (m − m_f, I_r − I_f,
-//!   one massless segment collider per spike of `hopper.spikes`) as the free root and the
-//!   flywheel (m_f, I_f) on a revolute joint at the centre of mass; rapier's default joint
-//!   damping zeroed, no sleeping, `length_unit` = l. Gravity is not rapier's: the engine gives
-//!   it in two half kicks around each rapier step, which makes a ballistic flight exact at any
-//!   step (semi-implicit Euler alone would be off by ½ g dt t).
+//! | file | stage | owns |
+//! | --- | --- | --- |
+//! | `stance.rs` | initial pose | static equilibrium on the two stance springs |
+//! | `spin_up.rs` | spin-up (optional, t < 0) | motor torque, the closed-form quasi-static advance |
+//! | `brake.rs` | brake controller | [`BrakePhase`]: hold → brake → locked; the stop time |
+//! | `stepper.rs` | stepper | step-size policy, gravity half kicks, the rapier step; [`StepKind`] |
+//! | `contacts.rs` | contacts | per-tip contact state and forces; the per-step contact summary |
+//! | `ledger.rs` | ledger | [`Ledger`] and the stability check with its own baseline |
+//! | `tracker.rs` | tracker | liftoff, skips, launch, landing, touchdowns, bounces, rest |
+//! | `recorder.rs` | recorder | trajectory rows from the values it is handed; [`TRAJECTORY_COLUMNS`] |
+//! | `report.rs` | report | accessors, the run loop, the summary and the run's output |
+//! | `run.rs` | [`Engine`] | the stages and [`Engine::step`], which calls them in order |
+//!
+//! One step: engage the brake at t = 0 → (spin-up: advance in closed form once quasi-static)
+//! → choose the step (`dt` in contact or under torque, longer in free flight, landing on
+//! t = 0 and a `Time` stop) → apply the tips' forces and the motor's torque → the rapier step
+//! between two gravity half kicks → book the step's work in the ledger → evaluate the contacts
+//! → check the ledger → rows inside a flight step → brake controller → tracker → a row if due.
+//!
+//! - **Hopper** ([`HopperBody`]): a rapier2d-f64 multibody, the platform (m − m_f, I_r − I_f)
+//!   as the free root and the flywheel (m_f, I_f) on a revolute joint at the centre of mass;
+//!   rapier's default joint damping zeroed, no sleeping, `length_unit` = l. The spikes are
+//!   body-frame tip points ([`HopperBody::tips`]): the contact law is the engine's, so rapier
+//!   holds no collider.
 //! - **Ground and contact** ([`Ground`], [`contact`]): no ground collider; each step every tip is
 //!   projected on the ground, and the engine's own law (unilateral K δ + C δ̇ or Hunt–Crossley,
 //!   Coulomb friction with a stick-spring anchor) is applied with `add_force_at_point`.
-//! - **Brake controller** ([`BrakePhase`]): spin-up (motor torque on the flywheel, reaction on
-//!   the body; once the body is quasi-static the rest of the build-up is advanced in closed
-//!   form: ω̇_f = τ / I_f with the body held by its stance springs, checked against friction),
-//!   hold, brake (`Impulsive`: the relative speed zeroed at once keeping the spin momentum;
-//!   `Constant`: the joint's dry friction at τ̄ until the relative speed is zero), then locked
-//!   (a friction far beyond any torque). Every transition is an [`crate::Event`].
-//! - **Stepping** ([`Engine::step`]): `simulation.dt` while a tip touches or a torque acts; in free
-//!   flight the longest step in which no tip can reach the ground (bounds from the tips' and
-//!   the body's speeds), up to `simulation.flight_dt`, shrinking to `dt` on the approach, so
-//!   the touchdown falls within a contact step and is interpolated there.
-//! - **Events** (times from the brake): *liftoff* when the ground's last push falls to zero
-//!   (the uncut law's zero crossing, as the reduced model's F_n = 0), counted once every tip is
-//!   out of the ground (a push the damper's cut-off zeroes for a step while a tip is still in is
-//!   no flight), *touchdown* when a tip then reaches the ground. The *launch* is the liftoff of the first flight in which, once the
-//!   brake has stopped, every tip rises half a spike length above the ground, or that lasts over
-//!   2 s (a body the brake still spins sweeps its tips clear and strikes again); touchdowns between the
-//!   first liftoff and the launch are *skips*; after it, *landing* and *touchdown*s, with
-//!   *bounces* the liftoffs after the landing. *Rest*: speed < 1e-4 m/s and rate < 1e-3 rad/s
-//!   in contact for 1 s.
 //! - **Energy ledger** ([`Ledger`]): kinetic, potential, spring (normal and stick springs),
 //!   and the losses to the dampers (including the cut-off), to sliding and to the brake, less
 //!   the motor's work; each loss is its force's work over the step at the step's mean velocity,
 //!   which is exact for semi-implicit Euler under constant forces, so the sum stays constant to
-//!   the springs' O(dt²) per step. A run whose sum grows (or whose dampers give energy back, an
-//!   explicit step past its stability bound) stops with [`SimError::Unstable`].
+//!   the springs' O(dt²) per step. A run whose sum grows beyond its value at the start (or
+//!   whose dampers give energy back, an explicit step past its stability bound) stops with
+//!   [`SimError::Unstable`].
+//! - **Events** ([`crate::EventKind`], times from the brake): see `tracker.rs` for liftoff,
+//!   skip, launch, landing, touchdown and rest; the brake controller and the spin-up add theirs.
 //!
 //! What the engine shows against the rigid pin (`examples/engine_compliance.rs`): an impulsive
 //! brake, far faster than the contact's time scale √(m/K) ≈ 15 ms, first spins the body about
@@ -45,14 +48,27 @@
 //! A run at a glance: spin-up (optional, negative times) → hold → brake → stride → first
 //! liftoff → skips → launch → flight → landing → bounces → rest.
 
+mod brake;
 pub mod contact;
+mod contacts;
 mod hopper;
+mod ledger;
+mod recorder;
+mod report;
 mod run;
+mod spin_up;
+mod stance;
+mod stepper;
 pub mod terrain;
+mod tracker;
 
+pub use brake::BrakePhase;
 pub use contact::{ContactModel, TipContact, TipForce};
 pub use hopper::{HopperBody, HopperState, spike_angles};
-pub use run::{BrakePhase, Engine, Ledger, StepKind, TRAJECTORY_COLUMNS};
+pub use ledger::Ledger;
+pub use recorder::TRAJECTORY_COLUMNS;
+pub use run::Engine;
+pub use stepper::StepKind;
 pub use terrain::{Ground, SurfaceQuery};
 
 use crate::scene::Scene;

@@ -85,6 +85,6 @@ pub fn events_csv(events: &[crate::Event]) -> Result<Vec<u8>, Error> {
         &["time_s".into(), "kind".into(), "detail".into()],
         events
             .iter()
-            .map(|e| vec![e.time_s.to_string(), e.kind.clone(), e.detail.clone()]),
+            .map(|e| vec![e.time_s.to_string(), e.kind.name().into(), e.kind.detail()]),
     )
 }

@@ -112,7 +112,7 @@ struct Path2 {
 impl Path2 {
     fn from(traj: &Trajectory) -> Result<Path2, String> {
         let col = |name: &str| {
-            traj.column(name)
+            traj.index(name)
                 .ok_or_else(|| format!("the trajectory has no column `{name}`"))
         };
         let (it, ix, iy, ia) = (col("t_s")?, col("x_m")?, col("y_m")?, col("angle_deg")?);

@@ -12,7 +12,10 @@ pub mod model;
 
 use crate::analytic;
 use crate::scene::{Brake, ContactLaw, Formulation, Integrator, Params, Scene, Stop, Terrain};
-use crate::summary::{Event, Launch, Model, RunOutput, Summary, Trajectory};
+use crate::summary::{
+    BrakeEngagement, Event, EventKind, FlywheelStop, Launch, Model, PinLiftoff, RunOutput, Summary,
+    Trajectory,
+};
 use crate::{SimError, scene::radps_to_rpm};
 pub use integrator::Stats;
 use integrator::{Crossing, DormandPrince, EventFn, Method, Outcome, Rodas5P, Tolerance};
@@ -391,27 +394,23 @@ pub fn simulate(scene: &Scene) -> Result<RunOutput, SimError> {
     let mut notes = Vec::new();
     let mut events = vec![Event {
         time_s: 0.0,
-        kind: "brake".into(),
-        detail: match p.brake_torque {
-            None => "impulsive: the pin's impulse gives θ̇₀ = −I_f ω_f / I_p (Eq 28)".into(),
-            Some(t) => format!("constant torque {t} N·m"),
-        },
+        kind: EventKind::Brake(match p.brake_torque {
+            None => BrakeEngagement::PinImpulse,
+            Some(torque) => BrakeEngagement::Constant { torque },
+        }),
     }];
     if let Some(ts) = st.flywheel_stop_s {
         events.push(Event {
             time_s: ts,
-            kind: "flywheel_stop".into(),
-            detail: "before liftoff".into(),
+            kind: EventKind::FlywheelStopped(FlywheelStop::BeforeLiftoff),
         });
     }
     events.push(Event {
         time_s: st.liftoff_s,
-        kind: "liftoff".into(),
-        detail: format!(
-            "F_n = 0 at θ = {:.4}°, y_c = {:.3e} m",
-            st.state[TH].to_degrees(),
-            st.state[YC]
-        ),
+        kind: EventKind::Liftoff(Some(PinLiftoff {
+            theta_deg: st.state[TH].to_degrees(),
+            y_c: st.state[YC],
+        })),
     });
 
     match scene.simulation.stop {
@@ -540,15 +539,11 @@ fn flight(
     if t_stop < duration {
         events.push(Event {
             time_s: st.liftoff_s + t_stop,
-            kind: "flywheel_stop".into(),
-            detail: "in flight".into(),
+            kind: EventKind::FlywheelStopped(FlywheelStop::InFlight),
         });
     }
     events.push(Event {
         time_s: st.liftoff_s + duration,
-        kind: "launch_plane".into(),
-        detail: "the centre of mass is back on the launch plane (the reduced model has no \
-                 landing)"
-            .into(),
+        kind: EventKind::LaunchPlane,
     });
 }

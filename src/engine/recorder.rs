@@ -1,0 +1,174 @@
+//! Recorder: trajectory rows from values (time, state, ledger, forces) it is handed, never
+//! from the engine itself, at a spacing that follows the phase of the run.
+
+use super::contacts::RowForces;
+use super::hopper::HopperState;
+use super::ledger::Ledger;
+use crate::Trajectory;
+use rapier2d_f64::math::Vector;
+
+/// Trajectory columns the engine adds to the contract's base columns (whose `flywheel_rpm` is
+/// the flywheel's speed relative to the body, positive in its spin sense: clockwise, the sense
+/// whose braking hops the rover to +x): summed contact forces,
+/// whether any tip slides, how many tips touch, and the energy ledger (J), whose sum
+/// `energy_total_J` = kinetic + potential + spring + damping + friction + brake losses − motor
+/// work stays constant.
+pub const TRAJECTORY_COLUMNS: [&str; 12] = [
+    "normal_force_N",
+    "tangential_force_N",
+    "slipping",
+    "contacts",
+    "kinetic_J",
+    "potential_J",
+    "spring_J",
+    "damping_loss_J",
+    "friction_loss_J",
+    "brake_loss_J",
+    "motor_work_J",
+    "energy_total_J",
+];
+
+/// Default output spacing (s) while a tip can touch the ground (ten times longer after the
+/// launch), and in flight or quasi-static.
+const OUTPUT_CONTACT: f64 = 1e-3;
+const OUTPUT_FLIGHT: f64 = 0.1;
+
+/// How densely the run is sampled after a row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Pace {
+    /// In flight (nothing touches and no torque acts) or in the spin-up.
+    Quiet,
+    /// A tip can touch or a torque acts, before the launch.
+    Stride,
+    /// In contact after the launch: landings and settling, which may last minutes.
+    Landing,
+}
+
+/// The sampled trajectory and when the next row is due.
+pub(crate) struct Recorder {
+    trajectory: Trajectory,
+    /// s: contact spacing, quiet spacing.
+    spacing: (f64, f64),
+    given: bool,
+    next: f64,
+    origin: Vector,
+    start_angle: f64,
+}
+
+impl Recorder {
+    /// No rows yet, the first due at `time`; positions from `origin`, angles from
+    /// `start_angle` (rad); `interval` is `simulation.output_interval`.
+    pub fn new(interval: Option<f64>, time: f64, origin: Vector, start_angle: f64) -> Recorder {
+        let mut columns: Vec<&str> = Vec::new();
+        columns.extend(TRAJECTORY_COLUMNS);
+        Recorder {
+            trajectory: Trajectory::new(&columns),
+            spacing: interval.map_or((OUTPUT_CONTACT, OUTPUT_FLIGHT), |dt| (dt, dt)),
+            given: interval.is_some(),
+            next: time,
+            origin,
+            start_angle,
+        }
+    }
+
+    /// s, when the next row is due.
+    pub fn next(&self) -> f64 {
+        self.next
+    }
+
+    /// Whether a row is due at `time`.
+    pub fn due(&self, time: f64) -> bool {
+        time + 1e-12 >= self.next
+    }
+
+    /// s, the spacing in flight and in the quasi-static spin-up.
+    pub fn quiet_spacing(&self) -> f64 {
+        self.spacing.1
+    }
+
+    /// s, the time of the last row.
+    pub fn last_time(&self) -> Option<f64> {
+        self.trajectory.rows.last().map(|r| r[0])
+    }
+
+    /// Drops every row (a state put by hand starts the trajectory afresh).
+    pub fn clear(&mut self) {
+        self.trajectory.rows.clear();
+    }
+
+    /// Appends the row of `s` at `time`; the next is due after the spacing of `pace`.
+    pub fn record(
+        &mut self,
+        time: f64,
+        s: HopperState,
+        ledger: Ledger,
+        forces: RowForces,
+        pace: Pace,
+    ) {
+        let rel = s.position - self.origin;
+        self.trajectory.rows.push(vec![
+            time,
+            rel.x,
+            rel.y,
+            (s.angle - self.start_angle).to_degrees(),
+            s.velocity.x,
+            s.velocity.y,
+            s.rate,
+            crate::scene::radps_to_rpm(-s.flywheel_rate),
+            forces.normal,
+            forces.tangential,
+            if forces.slipping { 1.0 } else { 0.0 },
+            forces.touching as f64,
+            ledger.kinetic,
+            ledger.potential,
+            ledger.spring,
+            ledger.damping_loss,
+            ledger.friction_loss,
+            ledger.brake_loss,
+            ledger.motor_work,
+            ledger.total(),
+        ]);
+        let interval = match (pace, self.given) {
+            (Pace::Quiet, _) => self.spacing.1,
+            (Pace::Landing, false) => 10.0 * self.spacing.0,
+            _ => self.spacing.0,
+        };
+        self.next = time + interval;
+    }
+
+    /// The rows due inside a flight step of `h` s from `s` to `end` s, along the exact
+    /// ballistic motion under `gravity` (m/s²); `energies` gives a state's kinetic and
+    /// potential energy (J), the rest of the ledger is `ledger`'s.
+    pub fn record_flight(
+        &mut self,
+        (end, h): (f64, f64),
+        s: HopperState,
+        gravity: f64,
+        ledger: Ledger,
+        energies: impl Fn(&HopperState) -> (f64, f64),
+        pace: Pace,
+    ) {
+        let start = end - h;
+        while self.next <= end {
+            let tau = self.next - start;
+            let state = HopperState {
+                position: s.position + s.velocity * tau - Vector::new(0.0, 0.5 * gravity * tau * tau),
+                angle: s.angle + s.rate * tau,
+                velocity: s.velocity - Vector::new(0.0, gravity * tau),
+                ..s
+            };
+            let (kinetic, potential) = energies(&state);
+            let row = Ledger {
+                kinetic,
+                potential,
+                ..ledger
+            };
+            self.record(self.next, state, row, RowForces::default(), pace);
+        }
+    }
+
+    /// The trajectory.
+    pub fn into_trajectory(self) -> Trajectory {
+        self.trajectory
+    }
+}

@@ -1,0 +1,204 @@
+//! Report: what the engine tells: its state, the run loop to the stop condition, the summary
+//! from the tracker's records and the run's output.
+
+use super::brake::BrakePhase;
+use super::contact::TipForce;
+use super::hopper::{HopperBody, HopperState};
+use super::ledger::Ledger;
+use super::run::Engine;
+use super::terrain::Ground;
+use super::tracker::Tracker;
+use crate::scene::{Params, Stop};
+use crate::{Event, EventKind, Launch, Model, RunOutput, SimError, Summary, Touchdown, analytic};
+use rapier2d_f64::math::Vector;
+
+/// The summary of a run whose flywheel stopped at `brake_stop` (s) with the hop `tracker`
+/// has seen so far.
+pub(crate) fn summary(p: &Params, brake_stop: Option<f64>, tracker: &Tracker) -> Summary {
+    let mut notes = Vec::new();
+    let (v, rate, stride) = match tracker.launch {
+        Some(l) => (l.state.velocity, -l.state.rate, l.time),
+        None => {
+            notes.push("the hopper did not launch".to_string());
+            (Vector::ZERO, 0.0, 0.0)
+        }
+    };
+    let launched = tracker.launch.is_some();
+    let hop = Launch::from_velocity(v.x, v.y, p.gravity, p.slope);
+    let fly = 0.5 * p.flywheel_inertia * p.flywheel_speed * p.flywheel_speed;
+    let efficiency = if fly > 0.0 {
+        (0.5 * p.mass * v.length_squared() + 0.5 * p.inertia * rate * rate) / fly
+    } else {
+        0.0
+    };
+    let stopped = match (brake_stop, tracker.first_liftoff) {
+        (Some(stop), Some(lift)) => stop <= lift,
+        (Some(_), None) => true,
+        _ => false,
+    };
+    if tracker.skips > 0 {
+        notes.push(format!(
+            "{} skip(s) between the first liftoff and the launch",
+            tracker.skips
+        ));
+    }
+    let touchdowns = tracker
+        .touchdowns
+        .iter()
+        .map(|t| Touchdown {
+            time_s: t.time,
+            x_m: t.position.x,
+            y_m: t.position.y,
+            speed_mps: t.speed,
+            energy_lost_J: t.energy_after.map(|e| t.energy - e),
+        })
+        .collect();
+    let if_launched = |x: f64| if launched { x } else { 0.0 };
+    Summary {
+        model: Model::Engine,
+        tau_min_Nm: analytic::tipping_torque(p),
+        efficiency,
+        stride_duration_s: stride,
+        hop_angle_deg: if_launched(hop.hop_angle_deg),
+        hop_speed_mps: hop.hop_speed_mps,
+        body_rate_radps: rate,
+        range_flat_m: if_launched(hop.range_flat_m),
+        range_slope_m: if_launched(hop.range_slope_m),
+        flywheel_stopped_before_liftoff: stopped,
+        first_liftoff_s: tracker.first_liftoff,
+        skips: Some(tracker.skips),
+        touchdowns: Some(touchdowns),
+        bounces: Some(tracker.bounces),
+        rest_time_s: tracker.rest.map(|r| r.0),
+        rest_x_m: tracker.rest.map(|r| r.1.x),
+        max_friction_ratio: Some(tracker.max_friction_ratio),
+        stance_slipped: Some(tracker.stance_slipped),
+        notes,
+    }
+}
+
+impl Engine {
+    /// s since the brake's engagement (negative during a simulated build-up).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The hopper's state in world axes (the terrain frame rotated by the slope).
+    pub fn state(&self) -> HopperState {
+        self.hopper.state()
+    }
+
+    /// The brake controller's phase.
+    pub fn phase(&self) -> BrakePhase {
+        self.brake.phase
+    }
+
+    /// The energy ledger at the current time.
+    pub fn ledger(&self) -> Ledger {
+        self.ledger
+    }
+
+    /// Each tip's contact force from the latest evaluation (stance pair first).
+    pub fn tip_forces(&self) -> &[TipForce] {
+        self.contacts.forces()
+    }
+
+    /// The ground.
+    pub fn ground(&self) -> &Ground {
+        &self.ground
+    }
+
+    /// The multibody.
+    pub fn hopper(&self) -> &HopperBody {
+        &self.hopper
+    }
+
+    /// World point of the forward stance tip's initial contact: the trajectory's origin.
+    pub fn origin(&self) -> Vector {
+        self.origin
+    }
+
+    /// Steps taken so far (all kinds; a closed-form spin-up counts as one).
+    pub fn steps(&self) -> usize {
+        self.stepper.steps
+    }
+
+    /// Of [`Engine::steps`], those taken in free flight (longer than `simulation.dt`).
+    pub fn flight_steps(&self) -> usize {
+        self.stepper.flight_steps
+    }
+
+    /// The transitions so far, in the order they were found.
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+
+    /// Whether the stop condition is met.
+    fn done(&self) -> bool {
+        match self.scene.simulation.stop {
+            Stop::Liftoff => self.tracker.launch.is_some(),
+            Stop::FirstTouchdown => !self.tracker.touchdowns.is_empty(),
+            Stop::Rest => self.tracker.rest.is_some(),
+            Stop::Time(t) => self.time >= t - 1e-12,
+        }
+    }
+
+    /// Runs to the stop condition (`simulation.stop`), or to rest if the hopper comes to rest
+    /// without launching while the stop waits for the hop, and reports the hop.
+    pub fn run(mut self) -> Result<RunOutput, SimError> {
+        self.run_to_stop()?;
+        Ok(self.into_output())
+    }
+
+    /// Steps until the stop condition (see [`Engine::run`]); `simulation.max_time` guards it.
+    pub fn run_to_stop(&mut self) -> Result<(), SimError> {
+        let max_time = self.scene.simulation.max_time;
+        let stop = self.scene.simulation.stop;
+        let waits_for_hop = matches!(stop, Stop::Liftoff | Stop::FirstTouchdown);
+        while !self.done() {
+            if waits_for_hop && self.tracker.rest.is_some() && self.tracker.launch.is_none() {
+                break;
+            }
+            if self.time > max_time {
+                let what = match stop {
+                    Stop::Liftoff => "launch",
+                    Stop::FirstTouchdown => "touchdown after the launch",
+                    Stop::Rest => "rest",
+                    Stop::Time(_) => "end time",
+                };
+                return Err(SimError::Timeout {
+                    what: what.into(),
+                    time_s: max_time,
+                });
+            }
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// The summary of the run so far.
+    pub fn summary(&self) -> Summary {
+        super::report::summary(&self.p, self.brake.stop, &self.tracker)
+    }
+
+    /// The run's output: summary, trajectory (with a last row at the current time) and events
+    /// in time order.
+    pub fn into_output(mut self) -> RunOutput {
+        let s = self.hopper.state();
+        if self.recorder.last_time() != Some(self.time) {
+            self.record(&s);
+        }
+        let stop = EventKind::Stop(self.scene.simulation.stop);
+        self.events.push(Event {
+            time_s: self.time,
+            kind: stop,
+        });
+        let summary = self.summary();
+        self.events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        RunOutput {
+            summary,
+            trajectory: self.recorder.into_trajectory(),
+            events: self.events,
+        }
+    }
+}

@@ -1,0 +1,67 @@
+//! Stance: the initial pose, both stance tips on the ground in linear static equilibrium on
+//! their springs, the forward one at `environment.start_x`.
+
+use super::terrain::Ground;
+use crate::scene::{Params, Scene};
+use rapier2d_f64::math::Vector;
+
+/// The hopper's initial pose and its stance tips' ground points.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Stance {
+    /// m, the centre of mass.
+    pub centre: Vector,
+    /// rad, the platform's angle.
+    pub angle: f64,
+    /// The forward and the rear stance tip's ground points (the forward one is the
+    /// trajectory's origin).
+    pub front: Vector,
+    pub rear: Vector,
+}
+
+impl Stance {
+    /// In static equilibrium on two tip springs of stiffness `k` (N/m) along n and t: sink
+    /// u_n, slide u_t, tilt φ, with the anchors at the touching points; the sink is
+    /// `simulation.initial_penetration` where given.
+    pub fn equilibrium(scene: &Scene, p: &Params, ground: &Ground, k: f64) -> Stance {
+        let l = p.spike_length;
+        let a = l * p.spike_angle.sin();
+        let b = l * p.spike_angle.cos();
+        let (front, _) = ground.surface_at(scene.environment.start_x);
+        let rear = rear_contact(ground, scene.environment.start_x, front, 2.0 * a);
+        let chord = (front - rear).normalize();
+        let psi = chord.y.atan2(chord.x);
+        let normal = chord.perp();
+        let mg = p.mass * p.gravity;
+        let (g_t, g_n) = (mg * psi.sin(), mg * psi.cos());
+        let u_n = match scene.simulation.initial_penetration {
+            Some(pen) => -pen,
+            None => -g_n / (2.0 * k),
+        };
+        let phi = b * g_t / (2.0 * k * a * a);
+        let u_t = -g_t / (2.0 * k) - phi * b;
+        Stance {
+            centre: front - a * chord + b * normal + u_t * chord + u_n * normal,
+            angle: psi + phi,
+            front,
+            rear,
+        }
+    }
+}
+
+/// The rear stance tip's ground point: the surface point behind `front` at chord `span` (m).
+fn rear_contact(ground: &Ground, start_x: f64, front: Vector, span: f64) -> Vector {
+    let gap = |x: f64| (ground.surface_at(x).0 - front).length() - span;
+    let mut lo = start_x;
+    let mut hi = start_x - span;
+    let mut tries = 0;
+    while gap(hi) < 0.0 && tries < 60 {
+        lo = hi;
+        hi -= span;
+        tries += 1;
+    }
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if gap(mid) < 0.0 { lo = mid } else { hi = mid }
+    }
+    ground.surface_at(0.5 * (lo + hi)).0
+}

@@ -1,0 +1,243 @@
+//! Tracker: liftoff, skips, launch, landing, touchdowns, bounces and rest, as a state machine
+//! fed by each step's contact summary.
+//!
+//! A *liftoff* is the ground's last push falling to zero (the uncut law's zero crossing, as the
+//! reduced model's F_n = 0), counted once every tip is out of the ground: a push the damper's
+//! cut-off zeroes for a step while a tip is still in is no flight. A *touchdown* is a tip
+//! reaching the ground after a liftoff. The *launch* is the liftoff of the first flight in
+//! which, once the brake has stopped, every tip rises half a spike length above the ground, or
+//! that lasts over 2 s (a body the brake still spins sweeps its tips clear and strikes again);
+//! touchdowns between the first liftoff and the launch are *skips*; after it the first is the
+//! *landing*, the liftoffs after it *bounces*. *Rest*: speed < 1e-4 m/s and rate < 1e-3 rad/s
+//! in contact for 1 s.
+
+use super::contacts::ContactSummary;
+use super::hopper::HopperState;
+use crate::{Event, EventKind};
+use rapier2d_f64::math::Vector;
+
+/// A flight carries the hop (is the launch) once the brake has stopped and every tip rises this
+/// many spike lengths above the ground ...
+const LAUNCH_CLEARANCE: f64 = 0.5;
+/// ... or once it has lasted this long (s).
+const LAUNCH_DURATION: f64 = 2.0;
+/// Rest: speed (m/s) and rate (rad/s) below these, in contact, for `REST_DURATION` s.
+const REST_SPEED: f64 = 1e-4;
+const REST_RATE: f64 = 1e-3;
+const REST_DURATION: f64 = 1.0;
+
+/// A liftoff: when, and the state then.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LiftoffRecord {
+    pub time: f64,
+    pub state: HopperState,
+}
+
+/// A touchdown after the launch.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TouchdownRecord {
+    pub time: f64,
+    /// m, centre of mass from the origin.
+    pub position: Vector,
+    /// m/s.
+    pub speed: f64,
+    /// J, mechanical energy at the impact and at the next liftoff or rest.
+    pub energy: f64,
+    pub energy_after: Option<f64>,
+}
+
+/// Where the hopper is between the ground and a flight.
+#[derive(Debug, Clone, Copy)]
+enum Stage {
+    /// On the ground (or never lifted off since the brake).
+    Stance,
+    /// The push has fallen to zero but a tip is still in the ground: a liftoff (with the
+    /// mechanical energy then, J) not yet a flight.
+    Leaving(LiftoffRecord, f64),
+    /// Every tip out of the ground since this liftoff.
+    Flight(LiftoffRecord),
+}
+
+/// One step as the tracker sees it.
+pub(crate) struct StepView {
+    /// s, the step's start and end.
+    pub start: f64,
+    pub time: f64,
+    pub h: f64,
+    /// The state at the step's end.
+    pub state: HopperState,
+    /// The contacts at the step's start and end.
+    pub before: ContactSummary,
+    pub now: ContactSummary,
+    /// Whether the brake still acts (a torque between flywheel and platform).
+    pub braking: bool,
+    /// s, when the flywheel stopped.
+    pub brake_stop: Option<f64>,
+    /// J, kinetic + potential + spring energy at the step's end.
+    pub energy: f64,
+}
+
+/// The hop's events so far.
+pub(crate) struct Tracker {
+    origin: Vector,
+    clearance: f64,
+    airborne: bool,
+    stage: Stage,
+    pub first_liftoff: Option<f64>,
+    pub launch: Option<LiftoffRecord>,
+    pub skips: usize,
+    pub touchdowns: Vec<TouchdownRecord>,
+    pub bounces: usize,
+    rest_since: Option<f64>,
+    /// s, and the centre of mass from the origin (m).
+    pub rest: Option<(f64, Vector)>,
+    pub max_friction_ratio: f64,
+    pub stance_slipped: bool,
+}
+
+impl Tracker {
+    /// On the ground; positions from `origin`; tips clear by half of `spike_length` (m) for a
+    /// launch.
+    pub fn new(origin: Vector, spike_length: f64) -> Tracker {
+        Tracker {
+            origin,
+            clearance: LAUNCH_CLEARANCE * spike_length,
+            airborne: false,
+            stage: Stage::Stance,
+            first_liftoff: None,
+            launch: None,
+            skips: 0,
+            touchdowns: Vec::new(),
+            bounces: 0,
+            rest_since: None,
+            rest: None,
+            max_friction_ratio: 0.0,
+            stance_slipped: false,
+        }
+    }
+
+    /// Whether no tip touched at the last step: for a state put by hand.
+    pub fn set_airborne(&mut self, airborne: bool) {
+        self.airborne = airborne;
+    }
+
+    /// Reads one step (after the brake controller's transitions) and pushes its events.
+    pub fn update(&mut self, v: &StepView, events: &mut Vec<Event>) {
+        let s = &v.state;
+        let braked = v.time > 0.0;
+        if braked {
+            self.max_friction_ratio = self.max_friction_ratio.max(v.now.friction_ratio);
+            if v.now.slipping && self.first_liftoff.is_none() {
+                self.stance_slipped = true;
+            }
+        }
+        let airborne = !v.now.in_contact;
+        let prev_airborne = self.airborne;
+        // Liftoff at the contact force's zero crossing (but not before a brake stop in the same
+        // step: the force drops when the brake torque ends), touchdown at the lowest tip's.
+        let cross = |before: f64, now: f64| {
+            let span = now - before;
+            let frac = if span != 0.0 {
+                (-before / span).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            v.start + frac * v.h
+        };
+        let liftoff_time = cross(v.before.measure, v.now.measure)
+            .max(v.brake_stop.unwrap_or(f64::NEG_INFINITY).min(v.time));
+        let touchdown_time = cross(v.before.lowest, v.now.lowest);
+        // The state at the crossing, back along the (ballistic) step.
+        let at = |t: f64| s.position - s.velocity * (v.time - t);
+        let push = |events: &mut Vec<Event>, time_s, kind| events.push(Event { time_s, kind });
+        if airborne && !prev_airborne && braked {
+            let record = LiftoffRecord {
+                time: liftoff_time,
+                state: *s,
+            };
+            self.stage = Stage::Leaving(record, v.energy);
+        }
+        // The push can fall to zero while a tip is still in the ground (the damper's cut-off):
+        // the liftoff counts once every tip is out, so such a dropout is neither a liftoff nor,
+        // when the push returns, a skip.
+        if airborne
+            && v.now.lowest > 0.0
+            && let Stage::Leaving(record, energy) = self.stage
+        {
+            if self.first_liftoff.is_none() {
+                self.first_liftoff = Some(record.time);
+            }
+            if let Some(last) = self.touchdowns.last_mut()
+                && last.energy_after.is_none()
+            {
+                last.energy_after = Some(energy);
+                self.bounces += 1;
+            }
+            self.stage = Stage::Flight(record);
+            push(events, record.time, EventKind::Liftoff(None));
+        }
+        if !airborne && prev_airborne && braked {
+            let dropout = matches!(self.stage, Stage::Leaving(..));
+            self.stage = Stage::Stance;
+            if !dropout {
+                let speed = s.velocity.length();
+                if self.launch.is_some() {
+                    let first = self.touchdowns.is_empty();
+                    self.touchdowns.push(TouchdownRecord {
+                        time: touchdown_time,
+                        position: at(touchdown_time) - self.origin,
+                        speed,
+                        energy: v.energy,
+                        energy_after: None,
+                    });
+                    let kind = if first {
+                        EventKind::Landing { speed }
+                    } else {
+                        EventKind::Touchdown { speed }
+                    };
+                    push(events, touchdown_time, kind);
+                } else {
+                    self.skips += 1;
+                    push(events, touchdown_time, EventKind::Skip);
+                }
+            }
+        }
+        // A body still spun by the brake can sweep its tips clear for an instant and strike
+        // again: its flight is the launch only once the brake has stopped.
+        if airborne
+            && self.launch.is_none()
+            && !v.braking
+            && let Stage::Flight(start) = self.stage
+            && (v.now.lowest > self.clearance || v.time - start.time > LAUNCH_DURATION)
+        {
+            self.launch = Some(start);
+            let u = start.state.velocity;
+            let kind = EventKind::Launch {
+                hop_speed: u.length(),
+                hop_angle_deg: u.y.atan2(u.x).to_degrees(),
+                skips: self.skips,
+            };
+            push(events, start.time, kind);
+        }
+        self.airborne = airborne;
+        let still = !airborne
+            && braked
+            && s.velocity.length() < REST_SPEED
+            && s.rate.abs() < REST_RATE
+            && !v.braking;
+        if still {
+            let since = *self.rest_since.get_or_insert(v.time);
+            if self.rest.is_none() && v.time - since >= REST_DURATION {
+                self.rest = Some((since, s.position - self.origin));
+                if let Some(last) = self.touchdowns.last_mut()
+                    && last.energy_after.is_none()
+                {
+                    last.energy_after = Some(v.energy);
+                }
+                push(events, since, EventKind::Rest);
+            }
+        } else {
+            self.rest_since = None;
+        }
+    }
+}
