@@ -3,7 +3,7 @@
 //! assumptions coincide.
 
 use hopsim::scene::{Formulation, Override, Scene};
-use hopsim::{Model, RunOutput, study};
+use hopsim::{EventKind, Model, RunOutput, study};
 use std::path::Path;
 
 fn scene(sets: &[&str]) -> Scene {
@@ -38,21 +38,21 @@ fn impulsive_hop_matches_the_rigid_pin_and_lands_on_the_ballistic_path() {
     assert!(sum.stride_duration_s < 0.05, "{}", sum.stride_duration_s);
 
     // The first touchdown lies on the closed-form parabola from the launch state, at the height
-    // where a spike first meets the ground (y between l cos(45°) and l above the ground).
+    // where the lowest spike tip, turned by the flight's constant rate, meets the ground.
     let td = &sum.touchdowns.as_ref().unwrap()[0];
     let t = &out.trajectory;
-    let col = |n: &str| t.column(n).unwrap();
     let launch = t
-        .rows
-        .iter()
-        .find(|r| r[0] >= sum.stride_duration_s + 0.5)
+        .column("t_s")
+        .unwrap()
+        .position(|time| time >= sum.stride_duration_s + 0.5)
         .unwrap();
+    let col = |n: &str| t.at(launch, n).unwrap();
     let (t0, x0, y0, vx, vy) = (
-        launch[0],
-        launch[col("x_m")],
-        launch[col("y_m")],
-        launch[col("vx_mps")],
-        launch[col("vy_mps")],
+        col("t_s"),
+        col("x_m"),
+        col("y_m"),
+        col("vx_mps"),
+        col("vy_mps"),
     );
     let g = p.gravity;
     // Descending root of y0 + vy τ − ½ g τ² = y_td.
@@ -70,7 +70,15 @@ fn impulsive_hop_matches_the_rigid_pin_and_lands_on_the_ballistic_path() {
         td.x_m
     );
     let l = p.spike_length;
-    assert!(td.y_m > 0.7 * l && td.y_m <= 1.0001 * l, "{}", td.y_m);
+    // On the plane the start attitude is upright, so the body's angle is `angle_deg`; a tip at
+    // a (from the down axis) sits l cos(a + θ) below the centre of mass.
+    let theta = col("angle_deg").to_radians() + col("rate_radps") * (td.time_s - t0);
+    let height = hopsim::engine::spike_angles(&s)
+        .iter()
+        .map(|a| l * (a + theta).cos())
+        .fold(f64::NEG_INFINITY, f64::max);
+    // Measured: 1e-9 m off (the touchdown is interpolated within a 1e-4 s step); 1e-6 m bound.
+    assert!((td.y_m - height).abs() < 1e-6, "{} vs {height}", td.y_m);
     // Eq 20 back to launch height, within the touchdown geometry (a spike length or so).
     assert!(
         (td.x_m - sum.range_flat_m).abs() < 2.0 * l,
@@ -94,8 +102,9 @@ fn engine_agrees_with_the_coupled_reduced_model_at_high_friction_above_tau_star(
         let eng = study::run(&s, Model::Engine).unwrap().summary;
         let dv = eng.hop_speed_mps / red.hop_speed_mps - 1.0;
         let dg = eng.hop_angle_deg - red.hop_angle_deg;
-        assert!(dv.abs() < 0.01, "τ̄ {torque} β {beta}: speed {dv:e}");
-        assert!(dg.abs() < 1.0, "τ̄ {torque} β {beta}: angle {dg}°");
+        // README: at most 0.225 % and 0.304° apart over these cases; 0.3 % and 0.35° bound it.
+        assert!(dv.abs() < 0.003, "τ̄ {torque} β {beta}: speed {dv:e}");
+        assert!(dg.abs() < 0.35, "τ̄ {torque} β {beta}: angle {dg}°");
         assert!(eng.flywheel_stopped_before_liftoff);
         assert_eq!(eng.skips, Some(0));
     }
@@ -109,7 +118,7 @@ fn constant_brake_above_tau_star_stops_the_flywheel_in_eq_14_time() {
     let stop = out
         .events
         .iter()
-        .find(|e| e.kind == "flywheel_stopped")
+        .find(|e| matches!(e.kind, EventKind::FlywheelStopped(_)))
         .unwrap();
     // The platform is nearly held by the stance, so Δt lies between I_f ω_f / τ̄ (Eq 14, body
     // held) and I_f (I_r − I_f) ω_f / (I_r τ̄) (body free).

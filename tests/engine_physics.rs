@@ -3,7 +3,7 @@
 
 use hopsim::engine::{BrakePhase, Engine, HopperState, StepKind};
 use hopsim::scene::{Override, Scene};
-use hopsim::{RunOutput, SimError};
+use hopsim::{Event, EventKind, RunOutput, SimError};
 use rapier2d_f64::math::Vector;
 use std::path::Path;
 
@@ -17,8 +17,7 @@ fn scene(sets: &[&str]) -> Scene {
 }
 
 fn column(out: &RunOutput, name: &str) -> Vec<f64> {
-    let i = out.trajectory.column(name).unwrap();
-    out.trajectory.rows.iter().map(|r| r[i]).collect()
+    out.trajectory.column(name).unwrap().collect()
 }
 
 /// The hopper high above the ground, moving and spinning, flywheel spinning relative to it.
@@ -35,11 +34,11 @@ fn airborne(engine: &mut Engine, rate: f64, flywheel_rate: f64) -> HopperState {
 }
 
 #[test]
-fn free_flight_with_the_brake_released_conserves_angular_momentum_and_energy() {
+fn free_flight_through_the_brake_conserves_angular_momentum_and_the_ledger() {
     let s = scene(&[]);
     let p = s.params();
     let mut engine = Engine::new(&s).unwrap();
-    engine.release_brake();
+    // The brake engages at the first step and stops the flywheel's -300 rad/s in flight.
     let start = airborne(&mut engine, 2.0, -300.0);
     let h = engine.hopper();
     let (l0, e0) = (h.spin_momentum(&start), engine.ledger().total());
@@ -54,15 +53,21 @@ fn free_flight_with_the_brake_released_conserves_angular_momentum_and_energy() {
     let e1 = engine.hopper().kinetic_energy(&end) + p.mass * p.gravity * (end.position.y - 100.0);
     let e_start = engine.hopper().kinetic_energy(&start);
     assert!((l1 / l0 - 1.0).abs() < 1e-6, "L {l0} → {l1}");
-    assert!((e1 / e_start - 1.0).abs() < 1e-6, "E {e_start} → {e1}");
     assert!((engine.ledger().total() / e0 - 1.0).abs() < 1e-6);
-    // The flywheel kept its relative speed and the body its rate: no joint damping.
-    assert!((end.flywheel_rate + 300.0).abs() < 1e-9 && (end.rate - 2.0).abs() < 1e-9);
-    assert!(
-        flight_steps > 100 && engine.steps() < 200,
-        "{}",
-        engine.steps()
-    );
+    // Locked: one body of I_r at L / I_r, having lost the relative motion's energy
+    // ½ (I_r − I_f) I_f / I_r ω_rel² to the brake.
+    let i_plat = p.inertia - p.flywheel_inertia;
+    let relative = 0.5 * i_plat * p.flywheel_inertia / p.inertia * 300.0 * 300.0;
+    assert!(end.flywheel_rate.abs() < 1e-9 && (end.rate / (l0 / p.inertia) - 1.0).abs() < 1e-9);
+    let lost = e_start - e1;
+    assert!((lost / relative - 1.0).abs() < 1e-6, "lost {lost} J, {relative} J");
+    assert!((engine.ledger().brake_loss / relative - 1.0).abs() < 1e-6);
+    // Steps at dt only while the brake acts, for 300 rad/s at 6 N·m on I_f and I_r − I_f.
+    let braking = 300.0 / (6.0 * (1.0 / p.flywheel_inertia + 1.0 / i_plat));
+    let contact_steps = engine.steps() - flight_steps;
+    let limit = (braking / s.simulation.dt).ceil() as usize + 2;
+    assert!(flight_steps > 100 && flight_steps < 200, "{flight_steps}");
+    assert!(contact_steps <= limit, "{contact_steps} > {limit}");
 }
 
 #[test]
@@ -70,7 +75,6 @@ fn ballistic_flight_follows_the_closed_form_and_touches_down_where_a_tip_meets_t
     let s = scene(&[]);
     let p = s.params();
     let mut engine = Engine::new(&s).unwrap();
-    engine.release_brake();
     let start = HopperState {
         position: Vector::new(0.0, 5.0),
         angle: 0.0,
@@ -81,7 +85,9 @@ fn ballistic_flight_follows_the_closed_form_and_touches_down_where_a_tip_meets_t
     engine.set_state(start);
     let g = p.gravity;
     let mut checked = false;
-    while engine.events().iter().all(|e| e.kind != "touchdown") {
+    // Dropped, not launched: the strike comes before any launch, a skip.
+    let strike = |e: &Event| e.kind == EventKind::Skip;
+    while !engine.events().iter().any(strike) {
         engine.step().unwrap();
         let t = engine.time();
         if !checked && t > 20.0 {
@@ -96,11 +102,7 @@ fn ballistic_flight_follows_the_closed_form_and_touches_down_where_a_tip_meets_t
     // The lowest tips (±α from the down axis) meet y = 0 when the centre is at l cos α.
     let low = p.spike_length * p.spike_angle.cos();
     let t_hit = (0.2 + (0.04 + 2.0 * g * (5.0 - low)).sqrt()) / g;
-    let td = engine
-        .events()
-        .iter()
-        .find(|e| e.kind == "touchdown")
-        .unwrap();
+    let td = engine.events().iter().find(|e| strike(e)).unwrap();
     assert!(checked);
     assert!((td.time_s - t_hit).abs() < 1e-6, "{} vs {t_hit}", td.time_s);
 }
@@ -116,8 +118,7 @@ fn energy_ledger_sum_stays_constant_through_stride_brake_flight_and_landing() {
         .map(|e| (e - total[0]).abs())
         .fold(0.0, f64::max);
     assert!(drift < 2e-4 * fly, "ledger drift {drift} J of {fly} J");
-    let last = out.trajectory.rows.last().unwrap();
-    let at = |n: &str| last[out.trajectory.column(n).unwrap()];
+    let at = |n: &str| out.trajectory.last(n).unwrap();
     // Everything the flywheel had ends dissipated, the rover at rest.
     assert!(at("kinetic_J") < 1e-6 && at("brake_loss_J") > 0.5 * fly);
     assert!(at("damping_loss_J") > 0.0 && at("friction_loss_J") > 0.0);
@@ -228,11 +229,10 @@ fn hopper_slides_down_a_slope_steeper_than_atan_mu_and_stays_on_a_shallower_one(
         ]);
         let out = hopsim::engine::simulate(&s).unwrap();
         let b = beta.to_radians();
-        let along: Vec<f64> = out
-            .trajectory
-            .rows
+        let along: Vec<f64> = column(&out, "x_m")
             .iter()
-            .map(|r| r[1] * b.cos() + r[2] * b.sin())
+            .zip(column(&out, "y_m"))
+            .map(|(x, y)| x * b.cos() + y * b.sin())
             .collect();
         let t = column(&out, "t_s");
         (s.params().gravity, t, along)
@@ -263,7 +263,7 @@ fn spin_up_is_quasi_static_in_closed_form_and_gives_the_same_hop() {
     ]);
     let p = s.params();
     let out = hopsim::engine::simulate(&s).unwrap();
-    let kinds: Vec<&str> = out.events.iter().map(|e| e.kind.as_str()).collect();
+    let kinds: Vec<&str> = out.events.iter().map(|e| e.kind.name()).collect();
     for k in ["spin_up", "quasi_static", "hold", "brake", "launch"] {
         assert!(kinds.contains(&k), "{kinds:?}");
     }

@@ -27,21 +27,19 @@ fn run(torque: f64, rpm: f64, gravity: f64, alpha: f64) -> RunOutput {
 /// Per row: time (s) and each tip's height above the flat ground (m), from the centre of mass
 /// (y_m), the rotation angle_deg and the spikes at ±α about the down and the up axis.
 fn tip_heights(tr: &Trajectory, alpha_deg: f64, l: f64) -> Vec<(f64, [f64; 4])> {
-    let (t, y, a) = (
-        tr.column("t_s").unwrap(),
-        tr.column("y_m").unwrap(),
-        tr.column("angle_deg").unwrap(),
-    );
     let alpha = alpha_deg.to_radians();
     let pi = std::f64::consts::PI;
     let down = [alpha, -alpha, pi - alpha, pi + alpha];
-    tr.rows
-        .iter()
-        .map(|r| {
-            let theta = r[a].to_radians();
+    let t = tr.column("t_s").unwrap();
+    let y = tr.column("y_m").unwrap();
+    let a = tr.column("angle_deg").unwrap();
+    t.zip(y)
+        .zip(a)
+        .map(|((t, y), a)| {
+            let theta = a.to_radians();
             // Spike at φ from the down axis, body turned by θ: its tip lies l cos(φ + θ) below
             // the centre.
-            (r[t], down.map(|phi| r[y] - l * (phi + theta).cos()))
+            (t, down.map(|phi| y - l * (phi + theta).cos()))
         })
         .collect()
 }
@@ -107,13 +105,12 @@ fn a_push_dropout_with_a_tip_still_in_the_ground_is_no_liftoff_and_no_skip() {
     // the ground, but the damper's cut-off zeroes the push for a step (once a liftoff and a skip).
     let out = run(2.0, 2000.0, 1.0, 45.0);
     let heights = tip_heights(&out.trajectory, 45.0, 0.168);
-    let contacts = out.trajectory.column("contacts").unwrap();
     let dropout = out
         .trajectory
-        .rows
-        .iter()
+        .column("contacts")
+        .unwrap()
         .zip(&heights)
-        .any(|(r, (t, h))| *t > 0.0 && r[contacts] == 0.0 && !clear(h));
+        .any(|(contacts, (t, h))| *t > 0.0 && contacts == 0.0 && !clear(h));
     assert!(dropout, "the scene no longer has a push dropout");
     assert!(heights.iter().all(|(t, h)| *t <= 0.0 || !clear(h)));
     assert_eq!(out.summary.first_liftoff_s, None, "{:?}", out.summary);

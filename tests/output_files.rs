@@ -228,11 +228,20 @@ fn json_has_the_contract_keys() {
     let v: serde_json::Value = serde_json::from_str(&plan_json(&p).expect("json")).expect("parses");
     assert_eq!(v["flywheel_rpm"].as_f64(), Some(p.flywheel_rpm));
     assert_eq!(v["model"], "analytic");
-    assert!(
-        v["notes"]
-            .as_array()
-            .is_some_and(|n| n.len() >= p.notes.len())
-    );
+    // The plan's notes, then the hop's, each once.
+    let notes: Vec<&str> = v["notes"]
+        .as_array()
+        .expect("notes")
+        .iter()
+        .filter_map(|n| n.as_str())
+        .collect();
+    let expected: Vec<&str> = p
+        .notes
+        .iter()
+        .chain(&p.summary.notes)
+        .map(String::as_str)
+        .collect();
+    assert_eq!(notes, expected);
 }
 
 #[test]

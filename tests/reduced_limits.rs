@@ -259,12 +259,12 @@ fn simulate_reports_the_contract() {
     assert!((sum.tau_min_Nm - analytic::tipping_torque(&p)).abs() < 1e-18);
     assert_eq!(sum.body_rate_radps, -st.state[model::W]);
     assert!(sum.flywheel_stopped_before_liftoff);
-    let kinds: Vec<&str> = out.events.iter().map(|e| e.kind.as_str()).collect();
-    assert_eq!(kinds, ["brake", "flywheel_stop", "liftoff", "launch_plane"]);
+    let kinds: Vec<&str> = out.events.iter().map(|e| e.kind.name()).collect();
+    assert_eq!(kinds, ["brake", "flywheel_stopped", "liftoff", "launch_plane"]);
     let tr = &out.trajectory;
     assert_eq!(&tr.columns[..8], &hopsim::Trajectory::BASE_COLUMNS);
     // The last row is back on the launch plane, at the slope range from the launch point.
-    let (x, y) = (tr.column("x_m").unwrap(), tr.column("y_m").unwrap());
+    let (x, y) = (tr.index("x_m").unwrap(), tr.index("y_m").unwrap());
     let lift = tr
         .rows
         .iter()

@@ -161,7 +161,8 @@ fn bad_trajectory_is_an_output_error_and_writes_nothing() {
     let dir = temp_dir("bad");
     let path = dir.join("bad.svg");
     let mut traj = ballistic(&scene, 0.3, 45.0);
-    traj.rows[10][2] = f64::NAN;
+    let y = traj.index("y_m").unwrap();
+    traj.rows[10][y] = f64::NAN;
     let err = write_trajectory_svg(&path, &scene, &traj, &ground, DVec2::ZERO).unwrap_err();
     assert!(matches!(err, Error::Output { .. }), "{err}");
     assert!(
@@ -197,7 +198,7 @@ fn runs_without_a_flight_render() {
     let mut build_up = Trajectory::new(&[]);
     for k in 0..500 {
         let mut row = full.rows[0].clone();
-        row[0] = -330.0 + k as f64;
+        row[full.index("t_s").unwrap()] = -330.0 + k as f64;
         build_up.rows.push(row);
     }
     for traj in [one, build_up] {
