@@ -338,3 +338,40 @@ fn restitution_setting_gives_that_rebound_on_one_tip() {
         );
     }
 }
+
+/// The ledger once had room for the lever arms of 8 spikes only: the damping loss of a ninth or
+/// tenth tip was booked as if it sat at the centre of mass, and its sum drifted.
+#[test]
+fn ledger_total_stays_constant_when_a_ninth_or_tenth_spike_lands() {
+    let s = scene(&[
+        "hopper.spikes=Custom([45, -45, 0, 90, 135, 180, -135, -90, 20, -20])",
+        "maneuver.flywheel_rpm=0",
+        "maneuver.brake=Impulsive",
+    ]);
+    let p = s.params();
+    let angles = hopsim::engine::spike_angles(&s);
+    assert_eq!(angles.len(), 10);
+    assert!((angles[8].to_degrees() - 20.0).abs() < 1e-9);
+    let mut engine = Engine::new(&s).unwrap();
+    // Turned by −15°: the 20° spike (the ninth tip) is the lowest, 5° off the vertical, so it
+    // lands first and the impact spins the body.
+    engine.set_state(HopperState {
+        position: Vector::new(0.0, p.spike_length + 1e-3),
+        angle: -15f64.to_radians(),
+        velocity: Vector::new(0.0, -0.2),
+        rate: 0.0,
+        flywheel_rate: 0.0,
+    });
+    let e0 = engine.ledger().total();
+    let mut drift: f64 = 0.0;
+    let mut ninth = false;
+    while engine.time() < 0.5 {
+        engine.step().unwrap();
+        ninth |= engine.tip_forces()[8].normal > 0.0;
+        drift = drift.max((engine.ledger().total() - e0).abs());
+    }
+    assert!(ninth, "the ninth tip never touched");
+    // Measured: 3.9e-4 of the drop's energy (the springs' O(dt²)); the eight-lever ledger
+    // drifted 8.1e-3. 1e-3 bounds the first with a margin of 2.5.
+    assert!(drift < 1e-3 * e0, "ledger drift {drift} J of {e0} J");
+}

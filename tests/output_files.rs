@@ -256,3 +256,13 @@ fn trajectory_csv_starts_with_the_contract_columns() {
          0,0.1,0.2,0,0.5,0.5,-1,5000,1\n"
     );
 }
+
+#[test]
+fn summary_key_table_labels_show_their_units() {
+    for k in hopsim::SUMMARY_KEYS {
+        let text = k.unit.is_empty() || k.label.ends_with(&format!("[{}]", k.unit));
+        assert!(text, "{}: label `{}`, unit `{}`", k.name, k.label, k.unit);
+        let axis = axis_label(k.name);
+        assert!(k.unit.is_empty() || axis.ends_with(&format!("[{}]", k.unit)), "{axis}");
+    }
+}

@@ -6,6 +6,7 @@
 pub mod csv;
 pub mod json;
 pub mod plot;
+mod svg_geometry;
 pub mod text;
 pub mod trajectory_svg;
 

@@ -3,7 +3,7 @@
 
 use crate::scene::PlotSpec;
 use crate::study::SweepResults;
-use crate::{Error, Model, Summary};
+use crate::{Error, Model, Summary, summary_key};
 use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::prelude::*;
 
@@ -40,7 +40,7 @@ const FIELD_UNITS: [(&str, &str, &str); 14] = [
     ("simulation.dt", "time step", "s"),
 ];
 
-/// Unit suffixes of key and field names (longest first, so `_mps` is not read as `_s`).
+/// Unit suffixes of scene field names (longest first, so `_mps` is not read as `_s`).
 const SUFFIX_UNITS: [(&str, &str); 10] = [
     ("_radps", "rad/s"),
     ("_mps", "m/s"),
@@ -67,16 +67,12 @@ pub fn axis_label(key: &str) -> String {
     if let Some((_, name, unit)) = FIELD_UNITS.iter().find(|(path, _, _)| *path == key) {
         return with_unit(name, unit);
     }
+    if let Some(k) = summary_key(key) {
+        return with_unit(k.axis, k.unit);
+    }
     let last = key.rsplit('.').next().unwrap_or(key);
-    match last {
-        "flywheel_rpm" => return with_unit("flywheel speed", "rpm"),
-        "tau_min_Nm" => return with_unit("τ_min", "N·m"),
-        "range_flat_m" => return with_unit("hop distance to launch height (Eq 20)", "m"),
-        "range_slope_m" => return with_unit("hop distance along the slope", "m"),
-        "flywheel_stopped_before_liftoff" => {
-            return "flywheel stopped before liftoff (1 = yes)".into();
-        }
-        _ => {}
+    if last == "flywheel_rpm" {
+        return with_unit("flywheel speed", "rpm");
     }
     for (suffix, unit) in SUFFIX_UNITS {
         if let Some(stem) = last.strip_suffix(suffix).filter(|s| !s.is_empty()) {

@@ -1,21 +1,53 @@
 //! Plain-text reports for a terminal: the summary and the comparison tables.
 
-use crate::Summary;
+use crate::{SUMMARY_KEYS, Summary, summary_key};
 use std::fmt::Write;
 
-/// (key, label with unit) of the rows printed for every model.
+/// (key, label with unit) of the rows printed for every model, in this order, from
+/// [`SUMMARY_KEYS`].
 pub(crate) const ROWS: [(&str, &str); 10] = [
-    ("tau_min_Nm", "tipping torque τ_min [N·m]"),
-    ("efficiency", "energy efficiency"),
-    ("first_liftoff_s", "first liftoff [s]"),
-    ("stride_duration_s", "stride (launch) [s]"),
-    ("hop_angle_deg", "hop angle [deg]"),
-    ("hop_speed_mps", "hop speed [m/s]"),
-    ("body_rate_radps", "body rate [rad/s]"),
-    ("range_flat_m", "range, flat (Eq 20) [m]"),
-    ("range_slope_m", "range along slope [m]"),
-    ("skips", "skips before launch"),
+    row("tau_min_Nm"),
+    row("efficiency"),
+    row("first_liftoff_s"),
+    row("stride_duration_s"),
+    row("hop_angle_deg"),
+    row("hop_speed_mps"),
+    row("body_rate_radps"),
+    row("range_flat_m"),
+    row("range_slope_m"),
+    row("skips"),
 ];
+
+/// The (name, label) of the summary key `name` (a compile error if there is none).
+const fn row(name: &str) -> (&'static str, &'static str) {
+    let mut i = 0;
+    while i < SUMMARY_KEYS.len() {
+        if same(SUMMARY_KEYS[i].name.as_bytes(), name.as_bytes()) {
+            return (SUMMARY_KEYS[i].name, SUMMARY_KEYS[i].label);
+        }
+        i += 1;
+    }
+    panic!("not a summary key")
+}
+
+const fn same(a: &[u8], b: &[u8]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+/// The text label of the summary key `name`.
+fn label(name: &str) -> &'static str {
+    summary_key(name).map_or("", |k| k.label)
+}
 
 /// A summary as aligned `label  value` lines, then touchdowns, rest and notes.
 pub fn summary_text(s: &Summary) -> String {
@@ -29,13 +61,14 @@ pub fn summary_text(s: &Summary) -> String {
     let _ = writeln!(
         out,
         "  {:<30} {}",
-        "flywheel stopped before liftoff", s.flywheel_stopped_before_liftoff
+        label("flywheel_stopped_before_liftoff"),
+        s.flywheel_stopped_before_liftoff
     );
     if let Some(r) = s.max_friction_ratio {
-        let _ = writeln!(out, "  {:<30} {}", "max |F_t| / F_n", fmt_value(r));
+        let _ = writeln!(out, "  {:<30} {}", label("max_friction_ratio"), fmt_value(r));
     }
     if let Some(slip) = s.stance_slipped {
-        let _ = writeln!(out, "  {:<30} {slip}", "stance tip slipped");
+        let _ = writeln!(out, "  {:<30} {slip}", label("stance_slipped"));
     }
     for (i, t) in s.touchdowns.iter().flatten().enumerate() {
         let _ = write!(
@@ -53,7 +86,7 @@ pub fn summary_text(s: &Summary) -> String {
         out.push('\n');
     }
     if let Some(b) = s.bounces {
-        let _ = writeln!(out, "  {:<30} {b}", "bounces");
+        let _ = writeln!(out, "  {:<30} {b}", label("bounces"));
     }
     if let (Some(t), Some(x)) = (s.rest_time_s, s.rest_x_m) {
         let _ = writeln!(
