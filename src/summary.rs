@@ -214,24 +214,54 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
         }
     }
     [
-        key("tau_min_Nm", "N·m", "tipping torque τ_min [N·m]", "τ_min", Number, |s| {
-            Some(s.tau_min_Nm)
-        }),
-        key("efficiency", "", "energy efficiency", "efficiency", Number, |s| {
-            Some(s.efficiency)
-        }),
-        key("stride_duration_s", "s", "stride (launch) [s]", "stride duration", Number, |s| {
-            Some(s.stride_duration_s)
-        }),
-        key("hop_angle_deg", "deg", "hop angle [deg]", "hop angle", Number, |s| {
-            Some(s.hop_angle_deg)
-        }),
-        key("hop_speed_mps", "m/s", "hop speed [m/s]", "hop speed", Number, |s| {
-            Some(s.hop_speed_mps)
-        }),
-        key("body_rate_radps", "rad/s", "body rate [rad/s]", "body rate", Number, |s| {
-            Some(s.body_rate_radps)
-        }),
+        key(
+            "tau_min_Nm",
+            "N·m",
+            "tipping torque τ_min [N·m]",
+            "τ_min",
+            Number,
+            |s| Some(s.tau_min_Nm),
+        ),
+        key(
+            "efficiency",
+            "",
+            "energy efficiency",
+            "efficiency",
+            Number,
+            |s| Some(s.efficiency),
+        ),
+        key(
+            "stride_duration_s",
+            "s",
+            "stride (launch) [s]",
+            "stride duration",
+            Number,
+            |s| Some(s.stride_duration_s),
+        ),
+        key(
+            "hop_angle_deg",
+            "deg",
+            "hop angle [deg]",
+            "hop angle",
+            Number,
+            |s| Some(s.hop_angle_deg),
+        ),
+        key(
+            "hop_speed_mps",
+            "m/s",
+            "hop speed [m/s]",
+            "hop speed",
+            Number,
+            |s| Some(s.hop_speed_mps),
+        ),
+        key(
+            "body_rate_radps",
+            "rad/s",
+            "body rate [rad/s]",
+            "body rate",
+            Number,
+            |s| Some(s.body_rate_radps),
+        ),
         key(
             "range_flat_m",
             "m",
@@ -256,9 +286,14 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
             Flag,
             |s| Some(flag(s.flywheel_stopped_before_liftoff)),
         ),
-        key("first_liftoff_s", "s", "first liftoff [s]", "first liftoff", Number, |s| {
-            s.first_liftoff_s
-        }),
+        key(
+            "first_liftoff_s",
+            "s",
+            "first liftoff [s]",
+            "first liftoff",
+            Number,
+            |s| s.first_liftoff_s,
+        ),
         key("skips", "", "skips before launch", "skips", Count, |s| {
             s.skips.map(|n| n as f64)
         }),
@@ -268,8 +303,17 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
         key("bounces", "", "bounces", "bounces", Count, |s| {
             s.bounces.map(|n| n as f64)
         }),
-        key("rest_time_s", "s", "rest time [s]", "rest time", Number, |s| s.rest_time_s),
-        key("rest_x_m", "m", "rest x [m]", "rest x", Number, |s| s.rest_x_m),
+        key(
+            "rest_time_s",
+            "s",
+            "rest time [s]",
+            "rest time",
+            Number,
+            |s| s.rest_time_s,
+        ),
+        key("rest_x_m", "m", "rest x [m]", "rest x", Number, |s| {
+            s.rest_x_m
+        }),
         key(
             "max_friction_ratio",
             "",
@@ -278,9 +322,14 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
             Number,
             |s| s.max_friction_ratio,
         ),
-        key("stance_slipped", "", "stance tip slipped", "stance slipped", Flag, |s| {
-            s.stance_slipped.map(flag)
-        }),
+        key(
+            "stance_slipped",
+            "",
+            "stance tip slipped",
+            "stance slipped",
+            Flag,
+            |s| s.stance_slipped.map(flag),
+        ),
     ]
 };
 
@@ -542,7 +591,9 @@ impl EventKind {
                 hop_speed,
                 hop_angle_deg,
                 skips,
-            } => format!("hop speed {hop_speed:.6} m/s at {hop_angle_deg:.4}° after {skips} skip(s)"),
+            } => {
+                format!("hop speed {hop_speed:.6} m/s at {hop_angle_deg:.4}° after {skips} skip(s)")
+            }
             EventKind::Landing { speed } | EventKind::Touchdown { speed } => {
                 format!("speed {speed:.6} m/s")
             }

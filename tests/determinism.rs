@@ -1,9 +1,9 @@
 //! Same scene, same binary, same bytes: each model twice on a fixed scene, and golden
 //! trajectories as snapshot files (`tests/snapshots/`) that show a diff when results move.
 
+use hopsim::Trajectory;
 use hopsim::output::csv::trajectory_csv;
 use hopsim::prelude::*;
-use hopsim::Trajectory;
 use std::path::Path;
 
 fn trajectory(model: Model) -> Trajectory {

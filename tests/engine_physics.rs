@@ -60,7 +60,10 @@ fn free_flight_through_the_brake_conserves_angular_momentum_and_the_ledger() {
     let relative = 0.5 * i_plat * p.flywheel_inertia / p.inertia * 300.0 * 300.0;
     assert!(end.flywheel_rate.abs() < 1e-9 && (end.rate / (l0 / p.inertia) - 1.0).abs() < 1e-9);
     let lost = e_start - e1;
-    assert!((lost / relative - 1.0).abs() < 1e-6, "lost {lost} J, {relative} J");
+    assert!(
+        (lost / relative - 1.0).abs() < 1e-6,
+        "lost {lost} J, {relative} J"
+    );
     assert!((engine.ledger().brake_loss / relative - 1.0).abs() < 1e-6);
     // Steps at dt only while the brake acts, for 300 rad/s at 6 N·m on I_f and I_r − I_f.
     let braking = 300.0 / (6.0 * (1.0 / p.flywheel_inertia + 1.0 / i_plat));

@@ -263,6 +263,9 @@ fn summary_key_table_labels_show_their_units() {
         let text = k.unit.is_empty() || k.label.ends_with(&format!("[{}]", k.unit));
         assert!(text, "{}: label `{}`, unit `{}`", k.name, k.label, k.unit);
         let axis = axis_label(k.name);
-        assert!(k.unit.is_empty() || axis.ends_with(&format!("[{}]", k.unit)), "{axis}");
+        assert!(
+            k.unit.is_empty() || axis.ends_with(&format!("[{}]", k.unit)),
+            "{axis}"
+        );
     }
 }

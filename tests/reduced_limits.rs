@@ -260,7 +260,10 @@ fn simulate_reports_the_contract() {
     assert_eq!(sum.body_rate_radps, -st.state[model::W]);
     assert!(sum.flywheel_stopped_before_liftoff);
     let kinds: Vec<&str> = out.events.iter().map(|e| e.kind.name()).collect();
-    assert_eq!(kinds, ["brake", "flywheel_stopped", "liftoff", "launch_plane"]);
+    assert_eq!(
+        kinds,
+        ["brake", "flywheel_stopped", "liftoff", "launch_plane"]
+    );
     let tr = &out.trajectory;
     assert_eq!(&tr.columns[..8], &hopsim::Trajectory::BASE_COLUMNS);
     // The last row is back on the launch plane, at the slope range from the launch point.

@@ -152,7 +152,8 @@ impl Recorder {
         while self.next <= end {
             let tau = self.next - start;
             let state = HopperState {
-                position: s.position + s.velocity * tau - Vector::new(0.0, 0.5 * gravity * tau * tau),
+                position: s.position + s.velocity * tau
+                    - Vector::new(0.0, 0.5 * gravity * tau * tau),
                 angle: s.angle + s.rate * tau,
                 velocity: s.velocity - Vector::new(0.0, gravity * tau),
                 ..s

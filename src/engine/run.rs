@@ -75,7 +75,8 @@ impl Engine {
         let omega_f = p.flywheel_speed;
         let energy_scale =
             0.5 * p.flywheel_inertia * omega_f * omega_f + p.mass * p.gravity * p.spike_length;
-        let brake = BrakeController::new(scene.maneuver.brake, omega_f, p.inertia, phase, &mut hopper);
+        let brake =
+            BrakeController::new(scene.maneuver.brake, omega_f, p.inertia, phase, &mut hopper);
         let mut events = Vec::new();
         if let Some((s, _)) = &spin_up {
             events.push(s.start_event(time));
@@ -135,7 +136,9 @@ impl Engine {
     pub fn step(&mut self) -> Result<StepKind, SimError> {
         if self.brake.phase == BrakePhase::Hold && self.time >= 0.0 {
             let s = self.hopper.state();
-            let event = self.brake.engage(self.time, &s, &mut self.hopper, &mut self.ledger);
+            let event = self
+                .brake
+                .engage(self.time, &s, &mut self.hopper, &mut self.ledger);
             self.events.push(event);
         }
         let s = self.hopper.state();
@@ -234,14 +237,17 @@ impl Engine {
 
     pub(super) fn record(&mut self, s: &HopperState) {
         let (forces, pace) = (self.contacts.row_forces(), self.pace());
-        self.recorder.record(self.time, *s, self.ledger, forces, pace);
+        self.recorder
+            .record(self.time, *s, self.ledger, forces, pace);
     }
 
     /// The brake controller's and the spin-up's transitions after a step from `before` to `s`.
     fn controller(&mut self, before: &HopperState, s: &HopperState, h: f64) {
         if self.brake.due(self.time) {
             self.time = self.time.max(0.0);
-            let event = self.brake.engage(self.time, s, &mut self.hopper, &mut self.ledger);
+            let event = self
+                .brake
+                .engage(self.time, s, &mut self.hopper, &mut self.ledger);
             self.events.push(event);
             return;
         }
@@ -251,7 +257,10 @@ impl Engine {
             _ => {
                 let step = (self.time, h);
                 let states = (before, s);
-                if let Some(e) = self.brake.after_step(step, states, &mut self.hopper, &self.ledger) {
+                if let Some(e) = self
+                    .brake
+                    .after_step(step, states, &mut self.hopper, &self.ledger)
+                {
                     self.events.push(e);
                 }
             }

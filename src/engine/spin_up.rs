@@ -69,13 +69,7 @@ impl SpinUp {
 
     /// Whether the rest can be advanced in closed form at `time`: settled, at rest on the
     /// springs (whose step-end velocity reads −½ g dt, gravity's half kick) and holding.
-    pub fn quasi_static(
-        &self,
-        time: f64,
-        s: &HopperState,
-        contacts: &Contacts,
-        g_dt: f64,
-    ) -> bool {
+    pub fn quasi_static(&self, time: f64, s: &HopperState, contacts: &Contacts, g_dt: f64) -> bool {
         let speed = QUASI_STATIC_SPEED + g_dt;
         time >= self.settle_until
             && contacts.summary().in_contact

@@ -45,7 +45,13 @@ impl Stepper {
     /// s, the longest step in which no tip can reach the ground from `s` with the lowest tip
     /// `lowest` m above it (bounds from the tips' speed and the body's, both conservative),
     /// clamped to [dt, flight_dt].
-    fn flight_step(&self, s: &HopperState, lowest: f64, ground: &Ground, (g, l): (f64, f64)) -> f64 {
+    fn flight_step(
+        &self,
+        s: &HopperState,
+        lowest: f64,
+        ground: &Ground,
+        (g, l): (f64, f64),
+    ) -> f64 {
         let reach = |d: f64, u: f64, a: f64| {
             if d <= 0.0 {
                 0.0
@@ -93,7 +99,13 @@ impl Stepper {
 
     /// One rapier step of `h` s from `s` under the forces already applied, with gravity
     /// `g` (m/s²) in two half kicks around it; returns the state after it.
-    pub fn advance(&mut self, hopper: &mut HopperBody, s: &HopperState, h: f64, g: f64) -> HopperState {
+    pub fn advance(
+        &mut self,
+        hopper: &mut HopperBody,
+        s: &HopperState,
+        h: f64,
+        g: f64,
+    ) -> HopperState {
         let kick = Vector::new(0.0, -0.5 * g * h);
         hopper.set_velocities(s.velocity + kick, s.rate, s.flywheel_rate);
         hopper.step(h);

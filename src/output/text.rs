@@ -65,7 +65,12 @@ pub fn summary_text(s: &Summary) -> String {
         s.flywheel_stopped_before_liftoff
     );
     if let Some(r) = s.max_friction_ratio {
-        let _ = writeln!(out, "  {:<30} {}", label("max_friction_ratio"), fmt_value(r));
+        let _ = writeln!(
+            out,
+            "  {:<30} {}",
+            label("max_friction_ratio"),
+            fmt_value(r)
+        );
     }
     if let Some(slip) = s.stance_slipped {
         let _ = writeln!(out, "  {:<30} {slip}", label("stance_slipped"));

@@ -12,9 +12,9 @@
 //! which is read off the first row (the forward stance spike points from the origin, the
 //! forward tip's initial contact point, to the centre of mass).
 
+use super::svg_geometry::{Window, clip_polygon, clip_polyline, thin};
 use crate::engine::terrain::Ground;
 use crate::scene::{Scene, SpikeLayout};
-use super::svg_geometry::{Window, clip_polygon, clip_polyline, thin};
 use crate::{Error, Trajectory};
 use plotters::coord::Shift;
 use plotters::prelude::*;
