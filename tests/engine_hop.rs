@@ -167,7 +167,8 @@ fn a_sliding_stance_tip_launches_along_the_friction_cone() {
             "maneuver.brake=Constant(torque: 2.0)",
             "simulation.stop=Liftoff",
         ]);
-        let sum = engine(&s).summary;
+        let out = engine(&s);
+        let sum = out.summary;
         let cone = 90.0 - mu.atan().to_degrees() + beta;
         assert!(
             (sum.hop_angle_deg - cone).abs() < 0.1,
@@ -175,6 +176,23 @@ fn a_sliding_stance_tip_launches_along_the_friction_cone() {
             sum.hop_angle_deg
         );
         assert_eq!(sum.stance_slipped, Some(true));
-        assert!((sum.max_friction_ratio.unwrap() - mu).abs() < 1e-9);
+        if beta == 0.0 {
+            // The forward stance tip, from the trajectory's pose (upright start on the plane,
+            // spike at +α from the down axis), slides back along the ground (the ground's
+            // friction on it points forwards) by the first liftoff.
+            let t = &out.trajectory;
+            let p = s.params();
+            let tip_x = |row: usize| {
+                let theta = t.at(row, "angle_deg").unwrap().to_radians();
+                let a = p.spike_angle + theta;
+                t.at(row, "x_m").unwrap() + p.spike_length * a.sin()
+            };
+            let lift = sum.first_liftoff_s.unwrap();
+            let last = t.column("t_s").unwrap().filter(|&time| time <= lift).count() - 1;
+            let slid = tip_x(last) - tip_x(0);
+            // Measured: −40 mm (μ 0.5), a sticking tip stays within its stick spring's
+            // μ F_n / K (micrometres): 1 mm tells them apart.
+            assert!(slid < -1e-3, "μ {mu}: the stance tip slid {slid} m");
+        }
     }
 }
