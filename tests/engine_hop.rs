@@ -188,7 +188,12 @@ fn a_sliding_stance_tip_launches_along_the_friction_cone() {
                 t.at(row, "x_m").unwrap() + p.spike_length * a.sin()
             };
             let lift = sum.first_liftoff_s.unwrap();
-            let last = t.column("t_s").unwrap().filter(|&time| time <= lift).count() - 1;
+            let last = t
+                .column("t_s")
+                .unwrap()
+                .filter(|&time| time <= lift)
+                .count()
+                - 1;
             let slid = tip_x(last) - tip_x(0);
             // Measured: −40 mm (μ 0.5), a sticking tip stays within its stick spring's
             // μ F_n / K (micrometres): 1 mm tells them apart.

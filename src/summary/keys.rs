@@ -1,0 +1,228 @@
+//! The summary's scalar keys in one table: names, units, text labels, plot axis names, values.
+
+use super::Summary;
+use serde::Serialize;
+
+/// How a summary key's value is written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KeyKind {
+    /// A real number, in Rust's shortest round-trip form.
+    Number,
+    /// A whole count.
+    Count,
+    /// A yes/no, `true`/`false` (1/0 as a number).
+    Flag,
+}
+
+impl KeyKind {
+    /// `v` as a CSV cell.
+    pub(super) fn cell(self, v: f64) -> String {
+        match self {
+            KeyKind::Number => v.to_string(),
+            KeyKind::Count => (v as usize).to_string(),
+            KeyKind::Flag => (v != 0.0).to_string(),
+        }
+    }
+}
+
+/// One scalar summary key: its name in CSV and JSON, its unit, how the text report and the
+/// plots label it, and how to read it from a [`Summary`].
+#[derive(Debug, Clone, Copy)]
+pub struct SummaryKey {
+    /// The contract's key (DESIGN.md §4), units in the name.
+    pub name: &'static str,
+    /// The unit, empty for a pure number.
+    pub unit: &'static str,
+    /// The text report's label, with the unit in brackets.
+    pub label: &'static str,
+    /// The plot's axis name, without the unit.
+    pub axis: &'static str,
+    /// How the value is written.
+    pub kind: KeyKind,
+    /// The value, `None` where the model does not compute it.
+    pub value: fn(&Summary) -> Option<f64>,
+}
+
+const fn flag(v: bool) -> f64 {
+    if v { 1.0 } else { 0.0 }
+}
+
+/// Every scalar summary key, in the contract's order (the CSV columns and the JSON keys).
+pub const SUMMARY_KEYS: [SummaryKey; 17] = {
+    use KeyKind::{Count, Flag, Number};
+    const fn key(
+        name: &'static str,
+        unit: &'static str,
+        label: &'static str,
+        axis: &'static str,
+        kind: KeyKind,
+        value: fn(&Summary) -> Option<f64>,
+    ) -> SummaryKey {
+        SummaryKey {
+            name,
+            unit,
+            label,
+            axis,
+            kind,
+            value,
+        }
+    }
+    [
+        key(
+            "tau_min_Nm",
+            "N·m",
+            "tipping torque τ_min [N·m]",
+            "τ_min",
+            Number,
+            |s| Some(s.tau_min_Nm),
+        ),
+        key(
+            "efficiency",
+            "",
+            "energy efficiency",
+            "efficiency",
+            Number,
+            |s| Some(s.efficiency),
+        ),
+        key(
+            "stride_duration_s",
+            "s",
+            "stride (launch) [s]",
+            "stride duration",
+            Number,
+            |s| Some(s.stride_duration_s),
+        ),
+        key(
+            "hop_angle_deg",
+            "deg",
+            "hop angle [deg]",
+            "hop angle",
+            Number,
+            |s| Some(s.hop_angle_deg),
+        ),
+        key(
+            "hop_speed_mps",
+            "m/s",
+            "hop speed [m/s]",
+            "hop speed",
+            Number,
+            |s| Some(s.hop_speed_mps),
+        ),
+        key(
+            "body_rate_radps",
+            "rad/s",
+            "body rate [rad/s]",
+            "body rate",
+            Number,
+            |s| Some(s.body_rate_radps),
+        ),
+        key(
+            "range_flat_m",
+            "m",
+            "range, flat (Eq 20) [m]",
+            "hop distance to launch height (Eq 20)",
+            Number,
+            |s| Some(s.range_flat_m),
+        ),
+        key(
+            "range_slope_m",
+            "m",
+            "range along slope [m]",
+            "hop distance along the slope",
+            Number,
+            |s| Some(s.range_slope_m),
+        ),
+        key(
+            "flywheel_stopped_before_liftoff",
+            "",
+            "flywheel stopped before liftoff",
+            "flywheel stopped before liftoff (1 = yes)",
+            Flag,
+            |s| Some(flag(s.flywheel_stopped_before_liftoff)),
+        ),
+        key(
+            "first_liftoff_s",
+            "s",
+            "first liftoff [s]",
+            "first liftoff",
+            Number,
+            |s| s.first_liftoff_s,
+        ),
+        key("skips", "", "skips before launch", "skips", Count, |s| {
+            s.skips.map(|n| n as f64)
+        }),
+        key("touchdowns", "", "touchdowns", "touchdowns", Count, |s| {
+            s.touchdowns.as_ref().map(|t| t.len() as f64)
+        }),
+        key("bounces", "", "bounces", "bounces", Count, |s| {
+            s.bounces.map(|n| n as f64)
+        }),
+        key(
+            "rest_time_s",
+            "s",
+            "rest time [s]",
+            "rest time",
+            Number,
+            |s| s.rest_time_s,
+        ),
+        key("rest_x_m", "m", "rest x [m]", "rest x", Number, |s| {
+            s.rest_x_m
+        }),
+        key(
+            "max_friction_ratio",
+            "",
+            "max |F_t| / F_n",
+            "max friction ratio",
+            Number,
+            |s| s.max_friction_ratio,
+        ),
+        key(
+            "stance_slipped",
+            "",
+            "stance tip slipped",
+            "stance slipped",
+            Flag,
+            |s| s.stance_slipped.map(flag),
+        ),
+    ]
+};
+
+pub(super) const fn key_names() -> [&'static str; SUMMARY_KEYS.len()] {
+    let mut names = [""; SUMMARY_KEYS.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = SUMMARY_KEYS[i].name;
+        i += 1;
+    }
+    names
+}
+
+/// The entry of [`SUMMARY_KEYS`] named `name`.
+pub fn summary_key(name: &str) -> Option<&'static SummaryKey> {
+    SUMMARY_KEYS.iter().find(|k| k.name == name)
+}
+
+/// The JSON object of DESIGN.md §4: `model`, the keys of [`SUMMARY_KEYS`] that the model
+/// computes (`touchdowns` as the list), then the notes.
+impl Serialize for Summary {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(None)?;
+        map.serialize_entry("model", &self.model)?;
+        for key in &SUMMARY_KEYS {
+            match (key.name, &self.touchdowns) {
+                ("touchdowns", Some(list)) => map.serialize_entry(key.name, list)?,
+                _ => match ((key.value)(self), key.kind) {
+                    (None, _) => {}
+                    (Some(v), KeyKind::Number) => map.serialize_entry(key.name, &v)?,
+                    (Some(v), KeyKind::Count) => map.serialize_entry(key.name, &(v as u64))?,
+                    (Some(v), KeyKind::Flag) => map.serialize_entry(key.name, &(v != 0.0))?,
+                },
+            }
+        }
+        if !self.notes.is_empty() {
+            map.serialize_entry("notes", &self.notes)?;
+        }
+        map.end()
+    }
+}
