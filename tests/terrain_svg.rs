@@ -3,9 +3,7 @@
 
 use hopsim::Trajectory;
 use hopsim::engine::terrain::Ground;
-use hopsim::output::trajectory_svg::{
-    trajectory_svg, write_scene_trajectory_svg, write_trajectory_svg,
-};
+use hopsim::output::trajectory_svg::{trajectory_svg, write_trajectory_svg};
 use hopsim::prelude::*;
 use rapier2d_f64::math::Vector as DVec2;
 use std::path::{Path, PathBuf};
@@ -145,10 +143,10 @@ fn ballistic_hop_on_slope_and_heightfield() {
         let traj = ballistic(&scene, 0.5, 50.0);
         let svg = trajectory_svg(&scene, &traj, &ground, origin).unwrap();
         check_svg(&svg);
-        // The scene's own ground and origin give the same picture.
+        // The file holds the rendered picture.
         let dir = temp_dir("scene");
         let path = dir.join("hop.svg");
-        write_scene_trajectory_svg(&path, &scene, &traj).unwrap();
+        write_trajectory_svg(&path, &scene, &traj, &ground, origin).unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), svg);
         std::fs::remove_dir_all(dir).unwrap();
     }

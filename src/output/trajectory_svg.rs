@@ -60,34 +60,7 @@ pub fn write_trajectory_svg(
         message,
     };
     let svg = render(scene, traj, ground, origin).map_err(fail)?;
-    let name = path
-        .file_name()
-        .ok_or_else(|| fail("not a file name".into()))?;
-    let tmp = path.with_file_name(format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, svg)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            // Best effort: the temporary may not exist if the write itself failed.
-            let _ = std::fs::remove_file(&tmp);
-            fail(e.to_string())
-        })
-}
-
-/// [`write_trajectory_svg`] with the scene's own ground and the engine's origin: the surface
-/// point at terrain abscissa `environment.start_x`, where the engine stands the forward stance
-/// tip.
-pub fn write_scene_trajectory_svg(
-    path: &Path,
-    scene: &Scene,
-    traj: &Trajectory,
-) -> Result<(), Error> {
-    let ground = Ground::from_scene(scene)?;
-    let (origin, _) = ground.surface_at(scene.environment.start_x);
-    write_trajectory_svg(path, scene, traj, &ground, origin)
+    super::write_atomic(path, svg.as_bytes())
 }
 
 /// The SVG text that [`write_trajectory_svg`] writes.
