@@ -266,10 +266,18 @@ fn spin_up_is_quasi_static_in_closed_form_and_gives_the_same_hop() {
     ]);
     let p = s.params();
     let out = hopsim::engine::simulate(&s).unwrap();
-    let kinds: Vec<&str> = out.events.iter().map(|e| e.kind.name()).collect();
-    for k in ["spin_up", "quasi_static", "hold", "brake", "launch"] {
-        assert!(kinds.contains(&k), "{kinds:?}");
-    }
+    let kinds: Vec<&EventKind> = out.events.iter().map(|e| &e.kind).collect();
+    let has = |f: fn(&EventKind) -> bool| kinds.iter().any(|k| f(k));
+    assert!(has(
+        |k| matches!(k, EventKind::SpinUp { torque, .. } if *torque == 1.0e-3)
+    ));
+    assert!(has(|k| matches!(k, EventKind::QuasiStatic { .. })));
+    assert!(has(|k| matches!(k, EventKind::Hold { .. })));
+    assert!(has(|k| matches!(k, EventKind::Brake(_))));
+    assert!(
+        has(|k| matches!(k, EventKind::Launch { skips: 0, .. })),
+        "{kinds:?}"
+    );
     let spin = p.flywheel_inertia * p.flywheel_speed / 1.0e-3;
     assert!((out.events[0].time_s + spin + s.maneuver.hold_s).abs() < 1e-9);
     let fly = 0.5 * p.flywheel_inertia * p.flywheel_speed * p.flywheel_speed;

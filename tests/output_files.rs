@@ -1,7 +1,7 @@
 //! Outputs: atomic writes, results.csv columns, plots as SVG with labelled axes, JSON keys,
 //! trajectory CSV, and nothing written when anything fails.
 
-use hopsim::output::csv::{results_columns, trajectory_csv};
+use hopsim::output::csv::{events_csv, results_columns, trajectory_csv};
 use hopsim::output::json::{plan_json, summary_json};
 use hopsim::output::plot::axis_label;
 use hopsim::output::{write_atomic, write_sweep};
@@ -268,4 +268,27 @@ fn summary_key_table_labels_show_their_units() {
             "{axis}"
         );
     }
+}
+
+#[test]
+fn events_csv_names_each_event_once_with_its_detail() {
+    let scene = Scene::load(&scenes_dir().join("hedgehog_phobos.ron"), &[]).expect("loads");
+    let out = run(&scene, Model::Engine).expect("runs");
+    let text = String::from_utf8(events_csv(&out.events).expect("csv")).expect("utf-8");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("time_s,kind,detail"));
+    let kinds: Vec<&str> = lines.map(|l| l.split(',').nth(1).unwrap_or("")).collect();
+    // The stride of DESIGN.md §2 above τ*: brake, stop, liftoff and launch, then the landing.
+    assert_eq!(
+        kinds,
+        [
+            "brake",
+            "flywheel_stopped",
+            "liftoff",
+            "launch",
+            "landing",
+            "stop"
+        ]
+    );
+    assert!(text.contains("constant torque 6 N·m") && text.contains("FirstTouchdown"));
 }

@@ -1,9 +1,9 @@
 //! The reduced stride model against the paper's analytic limits (Eqs 9, 17, 18, 19, 29), the
 //! conservation of angular momentum, and its own guards.
 
-use hopsim::analytic;
 use hopsim::prelude::*;
 use hopsim::reduced::{self, model};
+use hopsim::{BrakeEngagement, EventKind, FlywheelStop, analytic};
 use std::path::Path;
 
 fn base(overrides: &[&str]) -> Scene {
@@ -259,10 +259,18 @@ fn simulate_reports_the_contract() {
     assert!((sum.tau_min_Nm - analytic::tipping_torque(&p)).abs() < 1e-18);
     assert_eq!(sum.body_rate_radps, -st.state[model::W]);
     assert!(sum.flywheel_stopped_before_liftoff);
-    let kinds: Vec<&str> = out.events.iter().map(|e| e.kind.name()).collect();
-    assert_eq!(
-        kinds,
-        ["brake", "flywheel_stopped", "liftoff", "launch_plane"]
+    let kinds: Vec<&EventKind> = out.events.iter().map(|e| &e.kind).collect();
+    assert!(
+        matches!(
+            kinds.as_slice(),
+            [
+                EventKind::Brake(BrakeEngagement::Constant { .. }),
+                EventKind::FlywheelStopped(FlywheelStop::BeforeLiftoff),
+                EventKind::Liftoff(Some(_)),
+                EventKind::LaunchPlane,
+            ]
+        ),
+        "{kinds:?}"
     );
     let tr = &out.trajectory;
     assert_eq!(&tr.columns[..8], &hopsim::Trajectory::BASE_COLUMNS);
