@@ -23,15 +23,16 @@ fn impulsive_hop_matches_the_rigid_pin_and_lands_on_the_ballistic_path() {
     let sum = &out.summary;
     // Eq 29: speed l I_f ω_f / I_p at α + β. The compliant contact lets the body spin about its
     // centre of mass for the first milliseconds; at K = 1e4, C = 1e3 that costs 0.1 % (see
-    // examples/engine_compliance.rs), so 0.5 % and 0.05° bound it with margin.
+    // examples/engine_compliance.rs; measured −0.108 % at 44.9994°), so 0.2 % and 0.005° bound
+    // it with a margin of about 2 in speed.
     let pin = p.spike_length * p.flywheel_inertia * p.flywheel_speed / p.inertia_about_tip();
     assert!(
-        (sum.hop_speed_mps / pin - 1.0).abs() < 5e-3,
+        (sum.hop_speed_mps / pin - 1.0).abs() < 2e-3,
         "{} vs {pin}",
         sum.hop_speed_mps
     );
     assert!(
-        (sum.hop_angle_deg - 45.0).abs() < 0.05,
+        (sum.hop_angle_deg - 45.0).abs() < 0.005,
         "{}",
         sum.hop_angle_deg
     );
