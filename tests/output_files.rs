@@ -1,7 +1,7 @@
 //! Outputs: atomic writes, results.csv columns, plots as SVG with labelled axes, JSON keys,
 //! trajectory CSV, and nothing written when anything fails.
 
-use hopsim::output::csv::{results_columns, trajectory_csv};
+use hopsim::output::csv::{events_csv, results_columns, trajectory_csv};
 use hopsim::output::json::{plan_json, summary_json};
 use hopsim::output::plot::axis_label;
 use hopsim::output::{write_atomic, write_sweep};
@@ -228,11 +228,20 @@ fn json_has_the_contract_keys() {
     let v: serde_json::Value = serde_json::from_str(&plan_json(&p).expect("json")).expect("parses");
     assert_eq!(v["flywheel_rpm"].as_f64(), Some(p.flywheel_rpm));
     assert_eq!(v["model"], "analytic");
-    assert!(
-        v["notes"]
-            .as_array()
-            .is_some_and(|n| n.len() >= p.notes.len())
-    );
+    // The plan's notes, then the hop's, each once.
+    let notes: Vec<&str> = v["notes"]
+        .as_array()
+        .expect("notes")
+        .iter()
+        .filter_map(|n| n.as_str())
+        .collect();
+    let expected: Vec<&str> = p
+        .notes
+        .iter()
+        .chain(&p.summary.notes)
+        .map(String::as_str)
+        .collect();
+    assert_eq!(notes, expected);
 }
 
 #[test]
@@ -246,4 +255,40 @@ fn trajectory_csv_starts_with_the_contract_columns() {
         "t_s,x_m,y_m,angle_deg,vx_mps,vy_mps,rate_radps,flywheel_rpm,normal_force_N\n\
          0,0.1,0.2,0,0.5,0.5,-1,5000,1\n"
     );
+}
+
+#[test]
+fn summary_key_table_labels_show_their_units() {
+    for k in hopsim::SUMMARY_KEYS {
+        let text = k.unit.is_empty() || k.label.ends_with(&format!("[{}]", k.unit));
+        assert!(text, "{}: label `{}`, unit `{}`", k.name, k.label, k.unit);
+        let axis = axis_label(k.name);
+        assert!(
+            k.unit.is_empty() || axis.ends_with(&format!("[{}]", k.unit)),
+            "{axis}"
+        );
+    }
+}
+
+#[test]
+fn events_csv_names_each_event_once_with_its_detail() {
+    let scene = Scene::load(&scenes_dir().join("hedgehog_phobos.ron"), &[]).expect("loads");
+    let out = run(&scene, Model::Engine).expect("runs");
+    let text = String::from_utf8(events_csv(&out.events).expect("csv")).expect("utf-8");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("time_s,kind,detail"));
+    let kinds: Vec<&str> = lines.map(|l| l.split(',').nth(1).unwrap_or("")).collect();
+    // The stride of DESIGN.md §2 above τ*: brake, stop, liftoff and launch, then the landing.
+    assert_eq!(
+        kinds,
+        [
+            "brake",
+            "flywheel_stopped",
+            "liftoff",
+            "launch",
+            "landing",
+            "stop"
+        ]
+    );
+    assert!(text.contains("constant torque 6 N·m") && text.contains("FirstTouchdown"));
 }

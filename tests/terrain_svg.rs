@@ -3,9 +3,7 @@
 
 use hopsim::Trajectory;
 use hopsim::engine::terrain::Ground;
-use hopsim::output::trajectory_svg::{
-    trajectory_svg, write_scene_trajectory_svg, write_trajectory_svg,
-};
+use hopsim::output::trajectory_svg::{trajectory_svg, write_trajectory_svg};
 use hopsim::prelude::*;
 use rapier2d_f64::math::Vector as DVec2;
 use std::path::{Path, PathBuf};
@@ -145,10 +143,10 @@ fn ballistic_hop_on_slope_and_heightfield() {
         let traj = ballistic(&scene, 0.5, 50.0);
         let svg = trajectory_svg(&scene, &traj, &ground, origin).unwrap();
         check_svg(&svg);
-        // The scene's own ground and origin give the same picture.
+        // The file holds the rendered picture.
         let dir = temp_dir("scene");
         let path = dir.join("hop.svg");
-        write_scene_trajectory_svg(&path, &scene, &traj).unwrap();
+        write_trajectory_svg(&path, &scene, &traj, &ground, origin).unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), svg);
         std::fs::remove_dir_all(dir).unwrap();
     }
@@ -161,7 +159,8 @@ fn bad_trajectory_is_an_output_error_and_writes_nothing() {
     let dir = temp_dir("bad");
     let path = dir.join("bad.svg");
     let mut traj = ballistic(&scene, 0.3, 45.0);
-    traj.rows[10][2] = f64::NAN;
+    let y = traj.index("y_m").unwrap();
+    traj.rows[10][y] = f64::NAN;
     let err = write_trajectory_svg(&path, &scene, &traj, &ground, DVec2::ZERO).unwrap_err();
     assert!(matches!(err, Error::Output { .. }), "{err}");
     assert!(
@@ -197,7 +196,7 @@ fn runs_without_a_flight_render() {
     let mut build_up = Trajectory::new(&[]);
     for k in 0..500 {
         let mut row = full.rows[0].clone();
-        row[0] = -330.0 + k as f64;
+        row[full.index("t_s").unwrap()] = -330.0 + k as f64;
         build_up.rows.push(row);
     }
     for traj in [one, build_up] {

@@ -8,6 +8,7 @@ pub mod csv;
 mod folder;
 pub mod json;
 pub mod plot;
+mod svg_geometry;
 pub mod text;
 pub mod trajectory_svg;
 

@@ -2,6 +2,13 @@
 
 use serde::Serialize;
 
+mod events;
+mod keys;
+
+pub use events::{BrakeEngagement, Event, EventKind, FlywheelStop, PinLiftoff};
+use keys::key_names;
+pub use keys::{KeyKind, SUMMARY_KEYS, SummaryKey, summary_key};
+
 /// Which model produced a result.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all(serialize = "lowercase"))]
@@ -62,7 +69,7 @@ pub struct Touchdown {
 
 /// The hop of one scene by one model. Times count from the brake's engagement.
 #[allow(non_snake_case)]
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
     /// The model.
     pub model: Model,
@@ -85,31 +92,22 @@ pub struct Summary {
     /// Whether the brake had stopped the flywheel (relative to the body) before liftoff.
     pub flywheel_stopped_before_liftoff: bool,
     /// s, the first loss of contact (engine: may precede the launch by skips).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub first_liftoff_s: Option<f64>,
     /// Tip skips between the first liftoff and the launch (engine).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub skips: Option<usize>,
     /// Every touchdown after the launch (engine).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub touchdowns: Option<Vec<Touchdown>>,
     /// Number of rebounds after the first touchdown (engine).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub bounces: Option<usize>,
     /// s, when the rover came to rest (engine, `stop: Rest`).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub rest_time_s: Option<f64>,
     /// m, centre of mass at rest (engine).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub rest_x_m: Option<f64>,
     /// The largest |F_t| / F_n while in contact (engine).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub max_friction_ratio: Option<f64>,
     /// Whether the stance tip slipped before liftoff (engine).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub stance_slipped: Option<bool>,
     /// Remarks on the assumptions that apply (or fail) for this scene.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
 }
 
@@ -140,77 +138,21 @@ impl Summary {
         }
     }
 
-    /// Column names of [`Summary::csv_row`], in order (the scalar summary keys).
-    pub const CSV_KEYS: [&'static str; 17] = [
-        "tau_min_Nm",
-        "efficiency",
-        "stride_duration_s",
-        "hop_angle_deg",
-        "hop_speed_mps",
-        "body_rate_radps",
-        "range_flat_m",
-        "range_slope_m",
-        "flywheel_stopped_before_liftoff",
-        "first_liftoff_s",
-        "skips",
-        "touchdowns",
-        "bounces",
-        "rest_time_s",
-        "rest_x_m",
-        "max_friction_ratio",
-        "stance_slipped",
-    ];
+    /// Column names of [`Summary::csv_row`], in order: the names of [`SUMMARY_KEYS`].
+    pub const CSV_KEYS: [&'static str; SUMMARY_KEYS.len()] = key_names();
 
     /// The scalar keys as CSV cells (empty where a model has no such value; `touchdowns` is
     /// their count).
     pub fn csv_row(&self) -> Vec<String> {
-        fn opt<T: ToString>(v: &Option<T>) -> String {
-            v.as_ref().map(|v| v.to_string()).unwrap_or_default()
-        }
-        vec![
-            self.tau_min_Nm.to_string(),
-            self.efficiency.to_string(),
-            self.stride_duration_s.to_string(),
-            self.hop_angle_deg.to_string(),
-            self.hop_speed_mps.to_string(),
-            self.body_rate_radps.to_string(),
-            self.range_flat_m.to_string(),
-            self.range_slope_m.to_string(),
-            self.flywheel_stopped_before_liftoff.to_string(),
-            opt(&self.first_liftoff_s),
-            opt(&self.skips),
-            opt(&self.touchdowns.as_ref().map(|t| t.len())),
-            opt(&self.bounces),
-            opt(&self.rest_time_s),
-            opt(&self.rest_x_m),
-            opt(&self.max_friction_ratio),
-            opt(&self.stance_slipped),
-        ]
+        SUMMARY_KEYS
+            .iter()
+            .map(|k| (k.value)(self).map(|v| k.kind.cell(v)).unwrap_or_default())
+            .collect()
     }
 
     /// A summary key by name, as a number (booleans 0/1), for plots and comparisons.
     pub fn value(&self, key: &str) -> Option<f64> {
-        let b = |v: bool| if v { 1.0 } else { 0.0 };
-        Some(match key {
-            "tau_min_Nm" => self.tau_min_Nm,
-            "efficiency" => self.efficiency,
-            "stride_duration_s" => self.stride_duration_s,
-            "hop_angle_deg" => self.hop_angle_deg,
-            "hop_speed_mps" => self.hop_speed_mps,
-            "body_rate_radps" => self.body_rate_radps,
-            "range_flat_m" => self.range_flat_m,
-            "range_slope_m" => self.range_slope_m,
-            "flywheel_stopped_before_liftoff" => b(self.flywheel_stopped_before_liftoff),
-            "first_liftoff_s" => self.first_liftoff_s?,
-            "skips" => self.skips? as f64,
-            "touchdowns" => self.touchdowns.as_ref()?.len() as f64,
-            "bounces" => self.bounces? as f64,
-            "rest_time_s" => self.rest_time_s?,
-            "rest_x_m" => self.rest_x_m?,
-            "max_friction_ratio" => self.max_friction_ratio?,
-            "stance_slipped" => b(self.stance_slipped?),
-            _ => return None,
-        })
+        (summary_key(key)?.value)(self)
     }
 }
 
@@ -243,18 +185,6 @@ impl Launch {
                 / (g * beta.cos() * beta.cos()),
         }
     }
-}
-
-/// One transition of a run (brake engaged, flywheel stopped, liftoff, touchdown, rest, …).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Event {
-    /// s since the brake engaged (negative during a simulated build-up).
-    pub time_s: f64,
-    /// What happened, e.g. `liftoff`.
-    pub kind: String,
-    /// Details for a reader.
-    #[serde(skip_serializing_if = "String::is_empty")]
-    pub detail: String,
 }
 
 /// A sampled trajectory: named columns (units in the names), one row per output time.
@@ -297,8 +227,24 @@ impl Trajectory {
     }
 
     /// Index of a column by name.
-    pub fn column(&self, name: &str) -> Option<usize> {
+    pub fn index(&self, name: &str) -> Option<usize> {
         self.columns.iter().position(|c| c == name)
+    }
+
+    /// The values of the column `name`, one per row.
+    pub fn column(&self, name: &str) -> Option<impl Iterator<Item = f64> + '_> {
+        let i = self.index(name)?;
+        Some(self.rows.iter().map(move |r| r[i]))
+    }
+
+    /// The value of the column `name` in row `row`.
+    pub fn at(&self, row: usize, name: &str) -> Option<f64> {
+        Some(*self.rows.get(row)?.get(self.index(name)?)?)
+    }
+
+    /// The value of the column `name` in the last row.
+    pub fn last(&self, name: &str) -> Option<f64> {
+        self.at(self.rows.len().checked_sub(1)?, name)
     }
 }
 
