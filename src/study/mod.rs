@@ -1,6 +1,7 @@
 //! Studies: one run of any model, sweeps, comparisons, inverse planning.
 
 mod compare;
+pub mod montecarlo;
 mod plan;
 mod sweep;
 

@@ -1,0 +1,120 @@
+//! Monte Carlo landing-dispersion studies (issue 7, DESIGN.md §7): a `MonteCarlo(...)` file
+//! names a base scene, the distributions of its uncertain fields, targets and plots; every
+//! sample draws from (seed, index) only, runs one model, and the statistics say how sure they
+//! are. Runs can be sharded and merged, interrupted and resumed, with the same bytes.
+
+mod dist;
+mod merge;
+mod output;
+mod plan;
+mod plots;
+mod run;
+mod stats;
+mod study;
+
+pub use dist::{Choices, Dist, Draw, sample_rng};
+pub use merge::merge;
+pub use output::{Manifest, Statistics, TargetStats, table};
+pub use plan::{AimPlan, Candidate, plan_aim};
+pub use run::{JOURNAL, SampleRow, run_sample, shard_range};
+pub use stats::{KeyStats, key_stats, median_rank, quantile, running_mean, t975, wilson95, z975};
+pub use study::{McPlot, McPlotKind, Study, StudyFile, Target, Vary, top_level_name};
+
+use crate::scene::SceneError;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+/// Errors of loading, running and merging studies.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The base scene, an override or the file's RON (located).
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// A study field that cannot apply, named with its value.
+    #[error("{origin}: {message}")]
+    Study {
+        /// The study file.
+        origin: String,
+        /// The field and what is wrong.
+        message: String,
+    },
+    /// A run option out of range.
+    #[error("{0}")]
+    Options(String),
+    /// An output could not be rendered or written.
+    #[error(transparent)]
+    Output(#[from] crate::Error),
+    /// The journal could not be read or written, or belongs to another run.
+    #[error("journal {path}: {message}")]
+    Journal {
+        /// The journal file.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Shards that cannot be merged.
+    #[error("merge: {0}")]
+    Merge(String),
+    /// Cancelled: the finished samples are in the journal.
+    #[error("interrupted after {done} of {total} samples{}", .dir.as_ref().map(|d| format!("; they are journalled in {d}: run again with --resume")).unwrap_or_default())]
+    Interrupted {
+        /// Samples finished (this share's).
+        done: usize,
+        /// Samples of the share.
+        total: usize,
+        /// The output folder holding the journal.
+        dir: Option<String>,
+    },
+}
+
+/// How a study runs. None takes the study file's value (or all cores for `jobs`).
+#[derive(Debug, Clone, Default)]
+pub struct McOptions {
+    /// Replaces the study's `samples`.
+    pub samples: Option<usize>,
+    /// Replaces the study's `seed`.
+    pub seed: Option<u64>,
+    /// Worker threads.
+    pub jobs: Option<usize>,
+    /// (k, n), k in 1..=n: run only shard k of n (a contiguous block of sample indices).
+    pub shard: Option<(usize, usize)>,
+    /// Keep the samples journalled in the output folder and run only the missing ones.
+    pub resume: bool,
+}
+
+/// What a run or a merge produced.
+#[derive(Debug, Clone)]
+pub struct McOutput {
+    /// `samples.csv`.
+    pub samples_csv: String,
+    /// `statistics.json`.
+    pub statistics_json: String,
+    /// `manifest.json`.
+    pub manifest_json: String,
+    /// The statistics.
+    pub statistics: Statistics,
+    /// The run's identity.
+    pub manifest: Manifest,
+    /// The rows, in sample order.
+    pub rows: Vec<SampleRow>,
+    /// The files written, in order (empty without an output folder).
+    pub files: Vec<PathBuf>,
+}
+
+/// Runs `study` (or its shard) on `opts.jobs` threads.
+///
+/// With `out`, every finished sample is appended to [`JOURNAL`] there at once, and at the end
+/// `samples.csv`, `statistics.json`, the plots and `manifest.json` are written (each
+/// atomically). `progress(done, total)` is called on the calling thread after each sample.
+/// When `cancel` is set no new sample starts, the running ones finish and are journalled, and
+/// the call returns [`Error::Interrupted`]. The outputs are the same bytes whatever `jobs`,
+/// and with `resume` the same as an uninterrupted run's.
+pub fn run_montecarlo(
+    study: &Study,
+    opts: &McOptions,
+    out: Option<&Path>,
+    progress: &dyn Fn(usize, usize),
+    cancel: &AtomicBool,
+) -> Result<McOutput, Error> {
+    run::run(study, opts, out, progress, cancel)
+}

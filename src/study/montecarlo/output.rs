@@ -1,0 +1,283 @@
+//! The files of a finished run, all rendered from the rows in sample order, so a merge of
+//! shards gives the same bytes as one run: `samples.csv`, `statistics.json`, the plots and
+//! `manifest.json` (written last).
+
+use super::plots::render_plot;
+use super::run::SampleRow;
+use super::stats::{KeyStats, key_stats, wilson95};
+use super::study::{McPlot, Study, Target};
+use super::{Error, McOutput};
+use crate::{Model, Summary};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// What identifies a run: `manifest.json` and the journal's first line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// The hopsim version that ran it.
+    pub hopsim: String,
+    /// The study's name.
+    pub study: String,
+    /// SHA-256 of the study file and of its base scene after overrides.
+    pub study_sha256: String,
+    /// The model.
+    pub model: Model,
+    /// The seed.
+    pub seed: u64,
+    /// All samples of the study (not only this shard's).
+    pub samples: usize,
+    /// (k, n): this is shard k of n; None for a whole run or a merge.
+    pub shard: Option<(usize, usize)>,
+    /// The varied paths, in order.
+    pub vary: Vec<String>,
+    /// The study's targets.
+    pub targets: Vec<Target>,
+    /// The study's plots.
+    pub plots: Vec<McPlot>,
+}
+
+impl Manifest {
+    /// The manifest of a run of `study`.
+    pub fn new(study: &Study, seed: u64, samples: usize, shard: Option<(usize, usize)>) -> Manifest {
+        Manifest {
+            hopsim: env!("CARGO_PKG_VERSION").to_string(),
+            study: study.file.name.clone(),
+            study_sha256: study.sha256.clone(),
+            model: study.file.model,
+            seed,
+            samples,
+            shard,
+            vary: study.file.vary.iter().map(|v| v.path.clone()).collect(),
+            targets: study.file.targets.clone(),
+            plots: study.file.plots.clone(),
+        }
+    }
+
+    /// The columns of `samples.csv`.
+    pub fn columns(&self) -> Vec<String> {
+        let mut cols = vec!["sample".to_string(), "seed".to_string()];
+        cols.extend(self.vary.iter().cloned());
+        cols.extend(Summary::CSV_KEYS.iter().map(|k| k.to_string()));
+        cols.push("error".into());
+        cols
+    }
+}
+
+/// A target's estimate.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TargetStats {
+    /// The target's name.
+    pub name: String,
+    /// Its key.
+    pub key: String,
+    /// Lower bound.
+    pub from: f64,
+    /// Upper bound.
+    pub to: f64,
+    /// Successful samples with a value of the key.
+    pub n: usize,
+    /// Of those, how many fall in [from, to].
+    pub hits: usize,
+    /// hits / n (None when n = 0).
+    pub probability: Option<f64>,
+    /// The Wilson score 95 % interval.
+    pub ci95: Option<[f64; 2]>,
+}
+
+/// `statistics.json`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Statistics {
+    /// Samples run (this share's).
+    pub samples: usize,
+    /// Samples that failed; they count in no statistic.
+    pub failed: usize,
+    /// Per numeric summary key with a value in some successful sample, in the order of
+    /// [`Summary::CSV_KEYS`].
+    pub keys: Vec<(String, KeyStats)>,
+    /// Per target of the study.
+    pub targets: Vec<TargetStats>,
+}
+
+impl Serialize for Statistics {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        struct Keys<'a>(&'a [(String, KeyStats)]);
+        impl Serialize for Keys<'_> {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.collect_map(self.0.iter().map(|(k, v)| (k, v)))
+            }
+        }
+        let mut st = s.serialize_struct("Statistics", 4)?;
+        st.serialize_field("samples", &self.samples)?;
+        st.serialize_field("failed", &self.failed)?;
+        st.serialize_field("keys", &Keys(&self.keys))?;
+        st.serialize_field("targets", &self.targets)?;
+        st.end()
+    }
+}
+
+/// A cell as a number: booleans 0/1, empty or RON text None.
+pub fn number(cell: &str) -> Option<f64> {
+    match cell {
+        "true" => Some(1.0),
+        "false" => Some(0.0),
+        _ => cell.parse::<f64>().ok().filter(|x| x.is_finite()),
+    }
+}
+
+/// Where column `name` is in [`SampleRow::cells`] (which lack `sample` and `seed`).
+pub fn cell_index(manifest: &Manifest, name: &str) -> Option<usize> {
+    manifest.columns().iter().position(|c| c == name)?.checked_sub(2)
+}
+
+/// The numeric values of column `name` over the successful rows, in sample order.
+pub fn column_values(manifest: &Manifest, rows: &[SampleRow], name: &str) -> Option<Vec<f64>> {
+    let at = cell_index(manifest, name)?;
+    Some(
+        rows.iter()
+            .filter(|r| !r.failed())
+            .filter_map(|r| r.cells.get(at).and_then(|c| number(c)))
+            .collect(),
+    )
+}
+
+/// The statistics of the rows.
+pub fn statistics(manifest: &Manifest, rows: &[SampleRow]) -> Statistics {
+    let keys = Summary::CSV_KEYS
+        .iter()
+        .filter_map(|k| {
+            let values = column_values(manifest, rows, k)?;
+            Some((k.to_string(), key_stats(&values)?))
+        })
+        .collect();
+    let targets = manifest
+        .targets
+        .iter()
+        .map(|t| {
+            let values = column_values(manifest, rows, &t.key).unwrap_or_default();
+            let hits = values.iter().filter(|&&x| t.from <= x && x <= t.to).count();
+            let n = values.len();
+            TargetStats {
+                name: t.name.clone(),
+                key: t.key.clone(),
+                from: t.from,
+                to: t.to,
+                n,
+                hits,
+                probability: (n > 0).then(|| hits as f64 / n as f64),
+                ci95: wilson95(hits, n),
+            }
+        })
+        .collect();
+    Statistics {
+        samples: rows.len(),
+        failed: rows.iter().filter(|r| r.failed()).count(),
+        keys,
+        targets,
+    }
+}
+
+fn render_error(file: &str, e: impl std::fmt::Display) -> Error {
+    Error::Output(crate::Error::Output {
+        path: file.to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// `samples.csv`: the header of [`Manifest::columns`], one row per sample in index order.
+pub fn samples_csv(manifest: &Manifest, rows: &[SampleRow]) -> Result<String, Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let e = |e: csv::Error| render_error("samples.csv", e);
+    w.write_record(manifest.columns()).map_err(e)?;
+    for r in rows {
+        let head = [r.sample.to_string(), r.seed.to_string()];
+        w.write_record(head.iter().chain(&r.cells)).map_err(e)?;
+    }
+    let bytes = w.into_inner().map_err(|x| render_error("samples.csv", x))?;
+    String::from_utf8(bytes).map_err(|x| render_error("samples.csv", x))
+}
+
+/// Renders every output of the rows and, with `out`, writes them there (each atomically, the
+/// manifest last), after all have been rendered.
+pub fn finish(manifest: &Manifest, rows: Vec<SampleRow>, out: Option<&Path>) -> Result<McOutput, Error> {
+    let statistics = statistics(manifest, &rows);
+    let statistics_json = pretty(&statistics, "statistics.json")?;
+    let manifest_json = pretty(manifest, "manifest.json")?;
+    let samples_csv = samples_csv(manifest, &rows)?;
+    let mut plots = Vec::new();
+    for p in &manifest.plots {
+        plots.push((p.file.clone(), render_plot(p, manifest, &rows)?));
+    }
+    let mut files = Vec::new();
+    if let Some(dir) = out {
+        let mut all: Vec<(&str, &[u8])> = vec![
+            ("samples.csv", samples_csv.as_bytes()),
+            ("statistics.json", statistics_json.as_bytes()),
+        ];
+        all.extend(plots.iter().map(|(f, svg)| (f.as_str(), svg.as_bytes())));
+        all.push(("manifest.json", manifest_json.as_bytes()));
+        std::fs::create_dir_all(dir).map_err(|x| render_error(&dir.display().to_string(), x))?;
+        for (name, bytes) in all {
+            let path = dir.join(name);
+            crate::output::write_atomic(&path, bytes)?;
+            files.push(path);
+        }
+    }
+    Ok(McOutput {
+        samples_csv,
+        statistics_json,
+        manifest_json,
+        statistics,
+        manifest: manifest.clone(),
+        rows,
+        files,
+    })
+}
+
+/// Pretty JSON and a final newline (serde_json writes f64 in shortest round-trip form).
+fn pretty<T: Serialize>(value: &T, file: &str) -> Result<String, Error> {
+    serde_json::to_string_pretty(value)
+        .map(|s| s + "\n")
+        .map_err(|e| render_error(file, e))
+}
+
+/// The terminal table of the statistics and targets.
+pub fn table(stats: &Statistics) -> String {
+    use crate::output::text::fmt_value;
+    let mut t = format!(
+        "{} samples, {} failed\n{:<32} {:>11} {:>25} {:>11} {:>11} {:>11} {:>11}\n",
+        stats.samples, stats.failed, "key", "mean", "mean 95 % CI", "sd", "p05", "p50", "p95"
+    );
+    for (k, s) in &stats.keys {
+        let ci = s
+            .mean_ci95
+            .map(|[a, b]| format!("[{}, {}]", fmt_value(a), fmt_value(b)))
+            .unwrap_or_default();
+        t.push_str(&format!(
+            "{k:<32} {:>11} {ci:>25} {:>11} {:>11} {:>11} {:>11}\n",
+            fmt_value(s.mean),
+            fmt_value(s.sd),
+            fmt_value(s.p05),
+            fmt_value(s.p50),
+            fmt_value(s.p95)
+        ));
+    }
+    for g in &stats.targets {
+        let p = g.probability.map(fmt_value).unwrap_or_else(|| "-".into());
+        let ci = g
+            .ci95
+            .map(|[a, b]| format!("[{}, {}]", fmt_value(a), fmt_value(b)))
+            .unwrap_or_default();
+        t.push_str(&format!(
+            "target {} ({} in [{}, {}]): {}/{} = {p}, Wilson 95 % {ci}\n",
+            g.name,
+            g.key,
+            fmt_value(g.from),
+            fmt_value(g.to),
+            g.hits,
+            g.n
+        ));
+    }
+    t
+}

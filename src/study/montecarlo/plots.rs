@@ -1,0 +1,180 @@
+//! SVG plots of a study's samples (plotters, SVG backend): histogram, empirical CDF, scatter,
+//! and the convergence of a running mean with its 95 % band.
+
+use super::Error;
+use super::output::{Manifest, cell_index, column_values, number};
+use super::run::SampleRow;
+use super::stats::running_mean;
+use super::study::{McPlot, McPlotKind};
+use crate::output::plot::axis_label;
+use plotters::prelude::*;
+
+const SIZE: (u32, u32) = (900, 600);
+const BLUE: RGBColor = RGBColor(31, 119, 180);
+const GREY: RGBColor = RGBColor(150, 150, 150);
+
+/// Points of the convergence plot (spaced evenly in log n).
+const CONVERGENCE_POINTS: usize = 400;
+
+fn plot_error(plot: &McPlot, message: impl std::fmt::Display) -> Error {
+    Error::Output(crate::Error::Output {
+        path: plot.file.clone(),
+        message: message.to_string(),
+    })
+}
+
+/// [lo, hi] of the values, padded by 4 % and never empty.
+fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = if hi > lo { 0.04 * (hi - lo) } else { 0.05 * lo.abs().max(1.0) };
+    (lo - pad, hi + pad)
+}
+
+/// What a plot draws, in data coordinates.
+enum Shape {
+    /// Bars: (left, right, height).
+    Bars(Vec<(f64, f64, f64)>),
+    /// A staircase through the points.
+    Steps(Vec<(f64, f64)>),
+    /// Unconnected points.
+    Points(Vec<(f64, f64)>),
+    /// A line and the two edges of its band.
+    Band(Vec<(f64, f64)>, Vec<(f64, f64)>, Vec<(f64, f64)>),
+}
+
+/// The SVG document of `plot` over the successful rows.
+pub fn render_plot(plot: &McPlot, manifest: &Manifest, rows: &[SampleRow]) -> Result<String, Error> {
+    let values = |key: &str| column_values(manifest, rows, key).unwrap_or_default();
+    let (title, x_label, y_label, shape) = match &plot.kind {
+        McPlotKind::Histogram { key, bins } => {
+            let v = values(key);
+            let (lo, hi) = span(v.iter().copied());
+            let width = (hi - lo) / *bins as f64;
+            let mut counts = vec![0usize; *bins];
+            for x in &v {
+                counts[(((x - lo) / width) as usize).min(bins - 1)] += 1;
+            }
+            let bars = counts
+                .iter()
+                .enumerate()
+                .map(|(i, &c)| (lo + i as f64 * width, lo + (i + 1) as f64 * width, c as f64))
+                .collect();
+            (format!("{} samples", v.len()), axis_label(key), "samples per bin".to_string(), Shape::Bars(bars))
+        }
+        McPlotKind::Cdf { key } => {
+            let mut v = values(key);
+            v.sort_by(f64::total_cmp);
+            let n = v.len() as f64;
+            let steps = v.iter().enumerate().map(|(i, &x)| (x, (i + 1) as f64 / n)).collect();
+            (
+                format!("empirical CDF, {} samples", v.len()),
+                axis_label(key),
+                "fraction of samples ≤ x".to_string(),
+                Shape::Steps(steps),
+            )
+        }
+        McPlotKind::Scatter { x, y } => {
+            let (xi, yi) = (cell_index(manifest, x), cell_index(manifest, y));
+            let points: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| !r.failed())
+                .filter_map(|r| {
+                    let at = |i: Option<usize>| i.and_then(|i| r.cells.get(i)).and_then(|c| number(c));
+                    Some((at(xi)?, at(yi)?))
+                })
+                .collect();
+            (format!("{} samples", points.len()), axis_label(x), axis_label(y), Shape::Points(points))
+        }
+        McPlotKind::Convergence { key } => {
+            let run = running_mean(&values(key), CONVERGENCE_POINTS);
+            let line = run.iter().map(|&(n, m, _)| (n as f64, m)).collect();
+            let band = |k: usize| run.iter().filter_map(|&(n, _, b)| Some((n as f64, b?[k]))).collect();
+            (
+                "running mean and its 95 % band (Student t)".to_string(),
+                "samples n".to_string(),
+                format!("mean of {}", axis_label(key)),
+                Shape::Band(line, band(0), band(1)),
+            )
+        }
+    };
+    let (xs, ys) = match &shape {
+        Shape::Bars(b) => (
+            span(b.iter().flat_map(|&(l, r, _)| [l, r])),
+            (0.0, b.iter().map(|b| b.2).fold(1.0, f64::max) * 1.05),
+        ),
+        Shape::Steps(p) => (span(p.iter().map(|p| p.0)), (0.0, 1.02)),
+        Shape::Points(p) => (span(p.iter().map(|p| p.0)), span(p.iter().map(|p| p.1))),
+        Shape::Band(l, lo, hi) => (
+            span(l.iter().map(|p| p.0)),
+            span(l.iter().chain(lo).chain(hi).map(|p| p.1)),
+        ),
+    };
+    let mut svg = String::new();
+    draw(&mut svg, &title, (&x_label, &y_label), &shape, xs, ys).map_err(|e| plot_error(plot, e))?;
+    Ok(svg)
+}
+
+fn draw(
+    svg: &mut String,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    shape: &Shape,
+    xs: (f64, f64),
+    ys: (f64, f64),
+) -> Result<(), String> {
+    let e = |e: &dyn std::fmt::Display| e.to_string();
+    let root = SVGBackend::with_string(svg, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .axis_desc_style(("sans-serif", 18))
+        .label_style(("sans-serif", 14))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|x| e(&x))?;
+    match shape {
+        Shape::Bars(bars) => {
+            chart
+                .draw_series(bars.iter().map(|&(l, r, h)| Rectangle::new([(l, 0.0), (r, h)], BLUE.mix(0.7).filled())))
+                .map_err(|x| e(&x))?;
+        }
+        Shape::Steps(points) => {
+            let mut path = Vec::with_capacity(2 * points.len());
+            let mut last = 0.0;
+            for &(x, y) in points {
+                path.push((x, last));
+                path.push((x, y));
+                last = y;
+            }
+            chart.draw_series(LineSeries::new(path, BLUE.stroke_width(2))).map_err(|x| e(&x))?;
+        }
+        Shape::Points(points) => {
+            chart
+                .draw_series(points.iter().map(|&p| Circle::new(p, 3, BLUE.mix(0.6).filled())))
+                .map_err(|x| e(&x))?;
+        }
+        Shape::Band(line, lo, hi) => {
+            for edge in [lo, hi] {
+                chart
+                    .draw_series(LineSeries::new(edge.iter().copied(), GREY.stroke_width(1)))
+                    .map_err(|x| e(&x))?;
+            }
+            chart
+                .draw_series(LineSeries::new(line.iter().copied(), BLUE.stroke_width(2)))
+                .map_err(|x| e(&x))?;
+        }
+    }
+    root.present().map_err(|x| e(&x))
+}

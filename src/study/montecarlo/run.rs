@@ -1,0 +1,213 @@
+//! Running a study: the samples of a share in parallel, journalled as they finish, then the
+//! output files rendered from the rows in sample order.
+
+use super::dist::sample_rng;
+use super::output::{Manifest, finish};
+use super::study::{Study, label_of, override_of, scene_with};
+use super::{Error, McOptions, McOutput};
+use crate::Summary;
+use serde::{Deserialize, Serialize};
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+
+/// The journal's file name in the output folder: one JSON line per finished sample, after a
+/// first line naming the run (its [`Manifest`]).
+pub const JOURNAL: &str = "journal.jsonl";
+
+/// One sample's row of `samples.csv`: its index, its seed, then the cells of the varied
+/// paths, of the summary keys and the error (empty when the sample succeeded).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SampleRow {
+    /// 0-based sample index.
+    pub sample: usize,
+    /// The sample's own seed (see [`super::dist::sample_rng`]).
+    pub seed: u64,
+    /// The varied values, the summary keys and the error, as written.
+    pub cells: Vec<String>,
+}
+
+impl SampleRow {
+    /// Whether the sample failed (its error cell is not empty).
+    pub fn failed(&self) -> bool {
+        self.cells.last().is_some_and(|e| !e.is_empty())
+    }
+}
+
+/// The samples of shard `k` of `n` (1-based) out of `samples`: a contiguous block.
+pub fn shard_range(samples: usize, shard: Option<(usize, usize)>) -> std::ops::Range<usize> {
+    match shard {
+        None => 0..samples,
+        Some((k, n)) => (k - 1) * samples / n..k * samples / n,
+    }
+}
+
+/// Runs sample `index` of `study` (seeded `seed`): draws, the scene, the model.
+pub fn run_sample(study: &Study, seed: u64, index: usize) -> SampleRow {
+    let (own, mut rng) = sample_rng(seed, index);
+    let draws: Vec<_> = study.file.vary.iter().map(|v| (v, v.dist.draw(&mut rng))).collect();
+    let mut cells: Vec<String> = draws.iter().map(|(v, d)| label_of(v, d)).collect();
+    let outcome = draws
+        .iter()
+        .map(|(v, d)| override_of(v, d))
+        .collect::<Result<Vec<_>, _>>()
+        .and_then(|o| scene_with(&study.base, &o, &study.origin))
+        .map_err(crate::Error::from)
+        .and_then(|scene| crate::study::run(&scene, study.file.model));
+    match outcome {
+        Ok(run) => {
+            cells.extend(run.summary.csv_row());
+            cells.push(String::new());
+        }
+        Err(e) => {
+            cells.extend(std::iter::repeat_n(String::new(), Summary::CSV_KEYS.len()));
+            cells.push(e.to_string());
+        }
+    }
+    SampleRow { sample: index, seed: own, cells }
+}
+
+fn journal_error(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Journal {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// The rows of a journal written for `manifest` (a torn last line, from a kill, is dropped).
+fn read_journal(path: &Path, manifest: &Manifest) -> Result<Vec<SampleRow>, Error> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(journal_error(path, e)),
+    };
+    let mut lines = text.split_inclusive('\n').filter(|l| l.ends_with('\n'));
+    let Some(head) = lines.next() else {
+        return Ok(Vec::new());
+    };
+    let theirs: Manifest = serde_json::from_str(head).map_err(|e| journal_error(path, e))?;
+    if theirs != *manifest {
+        return Err(journal_error(
+            path,
+            format!(
+                "it was written by another run (study {} sha256 {}, seed {}, samples {}, shard {:?}, hopsim {}); \
+                 run without --resume to start over, or use another --out",
+                theirs.study, theirs.study_sha256, theirs.seed, theirs.samples, theirs.shard, theirs.hopsim
+            ),
+        ));
+    }
+    let mut rows = Vec::new();
+    for (k, line) in lines.enumerate() {
+        let row: SampleRow = serde_json::from_str(line)
+            .map_err(|e| journal_error(path, format!("line {}: {e}", k + 2)))?;
+        rows.push(row);
+    }
+    rows.sort_by_key(|r| r.sample);
+    rows.dedup_by_key(|r| r.sample);
+    Ok(rows)
+}
+
+/// The journal, rewritten with `rows` and open for appending.
+fn open_journal(path: &Path, manifest: &Manifest, rows: &[SampleRow]) -> Result<File, Error> {
+    let mut text = serde_json::to_string(manifest).map_err(|e| journal_error(path, e))?;
+    text.push('\n');
+    for r in rows {
+        text.push_str(&serde_json::to_string(r).map_err(|e| journal_error(path, e))?);
+        text.push('\n');
+    }
+    crate::output::write_atomic(path, text.as_bytes())?;
+    OpenOptions::new().append(true).open(path).map_err(|e| journal_error(path, e))
+}
+
+/// Runs the study (or its share) and, with `out`, journals the samples there and writes the
+/// outputs. See [`super::run_montecarlo`].
+pub fn run(
+    study: &Study,
+    opts: &McOptions,
+    out: Option<&Path>,
+    progress: &dyn Fn(usize, usize),
+    cancel: &AtomicBool,
+) -> Result<McOutput, Error> {
+    let samples = opts.samples.unwrap_or(study.file.samples);
+    let seed = opts.seed.unwrap_or(study.file.seed);
+    if samples == 0 {
+        return Err(Error::Options("--samples must be ≥ 1".into()));
+    }
+    if let Some((k, n)) = opts.shard
+        && !(n >= 1 && (1..=n).contains(&k) && n <= samples)
+    {
+        return Err(Error::Options(format!(
+            "--shard {k}/{n}: needs 1 ≤ K ≤ N ≤ samples ({samples})"
+        )));
+    }
+    let manifest = Manifest::new(study, seed, samples, opts.shard);
+    let range = shard_range(samples, opts.shard);
+    let mut journal = None;
+    let mut rows = Vec::new();
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).map_err(|e| journal_error(dir, e))?;
+        let path = dir.join(JOURNAL);
+        if opts.resume {
+            rows = read_journal(&path, &manifest)?;
+            rows.retain(|r| range.contains(&r.sample));
+        }
+        journal = Some((open_journal(&path, &manifest, &rows)?, path));
+    }
+    let mut have = vec![false; range.len()];
+    for r in &rows {
+        have[r.sample - range.start] = true;
+    }
+    let todo: Vec<usize> = range.clone().filter(|i| !have[i - range.start]).collect();
+    let total = range.len();
+    progress(rows.len(), total);
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(jobs) = opts.jobs {
+        builder = builder.num_threads(jobs.max(1));
+    }
+    let pool = builder
+        .build()
+        .map_err(|e| Error::Options(format!("cannot start the worker threads: {e}")))?;
+    let (tx, rx) = mpsc::channel::<SampleRow>();
+    // Set when the journal cannot be written: the workers start no more samples.
+    let broken = AtomicBool::new(false);
+    let written: Result<(), Error> = std::thread::scope(|s| {
+        s.spawn(|| {
+            pool.install(|| {
+                use rayon::prelude::*;
+                todo.par_iter().for_each_with(tx, |tx, &i| {
+                    if !cancel.load(Ordering::Relaxed) && !broken.load(Ordering::Relaxed) {
+                        // The receiver outlives the workers; a send cannot fail.
+                        let _ = tx.send(run_sample(study, seed, i));
+                    }
+                });
+            })
+        });
+        for row in rx {
+            if let Some((file, path)) = journal.as_mut() {
+                let line = serde_json::to_string(&row).map(|l| l + "\n");
+                let done = line
+                    .map_err(|e| journal_error(path, e))
+                    .and_then(|l| file.write_all(l.as_bytes()).map_err(|e| journal_error(path, e)));
+                if let Err(e) = done {
+                    broken.store(true, Ordering::Relaxed);
+                    return Err(e);
+                }
+            }
+            rows.push(row);
+            progress(rows.len(), total);
+        }
+        Ok(())
+    });
+    written?;
+    if rows.len() < total {
+        return Err(Error::Interrupted {
+            done: rows.len(),
+            total,
+            dir: out.map(|d| d.display().to_string()),
+        });
+    }
+    rows.sort_by_key(|r| r.sample);
+    finish(&manifest, rows, out)
+}

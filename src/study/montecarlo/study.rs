@@ -1,0 +1,275 @@
+//! The `MonteCarlo(...)` study file (DESIGN.md §7): parsing with located errors, and the
+//! validated [`Study`] whose every varied path and distribution has been applied to the base
+//! scene once before any sample runs.
+
+use super::Error;
+use super::dist::{Dist, Draw, sample_rng};
+use crate::Model;
+use crate::scene::{Override, Scene, SceneError};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+
+/// A study file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "MonteCarlo", deny_unknown_fields)]
+pub struct StudyFile {
+    /// A label; the default output folder is `out/<name>`.
+    pub name: String,
+    /// The base scene file, relative to the study file.
+    pub base: String,
+    /// The model every sample runs.
+    pub model: Model,
+    /// How many samples.
+    pub samples: usize,
+    /// The study's seed: sample i draws from (seed, i) only.
+    pub seed: u64,
+    /// Fixed overrides of the base scene, applied first: `[("simulation.stop", "Rest")]`.
+    #[serde(default)]
+    pub set: Vec<(String, String)>,
+    /// The varied paths and their distributions, drawn in this order.
+    pub vary: Vec<Vary>,
+    /// Regions whose probability is estimated: `(name, key, from, to)`.
+    #[serde(default)]
+    pub targets: Vec<Target>,
+    /// SVG plots drawn from the samples.
+    #[serde(default)]
+    pub plots: Vec<McPlot>,
+}
+
+/// One varied scene path and its distribution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vary {
+    /// Dotted scene path, as for `--set`.
+    pub path: String,
+    /// Where its values come from.
+    pub dist: Dist,
+}
+
+/// A region of a summary key: a sample hits it when `from ≤ value ≤ to`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    /// A label.
+    pub name: String,
+    /// A summary key, e.g. `rest_x_m`.
+    pub key: String,
+    /// Lower bound, in the key's unit.
+    pub from: f64,
+    /// Upper bound.
+    pub to: f64,
+}
+
+/// One SVG plot of the samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct McPlot {
+    /// Output file name, in the output folder.
+    pub file: String,
+    /// What is drawn.
+    pub kind: McPlotKind,
+}
+
+/// The plots of a study. `key`, `x` and `y` name summary keys or varied paths.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum McPlotKind {
+    /// A histogram of `key` with `bins` equal bins over its range.
+    Histogram {
+        /// The column.
+        key: String,
+        /// Number of bins, ≥ 1.
+        bins: usize,
+    },
+    /// The empirical CDF of `key`.
+    Cdf {
+        /// The column.
+        key: String,
+    },
+    /// One point per sample.
+    Scatter {
+        /// Column on the x axis.
+        x: String,
+        /// Column on the y axis.
+        y: String,
+    },
+    /// The running mean of `key` against the number of samples, with its 95 % band.
+    Convergence {
+        /// The column.
+        key: String,
+    },
+}
+
+/// A parsed, validated study.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The file's contents.
+    pub file: StudyFile,
+    /// The base scene with the study's `set` and the caller's overrides applied, validated.
+    pub base: Scene,
+    /// The study file, for messages.
+    pub origin: String,
+    /// SHA-256 (hex) of the study file and of the base scene after overrides.
+    pub sha256: String,
+}
+
+/// The name of a RON file's top-level struct (`Scene`, `MonteCarlo`, ...), skipping comments.
+pub fn top_level_name(text: &str) -> Option<&str> {
+    let mut rest = text;
+    loop {
+        rest = rest.trim_start();
+        if let Some(r) = rest.strip_prefix("//") {
+            rest = r.split_once('\n').map_or("", |(_, r)| r);
+        } else if let Some(r) = rest.strip_prefix("/*") {
+            rest = r.split_once("*/").map_or("", |(_, r)| r);
+        } else if let Some(r) = rest.strip_prefix("#![") {
+            rest = r.split_once(']').map_or("", |(_, r)| r);
+        } else {
+            break;
+        }
+    }
+    let end = rest
+        .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .unwrap_or(rest.len());
+    Some(&rest[..end]).filter(|s| !s.is_empty())
+}
+
+/// Turns a base scene and a sample's overrides into a validated scene: the study's one use
+/// of the scene API, so that a change there is adapted here alone.
+pub(crate) fn scene_with(base: &Scene, overrides: &[Override], origin: &str) -> Result<Scene, SceneError> {
+    base.clone().prepare(overrides, origin)
+}
+
+impl Study {
+    /// Reads a study file, loads its base scene with the study's `set` and then `overrides`
+    /// (the command line's `--set`, which thus win), and validates every varied path.
+    pub fn load(path: &Path, overrides: &[Override]) -> Result<Study, Error> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            path: origin.clone(),
+            source,
+        })?;
+        let options = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
+        let file: StudyFile = options
+            .from_str(&text)
+            .map_err(|e| SceneError::parse(&origin, &e))?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+        let mut all = file
+            .set
+            .iter()
+            .map(|(p, v)| Override::new(p, v))
+            .collect::<Result<Vec<_>, _>>()?;
+        all.extend_from_slice(overrides);
+        let base = Scene::load(&dir.join(&file.base), &all)?;
+        let scene_json = serde_json::to_string(&base).map_err(|e| Error::Study {
+            origin: origin.clone(),
+            message: e.to_string(),
+        })?;
+        let mut hash = Sha256::new();
+        hash.update(text.as_bytes());
+        hash.update(b"\n");
+        hash.update(scene_json.as_bytes());
+        let sha256 = hash.finalize().iter().map(|b| format!("{b:02x}")).collect();
+        let study = Study { file, base, origin, sha256 };
+        study.validate()?;
+        Ok(study)
+    }
+
+    fn invalid(&self, field: String, message: String) -> Error {
+        Error::Study {
+            origin: self.origin.clone(),
+            message: format!("{field}: {message}"),
+        }
+    }
+
+    /// Checks the distributions, applies a draw of each (every value of a choice) to the base
+    /// scene, and checks the targets' and plots' keys.
+    fn validate(&self) -> Result<(), Error> {
+        let f = &self.file;
+        if f.samples == 0 {
+            return Err(self.invalid("samples".into(), "must be ≥ 1".into()));
+        }
+        let (_, mut rng) = sample_rng(f.seed, 0);
+        for (k, v) in f.vary.iter().enumerate() {
+            let field = format!("vary[{k}] (path: \"{}\", dist: {:?})", v.path, v.dist);
+            v.dist.check().map_err(|m| self.invalid(field.clone(), m))?;
+            if f.vary[..k].iter().any(|w| w.path == v.path) {
+                return Err(self.invalid(field, "this path is varied twice".into()));
+            }
+            let trials: Vec<Draw> = match v.dist.choices().len() {
+                0 => vec![v.dist.draw(&mut rng)],
+                n => (0..n).map(Draw::Choice).collect(),
+            };
+            for draw in &trials {
+                let o = override_of(v, draw).map_err(|e| self.invalid(field.clone(), e.to_string()))?;
+                scene_with(&self.base, &[o], &self.origin)
+                    .map_err(|e| self.invalid(field.clone(), format!("cannot apply: {e}")))?;
+            }
+        }
+        let columns = self.numeric_columns();
+        let known = |key: &str| columns.iter().any(|c| c == key);
+        for t in &f.targets {
+            if !known(&t.key) || !(t.from <= t.to) {
+                return Err(self.invalid(
+                    format!("targets `{}`", t.name),
+                    format!(
+                        "needs a summary key or varied path and from ≤ to (key `{}`, from {}, to {}; keys: {})",
+                        t.key,
+                        t.from,
+                        t.to,
+                        columns.join(", ")
+                    ),
+                ));
+            }
+        }
+        for p in &f.plots {
+            let keys: Vec<&String> = match &p.kind {
+                McPlotKind::Histogram { key, bins } => {
+                    if *bins == 0 {
+                        return Err(self.invalid(format!("plots `{}`", p.file), "bins must be ≥ 1".into()));
+                    }
+                    vec![key]
+                }
+                McPlotKind::Cdf { key } | McPlotKind::Convergence { key } => vec![key],
+                McPlotKind::Scatter { x, y } => vec![x, y],
+            };
+            if let Some(bad) = keys.into_iter().find(|k| !known(k)) {
+                return Err(self.invalid(
+                    format!("plots `{}`", p.file),
+                    format!("`{bad}` is not a summary key or varied path ({})", columns.join(", ")),
+                ));
+            }
+            let name = Path::new(&p.file);
+            if name.components().count() != 1 || name.file_name().is_none() {
+                return Err(self.invalid(format!("plots `{}`", p.file), "must be a plain file name".into()));
+            }
+        }
+        Ok(())
+    }
+
+    /// The varied paths and the model's summary keys: the columns a target or plot may name.
+    pub fn numeric_columns(&self) -> Vec<String> {
+        let mut cols: Vec<String> = self.file.vary.iter().map(|v| v.path.clone()).collect();
+        cols.extend(crate::Summary::CSV_KEYS.iter().map(|k| k.to_string()));
+        cols
+    }
+}
+
+/// The override a draw of `vary` makes.
+pub(crate) fn override_of(vary: &Vary, draw: &Draw) -> Result<Override, SceneError> {
+    match draw {
+        Draw::Number(x) => Ok(Override::number(&vary.path, *x)),
+        Draw::Choice(i) => Override::new(&vary.path, &vary.dist.choices()[*i]),
+    }
+}
+
+/// How a draw is written in `samples.csv`: a number in shortest round-trip form, a choice as
+/// its RON text.
+pub(crate) fn label_of(vary: &Vary, draw: &Draw) -> String {
+    match draw {
+        Draw::Number(x) => x.to_string(),
+        Draw::Choice(i) => vary.dist.choices()[*i].clone(),
+    }
+}
