@@ -5,6 +5,9 @@ use clap::{Args, Parser, Subcommand};
 use hopsim::output;
 use hopsim::scene::{Override, Scene, Sweep};
 use hopsim::study;
+use hopsim::study::montecarlo as mc;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::sync::atomic::{AtomicBool, Ordering};
 use hopsim::{Model, RunOutput};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -35,13 +38,16 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// The flywheel speed for a hop of a given distance (Eq 30, or numerically).
+    /// The flywheel speed for a hop of a given distance (Eq 30, or numerically); on a
+    /// MonteCarlo study file, the aim that maximizes P(target-from ≤ rest ≤ target-to).
     Plan {
         #[command(flatten)]
         scene: SceneArgs,
-        /// m, hop distance back to launch height.
-        #[arg(long)]
-        distance: f64,
+        /// m, hop distance back to launch height (scene files).
+        #[arg(long, required_unless_present = "target_from")]
+        distance: Option<f64>,
+        #[command(flatten)]
+        aim: AimArgs,
         /// Model: analytic (Eq 30), reduced or engine (root finding on the model).
         #[arg(long, default_value = "analytic")]
         model: Model,
@@ -71,6 +77,31 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run a MonteCarlo study: samples.csv, statistics.json, plots, manifest.json.
+    Montecarlo {
+        /// The study file (RON, `MonteCarlo(...)`).
+        study: PathBuf,
+        #[command(flatten)]
+        run: McArgs,
+        /// Run only shard K of N (a contiguous block of samples), e.g. 2/8.
+        #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+        shard: Option<(usize, usize)>,
+        /// Keep the samples journalled in --out and run only the missing ones.
+        #[arg(long)]
+        resume: bool,
+        /// Output folder (default: out/<study name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Merge the folders of a sharded study into the outputs of the unsharded run.
+    Merge {
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shards' output folders, one per shard.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+    },
     /// Validate a scene and exit.
     Check {
         #[command(flatten)]
@@ -85,6 +116,128 @@ struct SceneArgs {
     /// Override a scene field: PATH=RON, e.g. environment.slope_deg=15 (repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     set: Vec<String>,
+}
+
+/// Options of a Monte Carlo run, shared by `montecarlo` and `plan STUDY`.
+#[derive(Args)]
+struct McArgs {
+    /// Replace the study's number of samples.
+    #[arg(long)]
+    samples: Option<usize>,
+    /// Replace the study's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Override a base-scene field after the study's `set`: PATH=RON (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
+}
+
+/// `plan STUDY`: the region to land in.
+#[derive(Args)]
+struct AimArgs {
+    /// Lower bound of the region (study files), in the key's unit.
+    #[arg(long, requires = "target_to")]
+    target_from: Option<f64>,
+    /// Upper bound of the region.
+    #[arg(long)]
+    target_to: Option<f64>,
+    /// The summary key (default: the study's first target's, else rest_x_m / range_flat_m).
+    #[arg(long)]
+    key: Option<String>,
+    /// Candidate aims in the coarse search (as many again refine it).
+    #[arg(long, default_value_t = 9)]
+    candidates: usize,
+    /// Replace the study's number of samples per candidate.
+    #[arg(long)]
+    samples: Option<usize>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("`{s}`: expected K/N with 1 ≤ K ≤ N, e.g. 2/8");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    if k >= 1 && k <= n { Ok((k, n)) } else { Err(bad()) }
+}
+
+fn parse_overrides(set: &[String]) -> Result<Vec<Override>> {
+    Ok(set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>()?)
+}
+
+/// Set by Ctrl-C: a Monte Carlo run starts no new sample and keeps the finished ones.
+static CANCEL: AtomicBool = AtomicBool::new(false);
+
+/// A progress bar on stderr with samples/s and ETA (drawn only on a terminal).
+fn sample_bar() -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} samples  {per_sec}  {elapsed_precise} (eta {eta})",
+    ) {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn on_progress(bar: &ProgressBar) -> impl Fn(usize, usize) + '_ {
+    move |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    }
+}
+
+fn is_study(path: &Path) -> bool {
+    std::fs::read_to_string(path)
+        .ok()
+        .is_some_and(|t| mc::top_level_name(&t) == Some("MonteCarlo"))
+}
+
+fn montecarlo(study: PathBuf, run: McArgs, shard: Option<(usize, usize)>, resume: bool, out: Option<PathBuf>) -> Result<()> {
+    let study = mc::Study::load(&study, &parse_overrides(&run.set)?)?;
+    let dir = out.unwrap_or_else(|| Path::new("out").join(&study.file.name));
+    let opts = mc::McOptions { samples: run.samples, seed: run.seed, jobs: run.jobs, shard, resume };
+    ctrlc::set_handler(|| CANCEL.store(true, Ordering::Relaxed)).context("installing the Ctrl-C handler")?;
+    let bar = sample_bar();
+    let result = mc::run_montecarlo(&study, &opts, Some(&dir), &on_progress(&bar), &CANCEL);
+    bar.finish_and_clear();
+    let output = result?;
+    let mut text = mc::table(&output.statistics);
+    for path in &output.files {
+        text.push_str(&format!("wrote {}\n", path.display()));
+    }
+    print(&text)
+}
+
+fn plan_study(path: &Path, set: &[String], aim: AimArgs, json: bool) -> Result<()> {
+    let study = mc::Study::load(path, &parse_overrides(set)?)?;
+    let (Some(from), Some(to)) = (aim.target_from, aim.target_to) else {
+        anyhow::bail!("plan on a MonteCarlo study needs --target-from A --target-to B");
+    };
+    let opts = mc::McOptions { samples: aim.samples, jobs: aim.jobs, ..Default::default() };
+    ctrlc::set_handler(|| CANCEL.store(true, Ordering::Relaxed)).context("installing the Ctrl-C handler")?;
+    let bar = sample_bar();
+    let result = mc::plan_aim(&study, aim.key.as_deref(), (from, to), &opts, aim.candidates, &on_progress(&bar), &CANCEL);
+    bar.finish_and_clear();
+    let plan = result?;
+    if json {
+        return print(&(serde_json::to_string_pretty(&plan)? + "\n"));
+    }
+    let fmt = output::text::fmt_value;
+    let ci = |c: &mc::Candidate| c.ci95.map(|[a, b]| format!("[{}, {}]", fmt(a), fmt(b))).unwrap_or_default();
+    let mut text = format!("{:>12} {:>9} {:>12} {:>20}\n", "aim [rpm]", "hits", "P", "Wilson 95 %");
+    for c in &plan.candidates {
+        text.push_str(&format!("{:>12} {:>4}/{:<4} {:>12} {:>20}\n", fmt(c.flywheel_rpm), c.hits, c.n, fmt(c.probability), ci(c)));
+    }
+    let b = &plan.best;
+    text.push_str(&format!(
+        "aim maneuver.flywheel_rpm at {} rpm: P({} ≤ {} ≤ {}) = {} ({}/{}), Wilson 95 % {}\n",
+        fmt(b.flywheel_rpm), fmt(from), plan.key, fmt(to), fmt(b.probability), b.hits, b.n, ci(b)
+    ));
+    print(&text)
 }
 
 impl SceneArgs {
@@ -148,9 +301,16 @@ fn execute(command: Command) -> Result<()> {
         Command::Plan {
             scene,
             distance,
+            aim,
             model,
             json,
         } => {
+            if is_study(&scene.scene) {
+                return plan_study(&scene.scene, &scene.set, aim, json);
+            }
+            let Some(distance) = distance else {
+                anyhow::bail!("plan on a scene needs --distance METRES");
+            };
             let scene = scene.load()?;
             let plan = study::plan(&scene, distance, model)?;
             if json {
@@ -200,6 +360,15 @@ fn execute(command: Command) -> Result<()> {
             } else {
                 print(&comparison.to_table())
             }
+        }
+        Command::Montecarlo { study, run, shard, resume, out } => montecarlo(study, run, shard, resume, out),
+        Command::Merge { out, shards } => {
+            let output = mc::merge(&out, &shards)?;
+            let mut text = mc::table(&output.statistics);
+            for path in &output.files {
+                text.push_str(&format!("wrote {}\n", path.display()));
+            }
+            print(&text)
         }
         Command::Check { scene } => {
             let path = scene.scene.clone();

@@ -181,6 +181,10 @@ impl RonValue {
     /// JSON in serde's externally tagged shape; `keep_tag` keeps a name as a variant tag.
     fn to_json(&self, keep_tag: bool) -> Result<Value, String> {
         Ok(match self {
+            // Whole numbers as JSON integers, so they also fill integer fields (seeds).
+            RonValue::Number(x) if x.fract() == 0.0 && x.abs() < 9_007_199_254_740_992.0 => {
+                Value::Number((*x as i64).into())
+            }
             RonValue::Number(x) => serde_json::Number::from_f64(*x)
                 .map(Value::Number)
                 .ok_or_else(|| format!("{x} is not a finite number"))?,
