@@ -6,6 +6,8 @@ mod determinism;
 mod engine_hop;
 mod engine_physics;
 mod engine_skips;
+mod montecarlo_cli;
+mod montecarlo_stats;
 mod output_files;
 mod reduced_accuracy;
 mod reduced_limits;

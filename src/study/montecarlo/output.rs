@@ -7,7 +7,7 @@ use super::run::SampleRow;
 use super::stats::{KeyStats, key_stats, wilson95};
 use super::study::{McPlot, Study, Target};
 use super::{Error, McOutput};
-use crate::{Model, Summary};
+use crate::Summary;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -21,8 +21,8 @@ pub struct Manifest {
     pub study: String,
     /// SHA-256 of the study file and of its base scene after overrides.
     pub study_sha256: String,
-    /// The model.
-    pub model: Model,
+    /// The model's name (`analytic`, `reduced`, `engine`).
+    pub model: String,
     /// The seed.
     pub seed: u64,
     /// All samples of the study (not only this shard's).
@@ -44,7 +44,7 @@ impl Manifest {
             hopsim: env!("CARGO_PKG_VERSION").to_string(),
             study: study.file.name.clone(),
             study_sha256: study.sha256.clone(),
-            model: study.file.model,
+            model: study.file.model.name().to_string(),
             seed,
             samples,
             shard,
