@@ -33,11 +33,37 @@ fn main() -> Result<(), mc::Error> {
         sum += analytic::summarize(&scene).range_flat_m;
     }
     let bare = start.elapsed().as_secs_f64();
-    let mean = out.statistics.keys.iter().find(|(k, _)| k == "range_flat_m").map(|(_, s)| s.mean);
+    // The scene side of the machinery alone: one numeric override applied and validated.
+    let start = Instant::now();
+    for i in 0..samples {
+        let rpm = 1500.0 + i as f64 * 1e-3;
+        let o = hopsim::scene::Override::number("maneuver.flywheel_rpm", rpm);
+        study.base.clone().prepare(&[o], "bench")?;
+    }
+    let overrides = start.elapsed().as_secs_f64();
+    let mean = out
+        .statistics
+        .keys
+        .iter()
+        .find(|(k, _)| k == "range_flat_m")
+        .map(|(_, s)| s.mean);
     println!("{samples} analytic samples on one thread");
-    println!("  run_montecarlo: {machinery:.3} s ({:.0} samples/s)", samples as f64 / machinery);
-    println!("  bare calls:     {bare:.3} s ({:.0} samples/s)", samples as f64 / bare);
-    println!("  machinery per sample: {:.2} µs", (machinery - bare) / samples as f64 * 1e6);
+    println!(
+        "  run_montecarlo: {machinery:.3} s ({:.0} samples/s)",
+        samples as f64 / machinery
+    );
+    println!(
+        "  bare calls:     {bare:.3} s ({:.0} samples/s)",
+        samples as f64 / bare
+    );
+    println!(
+        "  machinery per sample: {:.2} µs",
+        (machinery - bare) / samples as f64 * 1e6
+    );
+    println!(
+        "  of which the scene override + validation: {:.2} µs",
+        overrides / samples as f64 * 1e6
+    );
     println!(
         "  mean range: {:?} (study) vs {} (bare)",
         mean,

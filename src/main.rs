@@ -6,12 +6,12 @@ use hopsim::output;
 use hopsim::scene::{Override, Scene, Sweep};
 use hopsim::study;
 use hopsim::study::montecarlo as mc;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::sync::atomic::{AtomicBool, Ordering};
 use hopsim::{Model, RunOutput};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Internally-actuated hopping rovers on low-gravity bodies: the paper's analytic and stride
 /// models and a rapier engine model, from RON scene files.
@@ -161,12 +161,22 @@ struct AimArgs {
 fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     let bad = || format!("`{s}`: expected K/N with 1 ≤ K ≤ N, e.g. 2/8");
     let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let (k, n) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
-    if k >= 1 && k <= n { Ok((k, n)) } else { Err(bad()) }
+    let (k, n) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if k >= 1 && k <= n {
+        Ok((k, n))
+    } else {
+        Err(bad())
+    }
 }
 
 fn parse_overrides(set: &[String]) -> Result<Vec<Override>> {
-    Ok(set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>()?)
+    Ok(set
+        .iter()
+        .map(|s| Override::parse(s))
+        .collect::<Result<Vec<_>, _>>()?)
 }
 
 /// Set by Ctrl-C: a Monte Carlo run starts no new sample and keeps the finished ones.
@@ -196,11 +206,24 @@ fn is_study(path: &Path) -> bool {
         .is_some_and(|t| mc::top_level_name(&t) == Some("MonteCarlo"))
 }
 
-fn montecarlo(study: PathBuf, run: McArgs, shard: Option<(usize, usize)>, resume: bool, out: Option<PathBuf>) -> Result<()> {
+fn montecarlo(
+    study: PathBuf,
+    run: McArgs,
+    shard: Option<(usize, usize)>,
+    resume: bool,
+    out: Option<PathBuf>,
+) -> Result<()> {
     let study = mc::Study::load(&study, &parse_overrides(&run.set)?)?;
     let dir = out.unwrap_or_else(|| Path::new("out").join(&study.file.name));
-    let opts = mc::McOptions { samples: run.samples, seed: run.seed, jobs: run.jobs, shard, resume };
-    ctrlc::set_handler(|| CANCEL.store(true, Ordering::Relaxed)).context("installing the Ctrl-C handler")?;
+    let opts = mc::McOptions {
+        samples: run.samples,
+        seed: run.seed,
+        jobs: run.jobs,
+        shard,
+        resume,
+    };
+    ctrlc::set_handler(|| CANCEL.store(true, Ordering::Relaxed))
+        .context("installing the Ctrl-C handler")?;
     let bar = sample_bar();
     let result = mc::run_montecarlo(&study, &opts, Some(&dir), &on_progress(&bar), &CANCEL);
     bar.finish_and_clear();
@@ -217,25 +240,59 @@ fn plan_study(path: &Path, set: &[String], aim: AimArgs, json: bool) -> Result<(
     let (Some(from), Some(to)) = (aim.target_from, aim.target_to) else {
         anyhow::bail!("plan on a MonteCarlo study needs --target-from A --target-to B");
     };
-    let opts = mc::McOptions { samples: aim.samples, jobs: aim.jobs, ..Default::default() };
-    ctrlc::set_handler(|| CANCEL.store(true, Ordering::Relaxed)).context("installing the Ctrl-C handler")?;
+    let opts = mc::McOptions {
+        samples: aim.samples,
+        jobs: aim.jobs,
+        ..Default::default()
+    };
+    ctrlc::set_handler(|| CANCEL.store(true, Ordering::Relaxed))
+        .context("installing the Ctrl-C handler")?;
     let bar = sample_bar();
-    let result = mc::plan_aim(&study, aim.key.as_deref(), (from, to), &opts, aim.candidates, &on_progress(&bar), &CANCEL);
+    let result = mc::plan_aim(
+        &study,
+        aim.key.as_deref(),
+        (from, to),
+        &opts,
+        aim.candidates,
+        &on_progress(&bar),
+        &CANCEL,
+    );
     bar.finish_and_clear();
     let plan = result?;
     if json {
         return print(&(serde_json::to_string_pretty(&plan)? + "\n"));
     }
     let fmt = output::text::fmt_value;
-    let ci = |c: &mc::Candidate| c.ci95.map(|[a, b]| format!("[{}, {}]", fmt(a), fmt(b))).unwrap_or_default();
-    let mut text = format!("{:>12} {:>9} {:>12} {:>20}\n", "aim [rpm]", "hits", "P", "Wilson 95 %");
+    let ci = |c: &mc::Candidate| {
+        c.ci95
+            .map(|[a, b]| format!("[{}, {}]", fmt(a), fmt(b)))
+            .unwrap_or_default()
+    };
+    let mut text = format!(
+        "{:>12} {:>9} {:>12} {:>20}\n",
+        "aim [rpm]", "hits", "P", "Wilson 95 %"
+    );
     for c in &plan.candidates {
-        text.push_str(&format!("{:>12} {:>4}/{:<4} {:>12} {:>20}\n", fmt(c.flywheel_rpm), c.hits, c.n, fmt(c.probability), ci(c)));
+        text.push_str(&format!(
+            "{:>12} {:>4}/{:<4} {:>12} {:>20}\n",
+            fmt(c.flywheel_rpm),
+            c.hits,
+            c.n,
+            fmt(c.probability),
+            ci(c)
+        ));
     }
     let b = &plan.best;
     text.push_str(&format!(
         "aim maneuver.flywheel_rpm at {} rpm: P({} ≤ {} ≤ {}) = {} ({}/{}), Wilson 95 % {}\n",
-        fmt(b.flywheel_rpm), fmt(from), plan.key, fmt(to), fmt(b.probability), b.hits, b.n, ci(b)
+        fmt(b.flywheel_rpm),
+        fmt(from),
+        plan.key,
+        fmt(to),
+        fmt(b.probability),
+        b.hits,
+        b.n,
+        ci(b)
     ));
     print(&text)
 }
@@ -361,7 +418,13 @@ fn execute(command: Command) -> Result<()> {
                 print(&comparison.to_table())
             }
         }
-        Command::Montecarlo { study, run, shard, resume, out } => montecarlo(study, run, shard, resume, out),
+        Command::Montecarlo {
+            study,
+            run,
+            shard,
+            resume,
+            out,
+        } => montecarlo(study, run, shard, resume, out),
         Command::Merge { out, shards } => {
             let output = mc::merge(&out, &shards)?;
             let mut text = mc::table(&output.statistics);

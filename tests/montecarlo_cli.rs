@@ -16,7 +16,11 @@ fn hopsim(args: &[&str]) -> Output {
 
 fn ok(args: &[&str]) -> Output {
     let out = hopsim(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     out
 }
 
@@ -34,7 +38,12 @@ fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.file_name().is_some_and(|n| n != "journal.jsonl"))
-        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
         .collect();
     files.sort();
     files
@@ -45,7 +54,9 @@ fn shards_run_as_processes_merge_into_the_unsharded_bytes() {
     let tmp = scratch();
     let whole = tmp.path().join("whole");
     ok(&["montecarlo", STUDY, "--samples", "90", "--out", s(&whole)]);
-    let shards: Vec<PathBuf> = (1..=3).map(|k| tmp.path().join(format!("shard{k}"))).collect();
+    let shards: Vec<PathBuf> = (1..=3)
+        .map(|k| tmp.path().join(format!("shard{k}")))
+        .collect();
     let children: Vec<_> = shards
         .iter()
         .enumerate()
@@ -67,16 +78,49 @@ fn shards_run_as_processes_merge_into_the_unsharded_bytes() {
     assert!(outputs(&whole).iter().any(|(n, _)| n == "range.svg"));
 
     // A missing shard, a duplicated one, and a shard of another seed are refused.
-    let out = hopsim(&["merge", "--out", s(&tmp.path().join("m2")), s(&shards[0]), s(&shards[2])]);
+    let out = hopsim(&[
+        "merge",
+        "--out",
+        s(&tmp.path().join("m2")),
+        s(&shards[0]),
+        s(&shards[2]),
+    ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing shard(s) 2/3"));
-    let out = hopsim(&["merge", "--out", s(&tmp.path().join("m3")), s(&shards[0]), s(&shards[0])]);
+    let out = hopsim(&[
+        "merge",
+        "--out",
+        s(&tmp.path().join("m3")),
+        s(&shards[0]),
+        s(&shards[0]),
+    ]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("given twice"));
     let other = tmp.path().join("other");
-    ok(&["montecarlo", STUDY, "--samples", "90", "--seed", "4", "--shard", "2/3", "--out", s(&other)]);
-    let out = hopsim(&["merge", "--out", s(&tmp.path().join("m4")), s(&shards[0]), s(&other), s(&shards[2])]);
+    ok(&[
+        "montecarlo",
+        STUDY,
+        "--samples",
+        "90",
+        "--seed",
+        "4",
+        "--shard",
+        "2/3",
+        "--out",
+        s(&other),
+    ]);
+    let out = hopsim(&[
+        "merge",
+        "--out",
+        s(&tmp.path().join("m4")),
+        s(&shards[0]),
+        s(&other),
+        s(&shards[2]),
+    ]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("has seed 4"));
-    assert!(!tmp.path().join("m4").exists(), "nothing written on a refused merge");
+    assert!(
+        !tmp.path().join("m4").exists(),
+        "nothing written on a refused merge"
+    );
 }
 
 #[test]
@@ -84,7 +128,16 @@ fn a_killed_run_resumes_into_the_uninterrupted_bytes() {
     let tmp = scratch();
     let (samples, dir) = ("20000", tmp.path().join("killed"));
     let mut child = Command::new(env!("CARGO_BIN_EXE_hopsim"))
-        .args(["montecarlo", STUDY, "--samples", samples, "--jobs", "1", "--out", s(&dir)])
+        .args([
+            "montecarlo",
+            STUDY,
+            "--samples",
+            samples,
+            "--jobs",
+            "1",
+            "--out",
+            s(&dir),
+        ])
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
@@ -92,7 +145,10 @@ fn a_killed_run_resumes_into_the_uninterrupted_bytes() {
     let journal = dir.join("journal.jsonl");
     let start = Instant::now();
     while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) < 500 {
-        assert!(start.elapsed() < Duration::from_secs(60), "no progress in the journal");
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no progress in the journal"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     child.kill().unwrap();
@@ -100,10 +156,28 @@ fn a_killed_run_resumes_into_the_uninterrupted_bytes() {
     assert!(!status.success(), "the run was killed before its end");
     let kept = std::fs::read_to_string(&journal).unwrap().lines().count() - 1;
     assert!(kept < 20000, "killed mid-way ({kept} samples journalled)");
-    assert!(!dir.join("samples.csv").exists(), "no output of a killed run");
-    ok(&["montecarlo", STUDY, "--samples", samples, "--resume", "--out", s(&dir)]);
+    assert!(
+        !dir.join("samples.csv").exists(),
+        "no output of a killed run"
+    );
+    ok(&[
+        "montecarlo",
+        STUDY,
+        "--samples",
+        samples,
+        "--resume",
+        "--out",
+        s(&dir),
+    ]);
     let whole = tmp.path().join("whole");
-    ok(&["montecarlo", STUDY, "--samples", samples, "--out", s(&whole)]);
+    ok(&[
+        "montecarlo",
+        STUDY,
+        "--samples",
+        samples,
+        "--out",
+        s(&whole),
+    ]);
     assert_eq!(outputs(&dir), outputs(&whole));
 }
 
@@ -112,7 +186,17 @@ fn a_resume_refuses_the_journal_of_another_seed() {
     let tmp = scratch();
     let dir = tmp.path().join("run");
     ok(&["montecarlo", STUDY, "--samples", "10", "--out", s(&dir)]);
-    let out = hopsim(&["montecarlo", STUDY, "--samples", "10", "--seed", "9", "--resume", "--out", s(&dir)]);
+    let out = hopsim(&[
+        "montecarlo",
+        STUDY,
+        "--samples",
+        "10",
+        "--seed",
+        "9",
+        "--resume",
+        "--out",
+        s(&dir),
+    ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("written by another run"));
 }
@@ -138,13 +222,25 @@ fn bad_studies_name_the_path_and_the_distribution() {
         tmp.path(),
         "    vary: [(path: \"maneuver.flywheel_rmp\", dist: Normal(mean: 1.0, sd: 1.0))],",
     );
-    assert!(e.contains("maneuver.flywheel_rmp") && e.contains("Normal") && e.contains("flywheel_rpm"), "{e}");
-    let e = study_error(tmp.path(), "    vary: [(path: \"maneuver.brake\", dist: Uniform(from: 1.0, to: 2.0))],");
+    assert!(
+        e.contains("maneuver.flywheel_rmp") && e.contains("Normal") && e.contains("flywheel_rpm"),
+        "{e}"
+    );
+    let e = study_error(
+        tmp.path(),
+        "    vary: [(path: \"maneuver.brake\", dist: Uniform(from: 1.0, to: 2.0))],",
+    );
     assert!(e.contains("maneuver.brake") && e.contains("Uniform"), "{e}");
-    let e = study_error(tmp.path(), "    vary: [(path: \"maneuver.brake.torque\", dist: Uniform(from: 2.0, to: 1.0))],");
+    let e = study_error(
+        tmp.path(),
+        "    vary: [(path: \"maneuver.brake.torque\", dist: Uniform(from: 2.0, to: 1.0))],",
+    );
     assert!(e.contains("from < to"), "{e}");
     // A misspelt field is located: line 7 of the file, its column.
-    let e = study_error(tmp.path(), "    vary: [(path: \"maneuver.brake.torque\", dist: Uniform(from: 1.0, too: 2.0))],");
+    let e = study_error(
+        tmp.path(),
+        "    vary: [(path: \"maneuver.brake.torque\", dist: Uniform(from: 1.0, too: 2.0))],",
+    );
     assert!(e.contains("bad.ron:7:"), "{e}");
     let e = study_error(tmp.path(), "    vray: [],");
     assert!(e.contains("bad.ron:7:") && e.contains("vray"), "{e}");
@@ -178,5 +274,9 @@ fn plan_tells_a_study_from_a_scene() {
     // The best aim's true probability is within 0.01 of the optimum's (the curve is flat
     // there; 2000 samples resolve about ±0.02).
     let best = (1300..1700).map(|a| p(a as f64)).fold(0.0, f64::max);
-    assert!(best - p(aim) < 0.01, "aim {aim}: P {} vs best {best}", p(aim));
+    assert!(
+        best - p(aim) < 0.01,
+        "aim {aim}: P {} vs best {best}",
+        p(aim)
+    );
 }

@@ -23,7 +23,10 @@ fn wilson_interval_matches_newcombes_table() {
         (1, 29, 0.0061, 0.1718),
     ] {
         let [a, b] = wilson95(hits, n).unwrap();
-        assert!((a - lo).abs() < 6e-5 && (b - hi).abs() < 6e-5, "{hits}/{n}: [{a}, {b}]");
+        assert!(
+            (a - lo).abs() < 6e-5 && (b - hi).abs() < 6e-5,
+            "{hits}/{n}: [{a}, {b}]"
+        );
     }
 }
 
@@ -57,7 +60,10 @@ fn median_interval_covers_at_its_binomial_rate() {
     let rate = covered as f64 / trials as f64;
     // 4 binomial standard errors of the rate over 4000 trials.
     let tol = 4.0 * (coverage * (1.0 - coverage) / trials as f64).sqrt();
-    assert!((rate - coverage).abs() < tol, "coverage {rate} vs {coverage} ± {tol}");
+    assert!(
+        (rate - coverage).abs() < tol,
+        "coverage {rate} vs {coverage} ± {tol}"
+    );
 }
 
 fn binomial_half(n: usize, k: usize) -> f64 {
@@ -88,7 +94,10 @@ fn quantiles_of_a_known_list() {
     // Type-7 quantiles of 1..=11 are 1 + 10 q; the sd of 1..=11 is √11.
     let x: Vec<f64> = (1..=11).rev().map(f64::from).collect();
     let s = key_stats(&x).unwrap();
-    assert_eq!((s.p05, s.p25, s.p50, s.p75, s.p95), (1.5, 3.5, 6.0, 8.5, 10.5));
+    assert_eq!(
+        (s.p05, s.p25, s.p50, s.p75, s.p95),
+        (1.5, 3.5, 6.0, 8.5, 10.5)
+    );
     assert!((s.sd - 11f64.sqrt()).abs() < 1e-12);
     assert_eq!((s.min, s.max, s.mean), (1.0, 11.0, 6.0));
 }
@@ -117,7 +126,10 @@ fn analytic_study_mean_range_is_c_times_mu2_plus_sigma2() {
         .unwrap();
     assert_eq!((s.n, out.statistics.failed), (10_000, 0));
     let [lo, hi] = s.mean_ci95.unwrap();
-    assert!(lo <= exact && exact <= hi, "E = {exact} not in [{lo}, {hi}]");
+    assert!(
+        lo <= exact && exact <= hi,
+        "E = {exact} not in [{lo}, {hi}]"
+    );
     // sd of c ω² for normal ω: c √(4 μ² σ² + 2 σ⁴); the sample sd's error at n = 10⁴ is
     // about 1 %, so 4 % is 4 standard errors.
     let sd = c * (4.0 * mu * mu * sigma * sigma + 2.0 * sigma.powi(4)).sqrt();
@@ -136,7 +148,9 @@ pub fn phi(x: f64) -> f64 {
 
 fn erf(x: f64) -> f64 {
     let t = 1.0 / (1.0 + 0.3275911 * x.abs());
-    let poly = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
+    let poly = t
+        * (0.254829592
+            + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
     (1.0 - poly * (-x * x).exp()).copysign(x)
 }
 
@@ -153,7 +167,13 @@ fn samples_are_the_same_bytes_whatever_the_jobs() {
     assert_eq!(one.samples_csv, two.samples_csv);
     assert_eq!(one.statistics_json, two.statistics_json);
     // A sample's draws depend on (seed, index) only: the first 30 of 60 are those of a run of 30.
-    let short = run_in_memory(&study, &McOptions { samples: Some(30), ..opts(2) });
+    let short = run_in_memory(
+        &study,
+        &McOptions {
+            samples: Some(30),
+            ..opts(2)
+        },
+    );
     assert_eq!(short.rows[..], one.rows[..30]);
 }
 
@@ -162,20 +182,25 @@ fn draws_follow_their_distributions() {
     // Uniform(0.6, 1.2) friction and a 3:1 weighted brake choice over 4000 samples: the
     // mean 0.9 (sd 0.6/√12 ≈ 0.173, standard error 0.0027) and the share 0.75 (standard
     // error 0.0068), each to 4 standard errors.
-    let study = Study::load(
-        Path::new("scenes/studies/landing_flat.ron"),
-        &[],
-    )
-    .unwrap();
+    let study = Study::load(Path::new("scenes/studies/landing_flat.ron"), &[]).unwrap();
     let (mut sum, mut constant, n) = (0.0, 0, 4000);
     for i in 0..n {
         let (_, mut rng) = sample_rng(study.file.seed, i);
-        let draws: Vec<_> = study.file.vary.iter().map(|v| v.dist.draw(&mut rng)).collect();
-        let mc::Draw::Number(mu) = draws[1] else { panic!("friction is a number") };
+        let draws: Vec<_> = study
+            .file
+            .vary
+            .iter()
+            .map(|v| v.dist.draw(&mut rng))
+            .collect();
+        let mc::Draw::Number(mu) = draws[1] else {
+            panic!("friction is a number")
+        };
         assert!((0.6..1.2).contains(&mu));
         sum += mu;
         constant += usize::from(draws[2] == mc::Draw::Choice(0));
-        let mc::Draw::Number(x0) = draws[4] else { panic!("start_x is a number") };
+        let mc::Draw::Number(x0) = draws[4] else {
+            panic!("start_x is a number")
+        };
         assert!((-0.3..=0.3).contains(&x0));
     }
     assert!((sum / n as f64 - 0.9).abs() < 4.0 * 0.0027);

@@ -96,9 +96,9 @@ impl Dist {
     pub fn check(&self) -> Result<(), String> {
         let finite = |xs: &[f64]| xs.iter().all(|x| x.is_finite());
         match self {
-            Dist::Normal { mean, sd } if !finite(&[*mean, *sd]) || *sd <= 0.0 => {
-                Err(format!("Normal needs a finite mean and sd > 0, not mean = {mean}, sd = {sd}"))
-            }
+            Dist::Normal { mean, sd } if !finite(&[*mean, *sd]) || *sd <= 0.0 => Err(format!(
+                "Normal needs a finite mean and sd > 0, not mean = {mean}, sd = {sd}"
+            )),
             Dist::TruncatedNormal { mean, sd, from, to } => {
                 if !finite(&[*mean, *sd, *from, *to]) || *sd <= 0.0 || from >= to {
                     return Err(format!(
@@ -117,8 +117,12 @@ impl Dist {
             Dist::Uniform { from, to } if !finite(&[*from, *to]) || from >= to => Err(format!(
                 "Uniform needs finite from < to, not from = {from}, to = {to}"
             )),
-            Dist::LogUniform { from, to } if !finite(&[*from, *to]) || *from <= 0.0 || from >= to => {
-                Err(format!("LogUniform needs 0 < from < to, not from = {from}, to = {to}"))
+            Dist::LogUniform { from, to }
+                if !finite(&[*from, *to]) || *from <= 0.0 || from >= to =>
+            {
+                Err(format!(
+                    "LogUniform needs 0 < from < to, not from = {from}, to = {to}"
+                ))
             }
             Dist::Choice(Choices::Equal(values)) if values.is_empty() => {
                 Err("Choice needs at least one value".into())
@@ -131,8 +135,12 @@ impl Dist {
                         weights.len()
                     ));
                 }
-                if weights.iter().any(|w| !w.is_finite() || *w < 0.0) || weights.iter().sum::<f64>() <= 0.0 {
-                    return Err(format!("Choice needs weights ≥ 0 with a positive sum, not {weights:?}"));
+                if weights.iter().any(|w| !w.is_finite() || *w < 0.0)
+                    || weights.iter().sum::<f64>() <= 0.0
+                {
+                    return Err(format!(
+                        "Choice needs weights ≥ 0 with a positive sum, not {weights:?}"
+                    ));
                 }
                 Ok(())
             }
@@ -256,12 +264,18 @@ mod tests {
 
     #[test]
     fn recentred_draws_move_by_the_shift() {
-        let d = Dist::TruncatedNormal { mean: 1.0, sd: 0.5, from: 0.0, to: 2.5 };
+        let d = Dist::TruncatedNormal {
+            mean: 1.0,
+            sd: 0.5,
+            from: 0.0,
+            to: 2.5,
+        };
         let e = d.recentred(3.0).unwrap();
         for i in 0..100 {
-            let (Draw::Number(x), Draw::Number(y)) =
-                (d.draw(&mut sample_rng(1, i).1), e.draw(&mut sample_rng(1, i).1))
-            else {
+            let (Draw::Number(x), Draw::Number(y)) = (
+                d.draw(&mut sample_rng(1, i).1),
+                e.draw(&mut sample_rng(1, i).1),
+            ) else {
                 panic!("numbers expected")
             };
             // One uniform through the same inverse CDF: the same draw, shifted (to rounding).
@@ -271,11 +285,31 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_named() {
-        assert!(Dist::Normal { mean: 0.0, sd: 0.0 }.check().unwrap_err().contains("sd"));
-        assert!(Dist::LogUniform { from: -1.0, to: 2.0 }.check().is_err());
-        let far = Dist::TruncatedNormal { mean: 0.0, sd: 1.0, from: 50.0, to: 51.0 };
+        assert!(
+            Dist::Normal { mean: 0.0, sd: 0.0 }
+                .check()
+                .unwrap_err()
+                .contains("sd")
+        );
+        assert!(
+            Dist::LogUniform {
+                from: -1.0,
+                to: 2.0
+            }
+            .check()
+            .is_err()
+        );
+        let far = Dist::TruncatedNormal {
+            mean: 0.0,
+            sd: 1.0,
+            from: 50.0,
+            to: 51.0,
+        };
         assert!(far.check().unwrap_err().contains("almost none"));
-        let w = Dist::Choice(Choices::Weighted { values: vec!["A".into()], weights: vec![1.0, 2.0] });
+        let w = Dist::Choice(Choices::Weighted {
+            values: vec!["A".into()],
+            weights: vec![1.0, 2.0],
+        });
         assert!(w.check().is_err());
     }
 }

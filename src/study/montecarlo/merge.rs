@@ -7,8 +7,12 @@ use std::path::{Path, PathBuf};
 
 fn read(dir: &Path, name: &str) -> Result<String, Error> {
     let path = dir.join(name);
-    std::fs::read_to_string(&path)
-        .map_err(|e| Error::Merge(format!("{}: {e} (is this a finished shard's folder?)", path.display())))
+    std::fs::read_to_string(&path).map_err(|e| {
+        Error::Merge(format!(
+            "{}: {e} (is this a finished shard's folder?)",
+            path.display()
+        ))
+    })
 }
 
 /// One shard's manifest and rows, as its folder holds them.
@@ -26,15 +30,21 @@ fn read_shard(dir: &Path) -> Result<(Manifest, Vec<SampleRow>), Error> {
         .map(str::to_string)
         .collect();
     if header != manifest.columns() {
-        return Err(bad("its columns are not those its manifest.json names".into()));
+        return Err(bad(
+            "its columns are not those its manifest.json names".into()
+        ));
     }
     let mut rows = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| bad(e.to_string()))?;
         let field = |i: usize| record.get(i).unwrap_or_default();
         let line = record.position().map_or(0, |p| p.line());
-        let sample = field(0).parse().map_err(|_| bad(format!("line {line}: bad sample index")))?;
-        let seed = field(1).parse().map_err(|_| bad(format!("line {line}: bad seed")))?;
+        let sample = field(0)
+            .parse()
+            .map_err(|_| bad(format!("line {line}: bad sample index")))?;
+        let seed = field(1)
+            .parse()
+            .map_err(|_| bad(format!("line {line}: bad seed")))?;
         rows.push(SampleRow {
             sample,
             seed,
@@ -56,7 +66,10 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf]) -> Result<McOutput, Error> {
         return Err(Error::Merge("no shard folders given".into()));
     };
     let Some((_, n)) = first.shard else {
-        return Err(Error::Merge(format!("{} is a whole run, not a shard", first_dir.display())));
+        return Err(Error::Merge(format!(
+            "{} is a whole run, not a shard",
+            first_dir.display()
+        )));
     };
     let mut seen: Vec<Option<&PathBuf>> = vec![None; n];
     for (dir, (m, rows)) in &shards {
@@ -84,7 +97,10 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf]) -> Result<McOutput, Error> {
             return Err(differs("samples", &m.samples, &first.samples));
         }
         let Some((k, nk)) = m.shard else {
-            return Err(Error::Merge(format!("{} is a whole run, not a shard", dir.display())));
+            return Err(Error::Merge(format!(
+                "{} is a whole run, not a shard",
+                dir.display()
+            )));
         };
         if nk != n {
             return Err(differs("shard count", &nk, &n));
@@ -114,7 +130,10 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf]) -> Result<McOutput, Error> {
         .map(|(k, _)| format!("{}/{n}", k + 1))
         .collect();
     if !missing.is_empty() {
-        return Err(Error::Merge(format!("missing shard(s) {}", missing.join(", "))));
+        return Err(Error::Merge(format!(
+            "missing shard(s) {}",
+            missing.join(", ")
+        )));
     }
     let mut manifest = first.clone();
     manifest.shard = None;

@@ -39,7 +39,12 @@ pub struct Manifest {
 
 impl Manifest {
     /// The manifest of a run of `study`.
-    pub fn new(study: &Study, seed: u64, samples: usize, shard: Option<(usize, usize)>) -> Manifest {
+    pub fn new(
+        study: &Study,
+        seed: u64,
+        samples: usize,
+        shard: Option<(usize, usize)>,
+    ) -> Manifest {
         Manifest {
             hopsim: env!("CARGO_PKG_VERSION").to_string(),
             study: study.file.name.clone(),
@@ -128,7 +133,11 @@ pub fn number(cell: &str) -> Option<f64> {
 
 /// Where column `name` is in [`SampleRow::cells`] (which lack `sample` and `seed`).
 pub fn cell_index(manifest: &Manifest, name: &str) -> Option<usize> {
-    manifest.columns().iter().position(|c| c == name)?.checked_sub(2)
+    manifest
+        .columns()
+        .iter()
+        .position(|c| c == name)?
+        .checked_sub(2)
 }
 
 /// The numeric values of column `name` over the successful rows, in sample order.
@@ -200,7 +209,11 @@ pub fn samples_csv(manifest: &Manifest, rows: &[SampleRow]) -> Result<String, Er
 
 /// Renders every output of the rows and, with `out`, writes them there (each atomically, the
 /// manifest last), after all have been rendered.
-pub fn finish(manifest: &Manifest, rows: Vec<SampleRow>, out: Option<&Path>) -> Result<McOutput, Error> {
+pub fn finish(
+    manifest: &Manifest,
+    rows: Vec<SampleRow>,
+    out: Option<&Path>,
+) -> Result<McOutput, Error> {
     let statistics = statistics(manifest, &rows);
     let statistics_json = pretty(&statistics, "statistics.json")?;
     let manifest_json = pretty(manifest, "manifest.json")?;

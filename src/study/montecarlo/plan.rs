@@ -54,10 +54,19 @@ fn aimed(study: &Study, aim: f64) -> Result<Study, Error> {
         Some(v) => {
             v.dist = v.dist.recentred(aim).ok_or_else(|| Error::Study {
                 origin: study.origin.clone(),
-                message: format!("{FLYWHEEL}: planning needs a numeric distribution, not {:?}", v.dist),
+                message: format!(
+                    "{FLYWHEEL}: planning needs a numeric distribution, not {:?}",
+                    v.dist
+                ),
             })?;
         }
-        None => s.base = scene_with(&study.base, &[Override::number(FLYWHEEL, aim)], &study.origin)?,
+        None => {
+            s.base = scene_with(
+                &study.base,
+                &[Override::number(FLYWHEEL, aim)],
+                &study.origin,
+            )?
+        }
     }
     Ok(s)
 }
@@ -106,7 +115,13 @@ pub fn plan_aim(
             ..opts.clone()
         };
         let base = done;
-        let out = run::run(&aimed(study, aim)?, &opts, None, &|d, _| progress(base + d, total), cancel)?;
+        let out = run::run(
+            &aimed(study, aim)?,
+            &opts,
+            None,
+            &|d, _| progress(base + d, total),
+            cancel,
+        )?;
         done += samples;
         let values = column_values(&out.manifest, &out.rows, &key).unwrap_or_default();
         let hits = values.iter().filter(|&&x| from <= x && x <= to).count();
@@ -122,14 +137,15 @@ pub fn plan_aim(
         Ok((candidate, mean))
     };
     let (_, m0) = eval(aim0)?;
-    if !(m0 > 0.0) {
+    if m0.is_nan() || m0 <= 0.0 {
         return Err(Error::Options(format!(
             "the mean of `{key}` at {aim0} rpm is {m0}: planning needs a key that grows with the flywheel speed"
         )));
     }
     let aim_for = |d: f64| aim0 * (d / m0).sqrt();
     let (lo, hi) = (aim_for(0.8 * from), aim_for(1.2 * to));
-    let grid = |a: f64, b: f64, k: usize| (0..k).map(move |i| a + (b - a) * i as f64 / (k - 1) as f64);
+    let grid =
+        |a: f64, b: f64, k: usize| (0..k).map(move |i| a + (b - a) * i as f64 / (k - 1) as f64);
     let mut tried = Vec::new();
     for aim in grid(lo, hi, candidates) {
         tried.push(eval(aim)?.0);
@@ -137,7 +153,10 @@ pub fn plan_aim(
     let best = best_index(&tried);
     let step = (hi - lo) / (candidates - 1) as f64;
     let centre = tried[best].flywheel_rpm;
-    for aim in grid(centre - step, centre + step, candidates + 2).skip(1).take(candidates) {
+    for aim in grid(centre - step, centre + step, candidates + 2)
+        .skip(1)
+        .take(candidates)
+    {
         if aim > 0.0 && (aim - centre).abs() > 1e-9 * centre {
             tried.push(eval(aim)?.0);
         }

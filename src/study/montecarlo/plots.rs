@@ -25,11 +25,17 @@ fn plot_error(plot: &McPlot, message: impl std::fmt::Display) -> Error {
 
 /// [lo, hi] of the values, padded by 4 % and never empty.
 fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = if hi > lo { 0.04 * (hi - lo) } else { 0.05 * lo.abs().max(1.0) };
+    let pad = if hi > lo {
+        0.04 * (hi - lo)
+    } else {
+        0.05 * lo.abs().max(1.0)
+    };
     (lo - pad, hi + pad)
 }
 
@@ -46,7 +52,11 @@ enum Shape {
 }
 
 /// The SVG document of `plot` over the successful rows.
-pub fn render_plot(plot: &McPlot, manifest: &Manifest, rows: &[SampleRow]) -> Result<String, Error> {
+pub fn render_plot(
+    plot: &McPlot,
+    manifest: &Manifest,
+    rows: &[SampleRow],
+) -> Result<String, Error> {
     let values = |key: &str| column_values(manifest, rows, key).unwrap_or_default();
     let (title, x_label, y_label, shape) = match &plot.kind {
         McPlotKind::Histogram { key, bins } => {
@@ -62,13 +72,22 @@ pub fn render_plot(plot: &McPlot, manifest: &Manifest, rows: &[SampleRow]) -> Re
                 .enumerate()
                 .map(|(i, &c)| (lo + i as f64 * width, lo + (i + 1) as f64 * width, c as f64))
                 .collect();
-            (format!("{} samples", v.len()), axis_label(key), "samples per bin".to_string(), Shape::Bars(bars))
+            (
+                format!("{} samples", v.len()),
+                axis_label(key),
+                "samples per bin".to_string(),
+                Shape::Bars(bars),
+            )
         }
         McPlotKind::Cdf { key } => {
             let mut v = values(key);
             v.sort_by(f64::total_cmp);
             let n = v.len() as f64;
-            let steps = v.iter().enumerate().map(|(i, &x)| (x, (i + 1) as f64 / n)).collect();
+            let steps = v
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| (x, (i + 1) as f64 / n))
+                .collect();
             (
                 format!("empirical CDF, {} samples", v.len()),
                 axis_label(key),
@@ -82,16 +101,26 @@ pub fn render_plot(plot: &McPlot, manifest: &Manifest, rows: &[SampleRow]) -> Re
                 .iter()
                 .filter(|r| !r.failed())
                 .filter_map(|r| {
-                    let at = |i: Option<usize>| i.and_then(|i| r.cells.get(i)).and_then(|c| number(c));
+                    let at =
+                        |i: Option<usize>| i.and_then(|i| r.cells.get(i)).and_then(|c| number(c));
                     Some((at(xi)?, at(yi)?))
                 })
                 .collect();
-            (format!("{} samples", points.len()), axis_label(x), axis_label(y), Shape::Points(points))
+            (
+                format!("{} samples", points.len()),
+                axis_label(x),
+                axis_label(y),
+                Shape::Points(points),
+            )
         }
         McPlotKind::Convergence { key } => {
             let run = running_mean(&values(key), CONVERGENCE_POINTS);
             let line = run.iter().map(|&(n, m, _)| (n as f64, m)).collect();
-            let band = |k: usize| run.iter().filter_map(|&(n, _, b)| Some((n as f64, b?[k]))).collect();
+            let band = |k: usize| {
+                run.iter()
+                    .filter_map(|&(n, _, b)| Some((n as f64, b?[k])))
+                    .collect()
+            };
             (
                 "running mean and its 95 % band (Student t)".to_string(),
                 "samples n".to_string(),
@@ -113,7 +142,8 @@ pub fn render_plot(plot: &McPlot, manifest: &Manifest, rows: &[SampleRow]) -> Re
         ),
     };
     let mut svg = String::new();
-    draw(&mut svg, &title, (&x_label, &y_label), &shape, xs, ys).map_err(|e| plot_error(plot, e))?;
+    draw(&mut svg, &title, (&x_label, &y_label), &shape, xs, ys)
+        .map_err(|e| plot_error(plot, e))?;
     Ok(svg)
 }
 
@@ -147,7 +177,11 @@ fn draw(
     match shape {
         Shape::Bars(bars) => {
             chart
-                .draw_series(bars.iter().map(|&(l, r, h)| Rectangle::new([(l, 0.0), (r, h)], BLUE.mix(0.7).filled())))
+                .draw_series(
+                    bars.iter().map(|&(l, r, h)| {
+                        Rectangle::new([(l, 0.0), (r, h)], BLUE.mix(0.7).filled())
+                    }),
+                )
                 .map_err(|x| e(&x))?;
         }
         Shape::Steps(points) => {
@@ -158,11 +192,17 @@ fn draw(
                 path.push((x, y));
                 last = y;
             }
-            chart.draw_series(LineSeries::new(path, BLUE.stroke_width(2))).map_err(|x| e(&x))?;
+            chart
+                .draw_series(LineSeries::new(path, BLUE.stroke_width(2)))
+                .map_err(|x| e(&x))?;
         }
         Shape::Points(points) => {
             chart
-                .draw_series(points.iter().map(|&p| Circle::new(p, 3, BLUE.mix(0.6).filled())))
+                .draw_series(
+                    points
+                        .iter()
+                        .map(|&p| Circle::new(p, 3, BLUE.mix(0.6).filled())),
+                )
                 .map_err(|x| e(&x))?;
         }
         Shape::Band(line, lo, hi) => {

@@ -47,7 +47,12 @@ pub fn shard_range(samples: usize, shard: Option<(usize, usize)>) -> std::ops::R
 /// Runs sample `index` of `study` (seeded `seed`): draws, the scene, the model.
 pub fn run_sample(study: &Study, seed: u64, index: usize) -> SampleRow {
     let (own, mut rng) = sample_rng(seed, index);
-    let draws: Vec<_> = study.file.vary.iter().map(|v| (v, v.dist.draw(&mut rng))).collect();
+    let draws: Vec<_> = study
+        .file
+        .vary
+        .iter()
+        .map(|v| (v, v.dist.draw(&mut rng)))
+        .collect();
     let mut cells: Vec<String> = draws.iter().map(|(v, d)| label_of(v, d)).collect();
     let outcome = draws
         .iter()
@@ -66,7 +71,11 @@ pub fn run_sample(study: &Study, seed: u64, index: usize) -> SampleRow {
             cells.push(e.to_string());
         }
     }
-    SampleRow { sample: index, seed: own, cells }
+    SampleRow {
+        sample: index,
+        seed: own,
+        cells,
+    }
 }
 
 fn journal_error(path: &Path, e: impl std::fmt::Display) -> Error {
@@ -94,7 +103,12 @@ fn read_journal(path: &Path, manifest: &Manifest) -> Result<Vec<SampleRow>, Erro
             format!(
                 "it was written by another run (study {} sha256 {}, seed {}, samples {}, shard {:?}, hopsim {}); \
                  run without --resume to start over, or use another --out",
-                theirs.study, theirs.study_sha256, theirs.seed, theirs.samples, theirs.shard, theirs.hopsim
+                theirs.study,
+                theirs.study_sha256,
+                theirs.seed,
+                theirs.samples,
+                theirs.shard,
+                theirs.hopsim
             ),
         ));
     }
@@ -118,7 +132,10 @@ fn open_journal(path: &Path, manifest: &Manifest, rows: &[SampleRow]) -> Result<
         text.push('\n');
     }
     crate::output::write_atomic(path, text.as_bytes())?;
-    OpenOptions::new().append(true).open(path).map_err(|e| journal_error(path, e))
+    OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(|e| journal_error(path, e))
 }
 
 /// Runs the study (or its share) and, with `out`, journals the samples there and writes the
@@ -187,9 +204,10 @@ pub fn run(
         for row in rx {
             if let Some((file, path)) = journal.as_mut() {
                 let line = serde_json::to_string(&row).map(|l| l + "\n");
-                let done = line
-                    .map_err(|e| journal_error(path, e))
-                    .and_then(|l| file.write_all(l.as_bytes()).map_err(|e| journal_error(path, e)));
+                let done = line.map_err(|e| journal_error(path, e)).and_then(|l| {
+                    file.write_all(l.as_bytes())
+                        .map_err(|e| journal_error(path, e))
+                });
                 if let Err(e) = done {
                     broken.store(true, Ordering::Relaxed);
                     return Err(e);

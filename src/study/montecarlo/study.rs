@@ -137,7 +137,11 @@ pub fn top_level_name(text: &str) -> Option<&str> {
 
 /// Turns a base scene and a sample's overrides into a validated scene: the study's one use
 /// of the scene API, so that a change there is adapted here alone.
-pub(crate) fn scene_with(base: &Scene, overrides: &[Override], origin: &str) -> Result<Scene, SceneError> {
+pub(crate) fn scene_with(
+    base: &Scene,
+    overrides: &[Override],
+    origin: &str,
+) -> Result<Scene, SceneError> {
     base.clone().prepare(overrides, origin)
 }
 
@@ -155,7 +159,10 @@ impl Study {
         let file: StudyFile = options
             .from_str(&text)
             .map_err(|e| SceneError::parse(&origin, &e))?;
-        let dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+        let dir = path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
         let mut all = file
             .set
             .iter()
@@ -172,7 +179,12 @@ impl Study {
         hash.update(b"\n");
         hash.update(scene_json.as_bytes());
         let sha256 = hash.finalize().iter().map(|b| format!("{b:02x}")).collect();
-        let study = Study { file, base, origin, sha256 };
+        let study = Study {
+            file,
+            base,
+            origin,
+            sha256,
+        };
         study.validate()?;
         Ok(study)
     }
@@ -203,7 +215,8 @@ impl Study {
                 n => (0..n).map(Draw::Choice).collect(),
             };
             for draw in &trials {
-                let o = override_of(v, draw).map_err(|e| self.invalid(field.clone(), e.to_string()))?;
+                let o =
+                    override_of(v, draw).map_err(|e| self.invalid(field.clone(), e.to_string()))?;
                 scene_with(&self.base, &[o], &self.origin)
                     .map_err(|e| self.invalid(field.clone(), format!("cannot apply: {e}")))?;
             }
@@ -211,7 +224,7 @@ impl Study {
         let columns = self.numeric_columns();
         let known = |key: &str| columns.iter().any(|c| c == key);
         for t in &f.targets {
-            if !known(&t.key) || !(t.from <= t.to) {
+            if !known(&t.key) || t.from.is_nan() || t.to.is_nan() || t.from > t.to {
                 return Err(self.invalid(
                     format!("targets `{}`", t.name),
                     format!(
@@ -228,7 +241,9 @@ impl Study {
             let keys: Vec<&String> = match &p.kind {
                 McPlotKind::Histogram { key, bins } => {
                     if *bins == 0 {
-                        return Err(self.invalid(format!("plots `{}`", p.file), "bins must be ≥ 1".into()));
+                        return Err(
+                            self.invalid(format!("plots `{}`", p.file), "bins must be ≥ 1".into())
+                        );
                     }
                     vec![key]
                 }
@@ -238,12 +253,18 @@ impl Study {
             if let Some(bad) = keys.into_iter().find(|k| !known(k)) {
                 return Err(self.invalid(
                     format!("plots `{}`", p.file),
-                    format!("`{bad}` is not a summary key or varied path ({})", columns.join(", ")),
+                    format!(
+                        "`{bad}` is not a summary key or varied path ({})",
+                        columns.join(", ")
+                    ),
                 ));
             }
             let name = Path::new(&p.file);
             if name.components().count() != 1 || name.file_name().is_none() {
-                return Err(self.invalid(format!("plots `{}`", p.file), "must be a plain file name".into()));
+                return Err(self.invalid(
+                    format!("plots `{}`", p.file),
+                    "must be a plain file name".into(),
+                ));
             }
         }
         Ok(())
