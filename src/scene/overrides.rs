@@ -389,10 +389,10 @@ mod tests {
             .value;
         assert_eq!(
             v.to_json(true).unwrap(),
-            serde_json::json!({"Polyline": [[0.0, 0.0], [1.5, -2.0]]})
+            serde_json::json!({"Polyline": [[0, 0], [1.5, -2]]})
         );
         let v = Override::new("x", "Time(30)").unwrap().value;
-        assert_eq!(v.to_json(true).unwrap(), serde_json::json!({"Time": 30.0}));
+        assert_eq!(v.to_json(true).unwrap(), serde_json::json!({"Time": 30}));
         assert!(Override::new("x", "NaN").is_err());
         assert!(Override::new("x", "(a: 1").is_err());
     }
