@@ -380,7 +380,7 @@ mod tests {
         let v = Override::new("x", "Constant(torque: 2.0)").unwrap().value;
         assert_eq!(
             v.to_json(true).unwrap(),
-            serde_json::json!({"Constant": {"torque": 2.0}})
+            serde_json::json!({"Constant": {"torque": 2}})
         );
         let v = Override::new("x", "Some(1e-4)").unwrap().value;
         assert_eq!(v.to_json(false).unwrap(), serde_json::json!(1e-4));

@@ -15,6 +15,9 @@ const GREY: RGBColor = RGBColor(150, 150, 150);
 
 /// Points of the convergence plot (spaced evenly in log n).
 const CONVERGENCE_POINTS: usize = 400;
+/// The convergence plot starts at this many samples: the band of the first few
+/// (t₀.₉₇₅,₁ = 12.7) would flatten the rest.
+const BAND_FROM: usize = 10;
 
 fn plot_error(plot: &McPlot, message: impl std::fmt::Display) -> Error {
     Error::Output(crate::Error::Output {
@@ -114,7 +117,10 @@ pub fn render_plot(
             )
         }
         McPlotKind::Convergence { key } => {
-            let run = running_mean(&values(key), CONVERGENCE_POINTS);
+            let v = values(key);
+            let first = BAND_FROM.min(v.len());
+            let mut run = running_mean(&v, CONVERGENCE_POINTS);
+            run.retain(|&(n, _, _)| n >= first);
             let line = run.iter().map(|&(n, m, _)| (n as f64, m)).collect();
             let band = |k: usize| {
                 run.iter()
