@@ -2,35 +2,21 @@
 //! corrections. Angles in radians, SI units; θ is the stance spike's angle from the vertical,
 //! decreasing during a hop from θ(0) = α + β.
 
+use crate::common::roots::{self, Tolerance};
 use crate::scene::{Params, Scene};
 use crate::summary::{Launch, Model, Summary};
 
-/// Eq 5 / Eq 15: θ̈ = (m g l sin θ − τ) / I_p, the inverted pendulum about the pinned tip
-/// (rad/s²), with τ (N·m) the brake's torque on the body.
-pub fn pendulum_acceleration(p: &Params, theta: f64, torque: f64) -> f64 {
-    (p.mass * p.gravity * p.spike_length * theta.sin() - torque) / p.inertia_about_tip()
-}
-
 /// Eq 6: τ_min = m g l sin(α + β) (N·m), the torque that tips the body over. A spin-up
-/// torque must stay below it (the build-up strategy).
+/// torque must stay below it (the build-up strategy). The same as [`Params::tau_min`], which
+/// the validation uses.
 pub fn tipping_torque(p: &Params) -> f64 {
-    p.mass * p.gravity * p.spike_length * p.initial_stance_angle().sin()
-}
-
-/// Eq 7: τ = I_f ω̇_f (N·m), the motor torque that gives the flywheel an acceleration ω̇_f.
-pub fn flywheel_torque(p: &Params, flywheel_acceleration: f64) -> f64 {
-    p.flywheel_inertia * flywheel_acceleration
+    p.tau_min()
 }
 
 /// Eq 9 (with Eq 28's sign fixed): |θ̇₀| = I_f ω_f / I_p (rad/s), the body's rate after an
 /// impulsive brake, by conservation of angular momentum about the pinned tip.
 pub fn impulsive_body_rate(p: &Params) -> f64 {
     p.flywheel_inertia * p.flywheel_speed / p.inertia_about_tip()
-}
-
-/// Eq 10: θ₀ = α + β (rad), the stance angle when the stride begins.
-pub fn initial_stance_angle(p: &Params) -> f64 {
-    p.initial_stance_angle()
 }
 
 /// Eq 13, corrected: η = E(t⁺) / E(t⁻) = I_f / I_p, the fraction of the flywheel's energy that
@@ -158,16 +144,12 @@ fn early_liftoff(p: &Params, torque: f64, dt: f64) -> Option<f64> {
         )
     };
     let n = 256;
+    let past = |r: f64| r <= 0.0;
     let mut prev = 0.0;
     for i in 1..=n {
         let t = dt * i as f64 / n as f64;
-        if reaction(t) <= 0.0 {
-            let (mut a, mut b) = (prev, t);
-            for _ in 0..60 {
-                let m = 0.5 * (a + b);
-                if reaction(m) <= 0.0 { b = m } else { a = m }
-            }
-            return Some(b);
+        if past(reaction(t)) {
+            return Some(roots::refine_pure(reaction, (prev, 0.0), (t, 0.0), past, Tolerance::bisection(60)).after);
         }
         prev = t;
     }

@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod analytic;
+pub mod common;
 pub mod engine;
 mod error;
 pub mod output;
@@ -21,8 +22,8 @@ pub use summary::{Event, Launch, Model, RunOutput, Summary, Touchdown, Trajector
 /// What a Rust user needs to build and run a scene.
 pub mod prelude {
     pub use crate::scene::{
-        Brake, Contact, Environment, Formulation, Hopper, Maneuver, Override, Scene, Simulation,
-        Stop, Terrain,
+        Brake, Contact, Environment, Formulation, Hopper, Maneuver, Override, Scene, SceneFile,
+        Simulation, Stop, Terrain,
     };
     pub use crate::study::run;
     pub use crate::{Error, Model, RunOutput, SimError, Summary};

@@ -156,15 +156,7 @@ fn execute(command: Command) -> Result<()> {
             if json {
                 print(&output::json::plan_json(&plan)?)
             } else {
-                let mut text = format!(
-                    "flywheel speed for a {distance} m hop ({model}): {} rpm\n",
-                    output::text::fmt_value(plan.flywheel_rpm)
-                );
-                for n in &plan.notes {
-                    text.push_str(&format!("note: {n}\n"));
-                }
-                text.push_str(&output::text::summary_text(&plan.summary));
-                print(&text)
+                print(&output::report::plan_text(&plan, distance, model))
             }
         }
         Command::Sweep { sweep, out, jobs } => {
@@ -175,6 +167,13 @@ fn execute(command: Command) -> Result<()> {
                 progress: true,
             };
             let results = study::run_sweep(&sweep, &options)?;
+            let failed = results.failures();
+            if failed > 0 {
+                eprintln!(
+                    "{failed} of {} runs failed; their rows hold the error",
+                    results.cases.len() * results.models.len()
+                );
+            }
             let dir = out.unwrap_or_else(|| default_out(&file));
             let written = output::write_sweep(&dir, &sweep, &results)?;
             let mut text = String::new();
@@ -187,18 +186,13 @@ fn execute(command: Command) -> Result<()> {
             let scene = scene.load()?;
             let comparison = study::compare(&scene)?;
             if let Some(dir) = &out {
-                output::write_atomic(
-                    &dir.join("comparison.json"),
-                    comparison.to_json().as_bytes(),
-                )?;
-                if let Some(engine) = comparison.columns.last() {
-                    write_run(dir, &scene, &engine.run)?;
-                }
+                output::report::write_comparison(dir, &scene, &comparison)
+                    .with_context(|| format!("writing to {}", dir.display()))?;
             }
             if json {
-                print(&comparison.to_json())
+                print(&output::report::comparison_json(&comparison))
             } else {
-                print(&comparison.to_table())
+                print(&output::report::comparison_table(&comparison))
             }
         }
         Command::Check { scene } => {

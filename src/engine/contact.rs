@@ -108,9 +108,7 @@ impl ContactModel {
     pub fn from_scene(scene: &Scene) -> ContactModel {
         let c = &scene.environment.contact;
         let m = scene.hopper.mass;
-        let h = &scene.hopper;
-        let m_eff =
-            1.0 / (1.0 / m + h.spike_length * h.spike_length / (h.inertia - h.flywheel_inertia));
+        let m_eff = scene.params().tip_effective_mass();
         let dt = scene.simulation.dt;
         let tangential_stiffness = (STICK_STEP * m_eff / (dt * dt)).max(c.stiffness);
         // Critically damped, but within half the explicit stability bound when K sets k_t.

@@ -1,7 +1,7 @@
 //! The hopper as a rapier2d-f64 multibody: the platform (spikes, mass m − m_f, inertia
 //! I_r − I_f) as the free root, the flywheel (m_f, I_f) on a revolute joint at the centre of mass.
 
-use crate::scene::{Scene, SpikeLayout};
+use crate::scene::Scene;
 use rapier2d_f64::math::Vector;
 use rapier2d_f64::prelude::*;
 
@@ -58,17 +58,7 @@ pub struct HopperBody {
 /// Spike directions in the body frame (angles counterclockwise from the down axis, rad), the
 /// stance pair first: +α (the forward spike when the body stands upright) then −α.
 pub fn spike_angles(scene: &Scene) -> Vec<f64> {
-    let a = scene.hopper.spike_angle_deg;
-    let mut deg = vec![a, -a];
-    match &scene.hopper.spikes {
-        SpikeLayout::Rhombus => deg.extend([180.0 - a, 180.0 + a]),
-        SpikeLayout::Custom(list) => deg.extend(
-            list.iter()
-                .copied()
-                .filter(|x| (x - a).abs() > 1e-9 && (x + a).abs() > 1e-9),
-        ),
-    }
-    deg.into_iter().map(f64::to_radians).collect()
+    scene.spike_directions()
 }
 
 /// A body-frame vector of length `l` at angle `a` counterclockwise from the down axis.

@@ -48,13 +48,13 @@
 pub mod contact;
 mod hopper;
 mod run;
-pub mod terrain;
 
 pub use contact::{ContactModel, TipContact, TipForce};
 pub use hopper::{HopperBody, HopperState, spike_angles};
 pub use run::{BrakePhase, Engine, Ledger, StepKind, TRAJECTORY_COLUMNS};
 pub use terrain::{Ground, SurfaceQuery};
 
+use crate::common::terrain;
 use crate::scene::Scene;
 use crate::{RunOutput, SimError};
 

@@ -198,7 +198,7 @@ impl Engine {
     /// t = 0 (the brake) or at t = −(I_f ω_f / τ + hold) with a spin-up.
     pub fn new(scene: &Scene) -> Result<Engine, SimError> {
         let p = scene.params();
-        let ground = Ground::from_scene(scene)?;
+        let ground = scene.ground();
         let contact = ContactModel::from_scene(scene);
         let sim = &scene.simulation;
         let omega_f = p.flywheel_speed;

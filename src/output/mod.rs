@@ -6,6 +6,7 @@
 pub mod csv;
 pub mod json;
 pub mod plot;
+pub mod report;
 pub mod text;
 pub mod trajectory_svg;
 
@@ -95,7 +96,7 @@ pub fn write_run(
             dir.join("trajectory.csv"),
             csv::trajectory_csv(&run.trajectory)?,
         ));
-        let ground = crate::engine::Ground::from_scene(scene)?;
+        let ground = scene.ground();
         let (origin, _) = ground.surface_at(scene.environment.start_x);
         let svg = trajectory_svg::trajectory_svg(scene, &run.trajectory, &ground, origin)?;
         files.push((dir.join("trajectory.svg"), svg.into_bytes()));

@@ -12,12 +12,12 @@
 //! which is read off the first row (the forward stance spike points from the origin, the
 //! forward tip's initial contact point, to the centre of mass).
 
-use crate::engine::terrain::Ground;
-use crate::scene::{Scene, SpikeLayout};
+use crate::common::terrain::Ground;
+use crate::scene::Scene;
 use crate::{Error, Trajectory};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use rapier2d_f64::math::Vector as DVec2;
+use glam::DVec2;
 use std::path::Path;
 
 /// px, the whole picture.
@@ -84,7 +84,7 @@ pub fn write_scene_trajectory_svg(
     scene: &Scene,
     traj: &Trajectory,
 ) -> Result<(), Error> {
-    let ground = Ground::from_scene(scene)?;
+    let ground = scene.ground();
     let (origin, _) = ground.surface_at(scene.environment.start_x);
     write_trajectory_svg(path, scene, traj, &ground, origin)
 }
@@ -193,16 +193,8 @@ fn render(
 ) -> Result<String, String> {
     let path = Path2::from(traj)?;
     let l = scene.hopper.spike_length;
-    let alpha = scene.hopper.spike_angle_deg.to_radians();
-    let spikes: Vec<f64> = match &scene.hopper.spikes {
-        SpikeLayout::Rhombus => vec![
-            alpha,
-            -alpha,
-            std::f64::consts::PI - alpha,
-            std::f64::consts::PI + alpha,
-        ],
-        SpikeLayout::Custom(a) => a.iter().map(|d| d.to_radians()).collect(),
-    };
+    let alpha = scene.params().spike_angle;
+    let spikes = scene.spike_directions();
     // The forward stance spike (at +α from the down axis) points from the centre of mass to
     // the origin at the start: that fixes the initial attitude.
     let p0 = path.pos[0];

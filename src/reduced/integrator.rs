@@ -7,6 +7,7 @@
 #![allow(clippy::needless_range_loop, clippy::excessive_precision)]
 
 use crate::SimError;
+use crate::common::roots;
 
 /// An autonomous system y' = f(y) of N states.
 pub trait System<const N: usize> {
@@ -881,34 +882,14 @@ impl<M: Method<N> + Default, const N: usize> Integrator<M, N> {
     /// the step: Illinois regula falsi, bracketing, with a bisection where rounding puts the
     /// iterate on an end. Returns the end of the final bracket where the event has happened.
     fn root(&self, e: &EventFn<N>, g0: f64, g1: f64) -> f64 {
-        let (mut a, mut b, mut ga, mut gb) = (0.0, 1.0, g0, g1);
-        let mut side = 0;
-        for _ in 0..200 {
-            if b - a <= 1e-15 {
-                break;
-            }
-            let mut c = (a * gb - b * ga) / (gb - ga);
-            if !(c > a && c < b) {
-                c = 0.5 * (a + b);
-            }
-            let gc = e.value(&self.method.dense(c));
-            if e.triggered(g0, gc) {
-                b = c;
-                gb = gc;
-                if side == 1 {
-                    ga *= 0.5;
-                }
-                side = 1;
-            } else {
-                a = c;
-                ga = gc;
-                if side == -1 {
-                    gb *= 0.5;
-                }
-                side = -1;
-            }
-        }
-        b
+        let tol = roots::Tolerance {
+            method: roots::Method::Illinois,
+            x_tol: 1e-15,
+            f_tol: 0.0,
+            max_evaluations: 200,
+        };
+        let g = |c: f64| e.value(&self.method.dense(c));
+        roots::refine_pure(g, (0.0, g0), (1.0, g1), |gc| e.triggered(g0, gc), tol).after
     }
 
     /// A true step of `dt` from (t, y) to the event, with Newton corrections of `dt` from the

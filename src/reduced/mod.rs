@@ -11,6 +11,7 @@ pub mod integrator;
 pub mod model;
 
 use crate::analytic;
+use crate::common::roots;
 use crate::scene::{Brake, ContactLaw, Formulation, Integrator, Params, Scene, Stop, Terrain};
 use crate::summary::{Event, Launch, Model, RunOutput, Summary, Trajectory};
 use crate::{SimError, scene::radps_to_rpm};
@@ -299,33 +300,33 @@ pub fn stride_with<M: Method<5> + Default>(scene: &Scene) -> Result<Stride, SimE
 /// Bisection on log τ̄ up to 10⁴ N·m, to 1e-9 relative; the lower end starts at 2 τ_min (Eq 6)
 /// and doubles while the stride ends without liftoff there. The scene's brake torque is replaced.
 pub fn critical_torque(scene: &Scene) -> Result<f64, SimError> {
-    let mut s = scene.clone();
-    let mut stops_first = |torque: f64| -> Result<bool, SimError> {
-        s.maneuver.brake = Brake::Constant { torque };
-        Ok(stride(&s)?.flywheel_stop_s.is_some())
+    // ±1: whether the flywheel stops before liftoff at the torque e^u.
+    let stops_first = |u: f64| -> Result<f64, SimError> {
+        let mut file = scene.file().clone();
+        file.maneuver.brake = Brake::Constant { torque: u.exp() };
+        let s = scene
+            .revise(file, "critical_torque")
+            .map_err(|e| SimError::NotApplicable(e.to_string()))?;
+        Ok(if stride(&s)?.flywheel_stop_s.is_some() { 1.0 } else { -1.0 })
     };
     let (mut lo, hi) = (2.0 * analytic::tipping_torque(&scene.params()), 1.0e4);
     let low_end = loop {
-        match stops_first(lo) {
+        match stops_first(lo.ln()) {
             Err(SimError::NotApplicable(_)) if lo < hi => lo *= 2.0,
-            other => break other?,
+            other => break other? > 0.0,
         }
     };
-    let mut hi = hi;
-    if low_end || !stops_first(hi)? {
+    if low_end || stops_first(hi.ln())? < 0.0 {
         return Err(SimError::NotApplicable(format!(
             "τ* is not between {lo:.3e} and {hi:.1e} N·m"
         )));
     }
-    while hi / lo - 1.0 > 1e-9 {
-        let mid = (lo * hi).sqrt();
-        if stops_first(mid)? {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    Ok((lo * hi).sqrt())
+    let tol = roots::Tolerance {
+        x_tol: 1e-9,
+        ..roots::Tolerance::bisection(200)
+    };
+    let bracket = roots::refine(stops_first, (lo.ln(), -1.0), (hi.ln(), 1.0), |v| v > 0.0, tol)?;
+    Ok(bracket.mid().exp())
 }
 
 /// The extra trajectory columns of the reduced model, after the contract's base columns.

@@ -1,96 +1,65 @@
-//! Scenes: the RON schema (DESIGN.md §3), loading with located errors, `--set` overrides,
-//! validation, and sweep files.
+//! Scenes: the RON schema (DESIGN.md §3, [`SceneFile`]), loading with located errors, `--set`
+//! overrides, validation, and sweep files.
+//!
+//! Raw input → validated type: serde fills a [`SceneFile`]; the models take a [`Scene`], which
+//! only the validating constructors make ([`Scene::load`], [`SceneFile::prepare`],
+//! [`Scene::revise`], [`Scene::with_overrides`]). A `Scene` owns what loading produced: the
+//! folder relative paths resolve against and the terrain [`Profile`], read and indexed once
+//! and shared by every clone (a sweep's cases, a plan's evaluations).
 
 mod error;
 mod overrides;
+mod params;
 mod schema;
 mod sweep;
+mod terrain;
 mod validate;
 
+pub use crate::common::{Params, radps_to_rpm, rpm_to_radps};
 pub use error::SceneError;
-pub use overrides::{Override, apply_overrides};
+pub use overrides::Override;
 pub use schema::*;
-pub use sweep::{PlotSpec, Range, Sweep, SweepTask, Vary};
+pub use sweep::{PlotSpec, Range, Sweep, SweepFile, SweepTask, Vary};
+pub use validate::contact_step_limit;
 
-use std::path::Path;
+use crate::common::terrain::{Ground, Profile};
+use std::path::{Path, PathBuf};
 
-/// Physical parameters of a scene in SI units, derived once so every model converts alike.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Params {
-    /// kg, total mass m.
-    pub mass: f64,
-    /// kg·m², I_r: total inertia about the centre of mass, flywheel locked.
-    pub inertia: f64,
-    /// kg·m², I_f.
-    pub flywheel_inertia: f64,
-    /// m, l.
-    pub spike_length: f64,
-    /// rad, α.
-    pub spike_angle: f64,
-    /// rad, β.
-    pub slope: f64,
-    /// m/s², g.
-    pub gravity: f64,
-    /// N/m, K.
-    pub stiffness: f64,
-    /// N·s/m, C.
-    pub damping: f64,
-    /// Coulomb μ.
-    pub friction: f64,
-    /// rad/s, ω_f relative to the body when the brake engages.
-    pub flywheel_speed: f64,
-    /// None: impulsive brake; Some(τ̄) N·m: constant torque.
-    pub brake_torque: Option<f64>,
+/// A validated scene: its file, the folder it came from and its loaded terrain. Reads like
+/// the file (`scene.hopper.mass`, through `Deref`); to change a field, edit a copy of
+/// [`Scene::file`] and [`Scene::revise`] it, or use [`Scene::with_overrides`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    file: SceneFile,
+    source_dir: PathBuf,
+    profile: Profile,
 }
 
-impl Params {
-    /// kg·m², I_p = I_r + m l²: the inertia about the stance tip.
-    pub fn inertia_about_tip(&self) -> f64 {
-        self.inertia + self.mass * self.spike_length * self.spike_length
-    }
-    /// rad, θ(0) = α + β (Eq 10).
-    pub fn initial_stance_angle(&self) -> f64 {
-        self.spike_angle + self.slope
+impl std::ops::Deref for Scene {
+    type Target = SceneFile;
+    fn deref(&self) -> &SceneFile {
+        &self.file
     }
 }
 
-/// Revolutions per minute to rad/s.
-pub fn rpm_to_radps(rpm: f64) -> f64 {
-    rpm * std::f64::consts::PI / 30.0
-}
+impl SceneFile {
+    /// Parses RON text. `origin` names the source in errors (a file path, or `<text>`).
+    pub fn from_ron(text: &str, origin: &str) -> Result<SceneFile, SceneError> {
+        ron::from_str(text).map_err(|e| SceneError::parse(origin, &e))
+    }
 
-/// rad/s to revolutions per minute.
-pub fn radps_to_rpm(w: f64) -> f64 {
-    w * 30.0 / std::f64::consts::PI
+    /// Applies `overrides`, reads the terrain file (relative to the working folder) and
+    /// validates: a scene built in Rust. `origin` names the scene in errors.
+    pub fn prepare(self, overrides: &[Override], origin: &str) -> Result<Scene, SceneError> {
+        Scene::build(self, overrides, PathBuf::from("."), None, origin)
+    }
 }
 
 impl Scene {
-    /// The scene's physics in SI units.
-    pub fn params(&self) -> Params {
-        let h = &self.hopper;
-        let e = &self.environment;
-        Params {
-            mass: h.mass,
-            inertia: h.inertia,
-            flywheel_inertia: h.flywheel_inertia,
-            spike_length: h.spike_length,
-            spike_angle: h.spike_angle_deg.to_radians(),
-            slope: e.slope_deg.to_radians(),
-            gravity: e.gravity,
-            stiffness: e.contact.stiffness,
-            damping: e.contact.damping,
-            friction: e.contact.friction,
-            flywheel_speed: rpm_to_radps(self.maneuver.flywheel_rpm),
-            brake_torque: match self.maneuver.brake {
-                Brake::Impulsive => None,
-                Brake::Constant { torque } => Some(torque),
-            },
-        }
-    }
-
-    /// Parses RON text. `origin` names the source in errors (a file path, or `<text>`).
-    pub fn from_ron(text: &str, origin: &str) -> Result<Scene, SceneError> {
-        ron::from_str(text).map_err(|e| SceneError::parse(origin, &e))
+    /// Parses RON text into a [`SceneFile`] (not yet validated: call
+    /// [`SceneFile::prepare`]). `origin` names the source in errors.
+    pub fn from_ron(text: &str, origin: &str) -> Result<SceneFile, SceneError> {
+        SceneFile::from_ron(text, origin)
     }
 
     /// Reads, overrides, resolves (terrain files) and validates a scene file.
@@ -100,30 +69,78 @@ impl Scene {
             path: origin.clone(),
             source,
         })?;
-        let mut scene = Scene::from_ron(&text, &origin)?;
-        scene.source_dir = Some(
-            path.parent()
-                .map(Path::to_path_buf)
-                .unwrap_or_else(|| ".".into()),
-        );
-        scene.prepare(overrides, &origin)
+        let file = SceneFile::from_ron(&text, &origin)?;
+        let dir = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| ".".into());
+        Scene::build(file, overrides, dir, None, &origin)
     }
 
-    /// Applies overrides, reads terrain files and validates: what [`Scene::load`] does after
-    /// parsing, for scenes built in Rust. `origin` names the scene in errors.
+    /// This scene with `overrides` applied and validated again, the terrain shared when the
+    /// overrides leave it as it is. `origin` names the result in errors.
+    pub fn with_overrides(&self, overrides: &[Override], origin: &str) -> Result<Scene, SceneError> {
+        Scene::build(
+            self.file.clone(),
+            overrides,
+            self.source_dir.clone(),
+            Some(self),
+            origin,
+        )
+    }
+
+    /// `file` (an edited copy of [`Scene::file`]) validated as a scene from this one's folder,
+    /// sharing this scene's terrain when `file` keeps it.
+    pub fn revise(&self, file: SceneFile, origin: &str) -> Result<Scene, SceneError> {
+        Scene::build(file, &[], self.source_dir.clone(), Some(self), origin)
+    }
+
+    /// [`Scene::with_overrides`], kept for the callers of the former `Scene::prepare`.
     pub fn prepare(self, overrides: &[Override], origin: &str) -> Result<Scene, SceneError> {
-        let mut scene = apply_overrides(&self, overrides)?;
-        scene.source_dir = self.source_dir.clone();
-        scene.read_terrain_files()?;
+        self.with_overrides(overrides, origin)
+    }
+
+    /// The scene file as read (and overridden).
+    pub fn file(&self) -> &SceneFile {
+        &self.file
+    }
+
+    /// The folder relative paths of the scene resolve against.
+    pub fn source_dir(&self) -> &Path {
+        &self.source_dir
+    }
+
+    /// The terrain's checked shape before the tilt.
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    /// The ground: the terrain profile tilted by β.
+    pub fn ground(&self) -> Ground {
+        Ground::new(&self.profile, self.params().slope)
+    }
+
+    /// The one constructor: overrides on the file, terrain loaded (or shared with `like` when
+    /// its terrain is the same), then every range rule.
+    fn build(
+        file: SceneFile,
+        overrides: &[Override],
+        source_dir: PathBuf,
+        like: Option<&Scene>,
+        origin: &str,
+    ) -> Result<Scene, SceneError> {
+        let file = overrides::apply(file, overrides)?;
+        let profile = match like {
+            Some(s) if s.file.environment.terrain == file.environment.terrain => s.profile.clone(),
+            _ => terrain::load_profile(&file.environment.terrain, &source_dir, origin)?,
+        };
+        let scene = Scene {
+            file,
+            source_dir,
+            profile,
+        };
         validate::validate(&scene, origin)?;
         Ok(scene)
-    }
-
-    fn read_terrain_files(&mut self) -> Result<(), SceneError> {
-        if let Terrain::Heightfield { file, heights, .. } = &mut self.environment.terrain {
-            let dir = self.source_dir.clone().unwrap_or_else(|| ".".into());
-            *heights = validate::read_heightfield(&dir.join(file.as_str()))?;
-        }
-        Ok(())
     }
 }

@@ -1,9 +1,9 @@
-//! `--set PATH=RON` overrides. The scene is taken to a JSON tree (enums externally tagged),
-//! the value is placed at the path, and the tree is read back into a [`Scene`], so the
+//! `--set PATH=RON` overrides. The scene file is taken to a JSON tree (enums externally tagged),
+//! the value is placed at the path, and the tree is read back into a [`SceneFile`], so the
 //! schema's own checks apply to the result. Paths may pass through the active enum variant:
 //! `maneuver.brake.torque` reaches the `torque` of `Constant(torque: …)`.
 
-use super::{Scene, SceneError};
+use super::{SceneError, SceneFile};
 use serde_json::{Map, Value};
 
 /// One `PATH=VALUE` override: a dotted field path and a value in RON syntax.
@@ -68,12 +68,13 @@ impl Override {
     }
 }
 
-/// Returns `scene` with the overrides applied in order.
-pub fn apply_overrides(scene: &Scene, overrides: &[Override]) -> Result<Scene, SceneError> {
+/// Returns `file` with the overrides applied in order: the file schema only (a few hundred
+/// bytes of JSON), never the loaded terrain.
+pub(super) fn apply(file: SceneFile, overrides: &[Override]) -> Result<SceneFile, SceneError> {
     if overrides.is_empty() {
-        return Ok(scene.clone());
+        return Ok(file);
     }
-    let mut tree = serde_json::to_value(scene).map_err(|e| SceneError::Override {
+    let mut tree = serde_json::to_value(&file).map_err(|e| SceneError::Override {
         path: String::new(),
         message: e.to_string(),
     })?;

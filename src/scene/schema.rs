@@ -1,15 +1,17 @@
 //! The scene contract of DESIGN.md §3: every field a scene file may hold, with its default.
 //!
 //! Units: SI, except angles in degrees (`*_deg`) and the flywheel speed in rpm, as people
-//! think in them. Conversions to radians happen in the accessors, never in the models.
+//! think in them. They become SI in `Scene::params` only, never in the models.
+//!
+//! These types are what serde reads and what `--set` edits; nothing here is checked. The
+//! models take a [`super::Scene`], which only [`SceneFile::prepare`] and its kin make.
 
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
 
-/// A whole scene: the hopper, where it stands, what it does, and how to simulate it.
+/// A whole scene file: the hopper, where it stands, what it does, and how to simulate it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Scene {
+pub struct SceneFile {
     /// A label for outputs.
     #[serde(default = "default_name")]
     pub name: String,
@@ -22,9 +24,6 @@ pub struct Scene {
     /// Formulation, initial state, steps, stop condition.
     #[serde(default)]
     pub simulation: Simulation,
-    /// Folder of the scene file; relative asset paths resolve against it. Not part of the file.
-    #[serde(skip)]
-    pub source_dir: Option<PathBuf>,
 }
 
 fn default_name() -> String {
@@ -94,9 +93,6 @@ pub enum Terrain {
         file: String,
         /// m between samples.
         spacing: f64,
-        /// The heights, read when the scene is loaded. Not part of the file.
-        #[serde(skip)]
-        heights: Vec<f64>,
     },
 }
 

@@ -1,14 +1,14 @@
 //! Sweep files: a base scene, the paths to vary and their values, the models, the plots.
 
 use super::{Override, Scene, SceneError};
-use crate::summary::Model;
+use crate::common::Model;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// A parameter study over one base scene (DESIGN.md §3).
+/// A parameter study over one base scene (DESIGN.md §3): what serde reads.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Sweep {
+pub struct SweepFile {
     /// A label for outputs.
     #[serde(default)]
     pub name: String,
@@ -29,9 +29,21 @@ pub struct Sweep {
     /// SVG plots drawn from the results.
     #[serde(default)]
     pub plots: Vec<PlotSpec>,
-    /// Folder of the sweep file. Not part of the file.
-    #[serde(skip)]
-    pub source_dir: PathBuf,
+}
+
+/// A sweep file and the folder its `base` path resolves against. Reads like the file
+/// (`sweep.vary`, through `Deref`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    file: SweepFile,
+    source_dir: PathBuf,
+}
+
+impl std::ops::Deref for Sweep {
+    type Target = SweepFile;
+    fn deref(&self) -> &SweepFile {
+        &self.file
+    }
 }
 
 fn default_models() -> Vec<Model> {
@@ -174,6 +186,14 @@ impl Range {
 }
 
 impl Sweep {
+    /// `file`, its `base` relative to `source_dir`.
+    pub fn new(file: SweepFile, source_dir: impl Into<PathBuf>) -> Sweep {
+        Sweep {
+            file,
+            source_dir: source_dir.into(),
+        }
+    }
+
     /// Reads a sweep file.
     pub fn load(path: &Path) -> Result<Sweep, SceneError> {
         let origin = path.display().to_string();
@@ -181,12 +201,18 @@ impl Sweep {
             path: origin.clone(),
             source,
         })?;
-        let mut sweep: Sweep = ron::from_str(&text).map_err(|e| SceneError::parse(&origin, &e))?;
-        sweep.source_dir = path
+        let file: SweepFile = ron::from_str(&text).map_err(|e| SceneError::parse(&origin, &e))?;
+        let dir = path
             .parent()
+            .filter(|d| !d.as_os_str().is_empty())
             .map(Path::to_path_buf)
             .unwrap_or_else(|| ".".into());
-        Ok(sweep)
+        Ok(Sweep::new(file, dir))
+    }
+
+    /// The sweep file as read.
+    pub fn file(&self) -> &SweepFile {
+        &self.file
     }
 
     /// The base scene with the sweep's fixed `set` overrides (and `extra`) applied.

@@ -1,8 +1,6 @@
 //! Range checks: each rule names every field it involves, the value and the allowed range.
 
-use super::{Brake, Scene, SceneError, SpikeLayout, Stop, Terrain};
-use crate::analytic;
-use std::path::Path;
+use super::{Brake, Scene, SceneError, SpikeLayout, Stop, params::has_stance_pair};
 
 struct Checker<'a> {
     origin: &'a str,
@@ -64,13 +62,12 @@ impl Checker<'_> {
 
 /// The largest stable contact step (s) for explicit stepping of the tip's spring-damper.
 ///
-/// The tip's smallest effective mass along the normal is m_eff = 1 / (1/m + l² / (I_r − I_f))
-/// (lever arm l on the platform). Semi-implicit Euler on m_eff ẍ = −K x − C ẋ is stable for
-/// 2 dt C / m_eff + dt² K / m_eff < 4; the bound keeps a factor 2 of margin.
+/// The tip's smallest effective mass along the normal is m_eff
+/// ([`crate::common::Params::tip_effective_mass`]). Semi-implicit Euler on m_eff ẍ = −K x − C ẋ
+/// is stable for 2 dt C / m_eff + dt² K / m_eff < 4; the bound keeps a factor 2 of margin.
 pub fn contact_step_limit(scene: &Scene) -> f64 {
     let p = scene.params();
-    let platform = p.inertia - p.flywheel_inertia;
-    let m_eff = 1.0 / (1.0 / p.mass + p.spike_length * p.spike_length / platform);
+    let m_eff = p.tip_effective_mass();
     let (k, c) = (p.stiffness / m_eff, p.damping / m_eff);
     // Largest dt with 2 dt c + dt² k = 2 (half the stability limit).
     if k == 0.0 {
@@ -104,8 +101,7 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
         for a in angles {
             ch.finite("hopper.spikes", *a)?;
         }
-        let has = |x: f64| angles.iter().any(|a| (a - x).abs() < 1e-9);
-        if !(has(h.spike_angle_deg) && has(-h.spike_angle_deg)) {
+        if !has_stance_pair(h) {
             return Err(ch.fail(
                 &["hopper.spikes", "hopper.spike_angle_deg"],
                 format!("{angles:?}"),
@@ -146,7 +142,6 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
         }
     }
     ch.finite("environment.start_x", e.start_x)?;
-    validate_terrain(&ch, &e.terrain)?;
 
     let m = &scene.maneuver;
     ch.non_negative("maneuver.flywheel_rpm", m.flywheel_rpm)?;
@@ -156,8 +151,9 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
     ch.non_negative("maneuver.hold_s", m.hold_s)?;
     if let Some(tau) = m.spin_up {
         ch.positive("maneuver.spin_up", tau)?;
-        let tau_min = analytic::tipping_torque(&scene.params());
-        if tau >= tau_min {
+        let p = scene.params();
+        if !p.spin_up_allowed(tau) {
+            let tau_min = p.tau_min();
             return Err(ch.fail(
                 &[
                     "maneuver.spin_up",
@@ -208,88 +204,4 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
         ch.positive("simulation.stop", t)?;
     }
     Ok(())
-}
-
-fn validate_terrain(ch: &Checker, terrain: &Terrain) -> Result<(), SceneError> {
-    match terrain {
-        Terrain::Plane => Ok(()),
-        Terrain::Polyline(points) => {
-            if points.len() < 2 {
-                return Err(ch.fail(
-                    &["environment.terrain"],
-                    format!("{} points", points.len()),
-                    "a polyline of at least 2 points",
-                ));
-            }
-            for (x, y) in points {
-                ch.finite("environment.terrain", *x)?;
-                ch.finite("environment.terrain", *y)?;
-            }
-            if points.windows(2).any(|w| w[1].0 <= w[0].0) {
-                return Err(ch.fail(
-                    &["environment.terrain"],
-                    format!("{points:?}"),
-                    "points with x strictly increasing",
-                ));
-            }
-            Ok(())
-        }
-        Terrain::Heightfield {
-            spacing, heights, ..
-        } => {
-            ch.positive("environment.terrain.spacing", *spacing)?;
-            if heights.len() < 2 {
-                return Err(ch.fail(
-                    &["environment.terrain.file"],
-                    format!("{} samples", heights.len()),
-                    "a heightfield of at least 2 samples",
-                ));
-            }
-            Ok(())
-        }
-    }
-}
-
-/// Reads heights (m) from a CSV file: numbers separated by commas or newlines; a first line
-/// that is not numeric is a header; lines starting with `#` are comments.
-pub(super) fn read_heightfield(path: &Path) -> Result<Vec<f64>, SceneError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-        path: file.clone(),
-        source,
-    })?;
-    let mut heights = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let cells: Vec<&str> = line
-            .split(',')
-            .map(str::trim)
-            .filter(|c| !c.is_empty())
-            .collect();
-        let parsed: Result<Vec<f64>, _> = cells.iter().map(|c| c.parse::<f64>()).collect();
-        match parsed {
-            Ok(values) => {
-                if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
-                    return Err(SceneError::TerrainFile {
-                        file,
-                        line: i + 1,
-                        message: format!("height {bad} is not finite"),
-                    });
-                }
-                heights.extend(values);
-            }
-            Err(_) if heights.is_empty() && i == 0 => {} // header
-            Err(_) => {
-                return Err(SceneError::TerrainFile {
-                    file,
-                    line: i + 1,
-                    message: format!("`{line}` is not a list of heights in metres"),
-                });
-            }
-        }
-    }
-    Ok(heights)
 }

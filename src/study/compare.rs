@@ -1,9 +1,8 @@
 //! The three models side by side on one scene, with the assumption behind each difference.
 
-use crate::output::text::{ROWS, fmt_value};
+use crate::common::fmt_value;
 use crate::scene::{Brake, Formulation, Scene};
 use crate::{Error, Model, RunOutput, Summary};
-use std::fmt::Write;
 
 /// One column of a comparison.
 #[derive(Debug, Clone)]
@@ -35,8 +34,9 @@ pub fn compare(scene: &Scene) -> Result<Comparison, Error> {
         run: super::run(scene, Model::Reduced)?,
     });
     if formulation == Formulation::Paper {
-        let mut coupled = scene.clone();
-        coupled.simulation.formulation = Formulation::Coupled;
+        let mut file = scene.file().clone();
+        file.simulation.formulation = Formulation::Coupled;
+        let coupled = scene.revise(file, "compare (Coupled)")?;
         columns.push(Column {
             label: "reduced (Coupled)".into(),
             run: super::run(&coupled, Model::Reduced)?,
@@ -134,86 +134,4 @@ fn differences(
         Model::Engine => {}
     }
     out
-}
-
-impl Comparison {
-    /// One JSON object: `columns` (label and summary each) and `assumptions` by label.
-    pub fn to_json(&self) -> String {
-        let columns: Vec<serde_json::Value> = self
-            .columns
-            .iter()
-            .map(|c| serde_json::json!({ "label": c.label, "summary": c.run.summary }))
-            .collect();
-        let assumptions: serde_json::Map<String, serde_json::Value> = self
-            .assumptions
-            .iter()
-            .map(|(label, list)| (label.clone(), serde_json::json!(list)))
-            .collect();
-        let value = serde_json::json!({ "columns": columns, "assumptions": assumptions });
-        format!("{value:#}\n")
-    }
-
-    /// The table: one row per quantity, one column per model, then the differences from the
-    /// engine in percent (degrees for the hop angle), then the assumptions.
-    pub fn to_table(&self) -> String {
-        let mut out = String::new();
-        let w = 2 + self
-            .columns
-            .iter()
-            .map(|c| c.label.chars().count())
-            .max()
-            .unwrap_or(0);
-        let _ = write!(out, "{:<30}", "");
-        for c in &self.columns {
-            let _ = write!(out, "{:>w$}", c.label);
-        }
-        out.push('\n');
-        let engine = &self.columns[self.columns.len() - 1].run.summary;
-        for (key, label) in ROWS {
-            let values: Vec<Option<f64>> = self
-                .columns
-                .iter()
-                .map(|c| c.run.summary.value(key))
-                .collect();
-            if values.iter().all(Option::is_none) {
-                continue;
-            }
-            let _ = write!(out, "{label:<30}");
-            for v in &values {
-                let _ = write!(
-                    out,
-                    "{:>w$}",
-                    v.map(fmt_value).unwrap_or_else(|| "-".into())
-                );
-            }
-            out.push('\n');
-        }
-        out.push_str("\ndifference from the engine:\n");
-        for (key, label) in ROWS.iter().filter(|(k, _)| {
-            matches!(
-                *k,
-                "stride_duration_s" | "hop_angle_deg" | "hop_speed_mps" | "range_flat_m"
-            )
-        }) {
-            let Some(e) = engine.value(key) else { continue };
-            let _ = write!(out, "{label:<30}");
-            for c in &self.columns[..self.columns.len() - 1] {
-                let cell = match c.run.summary.value(key) {
-                    Some(v) if *key == "hop_angle_deg" => format!("{:+.3}°", v - e),
-                    Some(v) if e != 0.0 => format!("{:+.2}%", 100.0 * (v - e) / e.abs()),
-                    Some(v) => format!("{:+.3e}", v - e),
-                    None => "-".into(),
-                };
-                let _ = write!(out, "{cell:>w$}");
-            }
-            out.push('\n');
-        }
-        for (label, list) in &self.assumptions {
-            let _ = writeln!(out, "\n{label} vs engine:");
-            for a in list {
-                let _ = writeln!(out, "  - {a}");
-            }
-        }
-        out
-    }
 }

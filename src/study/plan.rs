@@ -1,8 +1,8 @@
 //! Inverse planning: the flywheel speed for a hop of a given distance (Eq 30, or root
 //! finding on a simulated model).
 
-use super::sweep::check_distance;
-use crate::scene::{Brake, Scene, radps_to_rpm};
+use crate::common::roots::{self, Method, Tolerance};
+use crate::scene::{Brake, Scene, SceneError, radps_to_rpm};
 use crate::{Error, Model, SimError, Summary, analytic};
 
 /// The flywheel speed that gives a hop of the asked distance.
@@ -27,7 +27,7 @@ const MAX_EVALUATIONS: usize = 80;
 /// `Analytic`: Eq 30, ω_f = √(d g / (η² l² sin 2(α + β))) with η = I_f / I_p (Eq 13
 /// corrected), valid for 0 < α + β < 90°; it assumes the impulsive hop (angle α + β, Eq 29).
 /// `Reduced` and `Engine`: the root of `range_flat_m(ω_f) − d`, bracketed from the Eq 30
-/// estimate and refined by the Illinois method to 1e-6 relative in distance; an error if no
+/// estimate and refined by the Illinois method ([`roots`]) to 1e-6 relative in distance; an error if no
 /// speed up to 1e7 rpm (or down to 1e-6 of the estimate) brackets it.
 pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
     check_distance(distance, "--distance")?;
@@ -42,9 +42,9 @@ pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
     }
     let estimate = radps_to_rpm(analytic::required_flywheel_speed(&p, distance));
     let at = |rpm: f64| {
-        let mut s = scene.clone();
-        s.maneuver.flywheel_rpm = rpm;
-        s
+        let mut file = scene.file().clone();
+        file.maneuver.flywheel_rpm = rpm;
+        scene.revise(file, &format!("plan at {rpm} rpm"))
     };
     match model {
         Model::Analytic => {
@@ -60,7 +60,7 @@ pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
             }
             Ok(Plan {
                 flywheel_rpm: estimate,
-                summary: analytic::summarize(&at(estimate)),
+                summary: analytic::summarize(&at(estimate)?),
                 notes,
             })
         }
@@ -68,7 +68,7 @@ pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
             let mut evaluations = 0;
             let mut eval = |rpm: f64| -> Result<(f64, Summary), Error> {
                 evaluations += 1;
-                let summary = super::run(&at(rpm), model)?.summary;
+                let summary = super::run(&at(rpm)?, model)?.summary;
                 let miss = summary.range_flat_m - distance;
                 if !miss.is_finite() {
                     return Err(SimError::NotApplicable(format!(
@@ -94,63 +94,97 @@ pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
 }
 
 /// Brackets a sign change of `f` by growing steps away from `x0`, then refines it with the
-/// Illinois variant of regula falsi until |f| ≤ `ftol`. Returns the root and its summary.
+/// Illinois method ([`roots::refine`]) until |f| ≤ `ftol`. Returns the root and its summary.
 fn find_root(
     f: &mut dyn FnMut(f64) -> Result<(f64, Summary), Error>,
     x0: f64,
     ftol: f64,
     model: Model,
 ) -> Result<(f64, Summary), Error> {
-    let (f0, s0) = f(x0)?;
+    let mut seen: Vec<(f64, Summary)> = Vec::new();
+    let root = {
+        let mut miss = |x: f64| -> Result<f64, Error> {
+            let (m, s) = f(x)?;
+            seen.push((x, s));
+            Ok(m)
+        };
+        bracket_and_refine(&mut miss, x0, ftol, model)?
+    };
+    let at = seen
+        .iter()
+        .rposition(|(x, _)| *x == root)
+        .unwrap_or(seen.len() - 1);
+    Ok(seen.swap_remove(at))
+}
+
+/// The speed at which `miss` (distance short of the goal, m) is within `ftol`.
+fn bracket_and_refine(
+    miss: &mut dyn FnMut(f64) -> Result<f64, Error>,
+    x0: f64,
+    ftol: f64,
+    model: Model,
+) -> Result<f64, Error> {
+    let f0 = miss(x0)?;
     if f0.abs() <= ftol {
-        return Ok((x0, s0));
+        return Ok(x0);
     }
     // The range grows with the flywheel speed: go up when short, down when long.
     let up = f0 < 0.0;
-    let (mut a, mut fa, mut sa) = (x0, f0, s0);
+    let past = |m: f64| (m < 0.0) != up || m.abs() <= ftol;
     let mut step = 1.25;
-    let mut bracket = None;
-    for _ in 0..MAX_EVALUATIONS / 2 {
-        let b = if up { a * step } else { a / step };
-        if b > 1.0e7 || b < x0 * 1.0e-6 {
-            break;
-        }
-        let (fb, sb) = f(b)?;
-        if fb.abs() <= ftol {
-            return Ok((b, sb));
-        }
-        if (fb < 0.0) != (fa < 0.0) {
-            bracket = Some(((a, fa, sa), (b, fb, sb)));
-            break;
-        }
-        (a, fa, sa) = (b, fb, sb);
+    let next = |x: f64| {
+        let y = if up { x * step } else { x / step };
         step *= step;
-    }
-    let Some(((mut a, mut fa, _), (mut b, mut fb, _))) = bracket else {
+        y
+    };
+    let within = |x: f64| (x0 * 1.0e-6..=1.0e7).contains(&x);
+    let bracket = roots::expand(
+        |x| if within(x) { miss(x) } else { Ok(f64::NAN) },
+        (x0, f0),
+        next,
+        |m| m.is_nan() || past(m),
+        MAX_EVALUATIONS / 2,
+    )?;
+    let Some((a, b)) = bracket.filter(|(_, b)| !b.1.is_nan()) else {
         return Err(SimError::NotApplicable(format!(
-            "{model} model: no flywheel speed brackets the distance (searched {} from {x0:.3} \
-             rpm; the last miss was {fa:.6e} m)",
-            if up { "upwards" } else { "downwards" }
+            "{model} model: no flywheel speed up to 1e7 rpm or down to 1e-6 of {x0:.3} rpm \
+             brackets the distance (searched {})",
+            if up { "upwards" } else { "downwards" },
         ))
         .into());
     };
-    // Illinois: regula falsi, halving the value of an end that is kept twice in a row.
-    for _ in 0..MAX_EVALUATIONS {
-        let c = (a * fb - b * fa) / (fb - fa);
-        let (fc, sc) = f(c)?;
-        if fc.abs() <= ftol || (b - a).abs() <= 1.0e-14 * b.abs() {
-            return Ok((c, sc));
-        }
-        if (fc < 0.0) != (fb < 0.0) {
-            (a, fa) = (b, fb);
-        } else {
-            fa *= 0.5;
-        }
-        (b, fb) = (c, fc);
+    if b.1.abs() <= ftol {
+        return Ok(b.0);
     }
-    Err(SimError::NotApplicable(format!(
-        "{model} model: the flywheel speed for the distance did not converge in \
-         {MAX_EVALUATIONS} steps (bracket {a:.6} to {b:.6} rpm)"
-    ))
-    .into())
+    let tol = Tolerance {
+        method: Method::Illinois,
+        x_tol: 1.0e-14 * a.0.abs().max(b.0.abs()),
+        f_tol: ftol,
+        max_evaluations: MAX_EVALUATIONS,
+    };
+    let r = roots::refine(miss, a, b, past, tol)?;
+    if !r.converged && (r.after - r.before).abs() > tol.x_tol {
+        return Err(SimError::NotApplicable(format!(
+            "{model} model: the flywheel speed for the distance did not converge in \
+             {MAX_EVALUATIONS} steps (bracket {:.6} to {:.6} rpm)",
+            r.before, r.after
+        ))
+        .into());
+    }
+    Ok(r.last.0)
+}
+
+/// A hop distance must be finite and positive.
+pub(crate) fn check_distance(distance: f64, field: &str) -> Result<(), Error> {
+    if distance.is_finite() && distance > 0.0 {
+        Ok(())
+    } else {
+        Err(SceneError::Invalid {
+            origin: "plan".into(),
+            fields: vec![field.into()],
+            value: distance.to_string(),
+            allowed: "a finite distance > 0 m".into(),
+        }
+        .into())
+    }
 }

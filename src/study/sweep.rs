@@ -1,7 +1,7 @@
 //! Sweeps: a [`Sweep`] file expanded into cases (the cartesian product of its varied paths),
 //! every case validated before any runs, then run in parallel with results in case order.
 
-use super::plan::{Plan, plan};
+use super::plan::{Plan, check_distance, plan};
 use crate::scene::{Override, Scene, SceneError, Sweep, SweepTask};
 use crate::{Error, Model, Summary};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -164,8 +164,7 @@ fn cases(sweep: &Sweep) -> Result<Vec<Case>, Error> {
             index + 1
         );
         let scene = base
-            .clone()
-            .prepare(&overrides, &origin)
+            .with_overrides(&overrides, &origin)
             .map_err(|e| match e {
                 SceneError::Override { path, message } => SceneError::Override {
                     path,
@@ -190,25 +189,12 @@ fn sweep_origin(sweep: &Sweep) -> String {
     }
 }
 
-pub(crate) fn check_distance(distance: f64, field: &str) -> Result<(), Error> {
-    if distance.is_finite() && distance > 0.0 {
-        Ok(())
-    } else {
-        Err(SceneError::Invalid {
-            origin: "plan".into(),
-            fields: vec![field.into()],
-            value: distance.to_string(),
-            allowed: "a finite distance > 0 m".into(),
-        }
-        .into())
-    }
-}
-
 /// Runs every case of `sweep` with every model of the sweep.
 ///
 /// All cases are expanded and validated first; then they run on `opts.jobs` threads. The
 /// results are in case order whatever the number of threads. A simulation error of one case
-/// and model is kept in its result and counted on stderr; any other error stops the sweep.
+/// and model is kept in its result ([`SweepResults::failures`] counts them); any other error
+/// stops the sweep.
 pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepResults, Error> {
     let cases = cases(sweep)?;
     let models = sweep.models.clone();
@@ -253,13 +239,6 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepResults, Err
         task,
         cases: outcomes?,
     };
-    let failed = results.failures();
-    if failed > 0 {
-        eprintln!(
-            "{failed} of {} runs failed; their rows hold the error",
-            results.cases.len() * results.models.len()
-        );
-    }
     Ok(results)
 }
 

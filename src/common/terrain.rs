@@ -1,5 +1,5 @@
-//! The ground under the hopper: the scene's [`Terrain`] tilted by the slope β, with exact
-//! closest-point queries for the spike-tip contact law.
+//! The ground under the hopper: the scene's terrain profile tilted by the slope β, with exact
+//! closest-point queries for the engine's spike-tip contact law and an outline for plots.
 //!
 //! The terrain frame has x along the untilted ground and y up; the world is that frame rotated
 //! by β = `environment.slope_deg` (counterclockwise, so β > 0 rises towards +x) about the
@@ -17,9 +17,9 @@
 //! terrain_query`, the 300 m asset): about 50 ns per query within 5 cm of the ground, about
 //! 1 µs at 1–100 m, 0.3 µs for [`Ground::clearance_lower_bound`]; a plane takes a few ns.
 
-use crate::SimError;
-use crate::scene::{Scene, Terrain};
-use rapier2d_f64::math::Vector as DVec2;
+use super::roots::{self, Tolerance};
+use glam::DVec2;
+use std::sync::Arc;
 
 /// Segments per leaf of the bounding-box hierarchy.
 const LEAF: usize = 8;
@@ -35,6 +35,11 @@ pub struct Ground {
     profile: Profile,
 }
 
+/// The terrain's shape in its own frame, before the tilt: checked and indexed once when the
+/// scene is loaded, shared (not copied) by every clone, every sweep case and every run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile(Shape);
+
 /// Closest point on the ground to a world point (see [`Ground::query`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SurfaceQuery {
@@ -46,14 +51,14 @@ pub struct SurfaceQuery {
     pub point: DVec2,
 }
 
-#[derive(Debug, Clone)]
-enum Profile {
+#[derive(Debug, Clone, PartialEq)]
+enum Shape {
     Plane,
-    Graph(Graph),
+    Graph(Arc<Graph>),
 }
 
 /// A piecewise-linear height profile in the terrain frame, flat beyond its ends.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 struct Graph {
     /// Vertices, x strictly increasing, at least two.
     pts: Vec<DVec2>,
@@ -65,7 +70,7 @@ struct Graph {
     levels: Vec<Vec<Aabb>>,
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Aabb {
     lo: DVec2,
     hi: DVec2,
@@ -370,48 +375,51 @@ impl Graph {
     }
 }
 
+impl Profile {
+    /// The line y = 0.
+    pub fn plane() -> Profile {
+        Profile(Shape::Plane)
+    }
+
+    /// Straight segments through `points` (m): at least two, finite, x strictly increasing.
+    /// The error says which rule the points break.
+    pub fn polyline(points: &[(f64, f64)]) -> Result<Profile, String> {
+        let pts: Vec<DVec2> = points.iter().map(|&(x, y)| DVec2::new(x, y)).collect();
+        check_profile(&pts)?;
+        Ok(Profile(Shape::Graph(Arc::new(Graph::new(pts, None)))))
+    }
+
+    /// Heights (m) at x = i · `spacing` (m, > 0): at least two, finite.
+    pub fn heightfield(heights: &[f64], spacing: f64) -> Result<Profile, String> {
+        if !(spacing.is_finite() && spacing > 0.0) {
+            return Err(format!("spacing {spacing} m is not > 0"));
+        }
+        let pts: Vec<DVec2> = heights
+            .iter()
+            .enumerate()
+            .map(|(i, &h)| DVec2::new(i as f64 * spacing, h))
+            .collect();
+        check_profile(&pts)?;
+        Ok(Profile(Shape::Graph(Arc::new(Graph::new(pts, Some(spacing))))))
+    }
+
+    /// Number of vertices (0 for a plane).
+    pub fn vertices(&self) -> usize {
+        match &self.0 {
+            Shape::Plane => 0,
+            Shape::Graph(g) => g.pts.len(),
+        }
+    }
+}
+
 impl Ground {
-    /// The ground of a loaded scene (heights already read by [`Scene::load`] or
-    /// [`Scene::prepare`]).
-    pub fn from_scene(scene: &Scene) -> Result<Ground, SimError> {
-        let beta = scene.environment.slope_deg.to_radians();
-        let bad = |what: String| SimError::NotApplicable(format!("environment.terrain: {what}"));
-        let profile = match &scene.environment.terrain {
-            Terrain::Plane => Profile::Plane,
-            Terrain::Polyline(points) => {
-                let pts: Vec<DVec2> = points.iter().map(|&(x, y)| DVec2::new(x, y)).collect();
-                check_profile(&pts).map_err(bad)?;
-                Profile::Graph(Graph::new(pts, None))
-            }
-            Terrain::Heightfield {
-                file,
-                spacing,
-                heights,
-            } => {
-                if !(spacing.is_finite() && *spacing > 0.0) {
-                    return Err(bad(format!("spacing {spacing} m is not > 0")));
-                }
-                if heights.len() < 2 {
-                    return Err(bad(format!(
-                        "{file}: {} height samples loaded (at least 2; load the scene with \
-                         Scene::load or Scene::prepare to read the file)",
-                        heights.len()
-                    )));
-                }
-                let pts: Vec<DVec2> = heights
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &h)| DVec2::new(i as f64 * spacing, h))
-                    .collect();
-                check_profile(&pts).map_err(bad)?;
-                Profile::Graph(Graph::new(pts, Some(*spacing)))
-            }
-        };
-        Ok(Ground {
-            cos_b: beta.cos(),
-            sin_b: beta.sin(),
-            profile,
-        })
+    /// `profile` tilted by the slope β (rad, counterclockwise: β > 0 rises towards +x).
+    pub fn new(profile: &Profile, slope: f64) -> Ground {
+        Ground {
+            cos_b: slope.cos(),
+            sin_b: slope.sin(),
+            profile: profile.clone(),
+        }
     }
 
     /// Terrain frame to world frame (rotation by β).
@@ -433,9 +441,9 @@ impl Ground {
     /// m, terrain-frame height h(x) at terrain-frame abscissa x (0 for a plane; flat beyond the
     /// ends of a polyline or heightfield).
     pub fn height_at(&self, x: f64) -> f64 {
-        match &self.profile {
-            Profile::Plane => 0.0,
-            Profile::Graph(g) => g.height(x),
+        match &self.profile.0 {
+            Shape::Plane => 0.0,
+            Shape::Graph(g) => g.height(x),
         }
     }
 
@@ -450,9 +458,9 @@ impl Ground {
     /// O(log n) in the number of samples, no allocation. A non-finite p gives a NaN distance.
     pub fn query(&self, p: DVec2) -> SurfaceQuery {
         let q = self.to_terrain(p);
-        let (distance, normal, point) = match &self.profile {
-            Profile::Plane => (q.y, DVec2::Y, DVec2::new(q.x, 0.0)),
-            Profile::Graph(g) => g.query(q),
+        let (distance, normal, point) = match &self.profile.0 {
+            Shape::Plane => (q.y, DVec2::Y, DVec2::new(q.x, 0.0)),
+            Shape::Graph(g) => g.query(q),
         };
         SurfaceQuery {
             distance,
@@ -470,9 +478,9 @@ impl Ground {
     /// rough ground) and is 0 near the surface.
     pub fn clearance_lower_bound(&self, p: DVec2) -> f64 {
         let q = self.to_terrain(p);
-        match &self.profile {
-            Profile::Plane => q.y,
-            Profile::Graph(g) => {
+        match &self.profile.0 {
+            Shape::Plane => q.y,
+            Shape::Graph(g) => {
                 if !q.is_finite() || q.y < g.height(q.x) {
                     g.query(q).0
                 } else {
@@ -485,9 +493,9 @@ impl Ground {
     /// World point on the surface and its outward unit normal at terrain-frame abscissa x.
     /// Exactly at a vertex the normal is the mean of the two segments' normals.
     pub fn surface_at(&self, x: f64) -> (DVec2, DVec2) {
-        let (point, normal) = match &self.profile {
-            Profile::Plane => (DVec2::new(x, 0.0), DVec2::Y),
-            Profile::Graph(g) => {
+        let (point, normal) = match &self.profile.0 {
+            Shape::Plane => (DVec2::new(x, 0.0), DVec2::Y),
+            Shape::Graph(g) => {
                 let point = DVec2::new(x, g.height(x));
                 let normal = if x < g.first().x || x > g.last().x {
                     DVec2::Y
@@ -512,12 +520,12 @@ impl Ground {
     /// On a slope the ends are the terrain abscissae whose surface points first reach x0 and
     /// x1, so the outline may overhang the interval by a little where the ground is steep.
     pub fn outline(&self, x0: f64, x1: f64) -> Vec<DVec2> {
-        let (s0, s1) = match &self.profile {
-            Profile::Plane => (
+        let (s0, s1) = match &self.profile.0 {
+            Shape::Plane => (
                 self.abscissa_of(x0, 0.0, 0.0),
                 self.abscissa_of(x1, 0.0, 0.0),
             ),
-            Profile::Graph(g) => {
+            Shape::Graph(g) => {
                 let (lo, hi) = g.levels[g.levels.len() - 1]
                     .first()
                     .map(|b| (b.lo.y, b.hi.y))
@@ -527,7 +535,7 @@ impl Ground {
         };
         let (s0, s1) = (s0.min(s1), s0.max(s1));
         let mut out = vec![self.surface_at(s0).0];
-        if let Profile::Graph(g) = &self.profile {
+        if let Shape::Graph(g) = &self.profile.0 {
             let start = g.pts.partition_point(|p| p.x <= s0);
             let end = g.pts.partition_point(|p| p.x < s1);
             out.extend(g.pts[start..end].iter().map(|&p| self.to_world(p)));
@@ -542,26 +550,20 @@ impl Ground {
     fn abscissa_of(&self, xw: f64, lo: f64, hi: f64) -> f64 {
         let a = (xw + lo * self.sin_b) / self.cos_b;
         let b = (xw + hi * self.sin_b) / self.cos_b;
-        match &self.profile {
-            Profile::Plane => a,
-            Profile::Graph(g) => {
+        match &self.profile.0 {
+            Shape::Plane => a,
+            Shape::Graph(g) => {
                 let world_x = |s: f64| self.cos_b * s - self.sin_b * g.height(s);
-                let (mut l, mut r) = (a.min(b), a.max(b));
+                let (l, r) = (a.min(b), a.max(b));
                 if world_x(l) >= xw {
                     return l;
                 }
                 if world_x(r) <= xw {
                     return r;
                 }
-                for _ in 0..80 {
-                    let m = 0.5 * (l + r);
-                    if world_x(m) < xw {
-                        l = m;
-                    } else {
-                        r = m;
-                    }
-                }
-                0.5 * (l + r)
+                let gap = |s: f64| world_x(s) - xw;
+                roots::refine_pure(gap, (l, 0.0), (r, 0.0), |d| d >= 0.0, Tolerance::bisection(80))
+                    .mid()
             }
         }
     }
@@ -578,15 +580,19 @@ fn gap_below(gap: f64, best2: f64) -> bool {
     gap <= 0.0 || gap * gap < best2
 }
 
+/// The terrain rules, in one place: at least two vertices, all finite, x strictly increasing.
 fn check_profile(pts: &[DVec2]) -> Result<(), String> {
     if pts.len() < 2 {
-        return Err(format!("{} points (at least 2)", pts.len()));
+        return Err(format!("{} points; a profile needs at least 2", pts.len()));
     }
-    if pts.iter().any(|p| !p.is_finite()) {
-        return Err("a point is not finite".into());
+    if let Some(p) = pts.iter().find(|p| !p.is_finite()) {
+        return Err(format!("the point ({}, {}) is not finite", p.x, p.y));
     }
-    if pts.windows(2).any(|w| w[1].x <= w[0].x) {
-        return Err("x must increase strictly".into());
+    if let Some(w) = pts.windows(2).find(|w| w[1].x <= w[0].x) {
+        return Err(format!(
+            "x must increase strictly: {} follows {}",
+            w[1].x, w[0].x
+        ));
     }
     Ok(())
 }

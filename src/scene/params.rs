@@ -1,0 +1,71 @@
+//! `Scene::params`: the one place where the scene's degrees and rpm become radians and rad/s,
+//! and where the spike layout becomes body-frame directions ([`Scene::spike_directions`]).
+
+use super::{Brake, Hopper, Scene, SpikeLayout};
+use crate::common::{Params, rpm_to_radps};
+
+/// Two spike angles in degrees name the same spike when closer than this.
+const SAME_SPIKE_DEG: f64 = 1e-9;
+
+impl Scene {
+    /// The scene's physics in SI units.
+    pub fn params(&self) -> Params {
+        let h = &self.hopper;
+        let e = &self.environment;
+        Params {
+            mass: h.mass,
+            inertia: h.inertia,
+            flywheel_inertia: h.flywheel_inertia,
+            spike_length: h.spike_length,
+            spike_angle: h.spike_angle_deg.to_radians(),
+            slope: e.slope_deg.to_radians(),
+            gravity: e.gravity,
+            stiffness: e.contact.stiffness,
+            damping: e.contact.damping,
+            friction: e.contact.friction,
+            flywheel_speed: rpm_to_radps(self.maneuver.flywheel_rpm),
+            brake_torque: match self.maneuver.brake {
+                Brake::Impulsive => None,
+                Brake::Constant { torque } => Some(torque),
+            },
+        }
+    }
+
+    /// rad, every spike's direction in the body frame, counterclockwise from the body's down
+    /// axis, the stance pair first: +α (forward when the body stands upright), −α, then the
+    /// rest of `hopper.spikes`.
+    pub fn spike_directions(&self) -> Vec<f64> {
+        spike_directions_deg(&self.hopper)
+            .into_iter()
+            .map(f64::to_radians)
+            .collect()
+    }
+}
+
+/// Spike directions in degrees counterclockwise from the body's down axis, the stance pair
+/// first (+α, −α), then the rest of the layout: `Rhombus` adds 180° ∓ α, `Custom` its other
+/// angles in the file's order.
+fn spike_directions_deg(h: &Hopper) -> Vec<f64> {
+    let a = h.spike_angle_deg;
+    let mut deg = vec![a, -a];
+    match &h.spikes {
+        SpikeLayout::Rhombus => deg.extend([180.0 - a, 180.0 + a]),
+        SpikeLayout::Custom(list) => deg.extend(
+            list.iter()
+                .copied()
+                .filter(|x| (x - a).abs() > SAME_SPIKE_DEG && (x + a).abs() > SAME_SPIKE_DEG),
+        ),
+    }
+    deg
+}
+
+/// Whether a `Custom` layout holds the stance pair ±α (a `Rhombus` always does).
+pub(super) fn has_stance_pair(h: &Hopper) -> bool {
+    match &h.spikes {
+        SpikeLayout::Rhombus => true,
+        SpikeLayout::Custom(list) => {
+            let has = |x: f64| list.iter().any(|a| (a - x).abs() < SAME_SPIKE_DEG);
+            has(h.spike_angle_deg) && has(-h.spike_angle_deg)
+        }
+    }
+}

@@ -1,0 +1,82 @@
+//! Terrain files and profiles: what loading a scene reads, once, and shares from then on.
+
+use super::{SceneError, Terrain};
+use crate::common::terrain::Profile;
+use std::path::Path;
+
+/// The checked profile of `terrain`, reading a heightfield file relative to `dir`. The rules
+/// themselves live in [`Profile`]; this names the field that breaks them.
+pub(super) fn load_profile(terrain: &Terrain, dir: &Path, origin: &str) -> Result<Profile, SceneError> {
+    let invalid = |field: &str, value: String, allowed: String| SceneError::Invalid {
+        origin: origin.to_string(),
+        fields: vec![field.to_string()],
+        value,
+        allowed,
+    };
+    match terrain {
+        Terrain::Plane => Ok(Profile::plane()),
+        Terrain::Polyline(points) => Profile::polyline(points)
+            .map_err(|why| invalid("environment.terrain", format!("{points:?}"), why)),
+        Terrain::Heightfield { file, spacing } => {
+            if !(spacing.is_finite() && *spacing > 0.0) {
+                return Err(invalid(
+                    "environment.terrain.spacing",
+                    spacing.to_string(),
+                    "> 0".into(),
+                ));
+            }
+            let heights = read_heightfield(&dir.join(file))?;
+            Profile::heightfield(&heights, *spacing).map_err(|why| {
+                invalid(
+                    "environment.terrain.file",
+                    format!("{} samples in {file}", heights.len()),
+                    why,
+                )
+            })
+        }
+    }
+}
+
+/// Reads heights (m) from a CSV file: numbers separated by commas or newlines; a first line
+/// that is not numeric is a header; lines starting with `#` are comments.
+fn read_heightfield(path: &Path) -> Result<Vec<f64>, SceneError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+        path: file.clone(),
+        source,
+    })?;
+    let mut heights = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cells: Vec<&str> = line
+            .split(',')
+            .map(str::trim)
+            .filter(|c| !c.is_empty())
+            .collect();
+        let parsed: Result<Vec<f64>, _> = cells.iter().map(|c| c.parse::<f64>()).collect();
+        match parsed {
+            Ok(values) => {
+                if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
+                    return Err(SceneError::TerrainFile {
+                        file,
+                        line: i + 1,
+                        message: format!("height {bad} is not finite"),
+                    });
+                }
+                heights.extend(values);
+            }
+            Err(_) if heights.is_empty() && i == 0 => {} // header
+            Err(_) => {
+                return Err(SceneError::TerrainFile {
+                    file,
+                    line: i + 1,
+                    message: format!("`{line}` is not a list of heights in metres"),
+                });
+            }
+        }
+    }
+    Ok(heights)
+}
