@@ -25,12 +25,12 @@ fn scenes() -> Vec<Scene> {
     let mut out = Vec::new();
     for beta in [0.0, 15.0, 30.0] {
         for i in 0..200 {
-            let mut s = base.clone();
+            let mut s = base.file().clone();
             s.environment.slope_deg = beta;
             s.maneuver.brake = Brake::Constant {
                 torque: 10f64.powf(-2.0 + 4.0 * i as f64 / 199.0),
             };
-            out.push(s.prepare(&[], "bench").expect("valid"));
+            out.push(base.revise(s, "bench").expect("valid"));
         }
     }
     out

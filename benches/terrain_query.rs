@@ -5,7 +5,7 @@
 //! `cargo bench --bench terrain_query`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hopsim::engine::terrain::Ground;
+use hopsim::common::terrain::Ground;
 use hopsim::prelude::*;
 use rapier2d_f64::math::Vector as DVec2;
 use std::hint::black_box;
@@ -24,13 +24,11 @@ fn points(ground: &Ground, dy: f64) -> Vec<DVec2> {
 
 fn bench(c: &mut Criterion) {
     let rough = Scene::load(Path::new("scenes/hop_boulders.ron"), &[]).unwrap();
-    let mut flat = rough.clone();
+    let mut flat = rough.file().clone();
     flat.environment.terrain = Terrain::Plane;
     flat.environment.slope_deg = 10.0;
-    let cases = [
-        ("heightfield", Ground::from_scene(&rough).unwrap()),
-        ("plane", Ground::from_scene(&flat).unwrap()),
-    ];
+    let flat = rough.revise(flat, "bench").unwrap();
+    let cases = [("heightfield", rough.ground()), ("plane", flat.ground())];
     for (name, ground) in &cases {
         for dy in [-1e-4, 0.05, 1.0, 10.0, 100.0] {
             let pts = points(ground, dy);

@@ -7,7 +7,7 @@
 //! `cargo run --release --example bench_fig8` (add `-- --quick` for one repetition).
 
 use hopsim::prelude::*;
-use hopsim::reduced::integrator::{DormandPrince, Method, Rodas4, Rodas5P};
+use hopsim::reduced::integrator::{DormandPrince, Method, Rodas5P};
 use hopsim::reduced::{self, Stats, Stride};
 use hopsim::scene::Integrator;
 use rayon::prelude::*;
@@ -29,13 +29,13 @@ fn scenes(integrator: Integrator, rtol: f64, atol: f64) -> Vec<Scene> {
     for beta in [0.0, 15.0, 30.0] {
         for i in 0..200 {
             let torque = 10f64.powf(-2.0 + 4.0 * i as f64 / 199.0);
-            let mut s = base.clone();
+            let mut s = base.file().clone();
             s.environment.slope_deg = beta;
             s.maneuver.brake = Brake::Constant { torque };
             s.simulation.integrator = integrator;
             s.simulation.rtol = rtol;
             s.simulation.atol = atol;
-            out.push(s.prepare(&[], "bench").expect("valid scene"));
+            out.push(base.revise(s, "bench").expect("valid scene"));
         }
     }
     out
@@ -131,7 +131,6 @@ fn main() {
         );
     };
     print("Rodas5P", time::<Rodas5P<5>>(&sc, reps));
-    print("Rodas4", time::<Rodas4<5>>(&sc, reps));
     print("Dormand-Prince 5(4)", time::<DormandPrince<5>>(&sc, reps));
     // The same accuracy as the baseline (DP5, and so scipy's RK45, at 1e-8 / 1e-10) at looser
     // tolerances: the fifth-order Rosenbrock method is more accurate per tolerance.
@@ -171,8 +170,9 @@ fn main() {
 
     println!("\nτ* (the flywheel stops just at liftoff), 5000 rpm, α = 45°, Paper settings:");
     for beta in [0.0, 15.0, 30.0] {
-        let mut s = sc[0].clone();
+        let mut s = sc[0].file().clone();
         s.environment.slope_deg = beta;
+        let s = sc[0].revise(s, "τ*").expect("valid scene");
         let tau = reduced::critical_torque(&s).expect("τ*");
         println!("  β = {beta:>4}°: τ* = {tau:.6} N·m");
     }

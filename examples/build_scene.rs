@@ -6,7 +6,7 @@ use hopsim::prelude::*;
 use hopsim::scene::{ContactLaw, Formulation, Integrator, SpikeLayout};
 
 fn main() -> Result<(), Error> {
-    let scene = Scene {
+    let scene = SceneFile {
         name: "hedgehog-on-a-comet".into(),
         hopper: Hopper {
             mass: 2.3,
@@ -40,7 +40,6 @@ fn main() -> Result<(), Error> {
             integrator: Integrator::Rosenbrock,
             ..Simulation::default()
         },
-        source_dir: None,
     }
     // The same checks as a scene file gets, and `--set`-style overrides.
     .prepare(

@@ -6,7 +6,7 @@
 //! has scenes at 0.3–1 m/s² where it strikes.
 //!
 //! `cargo run --release --example engine_slip`
-use hopsim::scene::{Formulation, Override, Scene};
+use hopsim::scene::{Override, Scene};
 use hopsim::{Model, study};
 use std::path::Path;
 
@@ -33,12 +33,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 format!("maneuver.brake=Constant(torque: {torque})"),
                 "simulation.stop=Liftoff".to_string(),
             ];
-            let sets: Vec<Override> = sets
+            let mut sets: Vec<Override> = sets
                 .iter()
                 .map(|s| Override::parse(s))
                 .collect::<Result<_, _>>()?;
-            let mut scene = Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &sets)?;
-            scene.simulation.formulation = Formulation::Coupled;
+            sets.push(Override::parse("simulation.formulation=Coupled")?);
+            let scene = Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &sets)?;
             let e = study::run(&scene, Model::Engine)?.summary;
             let r = study::run(&scene, Model::Reduced)?.summary;
             println!(

@@ -2,7 +2,7 @@
 //! coincide: high friction, a constant brake above τ*, flat and sloped planes.
 //!
 //! `cargo run --release --example engine_vs_reduced [-- SCENE]`
-use hopsim::scene::{Formulation, Override, Scene};
+use hopsim::scene::{Override, Scene};
 use hopsim::{Model, study};
 use std::path::Path;
 
@@ -29,8 +29,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .iter()
                     .map(|s| Override::parse(s))
                     .collect::<Result<_, _>>()?;
-                let mut scene = base.clone().prepare(&sets, &path)?;
-                scene.simulation.formulation = Formulation::Coupled;
+                let mut sets = sets;
+                sets.push(Override::parse("simulation.formulation=Coupled")?);
+                let scene = base.with_overrides(&sets, &path)?;
                 let red = study::run(&scene, Model::Reduced)?.summary;
                 let eng = study::run(&scene, Model::Engine)?.summary;
                 let dv = 100.0 * (eng.hop_speed_mps / red.hop_speed_mps - 1.0);

@@ -42,8 +42,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if !only.is_empty() && !only.iter().any(|o| o == name) {
             continue;
         }
-        let mut sweep = Sweep::load(&dir.join(format!("{name}.ron")))?;
-        sweep.set.extend(extra.iter().cloned());
+        let loaded = Sweep::load(&dir.join(format!("{name}.ron")))?;
+        let mut file = loaded.file().clone();
+        file.set.extend(extra.iter().cloned());
+        let sweep = Sweep::new(file, loaded.source_dir());
         let start = Instant::now();
         let results = run_sweep(
             &sweep,
@@ -183,8 +185,9 @@ fn switch_torques(name: &str, sweep: &Sweep, r: &SweepResults) -> Result<(), Err
     // not depend on the stride model catching its flywheel-stop event; the Coupled
     // formulation has no such Δt and uses the model's flag.
     let stopped = |s: &Scene, torque: f64| -> Result<bool, Error> {
-        let mut s = s.clone();
-        s.maneuver.brake = Brake::Constant { torque };
+        let mut file = s.file().clone();
+        file.maneuver.brake = Brake::Constant { torque };
+        let s = s.revise(file, "τ* bisection")?;
         let summary = run(&s, Model::Reduced)?.summary;
         Ok(match s.simulation.formulation {
             Formulation::Paper => {

@@ -2,6 +2,7 @@
 //! ballistic flight in closed form, and the reduced model in its Coupled formulation where the
 //! assumptions coincide.
 
+use crate::util::Edit;
 use hopsim::scene::{Formulation, Override, Scene};
 use hopsim::{Model, RunOutput, study};
 use std::path::Path;
@@ -89,7 +90,7 @@ fn engine_agrees_with_the_coupled_reduced_model_at_high_friction_above_tau_star(
             &format!("maneuver.brake=Constant(torque: {torque})"),
             "simulation.stop=Liftoff",
         ]);
-        s.simulation.formulation = Formulation::Coupled;
+        s = s.edit(|sf| sf.simulation.formulation = Formulation::Coupled);
         let red = study::run(&s, Model::Reduced).unwrap().summary;
         let eng = study::run(&s, Model::Engine).unwrap().summary;
         let dv = eng.hop_speed_mps / red.hop_speed_mps - 1.0;

@@ -3,7 +3,7 @@
 
 use hopsim::engine::{BrakePhase, Engine, HopperState, StepKind};
 use hopsim::scene::{Override, Scene};
-use hopsim::{RunOutput, SimError};
+use hopsim::RunOutput;
 use rapier2d_f64::math::Vector;
 use std::path::Path;
 
@@ -283,19 +283,18 @@ fn spin_up_is_quasi_static_in_closed_form_and_gives_the_same_hop() {
 }
 
 #[test]
-fn engine_refuses_a_spin_up_at_tau_min_and_reports_an_unstable_step() {
+fn a_spin_up_at_tau_min_and_an_unstable_step_are_refused_before_any_model_runs() {
+    // A validated scene is the only kind a model takes: both are scene errors naming the field.
     let text = std::fs::read_to_string("scenes/hedgehog_phobos.ron").unwrap();
-    let mut s = Scene::from_ron(&text, "test").unwrap();
-    s.maneuver.spin_up = Some(2.0e-3);
-    assert!(matches!(Engine::new(&s), Err(SimError::NotApplicable(_))));
-    s.maneuver.spin_up = None;
-    s.simulation.dt = 5e-3; // 2 dt C / m_eff ≈ 28: explicit damping diverges
-    match hopsim::engine::simulate(&s) {
-        Err(SimError::Unstable { time_s, reason }) => {
-            assert!(time_s < 1.0, "{time_s}: {reason}");
-        }
-        other => panic!("expected Unstable, got {:?}", other.map(|o| o.summary)),
-    }
+    let file = Scene::from_ron(&text, "test").unwrap();
+    let mut tipping = file.clone();
+    tipping.maneuver.spin_up = Some(2.0e-3);
+    let err = tipping.prepare(&[], "test").unwrap_err().to_string();
+    assert!(err.contains("maneuver.spin_up") && err.contains("Eq 6"), "{err}");
+    let mut coarse = file;
+    coarse.simulation.dt = 5e-3; // 2 dt C / m_eff ≈ 28: explicit damping diverges
+    let err = coarse.prepare(&[], "test").unwrap_err().to_string();
+    assert!(err.contains("simulation.dt"), "{err}");
 }
 
 /// Restitution of ẍ = −ω² x − 2 ζ ω ẋ entered at unit speed and left where K x + C ẋ = 0, from

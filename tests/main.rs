@@ -1,6 +1,7 @@
 //! The integration tests, one binary (ripgrep's layout): each module a subject.
 
 mod analytic;
+mod architecture;
 mod cli;
 mod determinism;
 mod engine_hop;
@@ -16,3 +17,4 @@ mod study_sweep;
 mod terrain_query;
 mod terrain_scenes;
 mod terrain_svg;
+mod util;

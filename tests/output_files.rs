@@ -5,19 +5,16 @@ use hopsim::output::csv::{results_columns, trajectory_csv};
 use hopsim::output::json::{plan_json, summary_json};
 use hopsim::output::plot::axis_label;
 use hopsim::output::{write_atomic, write_sweep};
-use hopsim::scene::{PlotSpec, Range, Scene, Sweep, SweepTask, Vary};
+use hopsim::scene::{PlotSpec, Range, Scene, Sweep, SweepFile, SweepTask, Vary};
 use hopsim::study::{SweepOptions, plan, run, run_sweep};
 use hopsim::{Model, Trajectory};
+use crate::util::scenes_dir;
 use std::path::PathBuf;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("hopsim-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
-}
-
-fn scenes_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
 }
 
 fn plot(file: &str, y: &str, log_x: bool) -> PlotSpec {
@@ -34,7 +31,7 @@ fn plot(file: &str, y: &str, log_x: bool) -> PlotSpec {
 }
 
 fn torque_sweep(plots: Vec<PlotSpec>) -> Sweep {
-    Sweep {
+    let file = SweepFile {
         name: "outputs".into(),
         base: "hedgehog_phobos.ron".into(),
         set: Vec::new(),
@@ -55,8 +52,8 @@ fn torque_sweep(plots: Vec<PlotSpec>) -> Sweep {
         models: vec![Model::Analytic],
         task: SweepTask::Run,
         plots,
-        source_dir: scenes_dir(),
-    }
+    };
+    Sweep::new(file, scenes_dir())
 }
 
 fn quiet() -> SweepOptions {
@@ -117,13 +114,15 @@ fn results_csv_has_the_contract_columns() {
 
 #[test]
 fn plan_results_carry_the_flywheel_speed() {
-    let mut sweep = torque_sweep(Vec::new());
-    sweep.set = vec![("maneuver.brake".into(), "Impulsive".into())];
-    sweep.vary = vec![Vary {
+    let base = torque_sweep(Vec::new());
+    let mut file = base.file().clone();
+    file.set = vec![("maneuver.brake".into(), "Impulsive".into())];
+    file.vary = vec![Vary {
         path: "environment.gravity".into(),
         values: Range::List(vec![1e-3, 4e-3]),
     }];
-    sweep.task = SweepTask::Plan { distance: 50.0 };
+    file.task = SweepTask::Plan { distance: 50.0 };
+    let sweep = Sweep::new(file, base.source_dir());
     let results = run_sweep(&sweep, &quiet()).expect("runs");
     assert_eq!(
         &results_columns(&results)[..3],

@@ -2,6 +2,7 @@
 //! equations (DESIGN.md §2): the test's own fixed-step RK4 at h = 1e-5 s, with its own copy of
 //! Eq 27 and events located by bisection on true sub-steps.
 
+use crate::util::Edit;
 use hopsim::Launch;
 use hopsim::prelude::*;
 use hopsim::reduced;
@@ -120,10 +121,10 @@ impl Reference {
 
 fn scene(torque: f64, beta: f64, formulation: Formulation, paper_start: bool) -> Scene {
     let mut s = Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &[]).expect("scene");
-    s.maneuver.brake = Brake::Constant { torque };
-    s.environment.slope_deg = beta;
-    s.simulation.formulation = formulation;
-    s.simulation.initial_penetration = paper_start.then_some(1e-4);
+    s = s.edit(|sf| sf.maneuver.brake = Brake::Constant { torque });
+    s = s.edit(|sf| sf.environment.slope_deg = beta);
+    s = s.edit(|sf| sf.simulation.formulation = formulation);
+    s = s.edit(|sf| sf.simulation.initial_penetration = paper_start.then_some(1e-4));
     s.prepare(&[], "test").expect("valid")
 }
 
@@ -165,7 +166,7 @@ fn default_tolerances_match_an_independent_rk4_over_the_sweep() {
                     let mut s = scene(torque, beta, formulation, paper_start);
                     let (t_ref, l_ref) = reference(&s);
                     for integrator in [Integrator::Rosenbrock, Integrator::DormandPrince] {
-                        s.simulation.integrator = integrator;
+                        s = s.edit(|sf| sf.simulation.integrator = integrator);
                         let st = reduced::stride(&s).expect("stride");
                         let l = st.launch;
                         let rel = |a: f64, b: f64| ((a - b) / b).abs();

@@ -1,30 +1,26 @@
 //! The reduced stride model against the paper's analytic limits (Eqs 9, 17, 18, 19, 29), the
 //! conservation of angular momentum, and its own guards.
 
+use crate::util::{self, Edit};
 use hopsim::analytic;
 use hopsim::prelude::*;
 use hopsim::reduced::{self, model};
-use std::path::Path;
 
 fn base(overrides: &[&str]) -> Scene {
-    let o: Vec<Override> = overrides
-        .iter()
-        .map(|s| Override::parse(s).expect("override"))
-        .collect();
-    Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &o).expect("scene")
+    util::load("scenes/hedgehog_phobos.ron", overrides)
 }
 
 fn stiff(s: &mut Scene, k: f64) {
     // Keep the damping ratio of K = 1e4, C = 1e3 as K grows (C ∝ √K).
-    s.environment.contact.stiffness = k;
-    s.environment.contact.damping = 1e3 * (k / 1e4).sqrt();
+    *s = s.edit(|sf| sf.environment.contact.stiffness = k);
+    *s = s.edit(|sf| sf.environment.contact.damping = 1e3 * (k / 1e4).sqrt());
 }
 
 #[test]
 fn impulsive_hop_tends_to_eq29_as_the_contact_stiffens() {
     for beta in [0.0, 15.0, 30.0] {
         let mut s = base(&["maneuver.brake=Impulsive"]);
-        s.environment.slope_deg = beta;
+        s = s.edit(|sf| sf.environment.slope_deg = beta);
         let p = s.params();
         let speed = p.spike_length * analytic::impulsive_body_rate(&p);
         let mut prev = f64::INFINITY;
@@ -89,7 +85,7 @@ fn aggressive_brake_follows_eqs_17_and_18_at_the_flywheel_stop() {
 
     // Coupled: the brake works on the relative speed of the platform (I_p − I_f about the tip)
     // and the flywheel: it stops at Δt (1 − I_f / I_p), at the same body rate.
-    s.simulation.formulation = Formulation::Coupled;
+    s = s.edit(|sf| sf.simulation.formulation = Formulation::Coupled);
     let st = reduced::stride(&s).expect("stride");
     let i_p = p.inertia_about_tip();
     let expected = dt * (1.0 - p.flywheel_inertia / i_p);
@@ -127,7 +123,7 @@ fn angular_momentum_about_the_tip_is_conserved_through_the_brake() {
     // about the contact point is gravity's, m g x, whose impulse over the brake is m g l sin θ t.
     for formulation in [Formulation::Paper, Formulation::Coupled] {
         let mut s = base(&["maneuver.brake.torque=100"]);
-        s.simulation.formulation = formulation;
+        s = s.edit(|sf| sf.simulation.formulation = formulation);
         stiff(&mut s, 1e10);
         let st = reduced::stride(&s).expect("stride");
         let (t, y) = (
@@ -152,10 +148,10 @@ fn angular_momentum_about_the_tip_is_conserved_through_the_brake() {
 fn coupled_and_paper_agree_exactly_for_the_impulsive_brake() {
     for beta in [0.0, 15.0, 30.0] {
         let mut s = base(&["maneuver.brake=Impulsive"]);
-        s.environment.slope_deg = beta;
-        s.simulation.formulation = Formulation::Paper;
+        s = s.edit(|sf| sf.environment.slope_deg = beta);
+        s = s.edit(|sf| sf.simulation.formulation = Formulation::Paper);
         let a = reduced::stride(&s).expect("paper");
-        s.simulation.formulation = Formulation::Coupled;
+        s = s.edit(|sf| sf.simulation.formulation = Formulation::Coupled);
         let b = reduced::stride(&s).expect("coupled");
         assert_eq!(a.liftoff_s, b.liftoff_s);
         assert_eq!(a.state, b.state);
@@ -172,9 +168,9 @@ fn eq19_reaction_vanishes_with_the_contact_force_at_liftoff() {
         (0.05, Formulation::Coupled),
     ] {
         let mut s = base(&[]);
-        s.maneuver.brake = Brake::Constant { torque };
-        s.simulation.formulation = formulation;
-        s.environment.slope_deg = 15.0;
+        s = s.edit(|sf| sf.maneuver.brake = Brake::Constant { torque });
+        s = s.edit(|sf| sf.simulation.formulation = formulation);
+        s = s.edit(|sf| sf.environment.slope_deg = 15.0);
         let p = s.params();
         let st = reduced::stride(&s).expect("stride");
         let y = st.state;
@@ -305,18 +301,18 @@ fn critical_torque_agrees_between_methods() {
             "simulation.formulation=Paper",
             "simulation.initial_penetration=Some(1.0e-4)",
         ]);
-        s.environment.slope_deg = beta;
+        s = s.edit(|sf| sf.environment.slope_deg = beta);
         let a = reduced::critical_torque(&s).expect("τ*");
-        s.simulation.integrator = hopsim::scene::Integrator::DormandPrince;
-        s.simulation.rtol = 1e-12;
-        s.simulation.atol = 1e-14;
+        s = s.edit(|sf| sf.simulation.integrator = hopsim::scene::Integrator::DormandPrince);
+        s = s.edit(|sf| sf.simulation.rtol = 1e-12);
+        s = s.edit(|sf| sf.simulation.atol = 1e-14);
         let b = reduced::critical_torque(&s).expect("τ*");
         assert!((a / b - 1.0).abs() < 1e-6, "β {beta}: τ* {a} vs {b}");
         // Eq 14 at τ* lasts as long as the stride.
-        s.maneuver.brake = Brake::Constant { torque: b * 1.001 };
+        s = s.edit(|sf| sf.maneuver.brake = Brake::Constant { torque: b * 1.001 });
         let st = reduced::stride(&s).expect("stride");
         assert!(st.flywheel_stop_s.is_some(), "β {beta}: τ* {b}, {st:?}");
-        s.maneuver.brake = Brake::Constant { torque: b * 0.999 };
+        s = s.edit(|sf| sf.maneuver.brake = Brake::Constant { torque: b * 0.999 });
         assert!(
             reduced::stride(&s)
                 .expect("stride")
@@ -337,7 +333,7 @@ fn flywheel_stop_at_the_liftoff_instant_is_a_liftoff() {
     ]);
     let tau = reduced::critical_torque(&s).expect("τ*");
     for f in [1.0 - 1e-9, 1.0, 1.0 + 1e-9] {
-        s.maneuver.brake = Brake::Constant { torque: tau * f };
+        s = s.edit(|sf| sf.maneuver.brake = Brake::Constant { torque: tau * f });
         let st = reduced::stride(&s).expect("stride at τ*");
         let dt = analytic::brake_duration(&s.params(), tau * f);
         assert!((st.liftoff_s - dt).abs() < 1e-8, "{} vs {dt}", st.liftoff_s);

@@ -1,18 +1,13 @@
 //! Planning the flywheel speed for a hop distance: Eq 30 by hand, and its round trip through
 //! the stride model.
 
+use crate::util::{self, Edit};
 use hopsim::Model;
-use hopsim::scene::{Override, Scene};
+use hopsim::scene::Scene;
 use hopsim::study::{plan, run};
-use std::path::PathBuf;
 
 fn scene(sets: &[&str]) -> Scene {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/hedgehog_phobos.ron");
-    let overrides: Vec<Override> = sets
-        .iter()
-        .map(|s| Override::parse(s).expect("override"))
-        .collect();
-    Scene::load(&path, &overrides).expect("scene loads")
+    util::load("scenes/hedgehog_phobos.ron", sets)
 }
 
 #[test]
@@ -59,7 +54,7 @@ fn eq_30_round_trips_through_the_stride_model() {
         let s = scene(sets);
         let p = plan(&s, 50.0, Model::Analytic).expect("plans");
         let mut at = s.clone();
-        at.maneuver.flywheel_rpm = p.flywheel_rpm;
+        at = at.edit(|sf| sf.maneuver.flywheel_rpm = p.flywheel_rpm);
         let hop = run(&at, Model::Reduced)
             .expect("the stride model runs")
             .summary;
@@ -80,7 +75,7 @@ fn reduced_plan_hits_the_distance_near_the_eq_30_speed() {
     assert!((reduced.summary.range_flat_m - 50.0).abs() <= 50.0 * 1.0e-6);
     // Its own run at that speed gives the same hop (the plan reports the run it found).
     let mut at = s.clone();
-    at.maneuver.flywheel_rpm = reduced.flywheel_rpm;
+    at = at.edit(|sf| sf.maneuver.flywheel_rpm = reduced.flywheel_rpm);
     let hop = run(&at, Model::Reduced).expect("runs").summary;
     assert!((hop.range_flat_m - 50.0).abs() <= 50.0 * 1.0e-6);
     assert!((reduced.flywheel_rpm / analytic.flywheel_rpm - 1.0).abs() < 0.005);

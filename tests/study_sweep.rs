@@ -2,17 +2,13 @@
 //! and the results against the closed forms computed here by hand.
 
 use hopsim::output::csv::results_csv;
-use hopsim::scene::{Range, SceneError, Sweep, SweepTask, Vary};
+use hopsim::scene::{Range, SceneError, Sweep, SweepFile, SweepTask, Vary};
 use hopsim::study::{SweepOptions, case_count, expand, run_sweep};
 use hopsim::{Error, Model};
-use std::path::PathBuf;
-
-fn scenes_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
-}
+use crate::util::scenes_dir;
 
 fn sweep(vary: Vec<(&str, Range)>, set: &[(&str, &str)], models: Vec<Model>) -> Sweep {
-    Sweep {
+    let file = SweepFile {
         name: "test".into(),
         base: "hedgehog_phobos.ron".into(),
         set: set
@@ -29,8 +25,8 @@ fn sweep(vary: Vec<(&str, Range)>, set: &[(&str, &str)], models: Vec<Model>) -> 
         models,
         task: SweepTask::Run,
         plots: Vec::new(),
-        source_dir: scenes_dir(),
-    }
+    };
+    Sweep::new(file, scenes_dir())
 }
 
 fn opts(jobs: usize) -> SweepOptions {

@@ -1,8 +1,7 @@
 //! Ground queries against closed forms and against a brute-force closest point over every
 //! segment, on seeded random terrains and points.
 
-use hopsim::engine::terrain::Ground;
-use hopsim::prelude::*;
+use hopsim::common::terrain::{Ground, Profile};
 use rapier2d_f64::math::Vector as DVec2;
 
 /// SplitMix64: a small deterministic generator, so the tests need no dependency.
@@ -22,11 +21,8 @@ impl Rng {
     }
 }
 
-fn scene(terrain: Terrain, slope_deg: f64) -> Scene {
-    let mut s = Scene::from_ron(include_str!("../scenes/hedgehog_phobos.ron"), "test").unwrap();
-    s.environment.terrain = terrain;
-    s.environment.slope_deg = slope_deg;
-    s
+fn ground(profile: Result<Profile, String>, slope_deg: f64) -> Ground {
+    Ground::new(&profile.expect("a valid profile"), slope_deg.to_radians())
 }
 
 fn rotate(v: DVec2, beta: f64) -> DVec2 {
@@ -130,7 +126,7 @@ fn check_against_brute_force(ground: &Ground, pts: &[(f64, f64)], beta: f64, rng
 fn tilted_plane_distance_is_p_dot_n() {
     let mut rng = Rng(1);
     for beta_deg in [-40.0, -10.0, 0.0, 15.0, 30.0] {
-        let ground = Ground::from_scene(&scene(Terrain::Plane, beta_deg)).unwrap();
+        let ground = ground(Ok(Profile::plane()), beta_deg);
         let beta = f64::to_radians(beta_deg);
         let n = DVec2::new(-beta.sin(), beta.cos());
         for _ in 0..1000 {
@@ -147,7 +143,7 @@ fn tilted_plane_distance_is_p_dot_n() {
 #[test]
 fn surface_at_on_tilted_plane() {
     for beta_deg in [-25.0, 10.0] {
-        let ground = Ground::from_scene(&scene(Terrain::Plane, beta_deg)).unwrap();
+        let ground = ground(Ok(Profile::plane()), beta_deg);
         let beta = f64::to_radians(beta_deg);
         for x in [-100.0, 0.0, 0.3, 250.0] {
             let (p, n) = ground.surface_at(x);
@@ -162,7 +158,7 @@ fn polyline_matches_brute_force() {
     let mut rng = Rng(7);
     for (steep, beta_deg) in [(0.2, 0.0), (3.0, 0.0), (30.0, 12.0), (1.0, -20.0)] {
         let pts = random_profile(&mut rng, 300, steep);
-        let ground = Ground::from_scene(&scene(Terrain::Polyline(pts.clone()), beta_deg)).unwrap();
+        let ground = ground(Profile::polyline(&pts), beta_deg);
         check_against_brute_force(&ground, &pts, f64::to_radians(beta_deg), &mut rng);
     }
 }
@@ -178,18 +174,10 @@ fn heightfield_matches_brute_force_and_its_polyline() {
             .enumerate()
             .map(|(i, &h)| (i as f64 * spacing, h))
             .collect();
-        let hf = Ground::from_scene(&scene(
-            Terrain::Heightfield {
-                file: "test.csv".into(),
-                spacing,
-                heights,
-            },
-            beta_deg,
-        ))
-        .unwrap();
+        let hf = ground(Profile::heightfield(&heights, spacing), beta_deg);
         let beta = f64::to_radians(beta_deg);
         check_against_brute_force(&hf, &pts, beta, &mut rng);
-        let poly = Ground::from_scene(&scene(Terrain::Polyline(pts.clone()), beta_deg)).unwrap();
+        let poly = ground(Profile::polyline(&pts), beta_deg);
         for _ in 0..2000 {
             let p = rotate(
                 DVec2::new(rng.uniform(-5.0, 55.0), rng.uniform(-2.0, 2.0)),
@@ -213,7 +201,7 @@ fn continuous_across_vertices() {
     let peak_valley = vec![(0.0, 0.0), (1.0, 0.5), (2.0, -0.3), (3.0, 0.4), (4.0, 0.4)];
     for beta_deg in [0.0, 20.0] {
         let ground =
-            Ground::from_scene(&scene(Terrain::Polyline(peak_valley.clone()), beta_deg)).unwrap();
+            ground(Profile::polyline(&peak_valley), beta_deg);
         let beta = f64::to_radians(beta_deg);
         // Walk across every vertex at several heights above and below.
         for dy in [-0.2, -0.01, -1e-6, 0.0, 1e-6, 0.01, 0.2] {
@@ -250,7 +238,7 @@ fn continuous_across_vertices() {
 #[test]
 fn flat_beyond_the_ends() {
     let pts = vec![(0.0, 0.1), (1.0, 0.6), (2.0, -0.2)];
-    let ground = Ground::from_scene(&scene(Terrain::Polyline(pts), 0.0)).unwrap();
+    let ground = ground(Profile::polyline(&pts), 0.0);
     let q = ground.query(DVec2::new(-5.0, 0.3));
     assert!((q.distance - 0.2).abs() < 1e-15 && q.normal == DVec2::Y);
     let q = ground.query(DVec2::new(9.0, -0.5));
@@ -264,15 +252,7 @@ fn outline_covers_the_interval_on_the_ground() {
     let mut rng = Rng(3);
     let heights: Vec<f64> = (0..400).map(|_| rng.uniform(-0.1, 0.1)).collect();
     for beta_deg in [0.0, 10.0, -10.0] {
-        let ground = Ground::from_scene(&scene(
-            Terrain::Heightfield {
-                file: "t.csv".into(),
-                spacing: 0.05,
-                heights: heights.clone(),
-            },
-            beta_deg,
-        ))
-        .unwrap();
+        let ground = ground(Profile::heightfield(&heights, 0.05), beta_deg);
         let line = ground.outline(2.0, 15.0);
         assert!((line[0].x - 2.0).abs() < 1e-9);
         assert!((line[line.len() - 1].x - 15.0).abs() < 1e-9);
@@ -282,20 +262,18 @@ fn outline_covers_the_interval_on_the_ground() {
         // Every sample between the ends is a vertex of the outline.
         assert!(line.len() >= (13.0 / 0.05 * f64::to_radians(beta_deg).cos()) as usize);
     }
-    let plane = Ground::from_scene(&scene(Terrain::Plane, 5.0)).unwrap();
+    let plane = ground(Ok(Profile::plane()), 5.0);
     assert_eq!(plane.outline(-1.0, 1.0).len(), 2);
 }
 
 #[test]
-fn unloaded_heightfield_is_an_error() {
-    let err = Ground::from_scene(&scene(
-        Terrain::Heightfield {
-            file: "missing.csv".into(),
-            spacing: 0.05,
-            heights: vec![],
-        },
-        0.0,
-    ))
-    .unwrap_err();
-    assert!(err.to_string().contains("missing.csv"), "{err}");
+fn profiles_that_break_a_terrain_rule_are_refused_with_the_rule() {
+    let err = Profile::heightfield(&[0.1], 0.05).unwrap_err();
+    assert!(err.contains("at least 2"), "{err}");
+    let err = Profile::heightfield(&[0.0, 0.1], 0.0).unwrap_err();
+    assert!(err.contains("spacing"), "{err}");
+    let err = Profile::polyline(&[(0.0, 0.0), (1.0, f64::NAN)]).unwrap_err();
+    assert!(err.contains("not finite"), "{err}");
+    let err = Profile::polyline(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)]).unwrap_err();
+    assert!(err.contains("increase strictly"), "{err}");
 }

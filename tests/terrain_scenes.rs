@@ -1,7 +1,6 @@
 //! Shipped scenes load, and terrain files that are missing or malformed give errors that name
 //! the file (and the line).
 
-use hopsim::engine::terrain::Ground;
 use hopsim::prelude::*;
 use hopsim::scene::SceneError;
 use std::path::{Path, PathBuf};
@@ -13,7 +12,7 @@ fn every_shipped_scene_loads_and_has_a_ground() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "ron") {
             let scene = Scene::load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
-            Ground::from_scene(&scene).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            scene.ground();
             names.push(path);
         }
     }
@@ -34,15 +33,13 @@ fn every_shipped_scene_loads_and_has_a_ground() {
 #[test]
 fn heightfield_scene_reads_the_asset() {
     let scene = Scene::load(Path::new("scenes/landing_heightfield.ron"), &[]).unwrap();
-    let Terrain::Heightfield {
-        heights, spacing, ..
-    } = &scene.environment.terrain
-    else {
+    let Terrain::Heightfield { spacing, .. } = &scene.environment.terrain else {
         panic!("not a heightfield")
     };
-    assert_eq!(heights.len(), 6001);
+    assert_eq!(scene.profile().vertices(), 6001);
     assert_eq!(*spacing, 0.05);
-    let ground = Ground::from_scene(&scene).unwrap();
+    let ground = scene.ground();
+    let heights: Vec<f64> = (0..6001).map(|i| ground.height_at(i as f64 * 0.05)).collect();
     let x0 = scene.environment.start_x;
     let level = ground.height_at(x0);
     for k in -100..=100 {

@@ -2,7 +2,6 @@
 //! elements and no NaN; failures are `Error::Output` and leave no file.
 
 use hopsim::Trajectory;
-use hopsim::engine::terrain::Ground;
 use hopsim::output::trajectory_svg::{
     trajectory_svg, write_scene_trajectory_svg, write_trajectory_svg,
 };
@@ -111,7 +110,7 @@ fn check_svg(svg: &str) {
 #[test]
 fn ballistic_hop_on_flat_ground() {
     let scene = load("landing_flat.ron");
-    let ground = Ground::from_scene(&scene).unwrap();
+    let ground = scene.ground();
     let traj = ballistic(&scene, 0.32, 44.0);
     let dir = temp_dir("flat");
     let path = dir.join("hop.svg");
@@ -139,7 +138,7 @@ fn ballistic_hop_on_flat_ground() {
 fn ballistic_hop_on_slope_and_heightfield() {
     for name in ["landing_slope.ron", "hop_boulders.ron"] {
         let scene = load(name);
-        let ground = Ground::from_scene(&scene).unwrap();
+        let ground = scene.ground();
         // The origin: the surface point at the start abscissa (the forward tip stands there).
         let (origin, _) = ground.surface_at(scene.environment.start_x);
         let traj = ballistic(&scene, 0.5, 50.0);
@@ -157,7 +156,7 @@ fn ballistic_hop_on_slope_and_heightfield() {
 #[test]
 fn bad_trajectory_is_an_output_error_and_writes_nothing() {
     let scene = load("landing_flat.ron");
-    let ground = Ground::from_scene(&scene).unwrap();
+    let ground = scene.ground();
     let dir = temp_dir("bad");
     let path = dir.join("bad.svg");
     let mut traj = ballistic(&scene, 0.3, 45.0);
@@ -189,7 +188,7 @@ fn bad_trajectory_is_an_output_error_and_writes_nothing() {
 #[test]
 fn runs_without_a_flight_render() {
     let scene = load("landing_heightfield.ron");
-    let ground = Ground::from_scene(&scene).unwrap();
+    let ground = scene.ground();
     let (origin, _) = ground.surface_at(scene.environment.start_x);
     let full = ballistic(&scene, 0.3, 45.0);
     let mut one = Trajectory::new(&[]);

@@ -1,7 +1,6 @@
 //! Adaptive one-step integrators for small autonomous systems y' = f(y) of fixed size N, with
 //! dense output and located events: the explicit Dormand–Prince 5(4) baseline and the stiffly
-//! accurate Rosenbrock methods Rodas4 (Hairer & Wanner's RODAS) and Rodas5P (Steinebach)
-//! for the stiff contact. Everything lives on the stack: no allocation in a step.
+//! accurate Rosenbrock method Rodas5P (Steinebach) for the stiff contact. Everything lives on the stack: no allocation in a step.
 
 // Index loops mirror the formulas; coefficients are kept as published.
 #![allow(clippy::needless_range_loop, clippy::excessive_precision)]
@@ -21,7 +20,7 @@ pub trait System<const N: usize> {
     fn rhs_jacobian(&self, y: &[f64; N]) -> ([f64; N], [[f64; N]; N]) {
         (self.rhs(y), self.jacobian(y))
     }
-    /// Factors W = d I − J, or None when it is singular. [`DenseLu`] does it for any system;
+    /// Factors W = d I − J, or None when it is singular. A dense LU does it for any system;
     /// a system may exploit its structure.
     fn factor(&self, jac: &[[f64; N]; N], d: f64) -> Option<Self::Factors>;
     /// Solves W x = r with the factors.
@@ -291,11 +290,6 @@ const fn pad<const M: usize>(row: &[f64]) -> [f64; M] {
     out
 }
 
-/// Rodas4 (Hairer & Wanner's RODAS): order 4 (embedded 3), six stages, L-stable, with its
-/// third-order dense output.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Rodas4Tableau;
-
 /// Rodas5P (Steinebach 2023): order 5 (embedded 4), eight stages, L-stable, with a
 /// fourth-order dense output.
 #[derive(Debug, Clone, Copy, Default)]
@@ -315,8 +309,6 @@ pub struct Rosenbrock<T, const N: usize> {
     tableau: std::marker::PhantomData<T>,
 }
 
-/// Rodas4 on N states.
-pub type Rodas4<const N: usize> = Rosenbrock<Rodas4Tableau, N>;
 /// Rodas5P on N states.
 pub type Rodas5P<const N: usize> = Rosenbrock<Rodas5PTableau, N>;
 
@@ -333,65 +325,6 @@ impl<T, const N: usize> Default for Rosenbrock<T, N> {
             tableau: std::marker::PhantomData,
         }
     }
-}
-
-impl Tableau for Rodas4Tableau {
-    const GAMMA: f64 = 0.25;
-    const ERROR_ORDER: f64 = 4.0;
-    const STAGES: usize = 6;
-    const A_ROWS: usize = 4;
-    const H_ROWS: usize = 2;
-    const A: [[f64; 7]; 7] = [
-        pad(&[1.544]),
-        pad(&[0.9466785280815826, 0.2557011698983284]),
-        pad(&[3.314825187068521, 2.896124015972201, 0.9986419139977817]),
-        pad(&[
-            1.221224509226641,
-            6.019134481288629,
-            12.53708332932087,
-            -0.6878860361058950,
-        ]),
-        [0.0; 7],
-        [0.0; 7],
-        [0.0; 7],
-    ];
-    const C: [[f64; 7]; 7] = [
-        pad(&[-5.6688]),
-        pad(&[-2.430093356833875, -0.2063599157091915]),
-        pad(&[-0.1073529058151375, -9.594562251023355, -20.47028614809616]),
-        pad(&[
-            7.496443313967647,
-            -10.24680431464352,
-            -33.99990352819905,
-            11.70890893206160,
-        ]),
-        pad(&[
-            8.083246795921522,
-            -7.981132988064893,
-            -31.52159432874371,
-            16.31930543123136,
-            -6.058818238834054,
-        ]),
-        [0.0; 7],
-        [0.0; 7],
-    ];
-    const H: [[f64; 8]; 3] = [
-        pad(&[
-            10.12623508344586,
-            -7.487995877610167,
-            -34.80091861555747,
-            -7.992771707568823,
-            1.025137723295662,
-        ]),
-        pad(&[
-            -0.6762803392801253,
-            6.087714651680015,
-            16.43084320892478,
-            24.76722511418386,
-            -6.594389125716872,
-        ]),
-        [0.0; 8],
-    ];
 }
 
 impl Tableau for Rodas5PTableau {
@@ -489,13 +422,16 @@ impl Tableau for Rodas5PTableau {
     ];
 }
 
-/// W = d I − J by LU decomposition with partial pivoting: the generic factorization.
+/// W = d I − J by LU decomposition with partial pivoting: the generic factorization, the
+/// tests' reference for the systems' own (the stride model factors its W by hand).
+#[cfg(test)]
 #[derive(Debug, Clone, Copy)]
-pub struct DenseLu<const N: usize> {
+pub(crate) struct DenseLu<const N: usize> {
     lu: [[f64; N]; N],
     perm: [usize; N],
 }
 
+#[cfg(test)]
 impl<const N: usize> DenseLu<N> {
     /// Factors d I − `jac`; None when singular.
     pub fn new(jac: &[[f64; N]; N], d: f64) -> Option<Self> {
@@ -785,11 +721,8 @@ impl<M: Method<N> + Default, const N: usize> Integrator<M, N> {
             self.h = self.initial_step(sys, &y0, span);
         }
         let (mut t, mut y) = (t0, y0);
-        let mut g: [f64; 8] = [0.0; 8];
-        debug_assert!(events.len() <= g.len());
-        for (gi, e) in g.iter_mut().zip(events) {
-            *gi = e.value(&y);
-        }
+        // One value per event, however many: a Vec, allocated once per segment.
+        let mut g: Vec<f64> = events.iter().map(|e| e.value(&y)).collect();
         let mut rejected_last = false;
         loop {
             let last = t + self.h >= t_end;
@@ -1026,11 +959,6 @@ mod tests {
         check_oscillator::<DormandPrince<2>>();
     }
 
-    #[test]
-    fn rodas4_solves_the_oscillator_and_locates_its_zero() {
-        check_oscillator::<Rodas4<2>>();
-    }
-
     /// a' = −1, b' = −0.5: linear, solved exactly by every method in one long step.
     struct Ramps;
     impl System<2> for Ramps {
@@ -1083,7 +1011,6 @@ mod tests {
         // Regula falsi landing exactly on a linear root once returned the step's end.
         earliest_of_two_events_in_one_step::<DormandPrince<2>>();
         earliest_of_two_events_in_one_step::<Rodas5P<2>>();
-        earliest_of_two_events_in_one_step::<Rodas4<2>>();
     }
 
     #[test]
@@ -1092,14 +1019,14 @@ mod tests {
     }
 
     #[test]
-    fn rodas4_steps_over_a_stiff_transient_where_dp5_is_stability_limited() {
+    fn rodas5p_steps_over_a_stiff_transient_where_dp5_is_stability_limited() {
         let lambda = 1e5;
         let sys = Stiff(lambda);
         let tol = Tolerance {
             rtol: 1e-6,
             atol: 1e-8,
         };
-        let mut ro = Integrator::<Rodas4<2>, 2>::new(tol);
+        let mut ro = Integrator::<Rodas5P<2>, 2>::new(tol);
         let Outcome::End { y, .. } = ro
             .integrate(&sys, (0.0, [0.0, 0.0]), 1.0, &[], false, |_, _, _| {})
             .expect("rodas")

@@ -288,7 +288,7 @@ pub fn stride(scene: &Scene) -> Result<Stride, SimError> {
     }
 }
 
-/// [`stride`] with an integration method chosen in code (e.g. [`integrator::Rodas4`],
+/// [`stride`] with an integration method chosen in code (e.g.
 /// [`integrator::Rodas5P`], [`integrator::DormandPrince`]), whatever `simulation.integrator` says.
 pub fn stride_with<M: Method<5> + Default>(scene: &Scene) -> Result<Stride, SimError> {
     run::<M, _>(&Setup::new(scene)?, false, |_, _, _| {})

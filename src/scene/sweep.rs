@@ -215,6 +215,11 @@ impl Sweep {
         &self.file
     }
 
+    /// The folder the `base` path resolves against.
+    pub fn source_dir(&self) -> &Path {
+        &self.source_dir
+    }
+
     /// The base scene with the sweep's fixed `set` overrides (and `extra`) applied.
     pub fn base_scene(&self, extra: &[Override]) -> Result<Scene, SceneError> {
         let mut overrides = self
