@@ -149,7 +149,16 @@ fn early_liftoff(p: &Params, torque: f64, dt: f64) -> Option<f64> {
     for i in 1..=n {
         let t = dt * i as f64 / n as f64;
         if past(reaction(t)) {
-            return Some(roots::refine_pure(reaction, (prev, 0.0), (t, 0.0), past, Tolerance::bisection(60)).after);
+            return Some(
+                roots::refine_pure(
+                    reaction,
+                    (prev, 0.0),
+                    (t, 0.0),
+                    past,
+                    Tolerance::bisection(60),
+                )
+                .after,
+            );
         }
         prev = t;
     }

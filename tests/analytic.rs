@@ -21,8 +21,9 @@ fn table1_figures() {
     assert!((p.inertia_about_tip() - IP).abs() < 1e-12);
     // Eq 6: τ_min = 2.3 · 5.8e-3 · 0.168 · sin 45° = 1.584711e-3 N·m.
     assert!((tipping_torque(&p) - 1.584_711e-3).abs() < 1e-9);
-    // Eq 13 corrected: η = I_f / I_p = 0.0121927.
-    assert!((energy_efficiency(&p) - 9.5e-4 / IP).abs() < 1e-15);
+    // Eq 13 corrected: η = I_f / I_p = 9.5e-4 / 0.0779152 = 0.0121927 (by hand, 6 digits: the
+    // bound is the rounding of the last digit).
+    assert!((energy_efficiency(&p) - 0.012_192_7).abs() < 1e-7);
     // Eq 9: θ̇₀ = 9.5e-4 · 523.599 / 0.0779152 = 6.38411 rad/s.
     assert!((impulsive_body_rate(&p) - 6.384_11).abs() < 1e-5);
     // Eq 14 at 6 N·m: Δt = 9.5e-4 · 523.599 / 6 = 0.0829031 s.
@@ -91,24 +92,39 @@ fn aggressive_limit_is_the_integral_of_eq16() {
 }
 
 #[test]
-fn hop_condition_is_the_sign_of_the_normal_reaction() {
+fn eq19_reaction_is_newtons_law_on_the_centre_of_mass() {
+    // Independent of Eq 19's closed form: the centre of mass sits at l cos(θ − β) along the
+    // slope normal from the pinned tip; its normal acceleration, by a central second
+    // difference along θ(t) = θ + θ̇ t + ½ θ̈ t², gives R_N = m (g cos β + a_n).
     let p = params(&["environment.slope_deg=15"]);
+    let beta = 15f64.to_radians();
+    let (m, g, l) = (2.3, 5.8e-3, 0.168);
+    let h = 1e-4;
     for &(theta, rate, acc) in &[
         (0.9, 0.1, 0.0),
         (0.9, 0.3, -0.1),
         (1.0, 0.05, -2.0),
         (0.5, 0.6, 1.0),
+        (1.2, 0.4, 0.02),
     ] {
-        let lifts = hop_condition(&p, theta, rate, acc);
+        let height = |t: f64| l * (theta + rate * t + 0.5 * acc * t * t - beta).cos();
+        let a_n = (height(h) - 2.0 * height(0.0) + height(-h)) / (h * h);
+        let newton = m * (g * beta.cos() + a_n);
+        let r = normal_reaction(&p, theta, rate, acc);
+        // The second difference errs by O(h²) ≈ 1e-8 of the terms (measured ≤ 3e-9 N).
+        assert!(
+            (r - newton).abs() < 1e-7,
+            "{theta} {rate} {acc}: {r} vs {newton}"
+        );
         assert_eq!(
-            lifts,
-            normal_reaction(&p, theta, rate, acc) < 0.0,
+            hop_condition(&p, theta, rate, acc),
+            newton < 0.0,
             "{theta} {rate} {acc}"
         );
     }
     // At rest the reaction is the weight's normal share m g cos β.
     let r = normal_reaction(&p, 1.0, 0.0, 0.0);
-    assert!((r - 2.3 * 5.8e-3 * 15f64.to_radians().cos()).abs() < 1e-15);
+    assert!((r - m * g * beta.cos()).abs() < 1e-15);
 }
 
 #[test]

@@ -232,7 +232,10 @@ fn find_cycle(edges: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>>
 
 /// Top-level modules that use each other, through `crate::` paths.
 fn module_graph(srcs: &[Source]) -> BTreeMap<String, BTreeSet<String>> {
-    let lib = srcs.iter().find(|s| s.path == "lib.rs").map(|s| s.text.as_str());
+    let lib = srcs
+        .iter()
+        .find(|s| s.path == "lib.rs")
+        .map(|s| s.text.as_str());
     let reexports = root_reexports(lib.unwrap_or(""));
     let mut edges: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for s in srcs {
@@ -283,11 +286,20 @@ fn submodule_graph(srcs: &[Source], folder: &str) -> BTreeMap<String, BTreeSet<S
 fn check_all(srcs: &[Source], pending: &[&str]) -> Violations {
     let mut out = Vec::new();
     for s in srcs {
-        out.extend(check_no_imports(s, &["analytic", "reduced"], &["rapier2d_f64"]));
+        out.extend(check_no_imports(
+            s,
+            &["analytic", "reduced"],
+            &["rapier2d_f64"],
+        ));
         out.extend(check_no_imports(
             s,
             &["scene", "summary", "common"],
-            &["crate::analytic", "crate::reduced", "crate::engine", "rapier2d_f64"],
+            &[
+                "crate::analytic",
+                "crate::reduced",
+                "crate::engine",
+                "rapier2d_f64",
+            ],
         ));
         out.extend(check_no_imports(
             s,
@@ -308,7 +320,11 @@ fn check_all(srcs: &[Source], pending: &[&str]) -> Violations {
     ];
     for (what, g) in graphs {
         if let Some(c) = find_cycle(&g) {
-            out.push((what.to_string(), 0, format!("module cycle {}", c.join(" → "))));
+            out.push((
+                what.to_string(),
+                0,
+                format!("module cycle {}", c.join(" → ")),
+            ));
         }
     }
     out
@@ -343,7 +359,10 @@ fn each_check_reports_a_deliberate_violation() {
         src("summary.rs", "fn f() { crate::engine::simulate(s) }\n"),
         src("output/plot.rs", "use crate::{Error, engine::Ground};\n"),
         src("study/sweep.rs", "fn f() { eprintln!(\"{n} failed\"); }\n"),
-        src("engine/hopper.rs", "let a = scene.hopper.spike_angle_deg.to_radians();\n"),
+        src(
+            "engine/hopper.rs",
+            "let a = scene.hopper.spike_angle_deg.to_radians();\n",
+        ),
         src("analytic.rs", &"let x = 1;\n".repeat(601)),
     ];
     for s in &bad {
@@ -353,13 +372,21 @@ fn each_check_reports_a_deliberate_violation() {
     }
     // The same lines in a comment, or printing in main.rs, are no violation.
     let fine = [
-        src("reduced/model.rs", "// unlike rapier2d_f64, no contact solver\n"),
+        src(
+            "reduced/model.rs",
+            "// unlike rapier2d_f64, no contact solver\n",
+        ),
         src("engine/run.rs", "/// println!(\"{:?}\", engine.state());\n"),
         src("main.rs", "fn main() { println!(\"ok\"); }\n"),
         src("reduced/integrator.rs", &"let x = 1;\n".repeat(900)),
     ];
     for s in &fine {
-        assert_eq!(check_all(std::slice::from_ref(s), &[]), Vec::new(), "{}", s.path);
+        assert_eq!(
+            check_all(std::slice::from_ref(s), &[]),
+            Vec::new(),
+            "{}",
+            s.path
+        );
     }
 }
 
@@ -385,8 +412,18 @@ fn a_module_cycle_is_reported_with_its_path() {
             w.as_str()
         })
         .collect();
-    assert!(cycles.iter().any(|c| c.contains("plan") && c.contains("sweep")), "{cycles:?}");
-    assert!(cycles.iter().any(|c| c.contains("analytic") || c.contains("summary")), "{cycles:?}");
+    assert!(
+        cycles
+            .iter()
+            .any(|c| c.contains("plan") && c.contains("sweep")),
+        "{cycles:?}"
+    );
+    assert!(
+        cycles
+            .iter()
+            .any(|c| c.contains("analytic") || c.contains("summary")),
+        "{cycles:?}"
+    );
     // `crate::Summary` resolves through lib.rs's re-export to `summary`.
     let g = module_graph(&cycle);
     assert!(g["output"].contains("summary"), "{g:?}");

@@ -1,9 +1,9 @@
 //! The engine against conservation laws and closed forms: free flight, the energy ledger, the
 //! linear contact's restitution, Coulomb friction on a slope, the build-up, and its guards.
 
+use hopsim::RunOutput;
 use hopsim::engine::{BrakePhase, Engine, HopperState, StepKind};
 use hopsim::scene::{Override, Scene};
-use hopsim::RunOutput;
 use rapier2d_f64::math::Vector;
 use std::path::Path;
 
@@ -290,7 +290,10 @@ fn a_spin_up_at_tau_min_and_an_unstable_step_are_refused_before_any_model_runs()
     let mut tipping = file.clone();
     tipping.maneuver.spin_up = Some(2.0e-3);
     let err = tipping.prepare(&[], "test").unwrap_err().to_string();
-    assert!(err.contains("maneuver.spin_up") && err.contains("Eq 6"), "{err}");
+    assert!(
+        err.contains("maneuver.spin_up") && err.contains("Eq 6"),
+        "{err}"
+    );
     let mut coarse = file;
     coarse.simulation.dt = 5e-3; // 2 dt C / m_eff ≈ 28: explicit damping diverges
     let err = coarse.prepare(&[], "test").unwrap_err().to_string();

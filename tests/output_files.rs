@@ -1,6 +1,7 @@
 //! Outputs: atomic writes, results.csv columns, plots as SVG with labelled axes, JSON keys,
 //! trajectory CSV, and nothing written when anything fails.
 
+use crate::util::scenes_dir;
 use hopsim::output::csv::{results_columns, trajectory_csv};
 use hopsim::output::json::{plan_json, summary_json};
 use hopsim::output::plot::axis_label;
@@ -8,7 +9,6 @@ use hopsim::output::{write_atomic, write_sweep};
 use hopsim::scene::{PlotSpec, Range, Scene, Sweep, SweepFile, SweepTask, Vary};
 use hopsim::study::{SweepOptions, plan, run, run_sweep};
 use hopsim::{Model, Trajectory};
-use crate::util::scenes_dir;
 use std::path::PathBuf;
 
 fn scratch(name: &str) -> PathBuf {

@@ -12,8 +12,13 @@ fn base(overrides: &[&str]) -> Scene {
 
 fn stiff(s: &mut Scene, k: f64) {
     // Keep the damping ratio of K = 1e4, C = 1e3 as K grows (C ∝ √K).
-    *s = s.edit(|sf| sf.environment.contact.stiffness = k);
-    *s = s.edit(|sf| sf.environment.contact.damping = 1e3 * (k / 1e4).sqrt());
+    *s = s.edit(|sf| {
+        sf.environment.contact.stiffness = k;
+        sf.environment.contact.damping = 1e3 * (k / 1e4).sqrt();
+        // Within the engine's stable contact step, which validation checks; the reduced
+        // model does not use dt.
+        sf.simulation.dt = 1e-9;
+    });
 }
 
 #[test]

@@ -58,8 +58,9 @@ fn eq_30_round_trips_through_the_stride_model() {
         let hop = run(&at, Model::Reduced)
             .expect("the stride model runs")
             .summary;
+        // README: the round trip misses by 0.002 %; the bound keeps a factor 5.
         assert!(
-            (hop.range_flat_m - 50.0).abs() < 0.005 * 50.0,
+            (hop.range_flat_m - 50.0).abs() < 1e-4 * 50.0,
             "{sets:?}: {} m at {} rpm",
             hop.range_flat_m,
             p.flywheel_rpm

@@ -1,11 +1,11 @@
 //! Sweeps: expansion order, log ranges, validation before running, determinism across jobs,
 //! and the results against the closed forms computed here by hand.
 
+use crate::util::scenes_dir;
 use hopsim::output::csv::results_csv;
 use hopsim::scene::{Range, SceneError, Sweep, SweepFile, SweepTask, Vary};
 use hopsim::study::{SweepOptions, case_count, expand, run_sweep};
 use hopsim::{Error, Model};
-use crate::util::scenes_dir;
 
 fn sweep(vary: Vec<(&str, Range)>, set: &[(&str, &str)], models: Vec<Model>) -> Sweep {
     let file = SweepFile {

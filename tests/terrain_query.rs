@@ -200,8 +200,7 @@ fn heightfield_matches_brute_force_and_its_polyline() {
 fn continuous_across_vertices() {
     let peak_valley = vec![(0.0, 0.0), (1.0, 0.5), (2.0, -0.3), (3.0, 0.4), (4.0, 0.4)];
     for beta_deg in [0.0, 20.0] {
-        let ground =
-            ground(Profile::polyline(&peak_valley), beta_deg);
+        let ground = ground(Profile::polyline(&peak_valley), beta_deg);
         let beta = f64::to_radians(beta_deg);
         // Walk across every vertex at several heights above and below.
         for dy in [-0.2, -0.01, -1e-6, 0.0, 1e-6, 0.01, 0.2] {

@@ -39,7 +39,9 @@ fn heightfield_scene_reads_the_asset() {
     assert_eq!(scene.profile().vertices(), 6001);
     assert_eq!(*spacing, 0.05);
     let ground = scene.ground();
-    let heights: Vec<f64> = (0..6001).map(|i| ground.height_at(i as f64 * 0.05)).collect();
+    let heights: Vec<f64> = (0..6001)
+        .map(|i| ground.height_at(i as f64 * 0.05))
+        .collect();
     let x0 = scene.environment.start_x;
     let level = ground.height_at(x0);
     for k in -100..=100 {

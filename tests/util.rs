@@ -27,6 +27,7 @@ impl Edit for Scene {
     fn edit(&self, f: impl FnOnce(&mut SceneFile)) -> Scene {
         let mut file = self.file().clone();
         f(&mut file);
-        self.revise(file, "test").expect("the edited scene is valid")
+        self.revise(file, "test")
+            .expect("the edited scene is valid")
     }
 }

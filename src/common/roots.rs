@@ -213,8 +213,14 @@ mod tests {
     #[test]
     fn a_one_sided_crossing_keeps_the_far_end_past_it() {
         // sin falls through 0 at π; `after` must be where it has fallen.
-        let r = refine(ok(f64::sin), (3.0, 3f64.sin()), (3.5, 3.5f64.sin()), |v| v <= 0.0, TIGHT)
-            .unwrap();
+        let r = refine(
+            ok(f64::sin),
+            (3.0, 3f64.sin()),
+            (3.5, 3.5f64.sin()),
+            |v| v <= 0.0,
+            TIGHT,
+        )
+        .unwrap();
         assert!(r.after.sin() <= 0.0 && r.before.sin() > 0.0);
         assert!((r.after - std::f64::consts::PI).abs() < 1e-15);
     }
@@ -234,6 +240,9 @@ mod tests {
         let b = expand(f, (1.0, -9.0), |x| 2.0 * x, |v| v >= 0.0, 10).unwrap();
         assert_eq!(b, Some(((8.0, -2.0), (16.0, 6.0))));
         let f = ok(|x: f64| x - 1e9);
-        assert_eq!(expand(f, (1.0, 0.0), |x| 2.0 * x, |v| v >= 0.0, 5).unwrap(), None);
+        assert_eq!(
+            expand(f, (1.0, 0.0), |x| 2.0 * x, |v| v >= 0.0, 5).unwrap(),
+            None
+        );
     }
 }

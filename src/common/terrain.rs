@@ -400,7 +400,10 @@ impl Profile {
             .map(|(i, &h)| DVec2::new(i as f64 * spacing, h))
             .collect();
         check_profile(&pts)?;
-        Ok(Profile(Shape::Graph(Arc::new(Graph::new(pts, Some(spacing))))))
+        Ok(Profile(Shape::Graph(Arc::new(Graph::new(
+            pts,
+            Some(spacing),
+        )))))
     }
 
     /// Number of vertices (0 for a plane).
@@ -562,8 +565,14 @@ impl Ground {
                     return r;
                 }
                 let gap = |s: f64| world_x(s) - xw;
-                roots::refine_pure(gap, (l, 0.0), (r, 0.0), |d| d >= 0.0, Tolerance::bisection(80))
-                    .mid()
+                roots::refine_pure(
+                    gap,
+                    (l, 0.0),
+                    (r, 0.0),
+                    |d| d >= 0.0,
+                    Tolerance::bisection(80),
+                )
+                .mid()
             }
         }
     }

@@ -15,9 +15,9 @@
 use crate::common::terrain::Ground;
 use crate::scene::Scene;
 use crate::{Error, Trajectory};
+use glam::DVec2;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use glam::DVec2;
 use std::path::Path;
 
 /// px, the whole picture.

@@ -307,7 +307,11 @@ pub fn critical_torque(scene: &Scene) -> Result<f64, SimError> {
         let s = scene
             .revise(file, "critical_torque")
             .map_err(|e| SimError::NotApplicable(e.to_string()))?;
-        Ok(if stride(&s)?.flywheel_stop_s.is_some() { 1.0 } else { -1.0 })
+        Ok(if stride(&s)?.flywheel_stop_s.is_some() {
+            1.0
+        } else {
+            -1.0
+        })
     };
     let (mut lo, hi) = (2.0 * analytic::tipping_torque(&scene.params()), 1.0e4);
     let low_end = loop {
@@ -325,7 +329,13 @@ pub fn critical_torque(scene: &Scene) -> Result<f64, SimError> {
         x_tol: 1e-9,
         ..roots::Tolerance::bisection(200)
     };
-    let bracket = roots::refine(stops_first, (lo.ln(), -1.0), (hi.ln(), 1.0), |v| v > 0.0, tol)?;
+    let bracket = roots::refine(
+        stops_first,
+        (lo.ln(), -1.0),
+        (hi.ln(), 1.0),
+        |v| v > 0.0,
+        tol,
+    )?;
     Ok(bracket.mid().exp())
 }
 

@@ -80,7 +80,11 @@ impl Scene {
 
     /// This scene with `overrides` applied and validated again, the terrain shared when the
     /// overrides leave it as it is. `origin` names the result in errors.
-    pub fn with_overrides(&self, overrides: &[Override], origin: &str) -> Result<Scene, SceneError> {
+    pub fn with_overrides(
+        &self,
+        overrides: &[Override],
+        origin: &str,
+    ) -> Result<Scene, SceneError> {
         Scene::build(
             self.file.clone(),
             overrides,

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 /// A whole scene file: the hopper, where it stands, what it does, and how to simulate it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename = "Scene")]
 pub struct SceneFile {
     /// A label for outputs.
     #[serde(default = "default_name")]

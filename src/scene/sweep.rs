@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 /// A parameter study over one base scene (DESIGN.md §3): what serde reads.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename = "Sweep")]
 pub struct SweepFile {
     /// A label for outputs.
     #[serde(default)]

@@ -6,7 +6,11 @@ use std::path::Path;
 
 /// The checked profile of `terrain`, reading a heightfield file relative to `dir`. The rules
 /// themselves live in [`Profile`]; this names the field that breaks them.
-pub(super) fn load_profile(terrain: &Terrain, dir: &Path, origin: &str) -> Result<Profile, SceneError> {
+pub(super) fn load_profile(
+    terrain: &Terrain,
+    dir: &Path,
+    origin: &str,
+) -> Result<Profile, SceneError> {
     let invalid = |field: &str, value: String, allowed: String| SceneError::Invalid {
         origin: origin.to_string(),
         fields: vec![field.to_string()],
