@@ -58,9 +58,14 @@ fn eq_30_round_trips_through_the_stride_model() {
         let hop = run(&at, Model::Reduced)
             .expect("the stride model runs")
             .summary;
-        // README: the round trip misses by 0.002 %; the bound keeps a factor 5.
+        // Measured: 0.002 % from static equilibrium (README), 0.043 % with the paper's 1 N
+        // preload, whose released spring adds to the push; the bounds keep a factor 2–5.
+        let preload = sets
+            .iter()
+            .any(|s| s.starts_with("simulation.initial_penetration"));
+        let bound = if preload { 1e-3 } else { 1e-4 };
         assert!(
-            (hop.range_flat_m - 50.0).abs() < 1e-4 * 50.0,
+            (hop.range_flat_m - 50.0).abs() < bound * 50.0,
             "{sets:?}: {} m at {} rpm",
             hop.range_flat_m,
             p.flywheel_rpm
