@@ -344,3 +344,22 @@ fn flywheel_stop_at_the_liftoff_instant_is_a_liftoff() {
         assert!((st.liftoff_s - dt).abs() < 1e-8, "{} vs {dt}", st.liftoff_s);
     }
 }
+
+#[test]
+fn summarize_gives_the_summary_of_simulate_without_sampling() {
+    // The sweep's summary-only path and the full run integrate the same stride; sampling the
+    // dense output must not move a digit. Above and below τ*, on a slope, every stop.
+    for sets in [
+        &["maneuver.brake=Constant(torque: 20.0)"][..],
+        &[
+            "maneuver.brake=Constant(torque: 0.3)",
+            "environment.slope_deg=30",
+        ][..],
+        &["maneuver.brake=Impulsive", "simulation.stop=Rest"][..],
+        &["simulation.stop=Liftoff"][..],
+    ] {
+        let s = base(sets);
+        let full = reduced::simulate(&s).expect("simulate").summary;
+        assert_eq!(reduced::summarize(&s).expect("summarize"), full, "{sets:?}");
+    }
+}

@@ -339,6 +339,71 @@ pub fn critical_torque(scene: &Scene) -> Result<f64, SimError> {
     Ok(bracket.mid().exp())
 }
 
+/// The reduced model's summary of a stride `st`, with the notes the run has gathered so far.
+fn summary_of(scene: &Scene, setup: &Setup, st: &Stride, mut notes: Vec<String>) -> Summary {
+    let p = setup.p;
+    if !matches!(scene.environment.terrain, Terrain::Plane) {
+        notes.push(
+            "the reduced model sees only the plane tilted by environment.slope_deg, not the \
+             terrain's shape"
+                .into(),
+        );
+    }
+    if st.flywheel_stop_s.is_none() && p.brake_torque.is_some() {
+        notes.push(format!(
+            "the flywheel still turns at liftoff ({:.1} rpm relative to the body): the brake \
+             torque is below τ*",
+            radps_to_rpm(st.state[S])
+        ));
+    }
+
+    let (v2, w) = (
+        st.velocity.0 * st.velocity.0 + st.velocity.1 * st.velocity.1,
+        st.state[W],
+    );
+    let efficiency = (p.mass * v2 + p.inertia * w * w)
+        / (p.flywheel_inertia * p.flywheel_speed * p.flywheel_speed);
+    Summary {
+        efficiency,
+        stride_duration_s: st.liftoff_s,
+        body_rate_radps: -w,
+        flywheel_stopped_before_liftoff: p.brake_torque.is_none() || st.flywheel_stop_s.is_some(),
+        notes,
+        ..Summary::from_launch(Model::Reduced, analytic::tipping_torque(&p), &st.launch)
+    }
+}
+
+/// The summary that [`simulate`] reports, without sampling a trajectory or building events:
+/// what a sweep needs of each case.
+pub fn summarize(scene: &Scene) -> Result<Summary, SimError> {
+    let setup = Setup::new(scene)?;
+    let st = match scene.simulation.integrator {
+        Integrator::Rosenbrock => run::<Rodas5P<5>, _>(&setup, false, |_, _, _| {})?,
+        Integrator::DormandPrince => run::<DormandPrince<5>, _>(&setup, false, |_, _, _| {})?,
+    };
+    let mut notes = Vec::new();
+    if let Stop::Rest | Stop::Time(_) = scene.simulation.stop {
+        notes.push(NO_LANDING.to_string());
+    }
+    if scene.simulation.stop != Stop::Liftoff && into_slope(&setup, &st) {
+        notes.push(INTO_SLOPE.to_string());
+    }
+    Ok(summary_of(scene, &setup, &st, notes))
+}
+
+/// The note of a run asked to stop after a landing.
+const NO_LANDING: &str = "the reduced model has no landing: stop Rest / Time run as \
+    FirstTouchdown (the centre of mass back on the launch plane)";
+/// The note of a hop whose velocity points below the launch plane.
+const INTO_SLOPE: &str =
+    "the hop leaves into the slope (the velocity points below the launch plane): no flight";
+
+/// Whether the launch velocity points into the slope (no flight).
+fn into_slope(setup: &Setup, st: &Stride) -> bool {
+    let (sb, cb) = setup.p.slope.sin_cos();
+    -sb * st.velocity.0 + cb * st.velocity.1 <= 0.0
+}
+
 /// The extra trajectory columns of the reduced model, after the contract's base columns.
 pub const EXTRA_COLUMNS: [&str; 3] = ["y_c_m", "theta_deg", "normal_force_N"];
 
@@ -429,44 +494,12 @@ pub fn simulate(scene: &Scene) -> Result<RunOutput, SimError> {
         Stop::Liftoff => {}
         stop => {
             if matches!(stop, Stop::Rest | Stop::Time(_)) {
-                notes.push(
-                    "the reduced model has no landing: stop Rest / Time run as FirstTouchdown \
-                     (the centre of mass back on the launch plane)"
-                        .into(),
-                );
+                notes.push(NO_LANDING.into());
             }
             flight(&setup, &st, interval, &mut traj, &mut events, &mut notes);
         }
     }
-    if !matches!(scene.environment.terrain, Terrain::Plane) {
-        notes.push(
-            "the reduced model sees only the plane tilted by environment.slope_deg, not the \
-             terrain's shape"
-                .into(),
-        );
-    }
-    if st.flywheel_stop_s.is_none() && p.brake_torque.is_some() {
-        notes.push(format!(
-            "the flywheel still turns at liftoff ({:.1} rpm relative to the body): the brake \
-             torque is below τ*",
-            radps_to_rpm(st.state[S])
-        ));
-    }
-
-    let (v2, w) = (
-        st.velocity.0 * st.velocity.0 + st.velocity.1 * st.velocity.1,
-        st.state[W],
-    );
-    let efficiency = (p.mass * v2 + p.inertia * w * w)
-        / (p.flywheel_inertia * p.flywheel_speed * p.flywheel_speed);
-    let summary = Summary {
-        efficiency,
-        stride_duration_s: st.liftoff_s,
-        body_rate_radps: -w,
-        flywheel_stopped_before_liftoff: p.brake_torque.is_none() || st.flywheel_stop_s.is_some(),
-        notes,
-        ..Summary::from_launch(Model::Reduced, analytic::tipping_torque(&p), &st.launch)
-    };
+    let summary = summary_of(scene, &setup, &st, notes);
     Ok(RunOutput {
         summary,
         trajectory: traj,
@@ -489,12 +522,8 @@ fn flight(
     let v0 = [st.velocity.0, st.velocity.1];
     let (sb, cb) = p.slope.sin_cos();
     let v_n = -sb * v0[0] + cb * v0[1];
-    if v_n <= 0.0 {
-        notes.push(
-            "the hop leaves into the slope (the velocity points below the launch plane): no \
-             flight"
-                .into(),
-        );
+    if into_slope(setup, st) {
+        notes.push(INTO_SLOPE.into());
         return;
     }
     let duration = 2.0 * v_n / (p.gravity * cb);

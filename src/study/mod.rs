@@ -11,7 +11,7 @@ pub use sweep::{
 };
 
 use crate::scene::Scene;
-use crate::{Error, Model, RunOutput, analytic, engine, reduced};
+use crate::{Error, Model, RunOutput, Summary, analytic, engine, reduced};
 
 /// Runs one model on a validated scene.
 pub fn run(scene: &Scene, model: Model) -> Result<RunOutput, Error> {
@@ -23,5 +23,14 @@ pub fn run(scene: &Scene, model: Model) -> Result<RunOutput, Error> {
         },
         Model::Reduced => reduced::simulate(scene)?,
         Model::Engine => engine::simulate(scene)?,
+    })
+}
+
+/// The summary [`run`] would give, without the trajectory and events where a model can skip
+/// them (the reduced model samples nothing): what sweeps and plans need.
+pub fn summary(scene: &Scene, model: Model) -> Result<Summary, Error> {
+    Ok(match model {
+        Model::Reduced => reduced::summarize(scene)?,
+        Model::Analytic | Model::Engine => run(scene, model)?.summary,
     })
 }

@@ -68,7 +68,7 @@ pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
             let mut evaluations = 0;
             let mut eval = |rpm: f64| -> Result<(f64, Summary), Error> {
                 evaluations += 1;
-                let summary = super::run(&at(rpm)?, model)?.summary;
+                let summary = super::summary(&at(rpm)?, model)?;
                 let miss = summary.range_flat_m - distance;
                 if !miss.is_finite() {
                     return Err(SimError::NotApplicable(format!(

@@ -244,7 +244,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepResults, Err
 
 fn run_case(scene: &Scene, model: Model, task: SweepTask) -> Result<CaseOutput, Error> {
     Ok(match task {
-        SweepTask::Run => CaseOutput::Run(super::run(scene, model)?.summary),
+        SweepTask::Run => CaseOutput::Run(super::summary(scene, model)?),
         SweepTask::Plan { distance } => CaseOutput::Plan(plan(scene, distance, model)?),
     })
 }
