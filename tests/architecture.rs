@@ -54,7 +54,7 @@ fn top_module(path: &str) -> &str {
 
 /// `a::b::c` paths after `prefix` (`crate::`, `super::`) on code lines, with `{…}` groups
 /// expanded one level: `crate::{x, y::z}` gives `x` and `y::z`.
-fn paths_after<'a>(text: &'a str, prefix: &str) -> Vec<(usize, String)> {
+fn paths_after(text: &str, prefix: &str) -> Vec<(usize, String)> {
     let mut out = Vec::new();
     for (n, line) in code_lines(text) {
         let mut rest = line;

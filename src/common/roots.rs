@@ -141,15 +141,18 @@ pub fn refine_pure(
     }
 }
 
+/// Two points (x, f(x)) on either side of a crossing: before it, past it.
+pub type Ends = ((f64, f64), (f64, f64));
+
 /// Steps `x` by `next` from `start` until `past(f(x))`, at most `max_steps` times: the bracket
-/// for [`refine`], as ((before, f), (after, f)), or None when no step got past.
+/// for [`refine`], or None when no step got past.
 pub fn expand<E>(
     mut f: impl FnMut(f64) -> Result<f64, E>,
     start: (f64, f64),
     mut next: impl FnMut(f64) -> f64,
     past: impl Fn(f64) -> bool,
     max_steps: usize,
-) -> Result<Option<((f64, f64), (f64, f64))>, E> {
+) -> Result<Option<Ends>, E> {
     let mut before = start;
     for _ in 0..max_steps {
         let x = next(before.0);
