@@ -17,7 +17,10 @@
 //! terrain_query`, the 300 m asset): about 50 ns per query within 5 cm of the ground, about
 //! 1 µs at 1–100 m, 0.3 µs for [`Ground::clearance_lower_bound`]; a plane takes a few ns.
 
-use super::roots::{self, Tolerance};
+mod aabb;
+
+use crate::common::roots::{self, Tolerance};
+use aabb::Aabb;
 use glam::DVec2;
 use std::sync::Arc;
 
@@ -68,27 +71,6 @@ struct Graph {
     /// Bounding boxes: `levels[0][k]` covers segments `k·LEAF .. (k+1)·LEAF`, each higher level
     /// pairs the boxes below it; the last level is the single root.
     levels: Vec<Vec<Aabb>>,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Aabb {
-    lo: DVec2,
-    hi: DVec2,
-}
-
-impl Aabb {
-    fn union(self, o: Aabb) -> Aabb {
-        Aabb {
-            lo: self.lo.min(o.lo),
-            hi: self.hi.max(o.hi),
-        }
-    }
-
-    /// Squared distance from `q` to the box (0 inside).
-    fn distance_sq(&self, q: DVec2) -> f64 {
-        let d = (self.lo - q).max(q - self.hi).max(DVec2::ZERO);
-        d.length_squared()
-    }
 }
 
 /// Where on the profile a closest point lies.
