@@ -5,7 +5,7 @@
 //! `cargo run --release --example bench_montecarlo`
 
 use hopsim::analytic;
-use hopsim::study::montecarlo::{self as mc, Draw, McOptions, Study, sample_rng};
+use hopsim::montecarlo::{self as mc, Draw, McOptions, Study, sample_rng};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -24,13 +24,15 @@ fn main() -> Result<(), mc::Error> {
 
     let start = Instant::now();
     let mut sum = 0.0;
-    let mut scene = study.base.clone();
+    // The model's own work: Eqs 29 and 20 on the scene's parameters at the drawn speed.
+    let mut p = study.base.params();
     for i in 0..samples {
         let (_, mut rng) = sample_rng(study.file.seed, i);
         if let Draw::Number(rpm) = study.file.vary[0].dist.draw(&mut rng) {
-            scene.maneuver.flywheel_rpm = rpm;
+            p.flywheel_speed = hopsim::scene::rpm_to_radps(rpm);
         }
-        sum += analytic::summarize(&scene).range_flat_m;
+        let (speed, angle) = analytic::impulsive_hop(&p);
+        sum += analytic::ballistic_range(speed, angle, p.gravity);
     }
     let bare = start.elapsed().as_secs_f64();
     // The scene side of the machinery alone: one numeric override applied and validated.
@@ -38,7 +40,7 @@ fn main() -> Result<(), mc::Error> {
     for i in 0..samples {
         let rpm = 1500.0 + i as f64 * 1e-3;
         let o = hopsim::scene::Override::number("maneuver.flywheel_rpm", rpm);
-        study.base.clone().prepare(&[o], "bench")?;
+        study.base.with_overrides(&[o], "bench")?;
     }
     let overrides = start.elapsed().as_secs_f64();
     let mean = out

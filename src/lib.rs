@@ -7,14 +7,15 @@
 #![warn(missing_docs)]
 
 pub mod analytic;
+pub mod common;
 pub mod engine;
 mod error;
+pub mod montecarlo;
 pub mod output;
 pub mod reduced;
 pub mod scene;
 pub mod study;
 mod summary;
-pub mod terrain_gen;
 
 pub use error::{Error, SimError};
 pub use summary::{
@@ -25,8 +26,8 @@ pub use summary::{
 /// What a Rust user needs to build and run a scene.
 pub mod prelude {
     pub use crate::scene::{
-        Brake, Contact, Environment, Formulation, Hopper, Maneuver, Override, Scene, Simulation,
-        Stop, Terrain,
+        Brake, Contact, Environment, Formulation, Hopper, Maneuver, Override, Scene, SceneFile,
+        Simulation, Stop, Terrain,
     };
     pub use crate::study::run;
     pub use crate::{Error, Model, RunOutput, SimError, Summary};

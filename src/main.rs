@@ -2,10 +2,10 @@
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
+use hopsim::montecarlo as mc;
 use hopsim::output;
 use hopsim::scene::{Override, Scene, Sweep};
 use hopsim::study;
-use hopsim::study::montecarlo as mc;
 use hopsim::{Model, RunOutput};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write;
@@ -44,7 +44,11 @@ enum Command {
         #[command(flatten)]
         scene: SceneArgs,
         /// m, hop distance back to launch height (scene files).
-        #[arg(long, required_unless_present = "target_from")]
+        #[arg(
+            long,
+            required_unless_present = "target_from",
+            allow_negative_numbers = true
+        )]
         distance: Option<f64>,
         #[command(flatten)]
         aim: AimArgs,
@@ -383,15 +387,7 @@ fn execute(command: Command) -> Result<()> {
             if json {
                 print(&output::json::plan_json(&plan)?)
             } else {
-                let mut text = format!(
-                    "flywheel speed for a {distance} m hop ({model}): {} rpm\n",
-                    output::text::fmt_value(plan.flywheel_rpm)
-                );
-                for n in &plan.notes {
-                    text.push_str(&format!("note: {n}\n"));
-                }
-                text.push_str(&output::text::summary_text(&plan.summary));
-                print(&text)
+                print(&output::report::plan_text(&plan, distance, model))
             }
         }
         Command::Sweep { sweep, out, jobs } => {
@@ -402,6 +398,13 @@ fn execute(command: Command) -> Result<()> {
                 progress: true,
             };
             let results = study::run_sweep(&sweep, &options)?;
+            let failed = results.failures();
+            if failed > 0 {
+                eprintln!(
+                    "{failed} of {} runs failed; their rows hold the error",
+                    results.cases.len() * results.models.len()
+                );
+            }
             let dir = out.unwrap_or_else(|| default_out(&file));
             let written = output::write_sweep(&dir, &sweep, &results)?;
             let mut text = String::new();
@@ -414,14 +417,13 @@ fn execute(command: Command) -> Result<()> {
             let scene = scene.load()?;
             let comparison = study::compare(&scene)?;
             if let Some(dir) = &out {
-                let engine = comparison.columns.last().map(|c| &c.run);
-                output::write_comparison(dir, &scene, &comparison.to_json(), engine)
+                output::report::write_comparison(dir, &scene, &comparison)
                     .with_context(|| format!("writing to {}", dir.display()))?;
             }
             if json {
-                print(&comparison.to_json())
+                print(&output::report::comparison_json(&comparison))
             } else {
-                print(&comparison.to_table())
+                print(&output::report::comparison_table(&comparison))
             }
         }
         Command::Montecarlo {

@@ -1,6 +1,7 @@
 //! The integration tests, one binary (ripgrep's layout): each module a subject.
 
 mod analytic;
+mod architecture;
 mod cli;
 mod determinism;
 mod engine_hop;
@@ -21,3 +22,4 @@ mod terrain_gen;
 mod terrain_query;
 mod terrain_scenes;
 mod terrain_svg;
+mod util;

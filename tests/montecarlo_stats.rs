@@ -1,7 +1,7 @@
 //! Monte Carlo statistics against closed forms and published values, and the analytic study
 //! whose mean is known exactly.
 
-use hopsim::study::montecarlo::{
+use hopsim::montecarlo::{
     self as mc, McOptions, Study, key_stats, median_rank, sample_rng, wilson95,
 };
 use rand::RngExt;

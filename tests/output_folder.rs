@@ -1,7 +1,8 @@
 //! An --out folder is one whole run: written together or not at all, an earlier run's files
 //! replaced whole, a foreign folder refused, no staging folder left behind.
 
-use hopsim::output::{MARKER, write_comparison, write_folder, write_run};
+use hopsim::output::report::write_comparison;
+use hopsim::output::{MARKER, write_folder, write_run};
 use hopsim::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -39,8 +40,7 @@ fn compare_out_creates_a_missing_folder_and_its_parents() {
     let dir = tmp.path().join("new/deeper");
     let scene = scene();
     let comparison = hopsim::study::compare(&scene).expect("compares");
-    let engine = comparison.columns.last().map(|c| &c.run);
-    write_comparison(&dir, &scene, &comparison.to_json(), engine).expect("writes");
+    write_comparison(&dir, &scene, &comparison).expect("writes");
     let got = names(&dir);
     for f in ["comparison.json", "summary.json", "trajectory.csv", MARKER] {
         assert!(got.iter().any(|n| n == f), "{f} missing in {got:?}");

@@ -1,7 +1,7 @@
 //! Generated terrain against its definitions, measured on long realizations.
 
+use hopsim::common::terrain::generated::generate;
 use hopsim::scene::{Boulders, Override, Roughness, Scene, SceneError, Terrain};
-use hopsim::terrain_gen::generate;
 use std::path::Path;
 use std::process::Command;
 
@@ -12,11 +12,16 @@ fn load(sets: &[&str]) -> Result<Scene, SceneError> {
     Scene::load(Path::new(SCENE), &sets)
 }
 
-fn heights(scene: &Scene) -> &[f64] {
-    match &scene.environment.terrain {
-        Terrain::Generated { heights, .. } => heights,
-        other => panic!("not generated: {other:?}"),
-    }
+fn heights(scene: &Scene) -> Vec<f64> {
+    assert!(matches!(
+        scene.environment.terrain,
+        Terrain::Generated { .. }
+    ));
+    scene
+        .profile()
+        .heightfield_samples()
+        .expect("a generated profile")
+        .1
 }
 
 fn mean(h: &[f64]) -> f64 {
@@ -182,7 +187,7 @@ fn structure_function_slope_gives_the_hurst_exponent() {
 fn von_karman_scale_matches_the_series_e_folding() {
     // The generator's quadrature of K_ν against the power series, for the scale a = ξ / z_H.
     for hurst in [0.05, 0.2, 0.5, 0.8, 0.95] {
-        let got = hopsim::terrain_gen::von_karman_scale(1.0, hurst);
+        let got = hopsim::common::terrain::generated::von_karman_scale(1.0, hurst);
         let want = 1.0 / series_e_folding(hurst);
         assert!(
             (got / want - 1.0).abs() < 1e-6,
@@ -298,7 +303,7 @@ fn same_seed_gives_the_same_bytes_another_seed_another_profile() {
     let c = load(&["environment.terrain.seed=2"]).unwrap();
     let differ = heights(&a)
         .iter()
-        .zip(heights(&c))
+        .zip(heights(&c).iter())
         .filter(|(x, y)| x != y)
         .count();
     assert!(differ > 4900, "{differ} of 5001 samples differ");
@@ -375,7 +380,7 @@ fn landing_on_a_generated_field_comes_to_rest_and_out_writes_the_profile() {
         })
         .collect();
     assert_eq!(rows.len(), heights(&scene).len());
-    for (i, ((x, y), h)) in rows.iter().zip(heights(&scene)).enumerate() {
+    for (i, ((x, y), h)) in rows.iter().zip(heights(&scene).iter()).enumerate() {
         assert_eq!((*x, y.to_bits()), (i as f64 * 0.02, h.to_bits()));
     }
     let _ = std::fs::remove_dir_all(&dir);

@@ -3,7 +3,7 @@
 //! are massless tip points in the body frame: the contact law is the engine's, so rapier holds
 //! no collider.
 
-use crate::scene::{Scene, SpikeLayout};
+use crate::scene::Scene;
 use rapier2d_f64::math::Vector;
 use rapier2d_f64::prelude::*;
 
@@ -60,17 +60,7 @@ pub struct HopperBody {
 /// Spike directions in the body frame (angles counterclockwise from the down axis, rad), the
 /// stance pair first: +α (the forward spike when the body stands upright) then −α.
 pub fn spike_angles(scene: &Scene) -> Vec<f64> {
-    let a = scene.hopper.spike_angle_deg;
-    let mut deg = vec![a, -a];
-    match &scene.hopper.spikes {
-        SpikeLayout::Rhombus => deg.extend([180.0 - a, 180.0 + a]),
-        SpikeLayout::Custom(list) => deg.extend(
-            list.iter()
-                .copied()
-                .filter(|x| (x - a).abs() > 1e-9 && (x + a).abs() > 1e-9),
-        ),
-    }
-    deg.into_iter().map(f64::to_radians).collect()
+    scene.spike_directions()
 }
 
 /// A body-frame vector of length `l` at angle `a` counterclockwise from the down axis.

@@ -59,7 +59,6 @@ mod run;
 mod spin_up;
 mod stance;
 mod stepper;
-pub mod terrain;
 mod tracker;
 
 pub use brake::BrakePhase;
@@ -71,6 +70,7 @@ pub use run::Engine;
 pub use stepper::StepKind;
 pub use terrain::{Ground, SurfaceQuery};
 
+use crate::common::terrain;
 use crate::scene::Scene;
 use crate::{RunOutput, SimError};
 

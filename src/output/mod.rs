@@ -8,6 +8,7 @@ pub mod csv;
 mod folder;
 pub mod json;
 pub mod plot;
+pub mod report;
 mod svg_geometry;
 pub mod text;
 pub mod trajectory_svg;
@@ -88,18 +89,18 @@ pub fn run_files(
             "trajectory.csv".to_string(),
             csv::trajectory_csv(&run.trajectory)?,
         ));
-        let ground = crate::engine::Ground::from_scene(scene)?;
+        let ground = scene.ground();
         let (origin, _) = ground.surface_at(scene.environment.start_x);
         let svg = trajectory_svg::trajectory_svg(scene, &run.trajectory, &ground, origin)?;
         files.push(("trajectory.svg".to_string(), svg.into_bytes()));
     }
-    if let crate::scene::Terrain::Generated {
-        spacing, heights, ..
-    } = &scene.environment.terrain
-    {
+    if let (crate::scene::Terrain::Generated { .. }, Some((spacing, heights))) = (
+        &scene.environment.terrain,
+        scene.profile().heightfield_samples(),
+    ) {
         files.push((
             "terrain.csv".to_string(),
-            csv::profile_csv(*spacing, heights)?,
+            csv::profile_csv(spacing, &heights)?,
         ));
     }
     Ok(files)
@@ -113,22 +114,4 @@ pub fn write_run(
     run: &crate::RunOutput,
 ) -> Result<Vec<PathBuf>, Error> {
     write_folder(dir, &run_files(scene, run)?)
-}
-
-/// Writes a comparison as the whole content of `dir`: `comparison.json` and, when the engine
-/// ran, its run's files ([`run_files`]).
-pub fn write_comparison(
-    dir: &Path,
-    scene: &crate::scene::Scene,
-    comparison_json: &str,
-    engine: Option<&crate::RunOutput>,
-) -> Result<Vec<PathBuf>, Error> {
-    let mut files = vec![(
-        "comparison.json".to_string(),
-        comparison_json.as_bytes().to_vec(),
-    )];
-    if let Some(run) = engine {
-        files.extend(run_files(scene, run)?);
-    }
-    write_folder(dir, &files)
 }

@@ -1,7 +1,7 @@
 //! Plane geometry for the trajectory picture: windows with equal axis scales, clipping of
 //! paths and polygons to a window, and thinning of dense paths.
 
-use rapier2d_f64::math::Vector as DVec2;
+use glam::DVec2;
 
 /// A window in the trajectory frame (m).
 #[derive(Clone, Copy)]

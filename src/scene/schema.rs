@@ -1,15 +1,18 @@
 //! The scene contract of DESIGN.md §3: every field a scene file may hold, with its default.
 //!
 //! Units: SI, except angles in degrees (`*_deg`) and the flywheel speed in rpm, as people
-//! think in them. Conversions to radians happen in the accessors, never in the models.
+//! think in them. They become SI in `Scene::params` only, never in the models.
+//!
+//! These types are what serde reads and what `--set` edits; nothing here is checked. The
+//! models take a [`super::Scene`], which only [`SceneFile::prepare`] and its kin make.
 
+pub use crate::common::terrain::generated::{Boulders, Roughness};
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
 
-/// A whole scene: the hopper, where it stands, what it does, and how to simulate it.
+/// A whole scene file: the hopper, where it stands, what it does, and how to simulate it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Scene {
+#[serde(deny_unknown_fields, rename = "Scene")]
+pub struct SceneFile {
     /// A label for outputs.
     #[serde(default = "default_name")]
     pub name: String,
@@ -22,9 +25,6 @@ pub struct Scene {
     /// Formulation, initial state, steps, stop condition.
     #[serde(default)]
     pub simulation: Simulation,
-    /// Folder of the scene file; relative asset paths resolve against it. Not part of the file.
-    #[serde(skip)]
-    pub source_dir: Option<PathBuf>,
 }
 
 fn default_name() -> String {
@@ -95,17 +95,14 @@ pub enum Terrain {
         file: String,
         /// m between samples.
         spacing: f64,
-        /// The heights, read when the scene is loaded. Not part of the file.
-        #[serde(skip)]
-        heights: Vec<f64>,
     },
     /// One seeded realization of a rough surface with boulders (issue 7), sampled every
     /// `spacing` m from x = 0 to the multiple of `spacing` nearest `length`; generated when the
-    /// scene is loaded (`crate::terrain_gen`), then a heightfield like `Heightfield`'s.
+    /// scene is loaded (`common::terrain::generated`), then a heightfield like `Heightfield`'s.
     Generated {
         /// m, the profile's length from x = 0 (flat beyond its ends, like a heightfield).
         length: f64,
-        /// m between samples, > 0; at most `terrain_gen::MAX_INTERVALS` intervals.
+        /// m between samples, > 0; at most `generated::MAX_INTERVALS` intervals.
         spacing: f64,
         /// Seed of the realization: the same seed gives the same profile, bit for bit.
         seed: u64,
@@ -115,51 +112,7 @@ pub enum Terrain {
         /// The boulder field; None: no boulders.
         #[serde(default)]
         boulders: Option<Boulders>,
-        /// The realized heights (m), generated when the scene is loaded. Not part of the file.
-        #[serde(skip)]
-        heights: Vec<f64>,
     },
-}
-
-/// A self-affine (von Kármán) rough surface: Gaussian heights with power spectrum
-/// P(q) ∝ (1 + q² a²)^−(H + ½), whose structure function grows as r^2H below the correlation
-/// length and saturates above it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Roughness {
-    /// m, RMS height (the process's standard deviation), > 0.
-    pub rms: f64,
-    /// m, correlation length: the lag at which the autocorrelation falls to 1/e; > spacing.
-    pub correlation: f64,
-    /// Hurst exponent H in (0, 1]: the structure function ∝ r^2H at lags ≪ the correlation
-    /// length (0.5: exponential autocorrelation; 1: smoothest).
-    #[serde(default = "default_hurst")]
-    pub hurst: f64,
-}
-
-fn default_hurst() -> f64 {
-    0.8
-}
-
-/// Boulders whose diameters follow the truncated cumulative power law N(>D) ∝ D^−b on
-/// [d_min, d_max] (b ≈ 2.5–3.5 on Itokawa, Ryugu and Bennu), at uniform positions, each a
-/// half-disk of radius D/2 centred on the rough surface (height D/2 above it).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Boulders {
-    /// 1/m, mean number of boulders per metre of profile (all have d_min ≤ D ≤ d_max), ≥ 0.
-    pub density: f64,
-    /// m, smallest diameter, > 0.
-    pub d_min: f64,
-    /// m, largest diameter, > d_min.
-    pub d_max: f64,
-    /// b, the cumulative power law's exponent, > 0.
-    #[serde(default = "default_boulder_exponent")]
-    pub exponent: f64,
-}
-
-fn default_boulder_exponent() -> f64 {
-    3.0
 }
 
 /// Normal spring-damper and Coulomb friction at a spike tip (paper Eq 21).

@@ -257,7 +257,7 @@ fn pretty<T: Serialize>(value: &T, file: &str) -> Result<String, Error> {
 
 /// The terminal table of the statistics and targets.
 pub fn table(stats: &Statistics) -> String {
-    use crate::output::text::fmt_value;
+    use crate::common::fmt_value;
     let mut t = format!(
         "{} samples, {} failed\n{:<32} {:>11} {:>25} {:>11} {:>11} {:>11} {:>11}\n",
         stats.samples, stats.failed, "key", "mean", "mean 95 % CI", "sd", "p05", "p50", "p95"

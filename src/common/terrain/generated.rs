@@ -14,12 +14,53 @@
 //! each is a half-disk of radius D/2 centred on the rough surface, taken as the upper envelope
 //! (max) of surface and boulders.
 
-use crate::scene::{Boulders, Roughness};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha20Rng;
 use rand_distr::{Distribution, Poisson, StandardNormal};
 use rustfft::FftPlannerScalar;
 use rustfft::num_complex::Complex;
+use serde::{Deserialize, Serialize};
+
+/// A self-affine (von Kármán) rough surface: Gaussian heights with power spectrum
+/// P(q) ∝ (1 + q² a²)^−(H + ½), whose structure function grows as r^2H below the correlation
+/// length and saturates above it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Roughness {
+    /// m, RMS height (the process's standard deviation), > 0.
+    pub rms: f64,
+    /// m, correlation length: the lag at which the autocorrelation falls to 1/e; > spacing.
+    pub correlation: f64,
+    /// Hurst exponent H in (0, 1]: the structure function ∝ r^2H at lags ≪ the correlation
+    /// length (0.5: exponential autocorrelation; 1: smoothest).
+    #[serde(default = "default_hurst")]
+    pub hurst: f64,
+}
+
+fn default_hurst() -> f64 {
+    0.8
+}
+
+/// Boulders whose diameters follow the truncated cumulative power law N(>D) ∝ D^−b on
+/// [d_min, d_max] (b ≈ 2.5–3.5 on Itokawa, Ryugu and Bennu), at uniform positions, each a
+/// half-disk of radius D/2 centred on the rough surface (height D/2 above it).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Boulders {
+    /// 1/m, mean number of boulders per metre of profile (all have d_min ≤ D ≤ d_max), ≥ 0.
+    pub density: f64,
+    /// m, smallest diameter, > 0.
+    pub d_min: f64,
+    /// m, largest diameter, > d_min.
+    pub d_max: f64,
+    /// b, the cumulative power law's exponent, > 0.
+    #[serde(default = "default_boulder_exponent")]
+    pub exponent: f64,
+}
+
+fn default_boulder_exponent() -> f64 {
+    3.0
+}
 
 /// Most intervals (samples − 1) a generated profile may have: 4 M keeps the FFT's buffer
 /// within 64 MB.

@@ -142,7 +142,7 @@ pub(crate) fn scene_with(
     overrides: &[Override],
     origin: &str,
 ) -> Result<Scene, SceneError> {
-    base.clone().prepare(overrides, origin)
+    base.with_overrides(overrides, origin)
 }
 
 impl Study {
@@ -170,7 +170,7 @@ impl Study {
             .collect::<Result<Vec<_>, _>>()?;
         all.extend_from_slice(overrides);
         let base = Scene::load(&dir.join(&file.base), &all)?;
-        let scene_json = serde_json::to_string(&base).map_err(|e| Error::Study {
+        let scene_json = serde_json::to_string(base.file()).map_err(|e| Error::Study {
             origin: origin.clone(),
             message: e.to_string(),
         })?;
