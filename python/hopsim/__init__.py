@@ -132,8 +132,9 @@ def _table_from_csv(data: bytes | str) -> Any:
         data = data.encode()
     pd = _pandas()
     if pd is not None:
-        return pd.read_csv(io.BytesIO(data), float_precision="round_trip", keep_default_na=False,
-                           na_values=[""])
+        # pandas 3 parses floats round-trip exact by default and deprecates the option.
+        exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+        return pd.read_csv(io.BytesIO(data), keep_default_na=False, na_values=[""], **exact)
     import csv
 
     rows = list(csv.reader(io.StringIO(data.decode())))

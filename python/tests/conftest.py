@@ -1,0 +1,35 @@
+"""Shared fixtures: the repository's root, its shipped scenes and the CLI built from it."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENES = sorted((ROOT / "scenes").glob("*.ron"))
+
+
+def _cli() -> Path:
+    """The release CLI of this checkout: $HOPSIM_BIN, else <target>/release/hopsim, built if
+    missing (the target folder honours CARGO_TARGET_DIR)."""
+    if "HOPSIM_BIN" in os.environ:
+        return Path(os.environ["HOPSIM_BIN"])
+    target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    binary = target / "release" / "hopsim"
+    if not binary.exists():
+        subprocess.run(["cargo", "build", "--release", "--bin", "hopsim"], cwd=ROOT, check=True)
+    return binary
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """Runs the CLI with the given arguments from the repository's root; returns the process."""
+    binary = _cli()
+
+    def call(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run([str(binary), *args], cwd=ROOT, capture_output=True, text=True)
+
+    return call
