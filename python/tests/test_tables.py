@@ -1,0 +1,131 @@
+"""Tables: a sweep's DataFrame is results.csv (columns and values), whatever the thread count;
+the trajectory's columns are the contract's; the numbers a scene gives follow the closed forms."""
+
+from __future__ import annotations
+
+import csv
+import math
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import hopsim
+from conftest import ROOT
+
+BASE_COLUMNS = ["t_s", "x_m", "y_m", "angle_deg", "vx_mps", "vy_mps", "rate_radps", "flywheel_rpm"]
+
+
+def _csv(path):
+    with open(path, newline="") as f:
+        return list(csv.reader(f))
+
+
+def _cell(text):
+    """A CSV cell as the DataFrame holds it: a number, NaN for empty, or the text."""
+    if text == "":
+        return math.nan
+    if text in ("true", "false"):
+        return text == "true"
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _same(a, b):
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    return a == b
+
+
+@pytest.mark.parametrize("name", ["fig4", "fig5_8"])
+def test_sweep_is_results_csv(cli, tmp_path, name):
+    path = ROOT / "scenes" / "paper" / f"{name}.ron"
+    proc = cli("sweep", str(path), "--out", str(tmp_path / "cli"))
+    assert proc.returncode == 0, proc.stderr
+    header, *rows = _csv(tmp_path / "cli" / "results.csv")
+    table = hopsim.sweep(path, jobs=2, out=tmp_path / "py")
+    assert list(table.columns) == header
+    assert len(table) == len(rows)
+    for j, column in enumerate(header):
+        values = table[column].tolist()
+        bad = [i for i, r in enumerate(rows) if not _same(values[i], _cell(r[j]))]
+        assert not bad, f"{column}: rows {bad[:5]} differ"
+    for f in sorted((tmp_path / "cli").iterdir()):
+        assert (tmp_path / "py" / f.name).read_bytes() == f.read_bytes(), f.name
+
+
+def test_sweep_same_bytes_whatever_the_jobs(tmp_path):
+    path = ROOT / "scenes" / "paper" / "fig4.ron"
+    hopsim.sweep(path, jobs=1, out=tmp_path / "one")
+    hopsim.sweep(path, jobs=2, out=tmp_path / "two")
+    assert (tmp_path / "one" / "results.csv").read_bytes() == (tmp_path / "two" / "results.csv").read_bytes()
+
+
+@pytest.mark.parametrize("model", ["reduced", "engine"])
+def test_trajectory_columns(model):
+    result = hopsim.run(hopsim.load_scene(ROOT / "scenes" / "hedgehog_phobos.ron"), model)
+    assert result.trajectory_columns[:8] == BASE_COLUMNS
+    assert list(result.trajectory.columns) == result.trajectory_columns
+    assert result.trajectory_array.shape == (len(result.trajectory), len(BASE_COLUMNS) + len(
+        result.trajectory_columns) - 8)
+    assert list(result.events.columns) == ["time_s", "kind", "detail"]
+    assert result.events["kind"].iloc[0] == "brake"
+    assert np.all(np.diff(result.trajectory["t_s"].to_numpy()) > 0)
+    if model == "engine":
+        assert "energy_total_J" in result.trajectory_columns
+
+
+def test_analytic_model_has_no_trajectory():
+    result = hopsim.run(hopsim.load_scene(ROOT / "scenes" / "hedgehog_phobos.ron"), "analytic")
+    assert len(result.trajectory) == 0
+    assert result.summary["model"] == "analytic"
+
+
+def test_impulsive_hop_follows_eq_29():
+    """The impulsive hop of the Table 1 rover against Eq 28/29 and Eq 20 written out here from
+    the scene's own fields: θ̇₀ = I_f ω_f / I_p, v = l θ̇₀ at the angle α + β."""
+    scene = hopsim.load_scene(ROOT / "scenes" / "hedgehog_phobos_impulsive.ron",
+                              {"maneuver.flywheel_rpm": 4000.0, "environment.slope_deg": 10.0})
+    d = scene.to_dict()
+    h, env = d["hopper"], d["environment"]
+    l = h["spike_length"]
+    i_p = h["inertia"] + h["mass"] * l * l
+    rate = h["flywheel_inertia"] * 4000.0 * math.pi / 30.0 / i_p
+    speed = l * rate
+    gamma = math.radians(h["spike_angle_deg"] + env["slope_deg"])
+    s = hopsim.run(scene, "analytic").summary
+    # Closed forms evaluated twice in f64: agreement to rounding (1e-12 relative).
+    assert s["hop_speed_mps"] == pytest.approx(speed, rel=1e-12)
+    assert s["hop_angle_deg"] == pytest.approx(math.degrees(gamma), rel=1e-12)
+    assert s["range_flat_m"] == pytest.approx(speed**2 * math.sin(2 * gamma) / env["gravity"], rel=1e-12)
+
+
+def test_plan_then_run_hops_the_distance():
+    """Eq 30 inverted by `plan`, then the analytic hop at that speed: back to the distance."""
+    scene = hopsim.load_scene(ROOT / "scenes" / "hedgehog_phobos_impulsive.ron")
+    plan = hopsim.plan(scene, 120.0)
+    hop = hopsim.run(scene.with_overrides({"maneuver.flywheel_rpm": plan.flywheel_rpm}), "analytic")
+    assert hop.summary["range_flat_m"] == pytest.approx(120.0, rel=1e-12)
+
+
+def test_ctrl_c_interrupts_a_sweep_cleanly(tmp_path):
+    """SIGINT while a sweep runs: KeyboardInterrupt, exit status non-zero, no output written."""
+    sweep = tmp_path / "long.ron"
+    base = (ROOT / "scenes" / "hedgehog_phobos.ron").as_posix()
+    sweep.write_text(f'Sweep(base: "{base}", models: [Engine], vary: [(path: "maneuver.flywheel_rpm", '
+                     "values: Linear(from: 2000.0, to: 6000.0, n: 80))])")
+    out = tmp_path / "out"
+    code = f"import hopsim; hopsim.sweep({str(sweep)!r}, jobs=1, out={str(out)!r})"
+    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
+    time.sleep(2.0)
+    assert proc.poll() is None, "the sweep ended before the signal: make it longer"
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode != 0
+    assert "KeyboardInterrupt" in stderr
+    assert not out.exists()
