@@ -38,7 +38,8 @@ fn to_py(e: Error) -> PyErr {
     match e {
         Error::Scene(e) => SceneError::new_err(e.to_string()),
         Error::Sim(e) => SimulationError::new_err(e.to_string()),
-        e @ Error::Output { .. } => PyOSError::new_err(e.to_string()),
+        // Output files (and any variant the library adds later).
+        other => PyOSError::new_err(other.to_string()),
     }
 }
 
