@@ -138,7 +138,10 @@ impl PyScene {
     }
 
     fn __repr__(&self) -> String {
-        format!("Scene(name={:?}, origin={:?})", self.scene.name, self.origin)
+        format!(
+            "Scene(name={:?}, origin={:?})",
+            self.scene.name, self.origin
+        )
     }
 }
 
@@ -209,8 +212,8 @@ fn run(py: Python<'_>, scene: &PyScene, model: &str) -> PyResult<RawRun> {
 fn plan(py: Python<'_>, scene: &PyScene, distance: f64, model: &str) -> PyResult<String> {
     let model = parse_model(model)?;
     let never = AtomicBool::new(false);
-    let plan = interruptible(py, &never, || study::plan(&scene.scene, distance, model))?
-        .map_err(to_py)?;
+    let plan =
+        interruptible(py, &never, || study::plan(&scene.scene, distance, model))?.map_err(to_py)?;
     output::json::plan_json(&plan).map_err(to_py)
 }
 
@@ -230,8 +233,8 @@ fn sweep(
         progress: false,
     };
     let never = AtomicBool::new(false);
-    let results = interruptible(py, &never, || study::run_sweep(&file, &options))?
-        .map_err(to_py)?;
+    let results =
+        interruptible(py, &never, || study::run_sweep(&file, &options))?.map_err(to_py)?;
     if let Some(dir) = &out {
         output::write_sweep(dir, &file, &results).map_err(to_py)?;
     }
@@ -282,7 +285,11 @@ mod montecarlo {
 
     /// Merges shard folders into `out` (`merge`): (samples.csv, statistics.json).
     #[pyfunction]
-    pub fn merge(py: Python<'_>, out: PathBuf, shard_dirs: Vec<PathBuf>) -> PyResult<(String, String)> {
+    pub fn merge(
+        py: Python<'_>,
+        out: PathBuf,
+        shard_dirs: Vec<PathBuf>,
+    ) -> PyResult<(String, String)> {
         let never = AtomicBool::new(false);
         interruptible(py, &never, || mc::merge(&out, &shard_dirs))?
             .map(raw)
