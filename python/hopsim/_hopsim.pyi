@@ -8,6 +8,19 @@ class SceneError(ValueError):
     """An invalid scene, sweep or study: the message names the file (with line and column for a
     parse error) or the field, its value and the allowed range, as the CLI does."""
 
+    fields: list[str] | None
+    """Full paths of the fields that break the rule (an out-of-range value, a bad override)."""
+    value: str | None
+    """The offending value, as the message shows it."""
+    allowed: str | None
+    """The allowed range, in words."""
+    file: str | None
+    """The file of a parse error."""
+    line: int | None
+    """1-based line of a parse error."""
+    col: int | None
+    """1-based column of a parse error."""
+
 class SimulationError(RuntimeError):
     """A simulation that could not go on, or a model that does not apply to the scene."""
 

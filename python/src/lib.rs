@@ -34,9 +34,46 @@ create_exception!(
      apply to the scene."
 );
 
+/// A `SceneError` with the CLI's message and, as attributes, what a notebook may act on:
+/// `fields`, `value`, `allowed` of a value out of range, `file`, `line`, `col` of a parse error
+/// (None where they do not apply).
+fn scene_exception(e: &hopsim::scene::SceneError) -> PyErr {
+    use hopsim::scene::SceneError as E;
+    let err = SceneError::new_err(e.to_string());
+    Python::attach(|py| {
+        let (mut fields, mut value, mut allowed) = (None, None, None);
+        let (mut file, mut line, mut col) = (None, None, None);
+        match e {
+            E::Invalid {
+                fields: f,
+                value: v,
+                allowed: a,
+                ..
+            } => (fields, value, allowed) = (Some(f.clone()), Some(v.clone()), Some(a.clone())),
+            E::Parse {
+                file: f,
+                line: l,
+                col: c,
+                ..
+            } => (file, line, col) = (Some(f.clone()), Some(*l), Some(*c)),
+            E::Override { path, .. } => fields = Some(vec![path.clone()]),
+            _ => {}
+        }
+        let exc = err.value(py);
+        // Setting attributes on a fresh exception object cannot fail short of memory.
+        let _ = exc.setattr("fields", fields);
+        let _ = exc.setattr("value", value);
+        let _ = exc.setattr("allowed", allowed);
+        let _ = exc.setattr("file", file);
+        let _ = exc.setattr("line", line);
+        let _ = exc.setattr("col", col);
+    });
+    err
+}
+
 fn to_py(e: Error) -> PyErr {
     match e {
-        Error::Scene(e) => SceneError::new_err(e.to_string()),
+        Error::Scene(e) => scene_exception(&e),
         Error::Sim(e) => SimulationError::new_err(e.to_string()),
         // Output files (and any variant the library adds later).
         other => PyOSError::new_err(other.to_string()),
@@ -44,7 +81,7 @@ fn to_py(e: Error) -> PyErr {
 }
 
 fn scene_err(e: hopsim::scene::SceneError) -> PyErr {
-    to_py(e.into())
+    scene_exception(&e)
 }
 
 /// How often the calling thread looks at Python's signals while a call runs.

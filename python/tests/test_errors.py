@@ -35,6 +35,8 @@ def test_out_of_range_field(cli, path, value, words):
     for w in words:
         assert w in message
     assert isinstance(err.value, ValueError)
+    assert err.value.fields == [path]
+    assert err.value.value in message and err.value.allowed in message
 
 
 def test_parse_error_names_line_and_column(tmp_path, cli):
@@ -45,6 +47,8 @@ def test_parse_error_names_line_and_column(tmp_path, cli):
     assert str(err.value) == _cli_error(cli, "check", str(bad))
     line = next(i for i, t in enumerate(bad.read_text().splitlines(), 1) if "oops" in t)
     assert str(err.value).startswith(f"{bad}:{line}:")
+    assert (err.value.file, err.value.line) == (str(bad), line)
+    assert str(err.value).startswith(f"{bad}:{line}:{err.value.col}: ")
 
 
 def test_ron_text_errors_are_located():
