@@ -129,3 +129,22 @@ def test_ctrl_c_interrupts_a_sweep_cleanly(tmp_path):
     assert proc.returncode != 0
     assert "KeyboardInterrupt" in stderr
     assert not out.exists()
+
+
+def test_numpy_tables_without_pandas(monkeypatch):
+    """Without pandas: the trajectory a 2-D array, the events a structured array, a sweep a dict
+    of column -> array, with the same values as the DataFrames."""
+    result = hopsim.run(hopsim.load_scene(ROOT / "scenes" / "hedgehog_phobos.ron"), "reduced")
+    frame, events = result.trajectory, result.events
+    table = hopsim.sweep(ROOT / "scenes" / "paper" / "fig4.ron")
+    monkeypatch.setattr(hopsim, "_pandas", lambda: None)
+    array = result.trajectory
+    assert isinstance(array, np.ndarray) and array.shape == frame.shape
+    np.testing.assert_array_equal(array, frame.to_numpy())
+    rec = result.events
+    assert rec.dtype.names == ("time_s", "kind", "detail")
+    assert rec["kind"].tolist() == events["kind"].tolist()
+    columns = hopsim.sweep(ROOT / "scenes" / "paper" / "fig4.ron")
+    assert list(columns) == list(table.columns)
+    np.testing.assert_array_equal(columns["flywheel_rpm"], table["flywheel_rpm"].to_numpy())
+    assert columns["model"].tolist() == table["model"].tolist()
