@@ -17,6 +17,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, RecvTimeoutError};
 use std::time::Duration;
 
 create_exception!(
@@ -95,24 +96,34 @@ fn interruptible<T: Send>(
     cancel: &AtomicBool,
     work: impl FnOnce() -> T + Send,
 ) -> PyResult<T> {
-    let caller = std::thread::current();
     std::thread::scope(|s| {
+        let (done, mut result) = mpsc::channel();
         let worker = s.spawn(move || {
-            let out = work();
-            caller.unpark();
-            out
+            // The receiver is gone only once the call has returned: nothing left to tell.
+            let _ = done.send(work());
         });
-        while !worker.is_finished() {
-            py.detach(|| std::thread::park_timeout(SIGNAL_POLL));
+        loop {
+            // The receiver is not Sync: it goes into the GIL-free closure and comes back.
+            let (back, received) = py.detach(move || {
+                let r = result.recv_timeout(SIGNAL_POLL);
+                (result, r)
+            });
+            result = back;
+            match received {
+                Ok(out) => return Ok(out),
+                Err(RecvTimeoutError::Disconnected) => {
+                    let _ = py.detach(|| worker.join());
+                    return Err(PanicException::new_err("the hopsim worker thread panicked"));
+                }
+                Err(RecvTimeoutError::Timeout) => {}
+            }
             if let Err(interrupt) = py.check_signals() {
                 cancel.store(true, Ordering::Relaxed);
                 // The result of a cancelled call is dropped: the exception is the answer.
-                drop(py.detach(|| worker.join()));
+                let _ = py.detach(|| worker.join());
                 return Err(interrupt);
             }
         }
-        py.detach(|| worker.join())
-            .map_err(|_| PanicException::new_err("the hopsim worker thread panicked"))
     })
 }
 
