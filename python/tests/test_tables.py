@@ -114,20 +114,27 @@ def test_plan_then_run_hops_the_distance():
 
 
 def test_ctrl_c_interrupts_a_sweep_cleanly(tmp_path):
-    """SIGINT while a sweep runs: KeyboardInterrupt, exit status non-zero, no output written."""
+    """SIGINT while a sweep runs: KeyboardInterrupt, exit status non-zero, no output written.
+
+    The library's sweep takes no cancel flag yet, so the exception comes when the sweep returns:
+    150 engine runs (5 s here, 35 ms each) keep it running well past the signal, sent 0.5 s after the
+    child says the sweep starts."""
     sweep = tmp_path / "long.ron"
     base = (ROOT / "scenes" / "hedgehog_phobos.ron").as_posix()
     sweep.write_text(f'Sweep(base: "{base}", models: [Engine], vary: [(path: "maneuver.flywheel_rpm", '
-                     "values: Linear(from: 2000.0, to: 6000.0, n: 80))])")
+                     "values: Linear(from: 2000.0, to: 6000.0, n: 150))])")
     out = tmp_path / "out"
-    code = f"import hopsim; hopsim.sweep({str(sweep)!r}, jobs=1, out={str(out)!r})"
-    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
-    time.sleep(2.0)
-    assert proc.poll() is None, "the sweep ended before the signal: make it longer"
+    code = (f"import hopsim, pandas; print('start', flush=True); "
+            f"hopsim.sweep({str(sweep)!r}, jobs=1, out={str(out)!r}); print('done', flush=True)")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline() == "start\n"
+    time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
-    _, stderr = proc.communicate(timeout=120)
+    stdout, stderr = proc.communicate(timeout=300)
     assert proc.returncode != 0
     assert "KeyboardInterrupt" in stderr
+    assert "done" not in stdout
     assert not out.exists()
 
 
