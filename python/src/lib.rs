@@ -38,13 +38,13 @@ create_exception!(
 /// A `SceneError` with the CLI's message and, as attributes, what a notebook may act on:
 /// `fields`, `value`, `allowed` of a value out of range, `file`, `line`, `col` of a parse error
 /// (None where they do not apply).
-fn scene_exception(e: &hopsim::scene::SceneError) -> PyErr {
+fn scene_err(e: hopsim::scene::SceneError) -> PyErr {
     use hopsim::scene::SceneError as E;
     let err = SceneError::new_err(e.to_string());
     Python::attach(|py| {
         let (mut fields, mut value, mut allowed) = (None, None, None);
         let (mut file, mut line, mut col) = (None, None, None);
-        match e {
+        match &e {
             E::Invalid {
                 fields: f,
                 value: v,
@@ -74,15 +74,11 @@ fn scene_exception(e: &hopsim::scene::SceneError) -> PyErr {
 
 fn to_py(e: Error) -> PyErr {
     match e {
-        Error::Scene(e) => scene_exception(&e),
+        Error::Scene(e) => scene_err(e),
         Error::Sim(e) => SimulationError::new_err(e.to_string()),
         // Output files (and any variant the library adds later).
         other => PyOSError::new_err(other.to_string()),
     }
-}
-
-fn scene_err(e: hopsim::scene::SceneError) -> PyErr {
-    scene_exception(&e)
 }
 
 /// How often the calling thread looks at Python's signals while a call runs.
