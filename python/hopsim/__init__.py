@@ -267,14 +267,6 @@ def _shard(shard: Any) -> tuple[int, int] | None:
     return (k, n)
 
 
-def _require_montecarlo() -> None:
-    if not _hopsim.HAS_MONTECARLO:
-        raise NotImplementedError(
-            "this build of hopsim has no Monte Carlo studies: rebuild the extension with the "
-            "cargo feature `montecarlo` (the library's hopsim::study::montecarlo)"
-        )
-
-
 def montecarlo(
     path: PathLike,
     samples: int | None = None,
@@ -289,12 +281,14 @@ def montecarlo(
 
     ``samples`` and ``seed`` override the study's; sample i's draws depend on (seed, i) only, so
     ``jobs`` (worker threads, None: every core) does not change a byte. ``shard=(k, n)`` (or
-    ``"k/n"``, k from 1) runs the k-th of n interleaved parts; ``out`` writes ``samples.csv``,
-    ``statistics.json``, ``manifest.json`` and the plots there; ``resume`` keeps the samples an
-    interrupted run left in ``out``. ``overrides`` apply to the base scene as ``--set``.
-    Releases the GIL; Ctrl-C cancels the study and raises ``KeyboardInterrupt``.
+    ``"k/n"``, k from 1) runs the k-th of n contiguous blocks of samples; ``out`` writes
+    ``samples.csv``, ``statistics.json``, ``manifest.json`` and the plots there, journalling each
+    sample as it finishes; ``resume`` keeps the samples an interrupted run journalled in ``out``.
+    ``overrides`` apply to the base scene as ``--set``. Releases the GIL; Ctrl-C stops starting
+    samples, lets the running ones finish (journalled with ``out``: call again with
+    ``resume=True``) and raises ``KeyboardInterrupt``. Raises ``SceneError`` for an invalid
+    study, scene or option, ``OSError`` for the journal and the outputs.
     """
-    _require_montecarlo()
     samples_csv, statistics_json = _hopsim.montecarlo(
         os.fspath(path),
         _override_pairs(overrides),
@@ -311,6 +305,5 @@ def montecarlo(
 def merge(out: PathLike, shard_dirs: Sequence[PathLike]) -> MonteCarloResult:
     """Merge the output folders of a study's shards into ``out`` (``hopsim merge``): the same
     bytes as the study run in one process."""
-    _require_montecarlo()
     samples_csv, statistics_json = _hopsim.merge(os.fspath(out), [os.fspath(d) for d in shard_dirs])
     return MonteCarloResult(samples_csv, statistics_json)

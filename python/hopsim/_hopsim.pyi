@@ -2,8 +2,6 @@
 
 from typing import Any
 
-HAS_MONTECARLO: bool
-
 class SceneError(ValueError):
     """An invalid scene, sweep or study: the message names the file (with line and column for a
     parse error) or the field, its value and the allowed range, as the CLI does."""

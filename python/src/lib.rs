@@ -35,41 +35,63 @@ create_exception!(
      apply to the scene."
 );
 
-/// A `SceneError` with the CLI's message and, as attributes, what a notebook may act on:
-/// `fields`, `value`, `allowed` of a value out of range, `file`, `line`, `col` of a parse error
-/// (None where they do not apply).
-fn scene_err(e: hopsim::scene::SceneError) -> PyErr {
-    use hopsim::scene::SceneError as E;
-    let err = SceneError::new_err(e.to_string());
+/// What a notebook may act on, beside the message of a `SceneError`.
+#[derive(Default)]
+struct Located {
+    fields: Option<Vec<String>>,
+    value: Option<String>,
+    allowed: Option<String>,
+    file: Option<String>,
+    line: Option<usize>,
+    col: Option<usize>,
+}
+
+/// A `SceneError` with `message` and the attributes `fields`, `value`, `allowed` (a value out of
+/// range), `file`, `line`, `col` (a parse error), None where they do not apply.
+fn scene_exception(message: String, at: Located) -> PyErr {
+    let err = SceneError::new_err(message);
     Python::attach(|py| {
-        let (mut fields, mut value, mut allowed) = (None, None, None);
-        let (mut file, mut line, mut col) = (None, None, None);
-        match &e {
-            E::Invalid {
-                fields: f,
-                value: v,
-                allowed: a,
-                ..
-            } => (fields, value, allowed) = (Some(f.clone()), Some(v.clone()), Some(a.clone())),
-            E::Parse {
-                file: f,
-                line: l,
-                col: c,
-                ..
-            } => (file, line, col) = (Some(f.clone()), Some(*l), Some(*c)),
-            E::Override { path, .. } => fields = Some(vec![path.clone()]),
-            _ => {}
-        }
         let exc = err.value(py);
         // Setting attributes on a fresh exception object cannot fail short of memory.
-        let _ = exc.setattr("fields", fields);
-        let _ = exc.setattr("value", value);
-        let _ = exc.setattr("allowed", allowed);
-        let _ = exc.setattr("file", file);
-        let _ = exc.setattr("line", line);
-        let _ = exc.setattr("col", col);
+        let _ = exc.setattr("fields", at.fields);
+        let _ = exc.setattr("value", at.value);
+        let _ = exc.setattr("allowed", at.allowed);
+        let _ = exc.setattr("file", at.file);
+        let _ = exc.setattr("line", at.line);
+        let _ = exc.setattr("col", at.col);
     });
     err
+}
+
+fn scene_err(e: hopsim::scene::SceneError) -> PyErr {
+    use hopsim::scene::SceneError as E;
+    let at = match &e {
+        E::Invalid {
+            fields,
+            value,
+            allowed,
+            ..
+        } => Located {
+            fields: Some(fields.clone()),
+            value: Some(value.clone()),
+            allowed: Some(allowed.clone()),
+            ..Located::default()
+        },
+        E::Parse {
+            file, line, col, ..
+        } => Located {
+            file: Some(file.clone()),
+            line: Some(*line),
+            col: Some(*col),
+            ..Located::default()
+        },
+        E::Override { path, .. } => Located {
+            fields: Some(vec![path.clone()]),
+            ..Located::default()
+        },
+        _ => Located::default(),
+    };
+    scene_exception(e.to_string(), at)
 }
 
 fn to_py(e: Error) -> PyErr {
@@ -286,13 +308,27 @@ fn sweep(
     Ok(PyBytes::new(py, &csv).unbind())
 }
 
-#[cfg(feature = "montecarlo")]
 mod montecarlo {
     use super::*;
     use hopsim::study::montecarlo::{self as mc, McOptions, McOutput, Study};
+    use pyo3::exceptions::PyKeyboardInterrupt;
 
     fn raw(out: McOutput) -> (String, String) {
         (out.samples_csv, out.statistics_json)
+    }
+
+    /// The study's errors: its file and options are input (`SceneError`), the journal and the
+    /// outputs are files (`OSError`).
+    fn mc_err(e: mc::Error) -> PyErr {
+        match e {
+            mc::Error::Scene(e) => scene_err(e),
+            mc::Error::Output(e) => to_py(e),
+            e @ (mc::Error::Study { .. } | mc::Error::Options(_) | mc::Error::Merge(_)) => {
+                scene_exception(e.to_string(), Located::default())
+            }
+            e @ mc::Error::Journal { .. } => PyOSError::new_err(e.to_string()),
+            e @ mc::Error::Interrupted { .. } => PyKeyboardInterrupt::new_err(e.to_string()),
+        }
     }
 
     /// Runs a Monte Carlo study file (`run_montecarlo`): (samples.csv, statistics.json).
@@ -312,7 +348,7 @@ mod montecarlo {
         resume: bool,
     ) -> PyResult<(String, String)> {
         let list = overrides(overrides_)?;
-        let study = Study::load(&path, &list).map_err(to_py)?;
+        let study = Study::load(&path, &list).map_err(mc_err)?;
         let opts = McOptions {
             samples,
             seed,
@@ -324,7 +360,7 @@ mod montecarlo {
         let result = interruptible(py, &cancel, || {
             mc::run_montecarlo(&study, &opts, out.as_deref(), &|_, _| {}, &cancel)
         })?;
-        result.map(raw).map_err(to_py)
+        result.map(raw).map_err(mc_err)
     }
 
     /// Merges shard folders into `out` (`merge`): (samples.csv, statistics.json).
@@ -337,7 +373,7 @@ mod montecarlo {
         let never = AtomicBool::new(false);
         interruptible(py, &never, || mc::merge(&out, &shard_dirs))?
             .map(raw)
-            .map_err(to_py)
+            .map_err(mc_err)
     }
 }
 
@@ -346,17 +382,13 @@ fn _hopsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("SceneError", py.get_type::<SceneError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
-    m.add("HAS_MONTECARLO", cfg!(feature = "montecarlo"))?;
     m.add_class::<PyScene>()?;
     m.add_function(wrap_pyfunction!(load_scene_file, m)?)?;
     m.add_function(wrap_pyfunction!(scene_from_ron, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
-    #[cfg(feature = "montecarlo")]
-    {
-        m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;
-        m.add_function(wrap_pyfunction!(montecarlo::merge, m)?)?;
-    }
+    m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo::merge, m)?)?;
     Ok(())
 }

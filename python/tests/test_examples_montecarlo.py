@@ -23,14 +23,10 @@ def _shipped_study():
         body = "\n".join(l for l in path.read_text().splitlines() if not l.lstrip().startswith("//"))
         if body.lstrip().startswith("MonteCarlo("):
             return path
-    return None
+    raise FileNotFoundError("no MonteCarlo(...) study under scenes/")
 
 
 STUDY = _shipped_study()
-needs_montecarlo = pytest.mark.skipif(
-    not hopsim._hopsim.HAS_MONTECARLO or STUDY is None,
-    reason="built without the `montecarlo` feature, or no study file is shipped",
-)
 
 
 def test_fig8_example(tmp_path):
@@ -41,14 +37,6 @@ def test_fig8_example(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_montecarlo_without_the_feature_says_so():
-    if hopsim._hopsim.HAS_MONTECARLO:
-        pytest.skip("built with the `montecarlo` feature")
-    with pytest.raises(NotImplementedError, match="montecarlo"):
-        hopsim.montecarlo(ROOT / "scenes" / "hedgehog_phobos.ron")
-
-
-@needs_montecarlo
 def test_montecarlo_equals_cli_files(cli, tmp_path):
     proc = cli("montecarlo", str(STUDY), "--samples", "24", "--seed", "5", "--out", str(tmp_path / "cli"))
     assert proc.returncode == 0, proc.stderr
@@ -62,7 +50,6 @@ def test_montecarlo_equals_cli_files(cli, tmp_path):
     assert result.statistics == json.loads((tmp_path / "cli" / "statistics.json").read_text())
 
 
-@needs_montecarlo
 def test_montecarlo_shards_merge_to_the_single_run(tmp_path):
     single = hopsim.montecarlo(STUDY, samples=18, seed=3, jobs=1)
     dirs = [tmp_path / f"s{k}" for k in (1, 2, 3)]
@@ -73,7 +60,6 @@ def test_montecarlo_shards_merge_to_the_single_run(tmp_path):
     assert merged.statistics_json == single.statistics_json
 
 
-@needs_montecarlo
 def test_dask_example_on_two_local_workers(tmp_path):
     out = tmp_path / "dask"
     proc = subprocess.run([sys.executable, str(EXAMPLES / "dask_montecarlo.py"), str(STUDY),
@@ -86,18 +72,49 @@ def test_dask_example_on_two_local_workers(tmp_path):
     assert (out / "merged" / "statistics.json").read_bytes() == single.statistics_json.encode()
 
 
-@needs_montecarlo
-def test_ctrl_c_cancels_a_study(tmp_path):
-    """SIGINT one second into a study of many samples: KeyboardInterrupt well before it could
-    have finished, exit status non-zero."""
-    code = f"import hopsim; hopsim.montecarlo({str(STUDY)!r}, samples=1_000_000, jobs=1)"
-    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
-    time.sleep(1.5)
-    assert proc.poll() is None
+def _long_study(tmp_path):
+    base = (ROOT / "scenes" / "hedgehog_phobos.ron").as_posix()
+    study = tmp_path / "long.ron"
+    study.write_text(f'MonteCarlo(name: "long", base: "{base}", model: Engine, samples: 100000, '
+                     'seed: 4, vary: [(path: "maneuver.flywheel_rpm", dist: Normal(mean: 5000.0, sd: 100.0))])')
+    return study
+
+
+def _interrupt(study, out, samples):
+    """Runs the study in a child, sends SIGINT 0.5 s after it starts; returns the child's
+    stdout, stderr, exit status and the seconds from the signal to its exit."""
+    code = (f"import hopsim; print('start', flush=True); hopsim.montecarlo({str(study)!r}, "
+            f"samples={samples}, jobs=1, out={str(out)!r}); print('done', flush=True)")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline() == "start\n"
+    time.sleep(0.5)
     start = time.monotonic()
     proc.send_signal(signal.SIGINT)
-    _, stderr = proc.communicate(timeout=60)
-    assert proc.returncode != 0
-    assert "KeyboardInterrupt" in stderr
-    # The cancel flag is polled between samples; a sample of the study takes well under 10 s.
-    assert time.monotonic() - start < 10.0
+    stdout, stderr = proc.communicate(timeout=120)
+    return stdout, stderr, proc.returncode, time.monotonic() - start
+
+
+def test_ctrl_c_cancels_a_study(tmp_path):
+    """SIGINT 0.5 s into a study of 100 000 engine samples (35 ms each here): KeyboardInterrupt
+    within seconds, no samples.csv."""
+    out = tmp_path / "out"
+    stdout, stderr, status, seconds = _interrupt(_long_study(tmp_path), out, 100000)
+    assert status != 0
+    assert "KeyboardInterrupt" in stderr and "done" not in stdout
+    # Polled every 50 ms; the running sample finishes first (35 ms): 10 s is ample margin.
+    assert seconds < 10.0
+    assert not (out / "samples.csv").exists()
+
+
+def test_resume_after_ctrl_c_gives_the_uninterrupted_bytes(tmp_path):
+    """60 engine samples (about 2 s) interrupted after 0.5 s, then resumed: the same samples.csv
+    and statistics.json as a run that was never interrupted."""
+    study = _long_study(tmp_path)
+    out = tmp_path / "out"
+    _, stderr, status, _ = _interrupt(study, out, 60)
+    assert status != 0 and "KeyboardInterrupt" in stderr
+    resumed = hopsim.montecarlo(study, samples=60, jobs=2, out=out, resume=True)
+    whole = hopsim.montecarlo(study, samples=60, jobs=2)
+    assert resumed.samples_csv == whole.samples_csv
+    assert resumed.statistics_json == whole.statistics_json
