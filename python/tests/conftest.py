@@ -13,15 +13,14 @@ SCENES = sorted((ROOT / "scenes").glob("*.ron"))
 
 
 def _cli() -> Path:
-    """The release CLI of this checkout: $HOPSIM_BIN, else <target>/release/hopsim, built if
-    missing (the target folder honours CARGO_TARGET_DIR)."""
+    """The release CLI of this checkout: $HOPSIM_BIN, else <target>/release/hopsim brought up to
+    date by cargo (a no-op after CI's own release build; the target folder honours
+    CARGO_TARGET_DIR)."""
     if "HOPSIM_BIN" in os.environ:
         return Path(os.environ["HOPSIM_BIN"])
+    subprocess.run(["cargo", "build", "--release", "--bin", "hopsim"], cwd=ROOT, check=True)
     target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
-    binary = target / "release" / "hopsim"
-    if not binary.exists():
-        subprocess.run(["cargo", "build", "--release", "--bin", "hopsim"], cwd=ROOT, check=True)
-    return binary
+    return target / "release" / "hopsim"
 
 
 @pytest.fixture(scope="session")
