@@ -2,9 +2,9 @@
 
 Left: Fig 8, the hop distance (Eq 20, back to launch height) of the Table 1 Hedgehog at
 5000 rpm against the constant brake torque on slopes of 0°, 15° and 30°, from the stride model
-(the sweep scenes/paper/fig5_8.ron). Right: where the engine model first touches down when the
-flywheel speed and the brake torque scatter about the nominal 5000 rpm and 6 N·m
-(scenes/hedgehog_phobos.ron): each sample is one `hopsim.run` with its own overrides.
+(the sweep scenes/paper/fig5_8.ron). Right: where the engine model brings the rover to rest in
+the Monte Carlo landing study scenes/studies/landing_flat.ron (flywheel speed, brake, friction,
+restitution and start position uncertain), with the study's target site.
 
     python examples/python/fig8_and_dispersion.py --out docs/python_fig8_dispersion.png
 """
@@ -18,7 +18,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 import hopsim  # noqa: E402
 
@@ -37,35 +36,36 @@ def fig8(ax) -> None:
     ax.legend()
 
 
-def dispersion(ax, samples: int, seed: int) -> np.ndarray:
-    base = hopsim.load_scene(ROOT / "scenes" / "hedgehog_phobos.ron")
-    rng = np.random.default_rng(seed)
-    rpm = rng.normal(5000.0, 100.0, samples)
-    torque = rng.normal(6.0, 0.5, samples)
-    landing = np.empty(samples)
-    for i in range(samples):
-        scene = base.with_overrides({"maneuver.flywheel_rpm": rpm[i], "maneuver.brake.torque": torque[i]})
-        landing[i] = hopsim.run(scene, "engine").summary["touchdowns"][0]["x_m"]
-    ax.hist(landing, bins=max(5, samples // 10), color="tab:gray", edgecolor="black")
-    ax.axvline(np.median(landing), color="tab:red", label=f"median {np.median(landing):.1f} m")
-    ax.set_xlabel("first touchdown x (m)")
+def dispersion(ax, samples: int) -> dict:
+    """The landing study scenes/studies/landing_flat.ron (engine, to rest): where the rover
+    comes to rest, with the study's target site and its hit probability."""
+    study = hopsim.montecarlo(ROOT / "scenes" / "studies" / "landing_flat.ron", samples=samples)
+    rest = study.samples["rest_x_m"].dropna().to_numpy()
+    stats = study.statistics
+    site = stats["targets"][0]
+    ax.hist(rest, bins=max(5, len(rest) // 5), color="tab:gray", edgecolor="black")
+    ax.axvspan(site["from"], site["to"], color="tab:green", alpha=0.2,
+               label=f"site {site['from']:g}–{site['to']:g} m: P = {site['probability']:.2f} "
+                     f"[{site['ci95'][0]:.2f}, {site['ci95'][1]:.2f}]")
+    ax.axvline(stats["keys"]["rest_x_m"]["p50"], color="tab:red", label="median")
+    ax.set_xlabel("rest position x (m)")
     ax.set_ylabel("samples")
-    ax.set_title(f"Landing dispersion, engine: ω_f ~ N(5000, 100) rpm,\nτ̄ ~ N(6, 0.5) N·m, {samples} samples")
-    ax.legend()
-    return landing
+    ax.set_title(f"Landing dispersion at 1500 rpm, engine to rest, {stats['samples']} samples")
+    ax.legend(fontsize="small")
+    return stats
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("fig8_dispersion.png"), help="PNG to write")
-    parser.add_argument("--samples", type=int, default=200, help="dispersion samples")
-    parser.add_argument("--seed", type=int, default=1, help="seed of the dispersion draws")
+    parser.add_argument("--samples", type=int, default=60, help="landing study samples (the study has 200)")
     args = parser.parse_args(argv)
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     fig8(left)
-    landing = dispersion(right, args.samples, args.seed)
+    stats = dispersion(right, args.samples)
     fig.savefig(args.out, dpi=80)
-    print(f"wrote {args.out}: first touchdown {landing.mean():.2f} ± {landing.std(ddof=1):.2f} m")
+    rest = stats["keys"]["rest_x_m"]
+    print(f"wrote {args.out}: rest x {rest['mean']:.2f} ± {rest['sd']:.2f} m over {stats['samples']} samples")
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ STUDY = _shipped_study()
 def test_fig8_example(tmp_path):
     png = tmp_path / "fig.png"
     proc = subprocess.run([sys.executable, str(EXAMPLES / "fig8_and_dispersion.py"), "--out",
-                           str(png), "--samples", "10"], capture_output=True, text=True)
+                           str(png), "--samples", "3"], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
