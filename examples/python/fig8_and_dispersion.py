@@ -50,7 +50,7 @@ def dispersion(ax, samples: int) -> dict:
     ax.axvline(stats["keys"]["rest_x_m"]["p50"], color="tab:red", label="median")
     ax.set_xlabel("rest position x (m)")
     ax.set_ylabel("samples")
-    ax.set_title(f"Landing dispersion at 1500 rpm, engine to rest, {stats['samples']} samples")
+    ax.set_title(f"Landing dispersion: 1500 rpm, engine to rest\nstudies/landing_flat.ron, {stats['samples']} samples")
     ax.legend(fontsize="small")
     return stats
 
