@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -32,3 +35,18 @@ def cli():
         return subprocess.run([str(binary), *args], cwd=ROOT, capture_output=True, text=True)
 
     return call
+
+
+def interrupt(statement: str, timeout: float = 300.0):
+    """Runs `import hopsim; STATEMENT` in a child Python and sends it SIGINT 0.5 s after it
+    says it starts; returns its stdout, stderr, exit status and the seconds from the signal to
+    its exit. stdout holds `done` if the statement returned."""
+    code = f"import hopsim, pandas; print('start', flush=True); {statement}; print('done', flush=True)"
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline() == "start\n"
+    time.sleep(0.5)
+    start = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=timeout)
+    return stdout, stderr, proc.returncode, time.monotonic() - start

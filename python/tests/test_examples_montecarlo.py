@@ -4,15 +4,13 @@ cluster of two workers, and the Fig 8 example."""
 from __future__ import annotations
 
 import json
-import signal
 import subprocess
 import sys
-import time
 
 import pytest
 
 import hopsim
-from conftest import ROOT
+from conftest import ROOT, interrupt
 
 EXAMPLES = ROOT / "examples" / "python"
 
@@ -81,18 +79,7 @@ def _long_study(tmp_path):
 
 
 def _interrupt(study, out, samples):
-    """Runs the study in a child, sends SIGINT 0.5 s after it starts; returns the child's
-    stdout, stderr, exit status and the seconds from the signal to its exit."""
-    code = (f"import hopsim; print('start', flush=True); hopsim.montecarlo({str(study)!r}, "
-            f"samples={samples}, jobs=1, out={str(out)!r}); print('done', flush=True)")
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    assert proc.stdout.readline() == "start\n"
-    time.sleep(0.5)
-    start = time.monotonic()
-    proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=120)
-    return stdout, stderr, proc.returncode, time.monotonic() - start
+    return interrupt(f"hopsim.montecarlo({str(study)!r}, samples={samples}, jobs=1, out={str(out)!r})")
 
 
 def test_ctrl_c_cancels_a_study(tmp_path):

@@ -5,16 +5,12 @@ from __future__ import annotations
 
 import csv
 import math
-import signal
-import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
 
 import hopsim
-from conftest import ROOT
+from conftest import ROOT, interrupt
 
 BASE_COLUMNS = ["t_s", "x_m", "y_m", "angle_deg", "vx_mps", "vy_mps", "rate_radps", "flywheel_rpm"]
 
@@ -124,15 +120,8 @@ def test_ctrl_c_interrupts_a_sweep_cleanly(tmp_path):
     sweep.write_text(f'Sweep(base: "{base}", models: [Engine], vary: [(path: "maneuver.flywheel_rpm", '
                      "values: Linear(from: 2000.0, to: 6000.0, n: 150))])")
     out = tmp_path / "out"
-    code = (f"import hopsim, pandas; print('start', flush=True); "
-            f"hopsim.sweep({str(sweep)!r}, jobs=1, out={str(out)!r}); print('done', flush=True)")
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    assert proc.stdout.readline() == "start\n"
-    time.sleep(0.5)
-    proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=300)
-    assert proc.returncode != 0
+    stdout, stderr, status, _ = interrupt(f"hopsim.sweep({str(sweep)!r}, jobs=1, out={str(out)!r})")
+    assert status != 0
     assert "KeyboardInterrupt" in stderr
     assert "done" not in stdout
     assert not out.exists()
