@@ -1,0 +1,107 @@
+"""Monte Carlo studies from Python (against the CLI's files), the Dask example on a local
+cluster of two workers, and the Fig 8 example."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+import hopsim
+from conftest import ROOT, interrupt
+
+EXAMPLES = ROOT / "examples" / "python"
+
+
+def _shipped_study():
+    """The first shipped Monte Carlo study file (a RON file that opens with `MonteCarlo(`)."""
+    for path in sorted(ROOT.glob("scenes/**/*.ron")):
+        body = "\n".join(l for l in path.read_text().splitlines() if not l.lstrip().startswith("//"))
+        if body.lstrip().startswith("MonteCarlo("):
+            return path
+    raise FileNotFoundError("no MonteCarlo(...) study under scenes/")
+
+
+STUDY = _shipped_study()
+
+
+def test_fig8_example(tmp_path):
+    png = tmp_path / "fig.png"
+    proc = subprocess.run([sys.executable, str(EXAMPLES / "fig8_and_dispersion.py"), "--out",
+                           str(png), "--samples", "3"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_montecarlo_equals_cli_files(cli, tmp_path):
+    proc = cli("montecarlo", str(STUDY), "--samples", "24", "--seed", "5", "--out", str(tmp_path / "cli"))
+    assert proc.returncode == 0, proc.stderr
+    result = hopsim.montecarlo(STUDY, samples=24, seed=5, jobs=2, out=tmp_path / "py")
+    for name in ("samples.csv", "statistics.json"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert result.samples_csv.encode() == (tmp_path / "cli" / "samples.csv").read_bytes()
+    header = (tmp_path / "cli" / "samples.csv").read_text().splitlines()[0].split(",")
+    assert list(result.samples.columns) == header
+    assert len(result.samples) == 24
+    assert result.statistics == json.loads((tmp_path / "cli" / "statistics.json").read_text())
+
+
+def test_montecarlo_shards_merge_to_the_single_run(tmp_path):
+    single = hopsim.montecarlo(STUDY, samples=18, seed=3, jobs=1)
+    dirs = [tmp_path / f"s{k}" for k in (1, 2, 3)]
+    for k, d in enumerate(dirs, start=1):
+        hopsim.montecarlo(STUDY, samples=18, seed=3, shard=f"{k}/3", out=d)
+    merged = hopsim.merge(tmp_path / "merged", dirs)
+    assert merged.samples_csv == single.samples_csv
+    assert merged.statistics_json == single.statistics_json
+
+
+def test_dask_example_on_two_local_workers(tmp_path):
+    out = tmp_path / "dask"
+    proc = subprocess.run([sys.executable, str(EXAMPLES / "dask_montecarlo.py"), str(STUDY),
+                           "--workers", "2", "--samples", "30", "--seed", "11", "--out", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in (out / "shards").iterdir()) == ["1", "2"]
+    single = hopsim.montecarlo(STUDY, samples=30, seed=11, out=tmp_path / "single")
+    assert (out / "merged" / "samples.csv").read_bytes() == single.samples_csv.encode()
+    assert (out / "merged" / "statistics.json").read_bytes() == single.statistics_json.encode()
+
+
+def _long_study(tmp_path):
+    base = (ROOT / "scenes" / "hedgehog_phobos.ron").as_posix()
+    study = tmp_path / "long.ron"
+    study.write_text(f'MonteCarlo(name: "long", base: "{base}", model: Engine, samples: 100000, '
+                     'seed: 4, vary: [(path: "maneuver.flywheel_rpm", dist: Normal(mean: 5000.0, sd: 100.0))])')
+    return study
+
+
+def _interrupt(study, out, samples):
+    return interrupt(f"hopsim.montecarlo({str(study)!r}, samples={samples}, jobs=1, out={str(out)!r})")
+
+
+def test_ctrl_c_cancels_a_study(tmp_path):
+    """SIGINT 0.5 s into a study of 100 000 engine samples (35 ms each here): KeyboardInterrupt
+    within seconds, no samples.csv."""
+    out = tmp_path / "out"
+    stdout, stderr, status, seconds = _interrupt(_long_study(tmp_path), out, 100000)
+    assert status != 0
+    assert "KeyboardInterrupt" in stderr and "done" not in stdout
+    # Polled every 50 ms; the running sample finishes first (35 ms): 10 s is ample margin.
+    assert seconds < 10.0
+    assert not (out / "samples.csv").exists()
+
+
+def test_resume_after_ctrl_c_gives_the_uninterrupted_bytes(tmp_path):
+    """60 engine samples (about 2 s) interrupted after 0.5 s, then resumed: the same samples.csv
+    and statistics.json as a run that was never interrupted."""
+    study = _long_study(tmp_path)
+    out = tmp_path / "out"
+    _, stderr, status, _ = _interrupt(study, out, 60)
+    assert status != 0 and "KeyboardInterrupt" in stderr
+    resumed = hopsim.montecarlo(study, samples=60, jobs=2, out=out, resume=True)
+    whole = hopsim.montecarlo(study, samples=60, jobs=2)
+    assert resumed.samples_csv == whole.samples_csv
+    assert resumed.statistics_json == whole.statistics_json
