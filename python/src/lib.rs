@@ -180,13 +180,13 @@ impl PyScene {
     /// The scene as RON text (after overrides), readable by `load_scene`.
     fn to_ron(&self) -> PyResult<String> {
         let config = ron::ser::PrettyConfig::default();
-        ron::ser::to_string_pretty(&self.scene, config)
+        ron::ser::to_string_pretty(self.scene.file(), config)
             .map_err(|e| PyValueError::new_err(e.to_string()))
     }
 
     /// The scene's fields as JSON text (enums externally tagged, as `--set` paths see them).
     fn _to_json(&self) -> PyResult<String> {
-        serde_json::to_string(&self.scene).map_err(|e| PyValueError::new_err(e.to_string()))
+        serde_json::to_string(self.scene.file()).map_err(|e| PyValueError::new_err(e.to_string()))
     }
 
     /// A copy with `PATH=RON` overrides applied and validated again.
@@ -194,8 +194,7 @@ impl PyScene {
         let list = overrides(overrides_)?;
         let scene = self
             .scene
-            .clone()
-            .prepare(&list, &self.origin)
+            .with_overrides(&list, &self.origin)
             .map_err(scene_err)?;
         Ok(PyScene {
             scene,
@@ -222,7 +221,7 @@ fn load_scene_file(path: PathBuf, overrides_: Vec<(String, String)>) -> PyResult
     })
 }
 
-/// Parses RON text, overrides and validates it (`Scene::from_ron` + `Scene::prepare`); terrain
+/// Parses RON text, overrides and validates it (`Scene::from_ron` + `SceneFile::prepare_in`); terrain
 /// files are read relative to `base_dir` (None: the working directory).
 #[pyfunction]
 #[pyo3(signature = (text, origin, overrides_, base_dir=None))]
@@ -233,9 +232,10 @@ fn scene_from_ron(
     base_dir: Option<PathBuf>,
 ) -> PyResult<PyScene> {
     let list = overrides(overrides_)?;
-    let mut scene = Scene::from_ron(text, origin).map_err(scene_err)?;
-    scene.source_dir = base_dir;
-    let scene = scene.prepare(&list, origin).map_err(scene_err)?;
+    let dir = base_dir.unwrap_or_else(|| PathBuf::from("."));
+    let scene = Scene::from_ron(text, origin)
+        .and_then(|file| file.prepare_in(&dir, &list, origin))
+        .map_err(scene_err)?;
     Ok(PyScene {
         scene,
         origin: origin.to_string(),
@@ -263,7 +263,7 @@ fn run(py: Python<'_>, scene: &PyScene, model: &str) -> PyResult<RawRun> {
     let events = out
         .events
         .into_iter()
-        .map(|e| (e.time_s, e.kind, e.detail))
+        .map(|e| (e.time_s, e.kind.name().to_string(), e.kind.detail()))
         .collect();
     Ok((
         json,
@@ -310,7 +310,7 @@ fn sweep(
 
 mod montecarlo {
     use super::*;
-    use hopsim::study::montecarlo::{self as mc, McOptions, McOutput, Study};
+    use hopsim::montecarlo::{self as mc, McOptions, McOutput, Study};
     use pyo3::exceptions::PyKeyboardInterrupt;
 
     fn raw(out: McOutput) -> (String, String) {

@@ -51,7 +51,17 @@ impl SceneFile {
     /// Applies `overrides`, reads the terrain file (relative to the working folder) and
     /// validates: a scene built in Rust. `origin` names the scene in errors.
     pub fn prepare(self, overrides: &[Override], origin: &str) -> Result<Scene, SceneError> {
-        Scene::build(self, overrides, PathBuf::from("."), None, origin)
+        self.prepare_in(Path::new("."), overrides, origin)
+    }
+
+    /// [`SceneFile::prepare`] with relative terrain paths resolved against `dir`.
+    pub fn prepare_in(
+        self,
+        dir: &Path,
+        overrides: &[Override],
+        origin: &str,
+    ) -> Result<Scene, SceneError> {
+        Scene::build(self, overrides, dir.to_path_buf(), None, origin)
     }
 }
 
