@@ -33,6 +33,20 @@ pub enum SimError {
     /// The model does not apply to this scene (the reason says which field).
     #[error("{0}")]
     NotApplicable(String),
+    /// The rover did not launch (every model's "did not hop").
+    #[error("the rover did not hop: {reason}")]
+    NoHop {
+        /// Why.
+        reason: String,
+    },
+    /// The run would pass one of the engine's stated limits (steps, trajectory rows).
+    #[error("stopped at t = {time_s:.6} s: {reason}")]
+    Limit {
+        /// s of simulated time.
+        time_s: f64,
+        /// Which limit, its figure and what to change.
+        reason: String,
+    },
 }
 
 /// Any error of the library's public calls.

@@ -8,9 +8,13 @@ use super::ledger::Ledger;
 use super::run::Engine;
 use super::terrain::Ground;
 use super::tracker::Tracker;
-use crate::scene::{Params, Stop};
+use crate::scene::{Brake, Params, Stop};
 use crate::{Event, EventKind, Launch, Model, RunOutput, SimError, Summary, Touchdown, analytic};
 use rapier2d_f64::math::Vector;
+
+/// The most steps one engine run may take (about a minute of wall time at dt = 1e-4 s: 1000 s
+/// of contact); a run that needs more stops with [`SimError::Limit`].
+pub const MAX_STEPS: usize = 10_000_000;
 
 /// The summary of a run whose flywheel stopped at `brake_stop` (s) with the hop `tracker`
 /// has seen so far.
@@ -143,21 +147,26 @@ impl Engine {
         }
     }
 
-    /// Runs to the stop condition (`simulation.stop`), or to rest if the hopper comes to rest
-    /// without launching while the stop waits for the hop, and reports the hop.
+    /// Runs to the stop condition (`simulation.stop`) and reports the hop; a rover that comes
+    /// to rest without launching is [`SimError::NoHop`], at any stop.
     pub fn run(mut self) -> Result<RunOutput, SimError> {
         self.run_to_stop()?;
         Ok(self.into_output())
     }
 
-    /// Steps until the stop condition (see [`Engine::run`]); `simulation.max_time` guards it.
+    /// Steps until the stop condition (see [`Engine::run`]); `simulation.max_time` and
+    /// [`MAX_STEPS`] guard it.
     pub fn run_to_stop(&mut self) -> Result<(), SimError> {
         let max_time = self.scene.simulation.max_time;
         let stop = self.scene.simulation.stop;
-        let waits_for_hop = matches!(stop, Stop::Liftoff | Stop::FirstTouchdown);
-        while !self.done() {
-            if waits_for_hop && self.tracker.rest.is_some() && self.tracker.launch.is_none() {
-                break;
+        loop {
+            if let (Some((since, _)), None) = (self.tracker.rest, self.tracker.launch) {
+                return Err(SimError::NoHop {
+                    reason: self.no_hop_reason(since),
+                });
+            }
+            if self.done() {
+                return Ok(());
             }
             if self.time > max_time {
                 let what = match stop {
@@ -171,9 +180,34 @@ impl Engine {
                     time_s: max_time,
                 });
             }
+            if self.stepper.steps >= MAX_STEPS {
+                return Err(SimError::Limit {
+                    time_s: self.time,
+                    reason: format!(
+                        "{MAX_STEPS} engine steps (the limit per run) without reaching the stop \
+                         condition; raise simulation.dt or lower simulation.max_time"
+                    ),
+                });
+            }
             self.step()?;
         }
-        Ok(())
+    }
+
+    /// Why a rover at rest since `since` (s) without a launch did not hop.
+    fn no_hop_reason(&self, since: f64) -> String {
+        let tau_min = self.tau_min;
+        let cause = match self.scene.maneuver.brake {
+            Brake::Constant { torque } if torque < tau_min => format!(
+                ": maneuver.brake.torque = {torque:e} N·m is below τ_min = {tau_min:.3e} N·m \
+                 (Eq 6)"
+            ),
+            _ => String::new(),
+        };
+        let lifted = match self.tracker.first_liftoff {
+            Some(t) => format!(", after a liftoff at t = {t:.6} s and {} skip(s)", self.tracker.skips),
+            None => String::new(),
+        };
+        format!("it came to rest on the ground at t = {since:.6} s without a launch{lifted}{cause}")
     }
 
     /// The summary of the run so far.

@@ -48,6 +48,8 @@ pub struct Engine {
     /// m, the centre of mass's initial height: potential energy's zero.
     pub(super) start_height: f64,
     pub(super) origin: Vector,
+    /// N·m, τ_min (Eq 6): a constant brake below it holds the body still.
+    pub(super) tau_min: f64,
 }
 
 impl Engine {
@@ -82,8 +84,9 @@ impl Engine {
             events.push(s.start_event(time));
         }
         let ledger = Ledger::default();
+        let tau_min = crate::analytic::tipping_torque(&p);
         let mut engine = Engine {
-            tracker: Tracker::new(stance.front, p.spike_length),
+            tracker: Tracker::new(stance.front, p.spike_length, p.gravity),
             recorder: Recorder::new(sim.output_interval, time, stance.front, stance.angle),
             stepper: Stepper::new(sim.dt, sim.flight_dt),
             levers: Vec::new(),
@@ -99,6 +102,7 @@ impl Engine {
             time,
             start_height: stance.centre.y,
             origin: stance.front,
+            tau_min,
             scene: scene.clone(),
         };
         engine.contacts.evaluate(&engine.hopper, &engine.ground);
@@ -208,7 +212,7 @@ impl Engine {
             state: s1,
             before,
             now,
-            braking: matches!(self.brake.phase, BrakePhase::Braking(_)),
+            braking: matches!(self.brake.phase, BrakePhase::Braking(t) if t >= self.tau_min),
             brake_stop: self.brake.stop,
             energy: self.hopper.kinetic_energy(&s1) + self.potential(&s1) + self.ledger.spring,
         };

@@ -8,8 +8,10 @@
 //! which, once the brake has stopped, every tip rises half a spike length above the ground, or
 //! that lasts over 2 s (a body the brake still spins sweeps its tips clear and strikes again);
 //! touchdowns between the first liftoff and the launch are *skips*; after it the first is the
-//! *landing*, the liftoffs after it *bounces*. *Rest*: speed < 1e-4 m/s and rate < 1e-3 rad/s
-//! in contact for 1 s.
+//! *landing*, the liftoffs after it *bounces*. *Rest*: speed < 1e-4 m/s + g dt and rate
+//! < 1e-3 rad/s in contact for 1 s, with no brake torque that could still tip the body: a
+//! body standing still on its springs reads a step-end speed of g dt / 8 (the gravity half
+//! kicks around rapier's substeps, measured), above 1e-4 m/s at g ≳ 8 m/s² for dt = 1e-4 s.
 
 use super::contacts::ContactSummary;
 use super::hopper::HopperState;
@@ -21,7 +23,8 @@ use rapier2d_f64::math::Vector;
 const LAUNCH_CLEARANCE: f64 = 0.5;
 /// ... or once it has lasted this long (s).
 const LAUNCH_DURATION: f64 = 2.0;
-/// Rest: speed (m/s) and rate (rad/s) below these, in contact, for `REST_DURATION` s.
+/// Rest: speed (m/s, plus g dt: 8× a static body's step-end speed) and rate (rad/s) below
+/// these, in contact, for `REST_DURATION` s.
 const REST_SPEED: f64 = 1e-4;
 const REST_RATE: f64 = 1e-3;
 const REST_DURATION: f64 = 1.0;
@@ -69,7 +72,8 @@ pub(crate) struct StepView {
     /// The contacts at the step's start and end.
     pub before: ContactSummary,
     pub now: ContactSummary,
-    /// Whether the brake still acts (a torque between flywheel and platform).
+    /// Whether the brake still acts with a torque that can tip the body (≥ τ_min, Eq 6): a
+    /// body held still under a smaller one never launches.
     pub braking: bool,
     /// s, when the flywheel stopped.
     pub brake_stop: Option<f64>,
@@ -80,6 +84,8 @@ pub(crate) struct StepView {
 /// The hop's events so far.
 pub(crate) struct Tracker {
     origin: Vector,
+    /// m/s², for the rest test's speed threshold.
+    gravity: f64,
     clearance: f64,
     airborne: bool,
     stage: Stage,
@@ -97,10 +103,11 @@ pub(crate) struct Tracker {
 
 impl Tracker {
     /// On the ground; positions from `origin`; tips clear by half of `spike_length` (m) for a
-    /// launch.
-    pub fn new(origin: Vector, spike_length: f64) -> Tracker {
+    /// launch; `gravity` (m/s²).
+    pub fn new(origin: Vector, spike_length: f64, gravity: f64) -> Tracker {
         Tracker {
             origin,
+            gravity,
             clearance: LAUNCH_CLEARANCE * spike_length,
             airborne: false,
             stage: Stage::Stance,
@@ -222,7 +229,7 @@ impl Tracker {
         self.airborne = airborne;
         let still = !airborne
             && braked
-            && s.velocity.length() < REST_SPEED
+            && s.velocity.length() < REST_SPEED + self.gravity * v.h
             && s.rate.abs() < REST_RATE
             && !v.braking;
         if still {
