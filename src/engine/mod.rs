@@ -66,7 +66,7 @@ pub use brake::BrakePhase;
 pub use contact::{ContactModel, TipContact, TipForce};
 pub use hopper::{HopperBody, HopperState, spike_angles};
 pub use ledger::Ledger;
-pub use recorder::TRAJECTORY_COLUMNS;
+pub use recorder::{MAX_ROWS, TRAJECTORY_COLUMNS};
 pub use report::MAX_STEPS;
 pub use run::Engine;
 pub use stepper::StepKind;

@@ -33,6 +33,10 @@ pub const TRAJECTORY_COLUMNS: [&str; 12] = [
 const OUTPUT_CONTACT: f64 = 1e-3;
 const OUTPUT_FLIGHT: f64 = 0.1;
 
+/// The most trajectory rows one run may hold (about 200 MB); a run that would record more
+/// stops with [`crate::SimError::Limit`] instead of growing without bound.
+pub const MAX_ROWS: usize = 1_000_000;
+
 /// How densely the run is sampled after a row.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Pace {
@@ -50,6 +54,8 @@ pub(crate) struct Recorder {
     /// s: contact spacing, quiet spacing.
     spacing: (f64, f64),
     given: bool,
+    /// Whether a row was refused at [`MAX_ROWS`].
+    full: bool,
     next: f64,
     origin: Vector,
     start_angle: f64,
@@ -65,6 +71,7 @@ impl Recorder {
             trajectory: Trajectory::new(&columns),
             spacing: interval.map_or((OUTPUT_CONTACT, OUTPUT_FLIGHT), |dt| (dt, dt)),
             given: interval.is_some(),
+            full: false,
             next: time,
             origin,
             start_angle,
@@ -94,9 +101,16 @@ impl Recorder {
     /// Drops every row (a state put by hand starts the trajectory afresh).
     pub fn clear(&mut self) {
         self.trajectory.rows.clear();
+        self.full = false;
     }
 
-    /// Appends the row of `s` at `time`; the next is due after the spacing of `pace`.
+    /// Whether a row was refused at [`MAX_ROWS`]: the run must stop.
+    pub fn full(&self) -> bool {
+        self.full
+    }
+
+    /// Appends the row of `s` at `time`; the next is due after the spacing of `pace`. Past
+    /// [`MAX_ROWS`] no row is kept and [`Recorder::full`] turns true.
     pub fn record(
         &mut self,
         time: f64,
@@ -105,6 +119,10 @@ impl Recorder {
         forces: RowForces,
         pace: Pace,
     ) {
+        if self.trajectory.rows.len() >= MAX_ROWS {
+            self.full = true;
+            return;
+        }
         let rel = s.position - self.origin;
         self.trajectory.rows.push(vec![
             time,
@@ -149,7 +167,7 @@ impl Recorder {
         pace: Pace,
     ) {
         let start = end - h;
-        while self.next <= end {
+        while self.next <= end && !self.full {
             let tau = self.next - start;
             let state = HopperState {
                 position: s.position + s.velocity * tau

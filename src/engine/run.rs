@@ -5,7 +5,7 @@ use super::contact::ContactModel;
 use super::contacts::Contacts;
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger, StepWork};
-use super::recorder::{Pace, Recorder};
+use super::recorder::{MAX_ROWS, Pace, Recorder};
 use super::spin_up::SpinUp;
 use super::stance::Stance;
 use super::stepper::{StepKind, Stepper};
@@ -155,6 +155,7 @@ impl Engine {
             self.time = spin_up.advance(self.time, &s, stages, books, &mut self.events);
             self.finish_spin_up(&self.hopper.state());
             self.stepper.steps += 1;
+            self.rows_within_limit()?;
             return Ok(StepKind::QuasiStatic);
         }
         let before = self.contacts.summary();
@@ -220,7 +221,22 @@ impl Engine {
         if kind != StepKind::Flight && self.recorder.due(self.time) {
             self.record(&s1);
         }
+        self.rows_within_limit()?;
         Ok(kind)
+    }
+
+    /// An error once the recorder has refused a row at [`MAX_ROWS`].
+    fn rows_within_limit(&self) -> Result<(), SimError> {
+        if !self.recorder.full() {
+            return Ok(());
+        }
+        Err(SimError::Limit {
+            time_s: self.time,
+            reason: format!(
+                "the trajectory would hold more than {MAX_ROWS} rows (the limit per run); \
+                 raise simulation.output_interval"
+            ),
+        })
     }
 
     /// J, m g (y − y₀).

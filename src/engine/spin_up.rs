@@ -14,6 +14,9 @@ const QUASI_STATIC_SPEED: f64 = 1e-7;
 const QUASI_STATIC_RATE: f64 = 1e-6;
 /// ... after at least this long of stepped transient (s).
 const QUASI_STATIC_SETTLE: f64 = 0.5;
+/// The closed-form build-up records at most this many rows (the quiet spacing, widened), so
+/// that its memory does not grow with its duration.
+const QUASI_STATIC_ROWS: f64 = 10_000.0;
 
 /// A simulated build-up of the flywheel's speed.
 pub(crate) struct SpinUp {
@@ -85,7 +88,8 @@ impl SpinUp {
 
     /// The quasi-static build-up from `time` in closed form: the body held in static
     /// equilibrium by its stance springs against the motor's reaction, the flywheel
-    /// accelerating at τ / I_f, rows at the quiet spacing. Returns the time it ends.
+    /// accelerating at τ / I_f, rows at the quiet spacing (widened to keep at most
+    /// `QUASI_STATIC_ROWS`). Returns the time it ends.
     pub fn advance(
         &self,
         time: f64,
@@ -98,10 +102,10 @@ impl SpinUp {
         let i_f = hopper.flywheel_inertia();
         let duration = (self.flywheel_speed - s.flywheel_rate.abs()) * i_f / tau;
         let start = time;
-        let spacing = recorder.quiet_spacing();
+        let spacing = recorder.quiet_spacing().max(duration / QUASI_STATIC_ROWS);
         let forces = contacts.row_forces();
         let mut t = recorder.next().max(start);
-        while t < start + duration {
+        while t < start + duration && !recorder.full() {
             let w = s.flywheel_rate.abs() + tau * (t - start) / i_f;
             let state = HopperState {
                 flywheel_rate: -w,
