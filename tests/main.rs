@@ -3,6 +3,7 @@
 mod analytic;
 mod cli;
 mod determinism;
+mod engine_guards;
 mod engine_hop;
 mod engine_physics;
 mod engine_skips;

@@ -154,8 +154,13 @@ impl Engine {
         Ok(self.into_output())
     }
 
-    /// Steps until the stop condition (see [`Engine::run`]); `simulation.max_time` and
-    /// [`MAX_STEPS`] guard it.
+    /// Lowers (or raises) the most steps [`Engine::run_to_stop`] may take from [`MAX_STEPS`].
+    pub fn set_step_limit(&mut self, steps: usize) {
+        self.step_limit = steps;
+    }
+
+    /// Steps until the stop condition (see [`Engine::run`]); `simulation.max_time` and the
+    /// step limit ([`MAX_STEPS`] unless set) guard it.
     pub fn run_to_stop(&mut self) -> Result<(), SimError> {
         let max_time = self.scene.simulation.max_time;
         let stop = self.scene.simulation.stop;
@@ -180,12 +185,13 @@ impl Engine {
                     time_s: max_time,
                 });
             }
-            if self.stepper.steps >= MAX_STEPS {
+            if self.stepper.steps >= self.step_limit {
                 return Err(SimError::Limit {
                     time_s: self.time,
                     reason: format!(
-                        "{MAX_STEPS} engine steps (the limit per run) without reaching the stop \
-                         condition; raise simulation.dt or lower simulation.max_time"
+                        "{} engine steps (the limit per run) without reaching the stop \
+                         condition; raise simulation.dt or lower simulation.max_time",
+                        self.step_limit
                     ),
                 });
             }
@@ -204,7 +210,10 @@ impl Engine {
             _ => String::new(),
         };
         let lifted = match self.tracker.first_liftoff {
-            Some(t) => format!(", after a liftoff at t = {t:.6} s and {} skip(s)", self.tracker.skips),
+            Some(t) => format!(
+                ", after a liftoff at t = {t:.6} s and {} skip(s)",
+                self.tracker.skips
+            ),
             None => String::new(),
         };
         format!("it came to rest on the ground at t = {since:.6} s without a launch{lifted}{cause}")

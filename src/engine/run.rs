@@ -50,6 +50,8 @@ pub struct Engine {
     pub(super) origin: Vector,
     /// N·m, τ_min (Eq 6): a constant brake below it holds the body still.
     pub(super) tau_min: f64,
+    /// The most steps [`Engine::run_to_stop`] takes.
+    pub(super) step_limit: usize,
 }
 
 impl Engine {
@@ -103,6 +105,7 @@ impl Engine {
             start_height: stance.centre.y,
             origin: stance.front,
             tau_min,
+            step_limit: super::MAX_STEPS,
             scene: scene.clone(),
         };
         engine.contacts.evaluate(&engine.hopper, &engine.ground);

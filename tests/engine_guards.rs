@@ -1,0 +1,201 @@
+//! The engine's guards (issue 12): what stops a run that cannot progress or would grow without
+//! bound, each test named after what broke. Scenes are edited after parsing, past validation,
+//! so that the engine's own guard is what is tested (validation refuses some of them earlier).
+
+use hopsim::engine::{Engine, HopperState, MAX_ROWS};
+use hopsim::scene::{Brake, Scene};
+use hopsim::{EventKind, SimError};
+use rapier2d_f64::math::Vector;
+
+fn parsed(path: &str) -> Scene {
+    let text = std::fs::read_to_string(path).unwrap();
+    Scene::from_ron(&text, path).unwrap()
+}
+
+/// Runs `scene` to its stop on an engine that is kept, so its time can be read after an error.
+fn run_kept(scene: &Scene) -> (Engine, Result<(), SimError>) {
+    let mut engine = Engine::new(scene).unwrap();
+    let result = engine.run_to_stop();
+    (engine, result)
+}
+
+/// Drops the upright body from 1 mm above its stance on flat ground and steps to the rest
+/// event; returns the rest time (s) and the centre's height then (m).
+fn drop_to_rest(gravity: f64) -> (f64, f64) {
+    let mut s = parsed("scenes/landing_flat.ron");
+    s.environment.gravity = gravity;
+    let p = s.params();
+    let mut engine = Engine::new(&s).unwrap();
+    let free = p.spike_length * p.spike_angle.cos();
+    engine.set_state(HopperState {
+        position: Vector::new(0.0, free + 1e-3),
+        angle: 0.0,
+        velocity: Vector::ZERO,
+        rate: 0.0,
+        flywheel_rate: 0.0,
+    });
+    while engine.time() < 30.0 {
+        engine.step().unwrap();
+        if let Some(e) = engine.events().iter().find(|e| e.kind == EventKind::Rest) {
+            return (e.time_s, engine.state().position.y);
+        }
+    }
+    panic!("no rest by t = 30 s at g = {gravity}");
+}
+
+#[test]
+fn a_body_standing_still_at_earth_gravity_counts_as_at_rest() {
+    // The step-end speed of a static body is g dt / 8 = 1.2e-4 m/s here, once above the
+    // 1e-4 m/s threshold. Independent check: it rests where the two stance springs carry its
+    // weight, l cos α − m g / (2 K), to 0.5 % of the sink (measured 0.16 % of 1.1 mm on Earth:
+    // the dampers read that step-end speed and carry a part of the weight).
+    for gravity in [9.81, 5.8e-3] {
+        let (rest, y) = drop_to_rest(gravity);
+        let s = parsed("scenes/landing_flat.ron");
+        let p = s.params();
+        let k = s.environment.contact.stiffness;
+        let sink = p.mass * gravity / (2.0 * k);
+        let expect = p.spike_length * p.spike_angle.cos() - sink;
+        assert!(
+            (y - expect).abs() < 5e-3 * sink,
+            "g = {gravity}: y {y} vs {expect}"
+        );
+        // The drop's rebounds die out in well under a second of the 1 s still window on Earth;
+        // on Phobos (impact 3.4 mm/s) within a few seconds.
+        assert!(rest > 0.0 && rest < 10.0, "g = {gravity}: rest at {rest} s");
+    }
+}
+
+#[test]
+fn shipped_landing_scenes_rest_when_they_rested_before_the_g_dt_margin() {
+    // Rest times before the rest test gained its g dt margin (g dt = 5.8e-7 m/s on Phobos
+    // against 1e-4): the margin may move them by at most two contact steps (measured: 0 and
+    // one step).
+    for (path, before) in [
+        ("scenes/landing_flat.ron", 166.44640364098237),
+        ("scenes/landing_slope.ron", 185.12727606778552),
+    ] {
+        let out = hopsim::engine::simulate(&parsed(path)).unwrap();
+        let rest = out.summary.rest_time_s.unwrap();
+        assert!(
+            (rest - before).abs() <= 2.0e-4 + 1e-9,
+            "{path}: {rest} vs {before}"
+        );
+    }
+}
+
+#[test]
+fn a_constant_brake_below_tau_min_stops_with_no_hop_not_after_an_hour_of_contact() {
+    let mut s = parsed("scenes/hedgehog_phobos.ron");
+    s.maneuver.brake = Brake::Constant { torque: 1e-9 };
+    let (engine, result) = run_kept(&s);
+    match result {
+        Err(SimError::NoHop { reason }) => assert!(reason.contains("τ_min"), "{reason}"),
+        other => panic!("expected NoHop, got {other:?}"),
+    }
+    // At rest from the start: the 1 s still window and no more.
+    assert!(engine.time() < 1.5, "stopped at {} s", engine.time());
+}
+
+#[test]
+fn gravity_100_stops_with_no_hop_not_energy_growth_after_1080_s() {
+    // τ_min = 27 N·m at g = 100 against the scene's 6 N·m brake: the body never tips, and once
+    // ran 1080 s of contact until the ledger's drift read as instability.
+    let mut s = parsed("scenes/hedgehog_phobos.ron");
+    s.environment.gravity = 100.0;
+    let (engine, result) = run_kept(&s);
+    assert!(matches!(result, Err(SimError::NoHop { .. })), "{result:?}");
+    assert!(engine.time() < 2.0, "stopped at {} s", engine.time());
+}
+
+#[test]
+fn a_stride_that_skips_and_settles_without_launching_is_no_hop_not_a_timeout() {
+    // Earth gravity at 20,000 rpm: the body skips and settles back on its stance (it once ran
+    // to "no rest by t = 60 s").
+    let mut s = parsed("scenes/landing_flat.ron");
+    s.environment.gravity = 9.81;
+    s.maneuver.flywheel_rpm = 20000.0;
+    s.simulation.max_time = 60.0;
+    let (engine, result) = run_kept(&s);
+    match result {
+        Err(SimError::NoHop { reason }) => assert!(reason.contains("skip"), "{reason}"),
+        other => panic!("expected NoHop, got {other:?}"),
+    }
+    assert!(engine.time() < 5.0, "stopped at {} s", engine.time());
+}
+
+#[test]
+fn output_interval_1e_7_stops_at_the_row_limit_instead_of_holding_2_6e9_rows() {
+    let mut s = parsed("scenes/hedgehog_phobos.ron");
+    s.simulation.output_interval = Some(1e-7);
+    let (engine, result) = run_kept(&s);
+    match result {
+        Err(e @ SimError::Limit { .. }) => {
+            assert!(e.to_string().contains("output_interval"), "{e}");
+        }
+        other => panic!("expected Limit, got {other:?}"),
+    }
+    // One row per contact step, then 1e7 rows per second of flight: the limit within a second.
+    assert!(engine.time() < 1.0, "stopped at {} s", engine.time());
+    assert!(MAX_ROWS >= 100_000);
+}
+
+#[test]
+fn spin_up_1e_9_keeps_its_trajectory_bounded_and_its_motor_work_exact() {
+    // τ = 1e-9 N·m: a build-up of I_f ω_f / τ = 1.5e8 s, once a row every 0.1 s of it.
+    let mut s = parsed("scenes/hedgehog_phobos.ron");
+    s.maneuver.spin_up = Some(1e-9);
+    s.environment.contact.friction = 10.0;
+    s.simulation.stop = hopsim::scene::Stop::Liftoff;
+    let p = s.params();
+    let out = hopsim::engine::simulate(&s).unwrap();
+    let spin = p.flywheel_inertia * p.flywheel_speed / 1e-9;
+    assert!(spin > 1e8);
+    assert!(
+        out.trajectory.rows.len() < 20_000,
+        "{}",
+        out.trajectory.rows.len()
+    );
+    // Energy: the motor's work is the flywheel's ½ I_f ω_f², to the 1e-6 of the 1e-3 N·m test.
+    let fly = 0.5 * p.flywheel_inertia * p.flywheel_speed * p.flywheel_speed;
+    let work = out.trajectory.last("motor_work_J").unwrap();
+    assert!((work / fly - 1.0).abs() < 1e-6, "{work} vs {fly}");
+}
+
+#[test]
+fn a_run_past_its_step_limit_stops_with_the_limit_at_that_many_steps() {
+    // Every step lasts at least dt (flight steps are longer): the limit falls at ≥ 1000 dt.
+    let s = parsed("scenes/hedgehog_phobos.ron");
+    let mut engine = Engine::new(&s).unwrap();
+    engine.set_step_limit(1000);
+    match engine.run_to_stop() {
+        Err(SimError::Limit { time_s, reason }) => {
+            assert!(time_s >= 1000.0 * s.simulation.dt - 1e-12, "{time_s}");
+            assert_eq!(time_s, engine.time());
+            assert!(reason.contains("1000 engine steps"), "{reason}");
+        }
+        other => panic!("expected Limit, got {other:?}"),
+    }
+    assert_eq!(engine.steps(), 1000);
+}
+
+#[test]
+fn cli_engine_no_hop_exits_1_with_the_reason_and_no_stdout() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_hopsim"))
+        .args([
+            "run",
+            "scenes/landing_flat.ron",
+            "--model",
+            "engine",
+            "--set",
+            "environment.gravity=9.81",
+            "--set",
+            "maneuver.flywheel_rpm=20000",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("the rover did not hop"), "{stderr}");
+}
