@@ -148,7 +148,8 @@ impl Engine {
     }
 
     /// Runs to the stop condition (`simulation.stop`) and reports the hop; a rover that comes
-    /// to rest without launching is [`SimError::NoHop`], at any stop.
+    /// to rest without launching is [`SimError::NoHop`] at every stop but `Time`, a window
+    /// that reports what happened in it (a stance on a slope, say).
     pub fn run(mut self) -> Result<RunOutput, SimError> {
         self.run_to_stop()?;
         Ok(self.into_output())
@@ -164,8 +165,11 @@ impl Engine {
     pub fn run_to_stop(&mut self) -> Result<(), SimError> {
         let max_time = self.scene.simulation.max_time;
         let stop = self.scene.simulation.stop;
+        let window = matches!(stop, Stop::Time(_));
         loop {
-            if let (Some((since, _)), None) = (self.tracker.rest, self.tracker.launch) {
+            if let (Some((since, _)), None, false) =
+                (self.tracker.rest, self.tracker.launch, window)
+            {
                 return Err(SimError::NoHop {
                     reason: self.no_hop_reason(since),
                 });
