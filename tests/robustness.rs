@@ -272,3 +272,54 @@ fn random_valid_scenes_give_physical_engine_results() {
         .run(&valid_scene(), |set| check_result("engine", &set))
         .expect("physical results");
 }
+
+/// Edge cases of the engine inside the documented ranges: gravity from the smallest body to
+/// Earth and past it, no flywheel speed, speeds that cannot or barely can hop, and constant
+/// brakes just below and above τ_min (Eq 6), whose stance either tips or never does.
+fn engine_edge_scene() -> impl Strategy<Value = Vec<(String, f64)>> {
+    (
+        prop::sample::select(vec![1e-5, 5.8e-3, 1.62, 9.81, 100.0]),
+        prop::sample::select(vec![0.0, 50.0, 1500.0, 20000.0]),
+        prop::sample::select(vec![None, Some(0.5), Some(0.99), Some(1.01), Some(3.0)]),
+    )
+        .prop_map(|(g, rpm, factor)| {
+            let gravity = Override::parse(&format!("environment.gravity={g:?}")).expect("parses");
+            let base =
+                Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &[gravity]).expect("loads");
+            let p = base.params();
+            let mut v = vec![
+                ("hopper.mass".to_string(), base.hopper.mass),
+                (
+                    "hopper.flywheel_inertia".into(),
+                    base.hopper.flywheel_inertia,
+                ),
+                (
+                    "environment.contact.stiffness".into(),
+                    base.environment.contact.stiffness,
+                ),
+                ("environment.gravity".into(), g),
+                ("maneuver.flywheel_rpm".into(), rpm),
+            ];
+            if let Some(f) = factor {
+                let tau_min = hopsim::analytic::tipping_torque(&p);
+                v.push(("maneuver.brake.torque".into(), f * tau_min));
+            }
+            v
+        })
+}
+
+#[test]
+fn engine_edge_cases_end_promptly_with_a_physical_result_or_a_reason() {
+    runner(10)
+        .run(&engine_edge_scene(), |set| {
+            let start = std::time::Instant::now();
+            check_result("engine", &set)?;
+            // A run that cannot progress stops within seconds (1 s of rest, or the step limit);
+            // a hop to its liftoff takes well under a second in release. 120 s leaves room for
+            // the dev profile on a loaded machine; a stance held for max_time took minutes.
+            let wall = start.elapsed().as_secs_f64();
+            prop_assert!(wall < 120.0, "{wall} s: {set:?}");
+            Ok(())
+        })
+        .expect("physical results, promptly");
+}
