@@ -131,13 +131,14 @@ fn output_interval_1e_7_stops_at_the_row_limit_instead_of_holding_2_6e9_rows() {
     let (engine, result) = run_kept(&s);
     match result {
         Err(e @ SimError::Limit { .. }) => {
-            assert!(e.to_string().contains("output_interval"), "{e}");
+            let text = e.to_string();
+            assert!(text.contains("output_interval"), "{text}");
+            assert!(text.contains(&MAX_ROWS.to_string()), "{text}");
         }
         other => panic!("expected Limit, got {other:?}"),
     }
     // One row per contact step, then 1e7 rows per second of flight: the limit within a second.
     assert!(engine.time() < 1.0, "stopped at {} s", engine.time());
-    assert!(MAX_ROWS >= 100_000);
 }
 
 #[test]
