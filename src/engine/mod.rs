@@ -37,6 +37,9 @@
 //!   [`SimError::Unstable`].
 //! - **Events** ([`crate::EventKind`], times from the brake): see `tracker.rs` for liftoff,
 //!   skip, launch, landing, touchdown and rest; the brake controller and the spin-up add theirs.
+//! - **Guards** ([`Engine::run_to_stop`]): a rest without a launch is [`SimError::NoHop`] (but
+//!   for a `Time` stop); more than [`MAX_STEPS`] steps or [`MAX_ROWS`] trajectory rows is
+//!   [`SimError::Limit`]; `simulation.max_time` is [`SimError::Timeout`].
 //!
 //! What the engine shows against the rigid pin (`examples/engine_compliance.rs`): an impulsive
 //! brake, far faster than the contact's time scale √(m/K) ≈ 15 ms, first spins the body about
