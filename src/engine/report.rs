@@ -208,7 +208,7 @@ impl Engine {
         let tau_min = self.tau_min;
         let cause = match self.scene.maneuver.brake {
             Brake::Constant { torque } if torque < tau_min => format!(
-                ": maneuver.brake.torque = {torque:e} N·m is below τ_min = {tau_min:.3e} N·m \
+                ": maneuver.brake.torque = {torque:.3e} N·m is below τ_min = {tau_min:.3e} N·m \
                  (Eq 6)"
             ),
             _ => String::new(),
