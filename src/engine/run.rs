@@ -5,7 +5,7 @@ use super::contact::ContactModel;
 use super::contacts::Contacts;
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger, StepWork};
-use super::recorder::{Pace, Recorder};
+use super::recorder::{MAX_ROWS, Pace, Recorder};
 use super::spin_up::SpinUp;
 use super::stance::Stance;
 use super::stepper::{StepKind, Stepper};
@@ -48,6 +48,10 @@ pub struct Engine {
     /// m, the centre of mass's initial height: potential energy's zero.
     pub(super) start_height: f64,
     pub(super) origin: Vector,
+    /// N·m, τ_min (Eq 6): a constant brake below it holds the body still.
+    pub(super) tau_min: f64,
+    /// The most steps [`Engine::run_to_stop`] takes.
+    pub(super) step_limit: usize,
 }
 
 impl Engine {
@@ -82,8 +86,9 @@ impl Engine {
             events.push(s.start_event(time));
         }
         let ledger = Ledger::default();
+        let tau_min = crate::analytic::tipping_torque(&p);
         let mut engine = Engine {
-            tracker: Tracker::new(stance.front, p.spike_length),
+            tracker: Tracker::new(stance.front, p.spike_length, p.gravity),
             recorder: Recorder::new(sim.output_interval, time, stance.front, stance.angle),
             stepper: Stepper::new(sim.dt, sim.flight_dt),
             levers: Vec::new(),
@@ -99,6 +104,8 @@ impl Engine {
             time,
             start_height: stance.centre.y,
             origin: stance.front,
+            tau_min,
+            step_limit: super::MAX_STEPS,
             scene: scene.clone(),
         };
         engine.contacts.evaluate(&engine.hopper, &engine.ground);
@@ -151,6 +158,7 @@ impl Engine {
             self.time = spin_up.advance(self.time, &s, stages, books, &mut self.events);
             self.finish_spin_up(&self.hopper.state());
             self.stepper.steps += 1;
+            self.rows_within_limit()?;
             return Ok(StepKind::QuasiStatic);
         }
         let before = self.contacts.summary();
@@ -208,7 +216,7 @@ impl Engine {
             state: s1,
             before,
             now,
-            braking: matches!(self.brake.phase, BrakePhase::Braking(_)),
+            braking: matches!(self.brake.phase, BrakePhase::Braking(t) if t >= self.tau_min),
             brake_stop: self.brake.stop,
             energy: self.hopper.kinetic_energy(&s1) + self.potential(&s1) + self.ledger.spring,
         };
@@ -216,7 +224,22 @@ impl Engine {
         if kind != StepKind::Flight && self.recorder.due(self.time) {
             self.record(&s1);
         }
+        self.rows_within_limit()?;
         Ok(kind)
+    }
+
+    /// An error once the recorder has refused a row at [`MAX_ROWS`].
+    fn rows_within_limit(&self) -> Result<(), SimError> {
+        if !self.recorder.full() {
+            return Ok(());
+        }
+        Err(SimError::Limit {
+            time_s: self.time,
+            reason: format!(
+                "the trajectory would hold more than {MAX_ROWS} rows (the limit per run); \
+                 raise simulation.output_interval"
+            ),
+        })
     }
 
     /// J, m g (y − y₀).
