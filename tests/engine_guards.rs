@@ -1,15 +1,15 @@
 //! The engine's guards (issue 12): what stops a run that cannot progress or would grow without
-//! bound, each test named after what broke. Scenes are edited after parsing, past validation,
-//! so that the engine's own guard is what is tested (validation refuses some of them earlier).
+//! bound, each test named after what broke. Where validation refuses a scene first, the test
+//! of that refusal lives with the scene tests; these are the guards a valid scene can reach.
 
+use crate::util::{self, Edit};
 use hopsim::engine::{Engine, HopperState, MAX_ROWS};
 use hopsim::scene::{Brake, Scene};
 use hopsim::{EventKind, SimError};
 use rapier2d_f64::math::Vector;
 
 fn parsed(path: &str) -> Scene {
-    let text = std::fs::read_to_string(path).unwrap();
-    Scene::from_ron(&text, path).unwrap()
+    util::load(path, &[])
 }
 
 /// Runs `scene` to its stop on an engine that is kept, so its time can be read after an error.
@@ -22,8 +22,9 @@ fn run_kept(scene: &Scene) -> (Engine, Result<(), SimError>) {
 /// Drops the upright body from 1 mm above its stance on flat ground and steps to the rest
 /// event; returns the rest time (s) and the centre's height then (m).
 fn drop_to_rest(gravity: f64) -> (f64, f64) {
-    let mut s = parsed("scenes/landing_flat.ron");
-    s.environment.gravity = gravity;
+    let s = parsed("scenes/landing_flat.ron").edit(|f| {
+        f.environment.gravity = gravity;
+    });
     let p = s.params();
     let mut engine = Engine::new(&s).unwrap();
     let free = p.spike_length * p.spike_angle.cos();
@@ -86,8 +87,9 @@ fn shipped_landing_scenes_rest_when_they_rested_before_the_g_dt_margin() {
 
 #[test]
 fn a_constant_brake_below_tau_min_stops_with_no_hop_not_after_an_hour_of_contact() {
-    let mut s = parsed("scenes/hedgehog_phobos.ron");
-    s.maneuver.brake = Brake::Constant { torque: 1e-9 };
+    let s = parsed("scenes/hedgehog_phobos.ron").edit(|f| {
+        f.maneuver.brake = Brake::Constant { torque: 1e-9 };
+    });
     let (engine, result) = run_kept(&s);
     match result {
         Err(SimError::NoHop { reason }) => assert!(reason.contains("τ_min"), "{reason}"),
@@ -101,8 +103,9 @@ fn a_constant_brake_below_tau_min_stops_with_no_hop_not_after_an_hour_of_contact
 fn gravity_100_stops_with_no_hop_not_energy_growth_after_1080_s() {
     // τ_min = 27 N·m at g = 100 against the scene's 6 N·m brake: the body never tips, and once
     // ran 1080 s of contact until the ledger's drift read as instability.
-    let mut s = parsed("scenes/hedgehog_phobos.ron");
-    s.environment.gravity = 100.0;
+    let s = parsed("scenes/hedgehog_phobos.ron").edit(|f| {
+        f.environment.gravity = 100.0;
+    });
     let (engine, result) = run_kept(&s);
     assert!(matches!(result, Err(SimError::NoHop { .. })), "{result:?}");
     assert!(engine.time() < 2.0, "stopped at {} s", engine.time());
@@ -112,10 +115,11 @@ fn gravity_100_stops_with_no_hop_not_energy_growth_after_1080_s() {
 fn a_stride_that_skips_and_settles_without_launching_is_no_hop_not_a_timeout() {
     // Earth gravity at 20,000 rpm: the body skips and settles back on its stance (it once ran
     // to "no rest by t = 60 s").
-    let mut s = parsed("scenes/landing_flat.ron");
-    s.environment.gravity = 9.81;
-    s.maneuver.flywheel_rpm = 20000.0;
-    s.simulation.max_time = 60.0;
+    let s = parsed("scenes/landing_flat.ron").edit(|f| {
+        f.environment.gravity = 9.81;
+        f.maneuver.flywheel_rpm = 20000.0;
+        f.simulation.max_time = 60.0;
+    });
     let (engine, result) = run_kept(&s);
     match result {
         Err(SimError::NoHop { reason }) => assert!(reason.contains("skip"), "{reason}"),
@@ -126,8 +130,9 @@ fn a_stride_that_skips_and_settles_without_launching_is_no_hop_not_a_timeout() {
 
 #[test]
 fn output_interval_1e_7_stops_at_the_row_limit_instead_of_holding_2_6e9_rows() {
-    let mut s = parsed("scenes/hedgehog_phobos.ron");
-    s.simulation.output_interval = Some(1e-7);
+    let s = parsed("scenes/hedgehog_phobos.ron").edit(|f| {
+        f.simulation.output_interval = Some(1e-7);
+    });
     let (engine, result) = run_kept(&s);
     match result {
         Err(e @ SimError::Limit { .. }) => {
@@ -144,10 +149,11 @@ fn output_interval_1e_7_stops_at_the_row_limit_instead_of_holding_2_6e9_rows() {
 #[test]
 fn spin_up_1e_9_keeps_its_trajectory_bounded_and_its_motor_work_exact() {
     // τ = 1e-9 N·m: a build-up of I_f ω_f / τ = 1.5e8 s, once a row every 0.1 s of it.
-    let mut s = parsed("scenes/hedgehog_phobos.ron");
-    s.maneuver.spin_up = Some(1e-9);
-    s.environment.contact.friction = 10.0;
-    s.simulation.stop = hopsim::scene::Stop::Liftoff;
+    let s = parsed("scenes/hedgehog_phobos.ron").edit(|f| {
+        f.maneuver.spin_up = Some(1e-9);
+        f.environment.contact.friction = 10.0;
+        f.simulation.stop = hopsim::scene::Stop::Liftoff;
+    });
     let p = s.params();
     let out = hopsim::engine::simulate(&s).unwrap();
     let spin = p.flywheel_inertia * p.flywheel_speed / 1e-9;
