@@ -11,8 +11,10 @@
 //! thus tends to the ideal as dt → 0, holds a static pin for any μ (no creep: the anchor only
 //! moves in slip) and stays stable at the contact step for μ from 0.1 to 100 and beyond.
 
+use crate::common::roots::{self, Tolerance};
 use crate::scene::{ContactLaw, Scene};
 use rapier2d_f64::math::Vector;
+use std::convert::Infallible;
 
 /// κ = k_t dt² / m_eff of the stick spring (see the module notes).
 pub const STICK_STEP: f64 = 0.05;
@@ -62,33 +64,47 @@ pub fn unilateral_restitution(zeta: f64) -> f64 {
     let v = |t: f64| motion(t).1;
     let force = |t: f64| x(t) + 2.0 * zeta * v(t);
     // The force starts at 2ζ > 0; step out to its first sign change, then bisect.
-    let (mut lo, mut hi) = (0.0, 0.05);
-    while force(hi) > 0.0 && hi < 1e4 {
-        lo = hi;
-        hi *= 1.5;
-    }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if force(mid) > 0.0 { lo = mid } else { hi = mid }
-    }
-    (-v(hi)).max(0.0)
+    let past = |f: f64| !(f > 0.0);
+    let next = |t: f64| if t == 0.0 { 0.05 } else { 1.5 * t };
+    let ends = roots::expand(
+        |t| Ok::<_, Infallible>(force(t)),
+        (0.0, 2.0 * zeta),
+        next,
+        past,
+        32,
+    );
+    let end = match ends {
+        Ok(Some((before, after))) => {
+            roots::refine_pure(force, before, after, past, Tolerance::bisection(200)).after
+        }
+        _ => return 0.0,
+    };
+    (-v(end)).max(0.0)
 }
 
 /// Damping ratio whose unilateral rebound ([`unilateral_restitution`]) is `e` (0 < e ≤ 1).
 pub fn damping_ratio_for_restitution(e: f64) -> f64 {
-    let (mut lo, mut hi) = (0.0, 1.0);
-    while unilateral_restitution(hi) > e && hi < 1e3 {
-        hi *= 2.0;
-    }
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if unilateral_restitution(mid) > e {
-            lo = mid
-        } else {
-            hi = mid
-        }
-    }
-    0.5 * (lo + hi)
+    let past = |r: f64| !(r > e);
+    // Doubling from ζ = 1 brackets the crossing (the rebound falls with ζ); bisect from 0.
+    let ends = roots::expand(
+        |z| Ok::<_, Infallible>(unilateral_restitution(z)),
+        (0.5, f64::NAN),
+        |z| 2.0 * z,
+        past,
+        11,
+    );
+    let hi = match ends {
+        Ok(Some((_, (z, _)))) => z,
+        _ => 1024.0,
+    };
+    let bracket = roots::refine_pure(
+        unilateral_restitution,
+        (0.0, f64::NAN),
+        (hi, f64::NAN),
+        past,
+        Tolerance::bisection(100),
+    );
+    bracket.mid()
 }
 
 impl ContactModel {

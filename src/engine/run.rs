@@ -63,7 +63,7 @@ impl Engine {
         let ground = scene.ground();
         let model = ContactModel::from_scene(scene);
         let sim = &scene.simulation;
-        let spin_up = SpinUp::from_scene(scene, &p)?;
+        let spin_up = SpinUp::from_scene(scene, &p);
         let (phase, time) = match &spin_up {
             Some((s, start)) => (BrakePhase::SpinUp(s.torque), *start),
             None => (BrakePhase::Hold, 0.0),

@@ -7,7 +7,7 @@ use super::hopper::{HopperBody, HopperState};
 use super::ledger::Ledger;
 use super::recorder::{Pace, Recorder};
 use crate::scene::{Params, Scene};
-use crate::{Event, EventKind, SimError, analytic};
+use crate::{Event, EventKind};
 
 /// The body counts as quasi-static below these speeds (m/s, rad/s) ...
 const QUASI_STATIC_SPEED: f64 = 1e-7;
@@ -34,19 +34,10 @@ pub(crate) struct SpinUp {
 
 impl SpinUp {
     /// The scene's spin-up, if it has one, and its start time (s, negative: it ends
-    /// `maneuver.hold_s` before the brake).
-    pub fn from_scene(scene: &Scene, p: &Params) -> Result<Option<(SpinUp, f64)>, SimError> {
-        let Some(tau) = scene.maneuver.spin_up else {
-            return Ok(None);
-        };
-        // shared: the spin-up limit τ < τ_min is also checked by scene validation.
-        let tau_min = analytic::tipping_torque(p);
-        if !(tau > 0.0 && tau < tau_min) {
-            return Err(SimError::NotApplicable(format!(
-                "maneuver.spin_up = {tau} N·m must be in (0, τ_min = {tau_min:.6e} N·m) (Eq 6): \
-                 the reaction would tip the body over"
-            )));
-        }
+    /// `maneuver.hold_s` before the brake). Its torque is below τ_min (Eq 6): a validated scene
+    /// keeps `Params::spin_up_allowed`.
+    pub fn from_scene(scene: &Scene, p: &Params) -> Option<(SpinUp, f64)> {
+        let tau = scene.maneuver.spin_up?;
         let duration = p.flywheel_inertia * p.flywheel_speed / tau + scene.maneuver.hold_s;
         let start = -duration;
         let spin_up = SpinUp {
@@ -56,7 +47,7 @@ impl SpinUp {
             inertia: p.inertia,
             settle_until: start + QUASI_STATIC_SETTLE,
         };
-        Ok(Some((spin_up, start)))
+        Some((spin_up, start))
     }
 
     /// The event of its start at `time`.

@@ -2,8 +2,10 @@
 //! their springs, the forward one at `environment.start_x`.
 
 use super::terrain::Ground;
+use crate::common::roots::{self, Tolerance};
 use crate::scene::{Params, Scene};
 use rapier2d_f64::math::Vector;
+use std::convert::Infallible;
 
 /// The hopper's initial pose and its stance tips' ground points.
 #[derive(Debug, Clone, Copy)]
@@ -48,20 +50,24 @@ impl Stance {
     }
 }
 
-/// The rear stance tip's ground point: the surface point behind `front` at chord `span` (m).
+/// The rear stance tip's ground point: the surface point behind `front` at chord `span` (m),
+/// bracketed by steps of `span` backwards from `start_x`, then bisected.
 fn rear_contact(ground: &Ground, start_x: f64, front: Vector, span: f64) -> Vector {
     let gap = |x: f64| (ground.surface_at(x).0 - front).length() - span;
-    let mut lo = start_x;
-    let mut hi = start_x - span;
-    let mut tries = 0;
-    while gap(hi) < 0.0 && tries < 60 {
-        lo = hi;
-        hi -= span;
-        tries += 1;
-    }
-    for _ in 0..80 {
-        let mid = 0.5 * (lo + hi);
-        if gap(mid) < 0.0 { lo = mid } else { hi = mid }
-    }
-    ground.surface_at(0.5 * (lo + hi)).0
+    let past = |g: f64| g >= 0.0;
+    let ends = roots::expand(
+        |x| Ok::<_, Infallible>(gap(x)),
+        (start_x, f64::NAN),
+        |x| x - span,
+        past,
+        61,
+    );
+    let x = match ends {
+        Ok(Some((before, after))) => {
+            roots::refine_pure(gap, before, after, past, Tolerance::bisection(80)).mid()
+        }
+        // No terrain bends a chord that far: stand the rear tip a span behind.
+        _ => start_x - span,
+    };
+    ground.surface_at(x).0
 }
