@@ -64,7 +64,7 @@ pub fn unilateral_restitution(zeta: f64) -> f64 {
     let v = |t: f64| motion(t).1;
     let force = |t: f64| x(t) + 2.0 * zeta * v(t);
     // The force starts at 2ζ > 0; step out to its first sign change, then bisect.
-    let past = |f: f64| !(f > 0.0);
+    let past = |f: f64| f <= 0.0;
     let next = |t: f64| if t == 0.0 { 0.05 } else { 1.5 * t };
     let ends = roots::expand(
         |t| Ok::<_, Infallible>(force(t)),
@@ -84,7 +84,7 @@ pub fn unilateral_restitution(zeta: f64) -> f64 {
 
 /// Damping ratio whose unilateral rebound ([`unilateral_restitution`]) is `e` (0 < e ≤ 1).
 pub fn damping_ratio_for_restitution(e: f64) -> f64 {
-    let past = |r: f64| !(r > e);
+    let past = |r: f64| r <= e;
     // Doubling from ζ = 1 brackets the crossing (the rebound falls with ζ); bisect from 0.
     let ends = roots::expand(
         |z| Ok::<_, Infallible>(unilateral_restitution(z)),
