@@ -3,6 +3,7 @@
 //! decreasing during a hop from θ(0) = α + β.
 
 use crate::common::roots::{self, Tolerance};
+use crate::error::SimError;
 use crate::scene::{Params, Scene};
 use crate::summary::{Launch, Model, Summary};
 
@@ -78,8 +79,9 @@ pub fn required_flywheel_speed(p: &Params, distance: f64) -> f64 {
 
 /// The analytic model's summary for a scene: Eq 29 for the impulsive brake; for a constant
 /// brake, the aggressive-hop limit (Eqs 16–18) ending at Δt (Eq 14), with notes where its
-/// assumptions fail.
-pub fn summarize(scene: &Scene) -> Summary {
+/// assumptions fail. [`SimError::NoHop`] when Eq 19 never holds: at once after an impulsive
+/// brake, nor during or at the end of a constant brake.
+pub fn summarize(scene: &Scene) -> Result<Summary, SimError> {
     let p = scene.params();
     let tau_min = tipping_torque(&p);
     let l = p.spike_length;
@@ -87,6 +89,7 @@ pub fn summarize(scene: &Scene) -> Summary {
     let (theta_h, rate, stride) = match p.brake_torque {
         None => {
             let (theta, rate) = impulsive_hop(&p);
+            leaves_ground(&p, theta, rate, "after the impulsive brake")?;
             (theta, rate, 0.0)
         }
         Some(torque) => {
@@ -99,11 +102,12 @@ pub fn summarize(scene: &Scene) -> Summary {
                     "the aggressive-hop assumption τ̄ ≫ m g l sin θ does not hold: τ̄ / τ_min = {ratio:.3}"
                 ));
             }
-            if let Some(t) = early_liftoff(&p, torque, dt) {
-                notes.push(format!(
+            match early_liftoff(&p, torque, dt) {
+                Some(t) => notes.push(format!(
                     "Eq 19 is met at t = {t:.6} s, before the brake ends at Δt = {dt:.6} s: the \
                      flywheel would not stop before liftoff"
-                ));
+                )),
+                None => leaves_ground(&p, theta, rate, "when the brake ends")?,
             }
             if theta <= p.slope {
                 notes.push(format!(
@@ -122,14 +126,31 @@ pub fn summarize(scene: &Scene) -> Summary {
         p.gravity,
         p.slope,
     );
-    Summary {
+    Ok(Summary {
         efficiency: energy_efficiency(&p),
         stride_duration_s: stride,
         body_rate_radps: rate,
         flywheel_stopped_before_liftoff: true,
         notes,
         ..Summary::from_launch(Model::Analytic, tau_min, &launch)
+    })
+}
+
+/// Eq 19 with the free body's angular acceleration under gravity about the tip,
+/// θ̈ = m g l sin θ / I_p: `Ok` when the tip leaves the ground at (θ, |θ̇|).
+fn leaves_ground(p: &Params, theta: f64, rate: f64, when: &str) -> Result<(), SimError> {
+    let acc = p.mass * p.gravity * p.spike_length * theta.sin() / p.inertia_about_tip();
+    if hop_condition(p, theta, rate, acc) {
+        return Ok(());
     }
+    Err(SimError::NoHop {
+        reason: format!(
+            "Eq 19: the normal reaction stays positive ({:e} N) {when} at {} rpm: the rover \
+             rotates over its tip without leaving the ground",
+            normal_reaction(p, theta, rate, acc),
+            crate::common::radps_to_rpm(p.flywheel_speed),
+        ),
+    })
 }
 
 /// The first time in (0, Δt) at which Eq 19 holds along the aggressive-hop motion, if any.

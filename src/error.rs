@@ -30,6 +30,12 @@ pub enum SimError {
         /// s of simulated time.
         time_s: f64,
     },
+    /// The rover does not launch: the reason names the rule (Eq 6, Eq 19) and the figures.
+    #[error("the rover does not hop: {reason}")]
+    NoHop {
+        /// Why it stays on the ground.
+        reason: String,
+    },
     /// The model does not apply to this scene (the reason says which field).
     #[error("{0}")]
     NotApplicable(String),

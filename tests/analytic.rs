@@ -33,7 +33,7 @@ fn table1_figures() {
 #[test]
 fn impulsive_hop_on_flat_phobos_goes_198_m() {
     let s =
-        summarize(&Scene::load(Path::new("scenes/hedgehog_phobos_impulsive.ron"), &[]).unwrap());
+        summarize(&Scene::load(Path::new("scenes/hedgehog_phobos_impulsive.ron"), &[]).unwrap()).unwrap();
     let v = 0.168 * 9.5e-4 * OMEGA / IP;
     assert!((s.hop_speed_mps - v).abs() < 1e-12);
     assert!((s.hop_angle_deg - 45.0).abs() < 1e-12);
@@ -134,7 +134,7 @@ fn low_torque_gets_notes() {
         &[Override::parse("maneuver.brake.torque=0.01").unwrap()],
     )
     .unwrap();
-    let s = summarize(&scene);
+    let s = summarize(&scene).unwrap();
     assert!(
         s.notes
             .iter()
@@ -147,5 +147,33 @@ fn low_torque_gets_notes() {
         &[Override::parse("maneuver.brake.torque=100").unwrap()],
     )
     .unwrap();
-    assert!(summarize(&strong).notes.is_empty());
+    assert!(summarize(&strong).unwrap().notes.is_empty());
+}
+
+fn hops(model: hopsim::Model, rpm: f64) -> bool {
+    let set = format!("maneuver.flywheel_rpm={rpm}");
+    let scene = Scene::load(
+        Path::new("scenes/hedgehog_phobos.ron"),
+        &[Override::parse(&set).unwrap()],
+    )
+    .unwrap();
+    match hopsim::study::summary(&scene, model) {
+        Ok(_) => true,
+        Err(hopsim::Error::Sim(hopsim::SimError::NoHop { .. })) => false,
+        Err(e) => panic!("{model} at {rpm} rpm: {e}"),
+    }
+}
+
+#[test]
+fn analytic_model_refuses_a_hop_that_eq19_forbids_at_50_rpm() {
+    // The reduced model integrates the stance separately (Eqs 21–27): at 50 rpm the body stops
+    // turning before liftoff (README: no hop below 100–140 rpm), at 1000 rpm it hops.
+    for rpm in [50.0, 1000.0] {
+        assert_eq!(
+            hops(hopsim::Model::Analytic, rpm),
+            hops(hopsim::Model::Reduced, rpm),
+            "{rpm} rpm"
+        );
+    }
+    assert!(!hops(hopsim::Model::Analytic, 50.0));
 }

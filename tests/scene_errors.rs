@@ -210,3 +210,58 @@ fn shipped_scenes_all_load() {
     }
     assert!(n >= 6);
 }
+
+#[test]
+fn constant_brake_below_tau_min_is_refused_at_load() {
+    // τ_min = 1.585e-3 N·m for the Hedgehog on Phobos (Table 1, by hand): 1e-9 N·m never tips it.
+    let fields = invalid_fields(&["maneuver.brake=Constant(torque: 1e-9)"]);
+    assert_eq!(fields[0], "maneuver.brake.torque");
+    assert!(load_with(&["maneuver.brake=Constant(torque: 2e-3)"]).is_ok());
+}
+
+#[test]
+fn stop_time_beyond_max_time_is_refused() {
+    let fields = invalid_fields(&["simulation.stop=Time(1e6)", "simulation.max_time=10"]);
+    assert_eq!(fields, ["simulation.stop", "simulation.max_time"]);
+}
+
+#[test]
+fn overflowing_gravity_and_rpm_are_refused_with_short_values() {
+    for (set, field) in [
+        ("environment.gravity=1e308", "environment.gravity"),
+        ("maneuver.flywheel_rpm=1e308", "maneuver.flywheel_rpm"),
+    ] {
+        let err = load_with(&[set]).unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains(field), "{text}");
+        assert!(text.contains("1e308") && text.len() < 300, "{text}");
+    }
+}
+
+#[test]
+fn negative_zero_rpm_is_normalised_to_zero() {
+    let scene = load_with(&["maneuver.flywheel_rpm=-0.0"]).unwrap();
+    assert!(scene.maneuver.flywheel_rpm.is_sign_positive());
+}
+
+#[test]
+fn penetration_beyond_a_tenth_of_the_spike_or_zero_is_refused() {
+    // spike_length = 0.168 m: 1 m is below the spike's root.
+    let fields = invalid_fields(&["simulation.initial_penetration=Some(1.0)"]);
+    assert_eq!(fields[0], "simulation.initial_penetration");
+    invalid_fields(&["simulation.initial_penetration=Some(0.0)"]);
+    assert!(load_with(&["simulation.initial_penetration=Some(1e-4)"]).is_ok());
+}
+
+#[test]
+fn stable_step_limit_is_finite_for_tiny_stiffness_and_refused_for_extreme_values() {
+    // Tiny K: the limit tends to 1/c = m_eff / C, not the cancelled 0 of (−c + √(c² + 2k)) / k.
+    let scene = load_with(&["environment.contact.stiffness=1e-20"]).unwrap();
+    let m_eff = scene.params().tip_effective_mass();
+    let damping = scene.environment.contact.damping;
+    let limit = hopsim::scene::contact_step_limit(&scene).unwrap();
+    assert!((limit * damping / m_eff - 1.0).abs() < 1e-9, "{limit}");
+    // K = 1e308 overflows c² + 2k: no stable step exists in f64, an error naming K, C, m.
+    let fields = invalid_fields(&["environment.contact.stiffness=1e308"]);
+    assert!(fields.contains(&"environment.contact.stiffness".to_string()));
+}

@@ -64,9 +64,9 @@ impl Setup {
             ));
         }
         if p.flywheel_speed <= 0.0 {
-            return Err(SimError::NotApplicable(
-                "maneuver.flywheel_rpm = 0: there is no momentum to hop with".into(),
-            ));
+            return Err(SimError::NoHop {
+                reason: "maneuver.flywheel_rpm = 0: there is no momentum to hop with".into(),
+            });
         }
         let penetration = match scene.simulation.initial_penetration {
             Some(d) => d,
@@ -239,17 +239,21 @@ where
                     return Ok(liftoff(te, ye, stop, integ.stats));
                 }
                 SURFACE => {
-                    return Err(SimError::NotApplicable(format!(
-                        "at t = {te:.6} s, before liftoff, the stance spike reached the surface \
+                    return Err(SimError::NoHop {
+                        reason: format!(
+                            "at t = {te:.6} s, before liftoff, the stance spike reached the surface \
                          normal (θ − β = 0): the body vaulted over its tip without leaving the \
                          ground, and the stride model no longer applies"
-                    )));
+                        ),
+                    });
                 }
                 LYING => {
-                    return Err(SimError::NotApplicable(format!(
-                        "at t = {te:.6} s the body fell back onto the surface (θ − β = 90°) \
+                    return Err(SimError::NoHop {
+                        reason: format!(
+                            "at t = {te:.6} s the body fell back onto the surface (θ − β = 90°) \
                          without lifting off: the brake torque cannot tip it forwards"
-                    )));
+                        ),
+                    });
                 }
                 _ if braking => {
                     debug_assert_eq!(index, STOP);
@@ -266,10 +270,12 @@ where
                 }
                 _ => {
                     debug_assert_eq!(index, FALLBACK);
-                    return Err(SimError::NotApplicable(format!(
-                        "at t = {te:.6} s the body stopped turning forwards (θ̇ = 0) without \
+                    return Err(SimError::NoHop {
+                        reason: format!(
+                            "at t = {te:.6} s the body stopped turning forwards (θ̇ = 0) without \
                          lifting off: it falls back; more flywheel momentum is needed"
-                    )));
+                        ),
+                    });
                 }
             },
         }
@@ -319,7 +325,7 @@ pub fn critical_torque(scene: &Scene) -> Result<f64, SimError> {
     let (mut lo, hi) = (2.0 * analytic::tipping_torque(&scene.params()), 1.0e4);
     let low_end = loop {
         match stops_first(lo.ln()) {
-            Err(SimError::NotApplicable(_)) if lo < hi => lo *= 2.0,
+            Err(SimError::NotApplicable(_) | SimError::NoHop { .. }) if lo < hi => lo *= 2.0,
             other => break other? > 0.0,
         }
     };

@@ -20,7 +20,7 @@ pub use error::SceneError;
 pub use overrides::Override;
 pub use schema::*;
 pub use sweep::{PlotSpec, Range, Sweep, SweepFile, SweepTask, Vary};
-pub use validate::contact_step_limit;
+pub use validate::{MAX_FLYWHEEL_RPM, MAX_GRAVITY, MAX_PENETRATION_FRACTION, contact_step_limit};
 
 use crate::common::terrain::{Ground, Profile};
 use std::path::{Path, PathBuf};
@@ -134,7 +134,8 @@ impl Scene {
         like: Option<&Scene>,
         origin: &str,
     ) -> Result<Scene, SceneError> {
-        let file = overrides::apply(file, overrides)?;
+        let mut file = overrides::apply(file, overrides)?;
+        unsign_zeros(&mut file);
         let profile = match like {
             Some(s) if s.file.environment.terrain == file.environment.terrain => s.profile.clone(),
             _ => terrain::load_profile(&file.environment.terrain, &source_dir, origin)?,
@@ -146,5 +147,38 @@ impl Scene {
         };
         validate::validate(&scene, origin)?;
         Ok(scene)
+    }
+}
+
+/// −0.0 becomes +0.0 in every scalar field, so that no sign of zero reaches an angle
+/// (`atan2(0, −0)` is 180°) or an output.
+fn unsign_zeros(file: &mut SceneFile) {
+    let h = &mut file.hopper;
+    let e = &mut file.environment;
+    let m = &mut file.maneuver;
+    let s = &mut file.simulation;
+    let fields = [
+        &mut h.mass,
+        &mut h.inertia,
+        &mut h.flywheel_inertia,
+        &mut h.spike_length,
+        &mut h.spike_angle_deg,
+        &mut e.gravity,
+        &mut e.slope_deg,
+        &mut e.start_x,
+        &mut e.contact.stiffness,
+        &mut e.contact.damping,
+        &mut e.contact.friction,
+        &mut m.flywheel_rpm,
+        &mut m.hold_s,
+        &mut s.dt,
+        &mut s.flight_dt,
+        &mut s.rtol,
+        &mut s.atol,
+        &mut s.max_time,
+    ];
+    for v in fields {
+        // Adding +0.0 maps −0.0 to +0.0 and leaves every other value as it is.
+        *v += 0.0;
     }
 }

@@ -4,6 +4,21 @@ use super::{
     Boulders, Brake, Roughness, Scene, SceneError, SpikeLayout, Stop, params::has_stance_pair,
 };
 
+/// m/s², the largest `environment.gravity` (beyond any planet's surface gravity; past it
+/// the models' figures overflow or the contact step vanishes).
+pub const MAX_GRAVITY: f64 = 1e3;
+/// rpm, the largest `maneuver.flywheel_rpm` (its energy stays finite and the reduced model's
+/// step stays above 1e-9 s).
+pub const MAX_FLYWHEEL_RPM: f64 = 1e6;
+/// The largest `simulation.initial_penetration` as a fraction of `hopper.spike_length`: deeper,
+/// the preload is not a contact but the spike buried.
+pub const MAX_PENETRATION_FRACTION: f64 = 0.1;
+
+/// A value in its shortest round-trip form (`1e308`, not 309 digits).
+pub(crate) fn show(v: f64) -> String {
+    format!("{v:?}")
+}
+
 struct Checker<'a> {
     origin: &'a str,
 }
@@ -22,7 +37,7 @@ impl Checker<'_> {
         if v.is_finite() {
             Ok(())
         } else {
-            Err(self.fail(&[field], v.to_string(), "a finite number"))
+            Err(self.fail(&[field], show(v), "a finite number"))
         }
     }
 
@@ -42,15 +57,15 @@ impl Checker<'_> {
             return Ok(());
         }
         let lo = if closed {
-            format!("≥ {low}")
+            format!("≥ {}", show(low))
         } else {
-            format!("> {low}")
+            format!("> {}", show(low))
         };
         let allowed = match high {
-            Some(h) => format!("{lo} and < {h}"),
+            Some(h) => format!("{lo} and < {}", show(h)),
             None => lo,
         };
-        Err(self.fail(&[field], v.to_string(), &allowed))
+        Err(self.fail(&[field], show(v), &allowed))
     }
 
     fn positive(&self, field: &str, v: f64) -> Result<(), SceneError> {
@@ -67,15 +82,15 @@ impl Checker<'_> {
 /// The tip's smallest effective mass along the normal is m_eff
 /// ([`crate::common::Params::tip_effective_mass`]). Semi-implicit Euler on m_eff ẍ = −K x − C ẋ
 /// is stable for 2 dt C / m_eff + dt² K / m_eff < 4; the bound keeps a factor 2 of margin.
-pub fn contact_step_limit(scene: &Scene) -> f64 {
+/// The root of 2 dt c + dt² k = 2 is taken in the form 2 / (c + √(c² + 2k)), which has no
+/// cancellation for tiny k (it tends to 1/c) and no 0/0 at k = 0. `None` when the figure is
+/// not a positive finite number (extreme K, C or m overflow or vanish).
+pub fn contact_step_limit(scene: &Scene) -> Option<f64> {
     let p = scene.params();
     let m_eff = p.tip_effective_mass();
     let (k, c) = (p.stiffness / m_eff, p.damping / m_eff);
-    // Largest dt with 2 dt c + dt² k = 2 (half the stability limit).
-    if k == 0.0 {
-        return 1.0 / c.max(f64::MIN_POSITIVE);
-    }
-    (-c + (c * c + 2.0 * k).sqrt()) / k
+    let limit = 2.0 / (c + (c * c + 2.0 * k).sqrt());
+    (limit.is_finite() && limit > 0.0).then_some(limit)
 }
 
 pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
@@ -87,7 +102,7 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
     if h.flywheel_inertia >= h.inertia {
         return Err(ch.fail(
             &["hopper.flywheel_inertia", "hopper.inertia"],
-            format!("{} ≥ {}", h.flywheel_inertia, h.inertia),
+            format!("{} ≥ {}", show(h.flywheel_inertia), show(h.inertia)),
             "flywheel_inertia < inertia (the inertia is the total, flywheel included)",
         ));
     }
@@ -113,7 +128,13 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
     }
 
     let e = &scene.environment;
-    ch.positive("environment.gravity", e.gravity)?;
+    ch.range(
+        "environment.gravity",
+        e.gravity,
+        0.0,
+        false,
+        Some(MAX_GRAVITY),
+    )?;
     ch.range(
         "environment.slope_deg",
         e.slope_deg,
@@ -136,19 +157,39 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
     if let Some(r) = c.restitution {
         ch.finite("environment.contact.restitution", r)?;
         if !(r > 0.0 && r <= 1.0) {
-            return Err(ch.fail(
-                &["environment.contact.restitution"],
-                r.to_string(),
-                "0 < e ≤ 1",
-            ));
+            return Err(ch.fail(&["environment.contact.restitution"], show(r), "0 < e ≤ 1"));
         }
     }
     ch.finite("environment.start_x", e.start_x)?;
 
     let m = &scene.maneuver;
-    ch.non_negative("maneuver.flywheel_rpm", m.flywheel_rpm)?;
+    ch.range(
+        "maneuver.flywheel_rpm",
+        m.flywheel_rpm,
+        0.0,
+        true,
+        Some(MAX_FLYWHEEL_RPM),
+    )?;
     if let Brake::Constant { torque } = m.brake {
         ch.positive("maneuver.brake.torque", torque)?;
+        let tau_min = scene.params().tau_min();
+        if torque < tau_min {
+            return Err(ch.fail(
+                &[
+                    "maneuver.brake.torque",
+                    "hopper.mass",
+                    "hopper.spike_length",
+                    "hopper.spike_angle_deg",
+                    "environment.gravity",
+                    "environment.slope_deg",
+                ],
+                format!("{} N·m", show(torque)),
+                &format!(
+                    "≥ τ_min = m g l sin(α + β) = {tau_min:.6e} N·m (Eq 6): below it the body \
+                     never tips and the rover does not hop"
+                ),
+            ));
+        }
     }
     ch.non_negative("maneuver.hold_s", m.hold_s)?;
     if let Some(tau) = m.spin_up {
@@ -173,10 +214,35 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
 
     let s = &scene.simulation;
     if let Some(p) = s.initial_penetration {
-        ch.non_negative("simulation.initial_penetration", p)?;
+        let deepest = MAX_PENETRATION_FRACTION * h.spike_length;
+        ch.range("simulation.initial_penetration", p, 0.0, false, None)?;
+        if p > deepest {
+            return Err(ch.fail(
+                &["simulation.initial_penetration", "hopper.spike_length"],
+                format!("{} m", show(p)),
+                &format!(
+                    "> 0 and ≤ {MAX_PENETRATION_FRACTION} · spike_length = {} m",
+                    show(deepest)
+                ),
+            ));
+        }
     }
     ch.positive("simulation.dt", s.dt)?;
-    let limit = contact_step_limit(scene);
+    let Some(limit) = contact_step_limit(scene) else {
+        return Err(ch.fail(
+            &[
+                "environment.contact.stiffness",
+                "environment.contact.damping",
+                "hopper.mass",
+            ],
+            format!(
+                "K = {:e} N/m, C = {:e} N·s/m, m = {:e} kg",
+                c.stiffness, c.damping, h.mass
+            ),
+            "K, C and m whose stable contact step 2 m_eff / (C + √(C² + 2 K m_eff)) is a \
+             positive finite number",
+        ));
+    };
     if s.dt > limit {
         return Err(ch.fail(
             &[
@@ -184,7 +250,7 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
                 "environment.contact.stiffness",
                 "environment.contact.damping",
             ],
-            format!("{} s", s.dt),
+            format!("{} s", show(s.dt)),
             &format!("≤ {limit:.3e} s, the stable contact step for this K and C"),
         ));
     }
@@ -192,7 +258,7 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
     if !(s.flight_dt >= s.dt && s.flight_dt <= 10.0) {
         return Err(ch.fail(
             &["simulation.flight_dt", "simulation.dt"],
-            format!("{} s", s.flight_dt),
+            format!("{} s", show(s.flight_dt)),
             "dt ≤ flight_dt ≤ 10 s",
         ));
     }
@@ -204,6 +270,13 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
     ch.positive("simulation.max_time", s.max_time)?;
     if let Stop::Time(t) = s.stop {
         ch.positive("simulation.stop", t)?;
+        if t > s.max_time {
+            return Err(ch.fail(
+                &["simulation.stop", "simulation.max_time"],
+                format!("Time({}) s", show(t)),
+                &format!("≤ max_time = {} s", show(s.max_time)),
+            ));
+        }
     }
     Ok(())
 }

@@ -17,7 +17,7 @@ use crate::{Error, Model, RunOutput, Summary, analytic, engine, reduced};
 pub fn run(scene: &Scene, model: Model) -> Result<RunOutput, Error> {
     Ok(match model {
         Model::Analytic => RunOutput {
-            summary: analytic::summarize(scene),
+            summary: analytic::summarize(scene)?,
             trajectory: Default::default(),
             events: Vec::new(),
         },

@@ -2,7 +2,7 @@
 //! finding on a simulated model).
 
 use crate::common::roots::{self, Method, Tolerance};
-use crate::scene::{Brake, Scene, SceneError, radps_to_rpm};
+use crate::scene::{Brake, MAX_FLYWHEEL_RPM, Scene, SceneError, radps_to_rpm};
 use crate::{Error, Model, SimError, Summary, analytic};
 
 /// The flywheel speed that gives a hop of the asked distance.
@@ -28,7 +28,7 @@ const MAX_EVALUATIONS: usize = 80;
 /// corrected), valid for 0 < α + β < 90°; it assumes the impulsive hop (angle α + β, Eq 29).
 /// `Reduced` and `Engine`: the root of `range_flat_m(ω_f) − d`, bracketed from the Eq 30
 /// estimate and refined by the Illinois method ([`roots`]) to 1e-6 relative in distance; an error if no
-/// speed up to 1e7 rpm (or down to 1e-6 of the estimate) brackets it.
+/// speed up to [`MAX_FLYWHEEL_RPM`] (1e6 rpm) (or down to 1e-6 of the estimate) brackets it.
 pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
     check_distance(distance, "--distance")?;
     let p = scene.params();
@@ -41,6 +41,20 @@ pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
         .into());
     }
     let estimate = radps_to_rpm(analytic::required_flywheel_speed(&p, distance));
+    if !(estimate <= MAX_FLYWHEEL_RPM) {
+        // ω_f ∝ √d (Eq 30): the farthest hop within the rpm limit.
+        let farthest = distance * (MAX_FLYWHEEL_RPM / estimate).powi(2);
+        return Err(SceneError::Invalid {
+            origin: "plan".into(),
+            fields: vec!["--distance".into()],
+            value: format!("{distance:?} m"),
+            allowed: format!(
+                "> 0 m and ≤ {farthest:.6e} m, the Eq 30 hop at maneuver.flywheel_rpm = \
+                 {MAX_FLYWHEEL_RPM:e} (its upper limit)"
+            ),
+        }
+        .into());
+    }
     let at = |rpm: f64| {
         let mut file = scene.file().clone();
         file.maneuver.flywheel_rpm = rpm;
@@ -60,7 +74,7 @@ pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
             }
             Ok(Plan {
                 flywheel_rpm: estimate,
-                summary: analytic::summarize(&at(estimate)?),
+                summary: analytic::summarize(&at(estimate)?)?,
                 notes,
             })
         }
@@ -137,7 +151,7 @@ fn bracket_and_refine(
         step *= step;
         y
     };
-    let within = |x: f64| (x0 * 1.0e-6..=1.0e7).contains(&x);
+    let within = |x: f64| (x0 * 1.0e-6..=MAX_FLYWHEEL_RPM).contains(&x);
     let bracket = roots::expand(
         |x| if within(x) { miss(x) } else { Ok(f64::NAN) },
         (x0, f0),
@@ -147,7 +161,7 @@ fn bracket_and_refine(
     )?;
     let Some((a, b)) = bracket.filter(|(_, b)| !b.1.is_nan()) else {
         return Err(SimError::NotApplicable(format!(
-            "{model} model: no flywheel speed up to 1e7 rpm or down to 1e-6 of {x0:.3} rpm \
+            "{model} model: no flywheel speed up to {MAX_FLYWHEEL_RPM:e} rpm or down to 1e-6 of {x0:.3} rpm \
              brackets the distance (searched {})",
             if up { "upwards" } else { "downwards" },
         ))
@@ -182,7 +196,7 @@ pub(crate) fn check_distance(distance: f64, field: &str) -> Result<(), Error> {
         Err(SceneError::Invalid {
             origin: "plan".into(),
             fields: vec![field.into()],
-            value: distance.to_string(),
+            value: format!("{distance:?}"),
             allowed: "a finite distance > 0 m".into(),
         }
         .into())
