@@ -33,7 +33,8 @@ fn table1_figures() {
 #[test]
 fn impulsive_hop_on_flat_phobos_goes_198_m() {
     let s =
-        summarize(&Scene::load(Path::new("scenes/hedgehog_phobos_impulsive.ron"), &[]).unwrap()).unwrap();
+        summarize(&Scene::load(Path::new("scenes/hedgehog_phobos_impulsive.ron"), &[]).unwrap())
+            .unwrap();
     let v = 0.168 * 9.5e-4 * OMEGA / IP;
     assert!((s.hop_speed_mps - v).abs() < 1e-12);
     assert!((s.hop_angle_deg - 45.0).abs() < 1e-12);

@@ -231,11 +231,12 @@ fn eq19_reaction_vanishes_with_the_contact_force_at_liftoff() {
 
 #[test]
 fn guards_give_clear_errors() {
-    // A brake below the tipping torque of Eq 6 cannot tip the body forwards.
-    let s = base(&["maneuver.brake.torque=1.0e-3"]);
+    // A brake just above the tipping torque of Eq 6 (1.585e-3 N·m) tips the body too slowly:
+    // it vaults over its tip without leaving the ground (below τ_min the scene is refused at load).
+    let s = base(&["maneuver.brake.torque=1.6e-3"]);
     match reduced::stride(&s) {
-        Err(SimError::NotApplicable(m)) => {
-            assert!(m.contains("fell back") || m.contains("falls back"), "{m}")
+        Err(SimError::NoHop { reason: m }) => {
+            assert!(m.contains("without leaving the ground"), "{m}")
         }
         other => panic!("expected a fall-back error, got {other:?}"),
     }

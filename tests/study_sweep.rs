@@ -196,3 +196,11 @@ fn a_failing_run_keeps_its_error_in_its_row() {
         "{row}"
     );
 }
+
+#[test]
+fn sweep_jobs_are_clamped_to_cases_and_cores() {
+    // `--jobs 10000` on a 4-case sweep took 78 s starting threads that had no case to run.
+    let threads = hopsim::study::worker_threads(10_000, 4);
+    assert!((1..=4).contains(&threads), "{threads}");
+    assert_eq!(hopsim::study::worker_threads(0, 4), 1);
+}

@@ -114,3 +114,31 @@ fn heightfield_of_one_sample_is_refused() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// The heightfield scene with its terrain file replaced by `csv`.
+fn load_heightfield(csv: &str) -> Result<Scene, hopsim::scene::SceneError> {
+    let dir = tempfile::tempdir().expect("tmp");
+    let path = dir.path().join("h.csv");
+    std::fs::write(&path, csv).expect("write");
+    let set = format!(
+        "environment.terrain=Heightfield(file: {:?}, spacing: 0.5)",
+        path.display().to_string()
+    );
+    let set = hopsim::scene::Override::parse(&set).unwrap();
+    Scene::load(Path::new("scenes/landing_heightfield.ron"), &[set])
+}
+
+#[test]
+fn heightfield_first_line_typo_is_an_error_not_a_header() {
+    let tail = "0.0\n".repeat(200);
+    for first in ["0.5x", "O.3"] {
+        match load_heightfield(&format!("{first}\n{tail}")) {
+            Err(hopsim::scene::SceneError::TerrainFile { line, .. }) => assert_eq!(line, 1),
+            other => panic!("{first}: {other:?}"),
+        }
+    }
+    // A header with no digit, and a byte-order mark, are skipped: the heights all stay.
+    let scene = load_heightfield(&format!("\u{feff}height_m\n{tail}")).unwrap();
+    let plain = load_heightfield(&tail).unwrap();
+    assert_eq!(scene.profile(), plain.profile());
+}

@@ -66,8 +66,9 @@ pub(super) fn load_profile(
     }
 }
 
-/// Reads heights (m) from a CSV file: numbers separated by commas or newlines; a first line
-/// that is not numeric is a header; lines starting with `#` are comments.
+/// Reads heights (m) from a CSV file: numbers separated by commas or newlines; lines starting
+/// with `#` are comments; a UTF-8 byte-order mark is skipped. The first line is a header only
+/// when none of its fields holds a digit: `0.5x` or `O.3` there is a typo, not a header.
 fn read_heightfield(path: &Path) -> Result<Vec<f64>, SceneError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
@@ -75,6 +76,7 @@ fn read_heightfield(path: &Path) -> Result<Vec<f64>, SceneError> {
         source,
     })?;
     let mut heights = Vec::new();
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
@@ -92,12 +94,12 @@ fn read_heightfield(path: &Path) -> Result<Vec<f64>, SceneError> {
                     return Err(SceneError::TerrainFile {
                         file,
                         line: i + 1,
-                        message: format!("height {bad} is not finite"),
+                        message: format!("height {bad:?} is not finite"),
                     });
                 }
                 heights.extend(values);
             }
-            Err(_) if heights.is_empty() && i == 0 => {} // header
+            Err(_) if i == 0 && !line.contains(|c: char| c.is_ascii_digit()) => {}
             Err(_) => {
                 return Err(SceneError::TerrainFile {
                     file,

@@ -8,6 +8,7 @@ pub use compare::{Column, Comparison, compare};
 pub use plan::{Plan, plan};
 pub use sweep::{
     CaseOutput, CaseResult, SweepOptions, SweepResults, case_count, expand, run_sweep,
+    worker_threads,
 };
 
 use crate::scene::Scene;
