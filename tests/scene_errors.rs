@@ -265,3 +265,23 @@ fn stable_step_limit_is_finite_for_tiny_stiffness_and_refused_for_extreme_values
     let fields = invalid_fields(&["environment.contact.stiffness=1e308"]);
     assert!(fields.contains(&"environment.contact.stiffness".to_string()));
 }
+
+#[test]
+fn set_value_shape_must_match_the_field_type() {
+    for set in [
+        "hopper.mass=Some(3)",
+        "hopper.mass=None",
+        "hopper.mass=Foo(3)",
+        "simulation.initial_penetration=Some(Some(1e-4))",
+    ] {
+        match load_with(&[set]) {
+            Err(SceneError::Override { .. }) => {}
+            other => panic!("{set}: expected an Override error, got {other:?}"),
+        }
+    }
+    // The right shapes still apply.
+    let scene = load_with(&["simulation.initial_penetration=Some(2e-4)", "hopper.mass=3"]).unwrap();
+    assert_eq!(scene.simulation.initial_penetration, Some(2e-4));
+    assert_eq!(scene.hopper.mass, 3.0);
+    assert!(load_with(&["simulation.initial_penetration=None"]).is_ok());
+}

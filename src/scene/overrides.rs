@@ -80,6 +80,7 @@ pub(super) fn apply(file: SceneFile, overrides: &[Override]) -> Result<SceneFile
         message: e.to_string(),
     })?;
     for o in overrides {
+        check_option_shape(&tree, o)?;
         set_path(&mut tree, o)?;
     }
     let joined = overrides
@@ -91,6 +92,37 @@ pub(super) fn apply(file: SceneFile, overrides: &[Override]) -> Result<SceneFile
         path: joined,
         message: e.to_string(),
     })
+}
+
+/// `None` and `Some(x)` only for an `Option` field (one that accepts `None`), and never
+/// `Some(Some(..))`: JSON has no `Some`, so without this `Some(3)` would set a number field.
+/// An `Option` field also takes a bare `x`, as a sweep's values are.
+fn check_option_shape(tree: &Value, o: &Override) -> Result<(), SceneError> {
+    let err = |message: &str| SceneError::Override {
+        path: o.path.clone(),
+        message: message.to_string(),
+    };
+    match &o.value {
+        RonValue::Some(inner) if matches!(**inner, RonValue::Some(_) | RonValue::None) => {
+            return Err(err(
+                "no scene field is an option of an option: give Some(x) or None",
+            ));
+        }
+        RonValue::Some(_) | RonValue::None => {}
+        _ => return Ok(()),
+    }
+    let mut probe = tree.clone();
+    let none = Override {
+        path: o.path.clone(),
+        value: RonValue::None,
+    };
+    set_path(&mut probe, &none)?;
+    if serde_json::from_value::<SceneFile>(probe).is_err() {
+        return Err(err(
+            "is not an Option field: give its value without Some(..) or None",
+        ));
+    }
+    Ok(())
 }
 
 fn is_variant_tag(key: &str) -> bool {
@@ -215,8 +247,13 @@ impl RonValue {
                     let mut m = Map::new();
                     m.insert(name.clone(), inner);
                     Value::Object(m)
-                } else {
+                } else if inner.is_object() {
+                    // A named struct, `Contact(stiffness: ..)`: the name is only decoration.
                     inner
+                } else {
+                    return Err(format!(
+                        "`{name}(..)` is an enum variant, but this field takes no variant"
+                    ));
                 }
             }
         })
