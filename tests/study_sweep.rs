@@ -204,3 +204,49 @@ fn sweep_jobs_are_clamped_to_cases_and_cores() {
     assert!((1..=4).contains(&threads), "{threads}");
     assert_eq!(hopsim::study::worker_threads(0, 4), 1);
 }
+
+#[test]
+fn a_case_count_past_the_limit_is_refused_before_any_case_is_built() {
+    // 2 × 1e5 × 1e5 = 2e10 cases: before, 4.3 TB were allocated; usize::MAX values overflowed.
+    let big = |n| Range::Linear {
+        from: 1.0,
+        to: 2.0,
+        n,
+    };
+    for n in [100_000, usize::MAX] {
+        let s = sweep(
+            vec![
+                ("hopper.mass", Range::List(vec![1.0, 2.0])),
+                ("maneuver.flywheel_rpm", big(n)),
+                ("environment.gravity", big(n)),
+            ],
+            &[],
+            vec![Model::Analytic],
+        );
+        match hopsim::study::case_count(&s) {
+            Err(Error::Scene(SceneError::Invalid { allowed, .. })) => {
+                assert!(allowed.contains("1000000"), "{allowed}")
+            }
+            other => panic!("{n}: {other:?}"),
+        }
+        assert!(run_sweep(&s, &opts(1)).is_err());
+    }
+}
+
+#[test]
+fn varying_one_path_twice_is_an_error_naming_it() {
+    let s = sweep(
+        vec![
+            ("hopper.mass", Range::List(vec![1.0])),
+            ("hopper.mass", Range::List(vec![2.0, 3.0])),
+        ],
+        &[],
+        vec![Model::Analytic],
+    );
+    match run_sweep(&s, &opts(1)) {
+        Err(Error::Scene(SceneError::Invalid { fields, .. })) => {
+            assert_eq!(fields, ["vary.hopper.mass"])
+        }
+        other => panic!("{other:?}"),
+    }
+}

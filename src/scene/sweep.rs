@@ -172,6 +172,20 @@ impl Range {
         })
     }
 
+    /// How many values, counted without building them.
+    pub fn len(&self) -> usize {
+        match self {
+            Range::List(xs) => xs.len(),
+            Range::Linear { n, .. } | Range::Log { n, .. } => *n,
+            Range::Ron(texts) => texts.len(),
+        }
+    }
+
+    /// Whether the range has no value.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
     /// The values as labels for outputs (numbers as written, RON text as given).
     pub fn labels(&self) -> Result<Vec<String>, SceneError> {
         Ok(match self {

@@ -7,7 +7,7 @@ mod sweep;
 pub use compare::{Column, Comparison, compare};
 pub use plan::{Plan, plan};
 pub use sweep::{
-    CaseOutput, CaseResult, SweepOptions, SweepResults, case_count, expand, run_sweep,
+    CaseOutput, CaseResult, MAX_CASES, SweepOptions, SweepResults, case_count, expand, run_sweep,
     worker_threads,
 };
 

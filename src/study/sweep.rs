@@ -94,11 +94,45 @@ pub fn expand(sweep: &Sweep) -> Result<Vec<Scene>, Error> {
     Ok(cases(sweep)?.into_iter().map(|c| c.scene).collect())
 }
 
-/// The number of cases of a sweep: the product of the lengths of its varied ranges.
+/// The most cases a sweep may have (README, Limits).
+pub const MAX_CASES: usize = 1_000_000;
+
+/// The number of cases of a sweep: the product of the lengths of its varied ranges, counted
+/// in checked arithmetic before any value is built. An error past [`MAX_CASES`], naming the
+/// varied paths and the figure, or when one path is varied twice.
 pub fn case_count(sweep: &Sweep) -> Result<usize, Error> {
     let mut n = 1usize;
-    for v in &sweep.vary {
-        n *= v.values.labels()?.len();
+    for (i, v) in sweep.vary.iter().enumerate() {
+        if sweep.vary[..i].iter().any(|w| w.path == v.path) {
+            return Err(SceneError::Invalid {
+                origin: sweep_origin(sweep),
+                fields: vec![format!("vary.{}", v.path)],
+                value: "varied twice".into(),
+                allowed: "each path varied once: put all its values in one range".into(),
+            }
+            .into());
+        }
+        n = n
+            .checked_mul(v.values.len())
+            .filter(|&n| n <= MAX_CASES)
+            .ok_or_else(|| SceneError::Invalid {
+                origin: sweep_origin(sweep),
+                fields: sweep
+                    .vary
+                    .iter()
+                    .map(|v| format!("vary.{}", v.path))
+                    .collect(),
+                value: format!(
+                    "{} cases",
+                    sweep
+                        .vary
+                        .iter()
+                        .map(|v| v.values.len().to_string())
+                        .collect::<Vec<_>>()
+                        .join(" × ")
+                ),
+                allowed: format!("≤ {MAX_CASES} cases"),
+            })?;
     }
     Ok(n)
 }
@@ -116,6 +150,7 @@ fn cases(sweep: &Sweep) -> Result<Vec<Case>, Error> {
         }
         .into());
     }
+    let total = case_count(sweep)?;
     let base = sweep.base_scene(&[])?;
     let mut axes = Vec::with_capacity(sweep.vary.len());
     for v in &sweep.vary {
@@ -130,7 +165,6 @@ fn cases(sweep: &Sweep) -> Result<Vec<Case>, Error> {
         }
         axes.push((overrides, labels));
     }
-    let total: usize = axes.iter().map(|(o, _)| o.len()).product();
     let mut out = Vec::with_capacity(total);
     for index in 0..total {
         // Mixed-radix digits of the case index, the last varied path fastest.
