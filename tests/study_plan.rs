@@ -94,3 +94,18 @@ fn reduced_plan_with_a_constant_brake_hits_the_distance() {
     let p = plan(&s, 30.0, Model::Reduced).expect("plans");
     assert!((p.summary.range_flat_m - 30.0).abs() <= 30.0 * 1.0e-6);
 }
+
+#[test]
+fn plan_distance_beyond_the_rpm_limit_names_distance_and_range() {
+    let scene = hopsim::scene::Scene::load(
+        std::path::Path::new("scenes/hedgehog_phobos_impulsive.ron"),
+        &[],
+    )
+    .unwrap();
+    match hopsim::study::plan(&scene, 1e308, hopsim::Model::Analytic) {
+        Err(hopsim::Error::Scene(hopsim::scene::SceneError::Invalid { fields, .. })) => {
+            assert_eq!(fields, ["--distance"])
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -41,9 +41,10 @@ pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
         .into());
     }
     let estimate = radps_to_rpm(analytic::required_flywheel_speed(&p, distance));
-    if !(estimate <= MAX_FLYWHEEL_RPM) {
-        // ω_f ∝ √d (Eq 30): the farthest hop within the rpm limit.
-        let farthest = distance * (MAX_FLYWHEEL_RPM / estimate).powi(2);
+    if !estimate.is_finite() || estimate > MAX_FLYWHEEL_RPM {
+        // ω_f ∝ √d (Eq 30): the farthest hop within the rpm limit, scaled from 1 m.
+        let per_metre = radps_to_rpm(analytic::required_flywheel_speed(&p, 1.0));
+        let farthest = (MAX_FLYWHEEL_RPM / per_metre).powi(2);
         return Err(SceneError::Invalid {
             origin: "plan".into(),
             fields: vec!["--distance".into()],
