@@ -7,7 +7,8 @@ mod sweep;
 pub use compare::{Column, Comparison, compare};
 pub use plan::{Plan, plan};
 pub use sweep::{
-    CaseOutput, CaseResult, SweepOptions, SweepResults, case_count, expand, run_sweep,
+    CaseOutput, CaseResult, MAX_CASES, SweepOptions, SweepResults, case_count, expand, run_sweep,
+    worker_threads,
 };
 
 use crate::scene::Scene;
@@ -17,7 +18,7 @@ use crate::{Error, Model, RunOutput, Summary, analytic, engine, reduced};
 pub fn run(scene: &Scene, model: Model) -> Result<RunOutput, Error> {
     Ok(match model {
         Model::Analytic => RunOutput {
-            summary: analytic::summarize(scene),
+            summary: analytic::summarize(scene)?,
             trajectory: Default::default(),
             events: Vec::new(),
         },
