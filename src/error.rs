@@ -30,7 +30,8 @@ pub enum SimError {
         /// s of simulated time.
         time_s: f64,
     },
-    /// The rover does not launch: the reason names the rule (Eq 6, Eq 19) and the figures.
+    /// The rover does not launch, in any model: the reason names the rule (Eq 6, Eq 19) or
+    /// what the engine saw, and the figures.
     #[error("the rover does not hop: {reason}")]
     NoHop {
         /// Why it stays on the ground.
@@ -39,12 +40,6 @@ pub enum SimError {
     /// The model does not apply to this scene (the reason says which field).
     #[error("{0}")]
     NotApplicable(String),
-    /// The rover did not launch (every model's "did not hop").
-    #[error("the rover did not hop: {reason}")]
-    NoHop {
-        /// Why.
-        reason: String,
-    },
     /// The run would pass one of the engine's stated limits (steps, trajectory rows).
     #[error("stopped at t = {time_s:.6} s: {reason}")]
     Limit {

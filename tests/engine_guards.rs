@@ -4,7 +4,8 @@
 
 use crate::util::{self, Edit};
 use hopsim::engine::{Engine, HopperState, MAX_ROWS};
-use hopsim::scene::{Brake, Scene};
+use hopsim::scene::{Override, Scene};
+use std::path::Path;
 use hopsim::{EventKind, SimError};
 use rapier2d_f64::math::Vector;
 
@@ -85,30 +86,29 @@ fn shipped_landing_scenes_rest_when_they_rested_before_the_g_dt_margin() {
     }
 }
 
+/// A constant brake below τ_min (Eq 6) cannot tip the body: known at load, it is refused there
+/// with τ_min, where it once ran 246 s of contact (760 MB) to "no touchdown after the launch".
+fn refused_below_tau_min(sets: &[&str]) {
+    let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+    let e = Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &overrides)
+        .expect_err("refused at load");
+    let text = e.to_string();
+    assert!(
+        text.contains("maneuver.brake.torque") && text.contains("τ_min"),
+        "{text}"
+    );
+}
+
 #[test]
 fn a_constant_brake_below_tau_min_stops_with_no_hop_not_after_an_hour_of_contact() {
-    let s = parsed("scenes/hedgehog_phobos.ron").edit(|f| {
-        f.maneuver.brake = Brake::Constant { torque: 1e-9 };
-    });
-    let (engine, result) = run_kept(&s);
-    match result {
-        Err(SimError::NoHop { reason }) => assert!(reason.contains("τ_min"), "{reason}"),
-        other => panic!("expected NoHop, got {other:?}"),
-    }
-    // At rest from the start: the 1 s still window and no more.
-    assert!(engine.time() < 1.5, "stopped at {} s", engine.time());
+    refused_below_tau_min(&["maneuver.brake=Constant(torque: 1e-9)"]);
 }
 
 #[test]
 fn gravity_100_stops_with_no_hop_not_energy_growth_after_1080_s() {
     // τ_min = 27 N·m at g = 100 against the scene's 6 N·m brake: the body never tips, and once
     // ran 1080 s of contact until the ledger's drift read as instability.
-    let s = parsed("scenes/hedgehog_phobos.ron").edit(|f| {
-        f.environment.gravity = 100.0;
-    });
-    let (engine, result) = run_kept(&s);
-    assert!(matches!(result, Err(SimError::NoHop { .. })), "{result:?}");
-    assert!(engine.time() < 2.0, "stopped at {} s", engine.time());
+    refused_below_tau_min(&["environment.gravity=100"]);
 }
 
 #[test]
@@ -204,5 +204,5 @@ fn cli_engine_no_hop_exits_1_with_the_reason_and_no_stdout() {
     assert_eq!(out.status.code(), Some(1));
     assert!(out.stdout.is_empty());
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("the rover did not hop"), "{stderr}");
+    assert!(stderr.contains("the rover does not hop"), "{stderr}");
 }

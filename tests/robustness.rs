@@ -284,8 +284,13 @@ fn engine_edge_scene() -> impl Strategy<Value = Vec<(String, f64)>> {
     )
         .prop_map(|(g, rpm, factor)| {
             let gravity = Override::parse(&format!("environment.gravity={g:?}")).expect("parses");
-            let base =
-                Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &[gravity]).expect("loads");
+            // Impulsive for τ_min's sake: the scene's 6 N·m brake is below τ_min at g = 100.
+            let impulsive = Override::parse("maneuver.brake=Impulsive").expect("parses");
+            let base = Scene::load(
+                Path::new("scenes/hedgehog_phobos.ron"),
+                &[gravity, impulsive],
+            )
+            .expect("loads");
             let p = base.params();
             let mut v = vec![
                 ("hopper.mass".to_string(), base.hopper.mass),
