@@ -5,9 +5,9 @@
 use crate::util::{self, Edit};
 use hopsim::engine::{Engine, HopperState, MAX_ROWS};
 use hopsim::scene::{Override, Scene};
-use std::path::Path;
 use hopsim::{EventKind, SimError};
 use rapier2d_f64::math::Vector;
+use std::path::Path;
 
 fn parsed(path: &str) -> Scene {
     util::load(path, &[])
