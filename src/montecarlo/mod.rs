@@ -16,13 +16,12 @@ pub use dist::{Choices, Dist, Draw, sample_rng};
 pub use merge::merge;
 pub use output::{Manifest, Statistics, TargetStats, table};
 pub use plan::{AimPlan, Candidate, plan_aim};
-pub use run::{JOURNAL, SampleRow, run_sample, shard_range};
+pub use run::{JOURNAL, SampleRow, run_montecarlo, run_sample, shard_range};
 pub use stats::{KeyStats, key_stats, median_rank, quantile, running_mean, t975, wilson95, z975};
 pub use study::{McPlot, McPlotKind, Study, StudyFile, Target, Vary, top_level_name};
 
 use crate::scene::SceneError;
-use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use std::path::PathBuf;
 
 /// Errors of loading, running and merging studies.
 #[derive(Debug, thiserror::Error)]
@@ -99,22 +98,4 @@ pub struct McOutput {
     pub rows: Vec<SampleRow>,
     /// The files written, in order (empty without an output folder).
     pub files: Vec<PathBuf>,
-}
-
-/// Runs `study` (or its shard) on `opts.jobs` threads.
-///
-/// With `out`, every finished sample is appended to [`JOURNAL`] there at once, and at the end
-/// `samples.csv`, `statistics.json`, the plots and `manifest.json` are written (each
-/// atomically). `progress(done, total)` is called on the calling thread after each sample.
-/// When `cancel` is set no new sample starts, the running ones finish and are journalled, and
-/// the call returns [`Error::Interrupted`]. The outputs are the same bytes whatever `jobs`,
-/// and with `resume` the same as an uninterrupted run's.
-pub fn run_montecarlo(
-    study: &Study,
-    opts: &McOptions,
-    out: Option<&Path>,
-    progress: &dyn Fn(usize, usize),
-    cancel: &AtomicBool,
-) -> Result<McOutput, Error> {
-    run::run(study, opts, out, progress, cancel)
 }

@@ -115,7 +115,7 @@ pub fn plan_aim(
             ..opts.clone()
         };
         let base = done;
-        let out = run::run(
+        let out = run::run_montecarlo(
             &aimed(study, aim)?,
             &opts,
             None,

@@ -138,9 +138,15 @@ fn open_journal(path: &Path, manifest: &Manifest, rows: &[SampleRow]) -> Result<
         .map_err(|e| journal_error(path, e))
 }
 
-/// Runs the study (or its share) and, with `out`, journals the samples there and writes the
-/// outputs. See [`super::run_montecarlo`].
-pub fn run(
+/// Runs `study` (or its shard) on `opts.jobs` threads.
+///
+/// With `out`, every finished sample is appended to [`JOURNAL`] there at once, and at the end
+/// `samples.csv`, `statistics.json`, the plots and `manifest.json` are written (each
+/// atomically). `progress(done, total)` is called on the calling thread after each sample.
+/// When `cancel` is set no new sample starts, the running ones finish and are journalled, and
+/// the call returns [`Error::Interrupted`]. The outputs are the same bytes whatever `jobs`,
+/// and with `resume` the same as an uninterrupted run's.
+pub fn run_montecarlo(
     study: &Study,
     opts: &McOptions,
     out: Option<&Path>,
