@@ -250,3 +250,31 @@ fn varying_one_path_twice_is_an_error_naming_it() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Cases are built lazily and checked in parallel: the error is still the first invalid case
+/// in case order, for a sweep small enough to keep its scenes and for one past that.
+#[test]
+fn the_first_invalid_case_in_order_is_the_error_whatever_the_jobs() {
+    // 10100 − i rpm for i = 0 … 10102: the last two cases are negative.
+    let large = Range::Linear {
+        from: 10100.0,
+        to: -2.0,
+        n: 10103,
+    };
+    let small = Range::List(vec![1000.0, 2000.0, -1.0, 3000.0, -2.0]);
+    for (values, first) in [(small, "case 3 of 5"), (large, "case 10102 of 10103")] {
+        let s = sweep(
+            vec![("maneuver.flywheel_rpm", values)],
+            &[],
+            vec![Model::Analytic],
+        );
+        for jobs in [1, 2] {
+            match run_sweep(&s, &opts(jobs)) {
+                Err(Error::Scene(SceneError::Invalid { origin, .. })) => {
+                    assert!(origin.contains(first), "{jobs} jobs: {origin}");
+                }
+                other => panic!("expected an invalid-value error, got {other:?}"),
+            }
+        }
+    }
+}

@@ -60,13 +60,25 @@ pub fn write_sweep(
     sweep: &Sweep,
     results: &SweepResults,
 ) -> Result<Vec<PathBuf>, Error> {
-    let mut files = vec![("results.csv".to_string(), csv::results_csv(results)?)];
-    for spec in &sweep.plots {
-        files.push((
-            spec.file.clone(),
-            plot::sweep_plot(spec, results)?.into_bytes(),
-        ));
-    }
+    use rayon::prelude::*;
+    // The table and the plots render in parallel; collect keeps their order.
+    let (table, plots) = rayon::join(
+        || csv::results_csv(results),
+        || {
+            sweep
+                .plots
+                .par_iter()
+                .map(|spec| {
+                    Ok((
+                        spec.file.clone(),
+                        plot::sweep_plot(spec, results)?.into_bytes(),
+                    ))
+                })
+                .collect::<Result<Vec<_>, Error>>()
+        },
+    );
+    let mut files = vec![("results.csv".to_string(), table?)];
+    files.extend(plots?);
     write_folder(dir, &files)
 }
 

@@ -8,6 +8,7 @@
 //! and shared by every clone (a sweep's cases, a plan's evaluations).
 
 mod error;
+mod fields;
 mod overrides;
 mod params;
 mod schema;

@@ -3,6 +3,7 @@
 //! schema's own checks apply to the result. Paths may pass through the active enum variant:
 //! `maneuver.brake.torque` reaches the `torque` of `Constant(torque: …)`.
 
+use super::fields::{self, Slot};
 use super::{SceneError, SceneFile};
 use serde_json::{Map, Value};
 
@@ -69,27 +70,44 @@ impl Override {
     }
 }
 
-/// Returns `file` with the overrides applied in order: the file schema only (a few hundred
-/// bytes of JSON), never the loaded terrain.
-pub(super) fn apply(file: SceneFile, overrides: &[Override]) -> Result<SceneFile, SceneError> {
-    if overrides.is_empty() {
-        return Ok(file);
+/// Returns `file` with the overrides applied in order: a number into a numeric field in
+/// place ([`fields::slot`]), anything else through the file's JSON tree (the file schema
+/// only, a few hundred bytes, never the loaded terrain).
+pub(super) fn apply(mut file: SceneFile, overrides: &[Override]) -> Result<SceneFile, SceneError> {
+    for o in overrides {
+        if !set_number(&mut file, o) {
+            file = apply_tree(file, o)?;
+        }
     }
+    Ok(file)
+}
+
+/// Sets a plain number into the numeric field `o.path` names; false when `o` is not that
+/// (the JSON route then applies it, or says why it cannot).
+fn set_number(file: &mut SceneFile, o: &Override) -> bool {
+    match (fields::slot(file, &o.path), &o.value) {
+        // A non-finite number takes the JSON route, which refuses it with its message.
+        (_, RonValue::Number(v)) if !v.is_finite() => return false,
+        (Some(Slot::Number(x)), RonValue::Number(v)) => *x = *v,
+        (Some(Slot::Number(x)), RonValue::Integer(n)) => *x = *n as f64,
+        (Some(Slot::Optional(x)), RonValue::Number(v)) => *x = Some(*v),
+        (Some(Slot::Optional(x)), RonValue::Integer(n)) => *x = Some(*n as f64),
+        (Some(Slot::Integer(x)), RonValue::Integer(n)) => *x = *n,
+        _ => return false,
+    }
+    true
+}
+
+/// One override through the JSON tree: the schema's own checks apply to the result.
+fn apply_tree(file: SceneFile, o: &Override) -> Result<SceneFile, SceneError> {
     let mut tree = serde_json::to_value(&file).map_err(|e| SceneError::Override {
         path: String::new(),
         message: e.to_string(),
     })?;
-    for o in overrides {
-        check_option_shape(&tree, o)?;
-        set_path(&mut tree, o)?;
-    }
-    let joined = overrides
-        .iter()
-        .map(|o| o.path.as_str())
-        .collect::<Vec<_>>()
-        .join(", ");
+    check_option_shape(&tree, o)?;
+    set_path(&mut tree, o)?;
     serde_json::from_value(tree).map_err(|e| SceneError::Override {
-        path: joined,
+        path: o.path.clone(),
         message: e.to_string(),
     })
 }
@@ -446,5 +464,60 @@ mod tests {
         );
         assert!(Override::new("x", "NaN").is_err());
         assert!(Override::new("x", "(a: 1").is_err());
+    }
+
+    /// Every numeric leaf of a scene that has all of them (found by walking its JSON tree,
+    /// through variants as paths do) is set in place, with the same result as the JSON route.
+    #[test]
+    fn numbers_set_in_place_as_the_json_route_sets_them() {
+        let text = r#"Scene(
+            hopper: (mass: 2.3, inertia: 0.013, flywheel_inertia: 9.5e-4, spike_length: 0.168,
+                     spike_angle_deg: 45.0),
+            environment: (gravity: 5.8e-3, slope_deg: 5.0, start_x: 1.0,
+                terrain: Generated(length: 50.0, spacing: 0.05, seed: 3,
+                    roughness: Some((rms: 0.01, correlation: 0.5, hurst: 0.8)),
+                    boulders: Some((density: 0.2, d_min: 0.05, d_max: 0.5, exponent: 3.0))),
+                contact: (stiffness: 1e4, damping: 1e3, friction: 0.8, restitution: Some(0.3))),
+            maneuver: (flywheel_rpm: 1500.0, brake: Constant(torque: 6.0), spin_up: Some(1e-3),
+                       hold_s: 1.0),
+            simulation: (initial_penetration: Some(1e-4), output_interval: Some(0.1)),
+        )"#;
+        let file = SceneFile::from_ron(text, "test").unwrap();
+        fn leaves(v: &Value, path: String, out: &mut Vec<(String, bool)>) {
+            match v {
+                Value::Object(m) => {
+                    for (k, x) in m {
+                        if is_variant_tag(k) {
+                            // A newtype variant's number (`Time(30)`) is set whole.
+                            if x.is_object() {
+                                leaves(x, path.clone(), out);
+                            }
+                        } else {
+                            let p = if path.is_empty() {
+                                k.clone()
+                            } else {
+                                format!("{path}.{k}")
+                            };
+                            leaves(x, p, out);
+                        }
+                    }
+                }
+                Value::Number(n) => out.push((path, n.is_u64() && !n.is_f64())),
+                _ => {}
+            }
+        }
+        let mut found = Vec::new();
+        leaves(
+            &serde_json::to_value(&file).unwrap(),
+            String::new(),
+            &mut found,
+        );
+        assert!(found.len() > 30, "{found:?}");
+        for (path, integer) in found {
+            let mut fast = file.clone();
+            let o = Override::new(&path, if integer { "7" } else { "1.25" }).unwrap();
+            assert!(set_number(&mut fast, &o), "{path} has no in-place setter");
+            assert_eq!(fast, apply_tree(file.clone(), &o).unwrap(), "{path}");
+        }
     }
 }

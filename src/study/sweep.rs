@@ -79,19 +79,13 @@ impl SweepResults {
     }
 }
 
-/// One expanded case: its labels, numbers and the validated scene.
-struct Case {
-    labels: Vec<String>,
-    values: Vec<Option<f64>>,
-    scene: Scene,
-}
-
 /// The cases of a sweep, validated, in order (the first varied path changes slowest).
 ///
 /// A value that makes a case invalid fails the whole sweep with the scene error, its origin
 /// naming the case.
 pub fn expand(sweep: &Sweep) -> Result<Vec<Scene>, Error> {
-    Ok(cases(sweep)?.into_iter().map(|c| c.scene).collect())
+    let cases = Cases::new(sweep)?;
+    (0..cases.total).map(|i| cases.scene(i)).collect()
 }
 
 /// The most cases a sweep may have (README, Limits).
@@ -137,82 +131,115 @@ pub fn case_count(sweep: &Sweep) -> Result<usize, Error> {
     Ok(n)
 }
 
-fn cases(sweep: &Sweep) -> Result<Vec<Case>, Error> {
-    if let SweepTask::Plan { distance } = sweep.task {
-        check_distance(distance, "task.Plan.distance")?;
-    }
-    if sweep.models.is_empty() {
-        return Err(SceneError::Invalid {
-            origin: sweep_origin(sweep),
-            fields: vec!["models".into()],
-            value: "[]".into(),
-            allowed: "at least one of Analytic, Reduced, Engine".into(),
+/// A sweep's cases, made one at a time from the base scene and the varied values (never
+/// all in memory: a million cases of an engine sweep would not fit).
+struct Cases {
+    base: Scene,
+    /// Per varied path: its values as overrides and as labels.
+    axes: Vec<(Vec<Override>, Vec<String>)>,
+    paths: Vec<String>,
+    origin: String,
+    total: usize,
+}
+
+impl Cases {
+    /// The base scene and the varied values, checked; no case is built yet.
+    fn new(sweep: &Sweep) -> Result<Cases, Error> {
+        if let SweepTask::Plan { distance } = sweep.task {
+            check_distance(distance, "task.Plan.distance")?;
         }
-        .into());
-    }
-    let total = case_count(sweep)?;
-    let base = sweep.base_scene(&[])?;
-    let mut axes = Vec::with_capacity(sweep.vary.len());
-    for v in &sweep.vary {
-        let overrides = v.values.overrides(&v.path)?;
-        let labels = v.values.labels()?;
-        if overrides.is_empty() {
-            return Err(SceneError::Override {
-                path: v.path.clone(),
-                message: "a varied path needs at least one value".into(),
+        if sweep.models.is_empty() {
+            return Err(SceneError::Invalid {
+                origin: sweep_origin(sweep),
+                fields: vec!["models".into()],
+                value: "[]".into(),
+                allowed: "at least one of Analytic, Reduced, Engine".into(),
             }
             .into());
         }
-        axes.push((overrides, labels));
+        let total = case_count(sweep)?;
+        let base = sweep.base_scene(&[])?;
+        let mut axes = Vec::with_capacity(sweep.vary.len());
+        for v in &sweep.vary {
+            let overrides = v.values.overrides(&v.path)?;
+            let labels = v.values.labels()?;
+            if overrides.is_empty() {
+                return Err(SceneError::Override {
+                    path: v.path.clone(),
+                    message: "a varied path needs at least one value".into(),
+                }
+                .into());
+            }
+            axes.push((overrides, labels));
+        }
+        Ok(Cases {
+            base,
+            axes,
+            paths: sweep.vary.iter().map(|v| v.path.clone()).collect(),
+            origin: sweep_origin(sweep),
+            total,
+        })
     }
-    let mut out = Vec::with_capacity(total);
-    for index in 0..total {
-        // Mixed-radix digits of the case index, the last varied path fastest.
+
+    /// Which value of each varied path case `index` takes: the mixed-radix digits of the
+    /// index, the last varied path fastest.
+    fn picks(&self, index: usize) -> Vec<usize> {
         let mut rest = index;
-        let mut picks = vec![0; axes.len()];
-        for (k, (o, _)) in axes.iter().enumerate().rev() {
+        let mut picks = vec![0; self.axes.len()];
+        for (k, (o, _)) in self.axes.iter().enumerate().rev() {
             picks[k] = rest % o.len();
             rest /= o.len();
         }
-        let overrides: Vec<Override> = picks
+        picks
+    }
+
+    /// Case `index`'s varied values as labels and as numbers.
+    fn labels_values(&self, index: usize) -> (Vec<String>, Vec<Option<f64>>) {
+        self.picks(index)
             .iter()
-            .zip(&axes)
+            .zip(&self.axes)
+            .map(|(&i, (o, l))| (l[i].clone(), o[i].number_value()))
+            .unzip()
+    }
+
+    /// Case `index`'s scene (0-based), validated.
+    fn scene(&self, index: usize) -> Result<Scene, Error> {
+        let overrides: Vec<Override> = self
+            .picks(index)
+            .iter()
+            .zip(&self.axes)
             .map(|(&i, (o, _))| o[i].clone())
             .collect();
-        let labels: Vec<String> = picks
-            .iter()
-            .zip(&axes)
-            .map(|(&i, (_, l))| l[i].clone())
-            .collect();
-        let values = overrides.iter().map(Override::number_value).collect();
-        let description = sweep
-            .vary
-            .iter()
-            .zip(&labels)
-            .map(|(v, l)| format!("{} = {l}", v.path))
-            .collect::<Vec<_>>()
-            .join(", ");
-        let origin = format!(
-            "{} case {} of {total} ({description})",
-            sweep_origin(sweep),
-            index + 1
-        );
-        let scene = base
-            .with_overrides(&overrides, &origin)
-            .map_err(|e| match e {
+        let (labels, _) = self.labels_values(index);
+        let origin = self.origin_of(index, &labels);
+        self.base.with_overrides(&overrides, &origin).map_err(|e| {
+            match e {
                 SceneError::Override { path, message } => SceneError::Override {
                     path,
                     message: format!("{message} (in {origin})"),
                 },
                 other => other,
-            })?;
-        out.push(Case {
-            labels,
-            values,
-            scene,
-        });
+            }
+            .into()
+        })
     }
-    Ok(out)
+
+    /// `sweep `name` case i of n (path = value, ...)`: where a case's error comes from.
+    fn origin_of(&self, index: usize, labels: &[String]) -> String {
+        let description = self
+            .paths
+            .iter()
+            .zip(labels)
+            .map(|(p, l)| format!("{p} = {l}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        format!(
+            "{} case {} of {} ({description})",
+            self.origin,
+            index + 1,
+            self.total
+        )
+    }
 }
 
 fn sweep_origin(sweep: &Sweep) -> String {
@@ -237,26 +264,37 @@ pub fn worker_threads(jobs: usize, cases: usize) -> usize {
 /// and model is kept in its result ([`SweepResults::failures`] counts them); any other error
 /// stops the sweep.
 pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepResults, Error> {
-    let cases = cases(sweep)?;
+    let cases = Cases::new(sweep)?;
     let models = sweep.models.clone();
     let task = sweep.task;
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(jobs) = opts.jobs {
-        builder = builder.num_threads(worker_threads(jobs, cases.len()));
+        builder = builder.num_threads(worker_threads(jobs, cases.total));
     }
     let pool = builder.build().map_err(|e| Error::Output {
         path: "--jobs".into(),
         message: format!("cannot start the worker threads: {e}"),
     })?;
-    let bar = progress_bar((cases.len() * models.len()) as u64, opts.progress);
+    let bar = progress_bar((cases.total * models.len()) as u64, opts.progress);
     let outcomes: Result<Vec<CaseResult>, Error> = pool.install(|| {
-        cases
+        // Every case is validated before any runs, in parallel; the first invalid one in case
+        // order is the error, whatever the threads. Small sweeps keep their scenes for the run.
+        let kept = validate_all(&cases)?;
+        (0..cases.total)
             .into_par_iter()
-            .map(|case| {
+            .map(|index| {
+                let built;
+                let scene = match &kept {
+                    Some(scenes) => &scenes[index],
+                    None => {
+                        built = cases.scene(index)?;
+                        &built
+                    }
+                };
                 let outputs = models
                     .iter()
                     .map(|&model| {
-                        let out = run_case(&case.scene, model, task);
+                        let out = run_case(scene, model, task);
                         bar.inc(1);
                         match out {
                             Ok(o) => Ok(Ok(o)),
@@ -265,9 +303,10 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepResults, Err
                         }
                     })
                     .collect::<Result<Vec<_>, Error>>()?;
+                let (labels, values) = cases.labels_values(index);
                 Ok(CaseResult {
-                    labels: case.labels,
-                    values: case.values,
+                    labels,
+                    values,
                     outputs,
                 })
             })
@@ -281,6 +320,30 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepResults, Err
         cases: outcomes?,
     };
     Ok(results)
+}
+
+/// Sweeps up to this many cases keep their validated scenes from the check to the run
+/// instead of building each twice (a scene is about a kilobyte; the terrain is shared).
+const KEEP_SCENES: usize = 10_000;
+
+/// Builds and checks every case in parallel; the first error in case order. The scenes when
+/// there are at most [`KEEP_SCENES`].
+fn validate_all(cases: &Cases) -> Result<Option<Vec<Scene>>, Error> {
+    if cases.total <= KEEP_SCENES {
+        let built: Vec<Result<Scene, Error>> = (0..cases.total)
+            .into_par_iter()
+            .map(|i| cases.scene(i))
+            .collect();
+        return built.into_iter().collect::<Result<_, _>>().map(Some);
+    }
+    match (0..cases.total)
+        .into_par_iter()
+        .map(|i| cases.scene(i).err())
+        .find_first(Option::is_some)
+    {
+        Some(Some(e)) => Err(e),
+        _ => Ok(None),
+    }
 }
 
 fn run_case(scene: &Scene, model: Model, task: SweepTask) -> Result<CaseOutput, Error> {
