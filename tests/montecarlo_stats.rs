@@ -206,3 +206,24 @@ fn draws_follow_their_distributions() {
     assert!((sum / n as f64 - 0.9).abs() < 4.0 * 0.0027);
     assert!((constant as f64 / n as f64 - 0.75).abs() < 4.0 * 0.0068);
 }
+
+/// A study file's own `set` path that does not apply was reported as `--set PATH`: now
+/// located at the path in the study file.
+#[test]
+fn a_study_files_own_bad_set_path_is_located_in_the_file_not_called_a_set() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let base = std::fs::canonicalize("scenes/hedgehog_phobos.ron").expect("scene");
+    let file = tmp.path().join("st.ron");
+    let text = format!(
+        "MonteCarlo(\n    name: \"st\",\n    base: {:?},\n    model: Analytic,\n    samples: 10,\n    \
+         seed: 1,\n    set: [(\"maneuver.nope\", \"Impulsive\")],\n    \
+         vary: [(path: \"maneuver.flywheel_rpm\", dist: Normal(mean: 1500.0, sd: 150.0))],\n)\n",
+        base.display().to_string()
+    );
+    std::fs::write(&file, text).expect("write");
+    let err = Study::load(&file, &[])
+        .expect_err("a bad set path")
+        .to_string();
+    assert!(err.contains("st.ron:7:12: `maneuver.nope`"), "{err}");
+    assert!(!err.contains("--set"), "{err}");
+}

@@ -278,3 +278,46 @@ fn the_first_invalid_case_in_order_is_the_error_whatever_the_jobs() {
         }
     }
 }
+
+/// A sweep file's own paths (in `set` and `vary`) that do not apply were reported as
+/// `--set PATH` with no `--set` given and no file named: now file:line:col of the path.
+#[test]
+fn a_sweep_files_own_bad_path_is_located_in_the_file_not_called_a_set() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let base = scenes_dir().join("hedgehog_phobos.ron");
+    let cases = [
+        (
+            "set: [(\"simulation.nope\", \"1.0\")],\n    vary: [(path: \"maneuver.flywheel_rpm\", values: List([1000.0]))],",
+            "simulation.nope",
+            (4, 12),
+        ),
+        (
+            "vary: [\n        (path: \"maneuver.flywheel_rpm\", values: List([1000.0])),\n        (path: \"hopper.nope\", values: List([1.0])),\n    ],",
+            "hopper.nope",
+            (6, 16),
+        ),
+    ];
+    for (body, path, (line, col)) in cases {
+        let file = tmp.path().join("bad.ron");
+        let text = format!(
+            "Sweep(\n    name: \"bad\",\n    base: {:?},\n    {body}\n)\n",
+            base.display().to_string()
+        );
+        std::fs::write(&file, text).expect("write");
+        let sweep = Sweep::load(&file).expect("parses");
+        match run_sweep(&sweep, &opts(1)) {
+            Err(Error::Scene(SceneError::Parse {
+                file: f,
+                line: l,
+                col: c,
+                message,
+            })) => {
+                assert_eq!((l, c), (line, col), "{message}");
+                assert!(f.ends_with("bad.ron"), "{f}");
+                assert!(message.starts_with(&format!("`{path}`")), "{message}");
+                assert!(!message.contains("--set"), "{message}");
+            }
+            other => panic!("expected a located error, got {other:?}"),
+        }
+    }
+}

@@ -5,7 +5,7 @@
 use super::Error;
 use super::dist::{Dist, Draw, sample_rng};
 use crate::Model;
-use crate::scene::{Override, Scene, SceneError};
+use crate::scene::{Override, Scene, SceneError, locate_path};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
@@ -163,13 +163,24 @@ impl Study {
             .parent()
             .map(Path::to_path_buf)
             .unwrap_or_else(|| PathBuf::from("."));
+        // An error of the file's own `set` is located in the file, not called a `--set`.
+        let own = |e: SceneError| match e {
+            SceneError::Override { path, message }
+                if file.set.iter().any(|(p, _)| *p == path)
+                    && !overrides.iter().any(|o| o.path == path) =>
+            {
+                locate_path(&origin, &text, path, message)
+            }
+            e => e,
+        };
         let mut all = file
             .set
             .iter()
             .map(|(p, v)| Override::new(p, v))
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(own)?;
         all.extend_from_slice(overrides);
-        let base = Scene::load(&dir.join(&file.base), &all)?;
+        let base = Scene::load(&dir.join(&file.base), &all).map_err(own)?;
         let scene_json = serde_json::to_string(base.file()).map_err(|e| Error::Study {
             origin: origin.clone(),
             message: e.to_string(),

@@ -20,6 +20,7 @@ pub use crate::common::{Params, radps_to_rpm, rpm_to_radps};
 pub use error::SceneError;
 pub use overrides::Override;
 pub use schema::*;
+pub(crate) use sweep::locate_path;
 pub use sweep::{PlotSpec, Range, Sweep, SweepFile, SweepTask, Vary};
 pub use validate::{MAX_FLYWHEEL_RPM, MAX_GRAVITY, MAX_PENETRATION_FRACTION, contact_step_limit};
 

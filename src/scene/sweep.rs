@@ -37,6 +37,8 @@ pub struct SweepFile {
 pub struct Sweep {
     file: SweepFile,
     source_dir: PathBuf,
+    /// The file's path and text when it was read from one, to locate errors in it.
+    source: Option<(String, String)>,
 }
 
 impl std::ops::Deref for Sweep {
@@ -205,6 +207,7 @@ impl Sweep {
         Sweep {
             file,
             source_dir: source_dir.into(),
+            source: None,
         }
     }
 
@@ -221,7 +224,10 @@ impl Sweep {
             .filter(|d| !d.as_os_str().is_empty())
             .map(Path::to_path_buf)
             .unwrap_or_else(|| ".".into());
-        Ok(Sweep::new(file, dir))
+        Ok(Sweep {
+            source: Some((origin, text)),
+            ..Sweep::new(file, dir)
+        })
     }
 
     /// The sweep file as read.
@@ -240,8 +246,45 @@ impl Sweep {
             .set
             .iter()
             .map(|(p, v)| Override::new(p, v))
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| self.locate(e))?;
+        let own = overrides.len();
         overrides.extend_from_slice(extra);
-        Scene::load(&self.source_dir.join(&self.base), &overrides)
+        Scene::load(&self.source_dir.join(&self.base), &overrides).map_err(|e| match &e {
+            SceneError::Override { path, .. }
+                if !overrides[own..].iter().any(|o| &o.path == path) =>
+            {
+                self.locate(e)
+            }
+            _ => e,
+        })
+    }
+
+    /// An override error of a path this file names itself (in `set` or `vary`), located at
+    /// that path in the file; any other error as it is. The file's own paths are not `--set`s.
+    pub fn locate(&self, e: SceneError) -> SceneError {
+        match (&self.source, e) {
+            (Some((origin, text)), SceneError::Override { path, message })
+                if self.set.iter().any(|(p, _)| *p == path)
+                    || self.vary.iter().any(|v| v.path == path) =>
+            {
+                locate_path(origin, text, path, message)
+            }
+            (_, e) => e,
+        }
+    }
+}
+
+/// `file:line:col: `path`: message`, at the first string literal `"path"` in `text` (line 1
+/// when the path is not written as one).
+pub(crate) fn locate_path(origin: &str, text: &str, path: String, message: String) -> SceneError {
+    let at = text.find(&format!("\"{path}\"")).unwrap_or(0);
+    let before = &text[..at];
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    SceneError::Parse {
+        file: origin.to_string(),
+        line: before.matches('\n').count() + 1,
+        col: before[line_start..].chars().count() + 1,
+        message: format!("`{path}`: {message}"),
     }
 }

@@ -133,18 +133,18 @@ pub fn case_count(sweep: &Sweep) -> Result<usize, Error> {
 
 /// A sweep's cases, made one at a time from the base scene and the varied values (never
 /// all in memory: a million cases of an engine sweep would not fit).
-struct Cases {
+struct Cases<'a> {
+    sweep: &'a Sweep,
     base: Scene,
     /// Per varied path: its values as overrides and as labels.
     axes: Vec<(Vec<Override>, Vec<String>)>,
-    paths: Vec<String>,
     origin: String,
     total: usize,
 }
 
-impl Cases {
+impl Cases<'_> {
     /// The base scene and the varied values, checked; no case is built yet.
-    fn new(sweep: &Sweep) -> Result<Cases, Error> {
+    fn new(sweep: &Sweep) -> Result<Cases<'_>, Error> {
         if let SweepTask::Plan { distance } = sweep.task {
             check_distance(distance, "task.Plan.distance")?;
         }
@@ -161,21 +161,22 @@ impl Cases {
         let base = sweep.base_scene(&[])?;
         let mut axes = Vec::with_capacity(sweep.vary.len());
         for v in &sweep.vary {
-            let overrides = v.values.overrides(&v.path)?;
-            let labels = v.values.labels()?;
+            let overrides = v.values.overrides(&v.path).map_err(|e| sweep.locate(e))?;
+            let labels = v.values.labels().map_err(|e| sweep.locate(e))?;
             if overrides.is_empty() {
-                return Err(SceneError::Override {
-                    path: v.path.clone(),
-                    message: "a varied path needs at least one value".into(),
-                }
-                .into());
+                return Err(sweep
+                    .locate(SceneError::Override {
+                        path: v.path.clone(),
+                        message: "a varied path needs at least one value".into(),
+                    })
+                    .into());
             }
             axes.push((overrides, labels));
         }
         Ok(Cases {
+            sweep,
             base,
             axes,
-            paths: sweep.vary.iter().map(|v| v.path.clone()).collect(),
             origin: sweep_origin(sweep),
             total,
         })
@@ -214,10 +215,10 @@ impl Cases {
         let origin = self.origin_of(index, &labels);
         self.base.with_overrides(&overrides, &origin).map_err(|e| {
             match e {
-                SceneError::Override { path, message } => SceneError::Override {
+                SceneError::Override { path, message } => self.sweep.locate(SceneError::Override {
                     path,
                     message: format!("{message} (in {origin})"),
-                },
+                }),
                 other => other,
             }
             .into()
@@ -227,10 +228,11 @@ impl Cases {
     /// `sweep `name` case i of n (path = value, ...)`: where a case's error comes from.
     fn origin_of(&self, index: usize, labels: &[String]) -> String {
         let description = self
-            .paths
+            .sweep
+            .vary
             .iter()
             .zip(labels)
-            .map(|(p, l)| format!("{p} = {l}"))
+            .map(|(v, l)| format!("{} = {l}", v.path))
             .collect::<Vec<_>>()
             .join(", ");
         format!(
