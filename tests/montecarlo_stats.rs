@@ -38,6 +38,21 @@ fn median_ranks_match_the_binomial_tables() {
     assert_eq!(median_rank(100), Some(40));
     assert_eq!(median_rank(6), Some(1));
     assert_eq!(median_rank(5), None);
+    // Every n to 400 and some large ones against the definition, the largest l with
+    // P(B ≤ l − 1) ≤ 0.025, summed here from the binomial terms (the library bisects).
+    let ns = (1..=400).chain([1001, 4096]);
+    for n in ns {
+        let (mut l, mut below) = (0, 0.0);
+        while l < n / 2 {
+            below += binomial_half(n, l);
+            // 1e-12: the summed terms' rounding, far below the gaps between ranks.
+            if below > 0.025 + 1e-12 {
+                break;
+            }
+            l += 1;
+        }
+        assert_eq!(median_rank(n), (l >= 1).then_some(l), "n = {n}");
+    }
 }
 
 #[test]

@@ -45,11 +45,11 @@ fn read_shard(dir: &Path) -> Result<(Manifest, Vec<SampleRow>), Error> {
         let seed = field(1)
             .parse()
             .map_err(|_| bad(format!("line {line}: bad seed")))?;
-        rows.push(SampleRow {
+        rows.push(SampleRow::new(
             sample,
             seed,
-            cells: record.iter().skip(2).map(str::to_string).collect(),
-        });
+            record.iter().skip(2).map(str::to_string).collect(),
+        ));
     }
     Ok((manifest, rows))
 }

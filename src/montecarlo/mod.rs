@@ -14,7 +14,7 @@ mod study;
 
 pub use dist::{Choices, Dist, Draw, sample_rng};
 pub use merge::merge;
-pub use output::{Manifest, Statistics, TargetStats, table};
+pub use output::{Manifest, Statistics, TargetStats, finish, table};
 pub use plan::{AimPlan, Candidate, plan_aim};
 pub use run::{JOURNAL, SampleRow, run_montecarlo, run_sample, shard_range};
 pub use stats::{KeyStats, key_stats, median_rank, quantile, running_mean, t975, wilson95, z975};

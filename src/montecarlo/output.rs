@@ -146,15 +146,16 @@ pub fn column_values(manifest: &Manifest, rows: &[SampleRow], name: &str) -> Opt
     Some(
         rows.iter()
             .filter(|r| !r.failed())
-            .filter_map(|r| r.cells.get(at).and_then(|c| number(c)))
+            .filter_map(|r| r.number(at))
             .collect(),
     )
 }
 
 /// The statistics of the rows.
 pub fn statistics(manifest: &Manifest, rows: &[SampleRow]) -> Statistics {
+    use rayon::prelude::*;
     let keys = Summary::CSV_KEYS
-        .iter()
+        .par_iter()
         .filter_map(|k| {
             let values = column_values(manifest, rows, k)?;
             Some((k.to_string(), key_stats(&values)?))
@@ -214,14 +215,26 @@ pub fn finish(
     rows: Vec<SampleRow>,
     out: Option<&Path>,
 ) -> Result<McOutput, Error> {
-    let statistics = statistics(manifest, &rows);
+    use rayon::prelude::*;
+    // Statistics, table and plots in parallel; each is a pure function of the rows.
+    let (statistics, (samples_csv, plots)) = rayon::join(
+        || statistics(manifest, &rows),
+        || {
+            rayon::join(
+                || samples_csv(manifest, &rows),
+                || {
+                    manifest
+                        .plots
+                        .par_iter()
+                        .map(|p| Ok((p.file.clone(), render_plot(p, manifest, &rows)?)))
+                        .collect::<Result<Vec<_>, Error>>()
+                },
+            )
+        },
+    );
+    let (samples_csv, plots) = (samples_csv?, plots?);
     let statistics_json = pretty(&statistics, "statistics.json")?;
     let manifest_json = pretty(manifest, "manifest.json")?;
-    let samples_csv = samples_csv(manifest, &rows)?;
-    let mut plots = Vec::new();
-    for p in &manifest.plots {
-        plots.push((p.file.clone(), render_plot(p, manifest, &rows)?));
-    }
     let mut files = Vec::new();
     if let Some(dir) = out {
         let mut all: Vec<(&str, &[u8])> = vec![

@@ -2,7 +2,7 @@
 //! and the convergence of a running mean with its 95 % band.
 
 use super::Error;
-use super::output::{Manifest, cell_index, column_values, number};
+use super::output::{Manifest, cell_index, column_values};
 use super::run::SampleRow;
 use super::stats::running_mean;
 use super::study::{McPlot, McPlotKind};
@@ -104,8 +104,7 @@ pub fn render_plot(
                 .iter()
                 .filter(|r| !r.failed())
                 .filter_map(|r| {
-                    let at =
-                        |i: Option<usize>| i.and_then(|i| r.cells.get(i)).and_then(|c| number(c));
+                    let at = |i: Option<usize>| i.and_then(|i| r.number(i));
                     Some((at(xi)?, at(yi)?))
                 })
                 .collect();

@@ -19,7 +19,7 @@ pub const JOURNAL: &str = "journal.jsonl";
 
 /// One sample's row of `samples.csv`: its index, its seed, then the cells of the varied
 /// paths, of the summary keys and the error (empty when the sample succeeded).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SampleRow {
     /// 0-based sample index.
     pub sample: usize,
@@ -27,12 +27,71 @@ pub struct SampleRow {
     pub seed: u64,
     /// The varied values, the summary keys and the error, as written.
     pub cells: Vec<String>,
+    /// The cells as numbers, kept from the run so that the statistics do not parse what was
+    /// just formatted; empty for a row read back from a file (the cells are then parsed).
+    #[serde(skip)]
+    numbers: Vec<Option<f64>>,
+}
+
+impl PartialEq for SampleRow {
+    fn eq(&self, other: &SampleRow) -> bool {
+        (self.sample, self.seed, &self.cells) == (other.sample, other.seed, &other.cells)
+    }
 }
 
 impl SampleRow {
+    /// A row of `cells` as written (read back from a journal or a shard).
+    pub fn new(sample: usize, seed: u64, cells: Vec<String>) -> SampleRow {
+        SampleRow {
+            sample,
+            seed,
+            cells,
+            numbers: Vec::new(),
+        }
+    }
+
     /// Whether the sample failed (its error cell is not empty).
     pub fn failed(&self) -> bool {
         self.cells.last().is_some_and(|e| !e.is_empty())
+    }
+
+    /// Cell `i` as a number (see [`super::output::number`]), None when empty or not a number.
+    pub fn number(&self, i: usize) -> Option<f64> {
+        match self.numbers.get(i) {
+            Some(x) => *x,
+            None => self.cells.get(i).and_then(|c| super::output::number(c)),
+        }
+    }
+}
+
+/// Finished samples of one worker not yet journalled: sent when [`BATCH_AGE`] has passed
+/// since the first or [`BATCH_ROWS`] are held (one message per sample cost more than the
+/// analytic model), so that a kill loses at most that much finished work per worker.
+struct Batch {
+    rows: Vec<SampleRow>,
+    since: std::time::Instant,
+}
+
+/// The longest a finished sample waits for the journal.
+const BATCH_AGE: std::time::Duration = std::time::Duration::from_millis(20);
+/// The most finished samples a worker holds.
+const BATCH_ROWS: usize = 512;
+
+impl Batch {
+    fn new() -> Batch {
+        Batch {
+            rows: Vec::new(),
+            since: std::time::Instant::now(),
+        }
+    }
+
+    fn due(&self) -> bool {
+        self.rows.len() >= BATCH_ROWS || self.since.elapsed() >= BATCH_AGE
+    }
+
+    fn take(&mut self) -> Vec<SampleRow> {
+        self.since = std::time::Instant::now();
+        std::mem::take(&mut self.rows)
     }
 }
 
@@ -53,28 +112,36 @@ pub fn run_sample(study: &Study, seed: u64, index: usize) -> SampleRow {
         .iter()
         .map(|v| (v, v.dist.draw(&mut rng)))
         .collect();
-    let mut cells: Vec<String> = draws.iter().map(|(v, d)| label_of(v, d)).collect();
+    let width = draws.len() + Summary::CSV_KEYS.len() + 1;
+    let mut cells = Vec::with_capacity(width);
+    cells.extend(draws.iter().map(|(v, d)| label_of(v, d)));
+    let mut numbers = Vec::with_capacity(width);
+    numbers.extend(cells.iter().map(|c| super::output::number(c)));
     let outcome = draws
         .iter()
         .map(|(v, d)| override_of(v, d))
         .collect::<Result<Vec<_>, _>>()
         .and_then(|o| scene_with(&study.base, &o, &study.origin))
         .map_err(crate::Error::from)
-        .and_then(|scene| crate::study::run(&scene, study.file.model));
+        .and_then(|scene| crate::study::summary(&scene, study.file.model));
     match outcome {
-        Ok(run) => {
-            cells.extend(run.summary.csv_row());
+        Ok(summary) => {
+            cells.extend(summary.csv_row());
+            numbers.extend(summary.csv_numbers());
             cells.push(String::new());
         }
         Err(e) => {
             cells.extend(std::iter::repeat_n(String::new(), Summary::CSV_KEYS.len()));
+            numbers.extend(std::iter::repeat_n(None, Summary::CSV_KEYS.len()));
             cells.push(e.to_string());
         }
     }
+    numbers.push(None);
     SampleRow {
         sample: index,
         seed: own,
         cells,
+        numbers,
     }
 }
 
@@ -192,34 +259,54 @@ pub fn run_montecarlo(
     let pool = builder
         .build()
         .map_err(|e| Error::Options(format!("cannot start the worker threads: {e}")))?;
-    let (tx, rx) = mpsc::channel::<SampleRow>();
+    let (tx, rx) = mpsc::channel::<Vec<SampleRow>>();
     // Set when the journal cannot be written: the workers start no more samples.
     let broken = AtomicBool::new(false);
     let written: Result<(), Error> = std::thread::scope(|s| {
         s.spawn(|| {
             pool.install(|| {
                 use rayon::prelude::*;
-                todo.par_iter().for_each_with(tx, |tx, &i| {
-                    if !cancel.load(Ordering::Relaxed) && !broken.load(Ordering::Relaxed) {
-                        // The receiver outlives the workers; a send cannot fail.
-                        let _ = tx.send(run_sample(study, seed, i));
-                    }
-                });
-            })
+                // The receiver outlives the workers; a send cannot fail.
+                todo.par_iter()
+                    .fold(Batch::new, |mut batch, &i| {
+                        if !cancel.load(Ordering::Relaxed) && !broken.load(Ordering::Relaxed) {
+                            batch.rows.push(run_sample(study, seed, i));
+                            if batch.due() {
+                                let _ = tx.send(batch.take());
+                            }
+                        }
+                        batch
+                    })
+                    .for_each(|mut batch| {
+                        if !batch.rows.is_empty() {
+                            let _ = tx.send(batch.take());
+                        }
+                    });
+            });
+            drop(tx);
         });
-        for row in rx {
+        for batch in rx {
             if let Some((file, path)) = journal.as_mut() {
-                let line = serde_json::to_string(&row).map(|l| l + "\n");
-                let done = line.map_err(|e| journal_error(path, e)).and_then(|l| {
-                    file.write_all(l.as_bytes())
-                        .map_err(|e| journal_error(path, e))
-                });
-                if let Err(e) = done {
+                let mut lines = String::new();
+                for row in &batch {
+                    let line = serde_json::to_string(row).map_err(|e| journal_error(path, e));
+                    match line {
+                        Ok(l) => {
+                            lines.push_str(&l);
+                            lines.push('\n');
+                        }
+                        Err(e) => {
+                            broken.store(true, Ordering::Relaxed);
+                            return Err(e);
+                        }
+                    }
+                }
+                if let Err(e) = file.write_all(lines.as_bytes()) {
                     broken.store(true, Ordering::Relaxed);
-                    return Err(e);
+                    return Err(journal_error(path, e));
                 }
             }
-            rows.push(row);
+            rows.extend(batch);
             progress(rows.len(), total);
         }
         Ok(())

@@ -60,11 +60,18 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
 /// coverage is 1 − 2 P(B ≤ l − 1) ≥ 95 %. None when n < 6.
 pub fn median_rank(n: usize) -> Option<usize> {
     let b = Binomial::new(0.5, n as u64).ok()?;
-    let mut l = 0;
-    while l < n / 2 && b.cdf(l as u64) <= 0.025 {
-        l += 1;
+    // The CDF increases with l: bisect for the first l < n/2 with P(B ≤ l) > 0.025 (a scan
+    // took 50,000 CDF evaluations at n = 100,000).
+    let (mut lo, mut hi) = (0, n / 2);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if b.cdf(mid as u64) <= 0.025 {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
     }
-    (l >= 1).then_some(l)
+    (lo >= 1).then_some(lo)
 }
 
 /// The statistics of `values` (any order, all finite); None when empty.

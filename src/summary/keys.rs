@@ -23,6 +23,16 @@ impl KeyKind {
             KeyKind::Flag => (v != 0.0).to_string(),
         }
     }
+
+    /// `v` as a number read back from its cell: the same value for a finite number (the cell
+    /// is its shortest round-trip form), the whole count, 1/0 for a flag; None if not finite.
+    pub(super) fn number(self, v: f64) -> Option<f64> {
+        match self {
+            KeyKind::Number => Some(v).filter(|v| v.is_finite()),
+            KeyKind::Count => Some((v as usize) as f64),
+            KeyKind::Flag => Some(if v != 0.0 { 1.0 } else { 0.0 }),
+        }
+    }
 }
 
 /// One scalar summary key: its name in CSV and JSON, its unit, how the text report and the

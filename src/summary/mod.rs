@@ -110,6 +110,15 @@ impl Summary {
             .collect()
     }
 
+    /// The cells of [`Summary::csv_row`] as numbers (what parsing them gives; flags 1/0),
+    /// without formatting and parsing them.
+    pub fn csv_numbers(&self) -> Vec<Option<f64>> {
+        SUMMARY_KEYS
+            .iter()
+            .map(|k| (k.value)(self).and_then(|v| k.kind.number(v)))
+            .collect()
+    }
+
     /// A summary key by name, as a number (booleans 0/1), for plots and comparisons.
     pub fn value(&self, key: &str) -> Option<f64> {
         (summary_key(key)?.value)(self)
