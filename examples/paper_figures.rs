@@ -52,6 +52,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &SweepOptions {
                 jobs: None,
                 progress: true,
+                ..Default::default()
             },
         )?;
         let runs = results.cases.len() * results.models.len();

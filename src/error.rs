@@ -59,6 +59,14 @@ pub enum Error {
     /// A simulation failed.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// A study was cancelled through its cancel flag before it finished; nothing was written.
+    #[error("interrupted after {done} of {total} runs; nothing was written")]
+    Interrupted {
+        /// Runs finished.
+        done: usize,
+        /// Runs the study has.
+        total: usize,
+    },
     /// An output could not be written.
     #[error("{path}: {message}")]
     Output {

@@ -396,6 +396,7 @@ fn execute(command: Command) -> Result<()> {
             let options = study::SweepOptions {
                 jobs,
                 progress: true,
+                ..Default::default()
             };
             let results = study::run_sweep(&sweep, &options)?;
             let failed = results.failures();

@@ -242,3 +242,25 @@ fn a_study_files_own_bad_set_path_is_located_in_the_file_not_called_a_set() {
     assert!(err.contains("st.ron:7:12: `maneuver.nope`"), "{err}");
     assert!(!err.contains("--set"), "{err}");
 }
+
+/// `--samples` had no upper bound: rows for every sample are held in memory, so 1e9 samples
+/// would allocate until the process aborted. Past the limit the study is refused at once.
+#[test]
+fn a_sample_count_past_the_limit_is_refused_before_any_sample_runs() {
+    let study = Study::load(Path::new("scenes/studies/analytic_range.ron"), &[]).unwrap();
+    let opts = McOptions {
+        samples: Some(mc::MAX_SAMPLES + 1),
+        ..Default::default()
+    };
+    let progress = std::cell::Cell::new(0);
+    let err = mc::run_montecarlo(
+        &study,
+        &opts,
+        None,
+        &|done, _| progress.set(progress.get().max(done)),
+        &AtomicBool::new(false),
+    )
+    .expect_err("too many samples");
+    assert!(err.to_string().contains("1000001 is out of range"), "{err}");
+    assert_eq!(progress.get(), 0, "no sample ran");
+}

@@ -60,6 +60,7 @@ fn quiet() -> SweepOptions {
     SweepOptions {
         jobs: Some(1),
         progress: false,
+        ..Default::default()
     }
 }
 

@@ -33,6 +33,7 @@ fn opts(jobs: usize) -> SweepOptions {
     SweepOptions {
         jobs: Some(jobs),
         progress: false,
+        ..Default::default()
     }
 }
 

@@ -3,8 +3,8 @@
 //! turns them into dicts, numpy arrays and DataFrames, so every key and column is the CLI's.
 //!
 //! Long calls run on a worker thread with the GIL released; the calling thread polls Python's
-//! signal handlers, so Ctrl-C stops a study that takes a cancel flag and, for the others, raises
-//! `KeyboardInterrupt` as soon as the call returns.
+//! signal handlers, so Ctrl-C stops a Monte Carlo study or a sweep (both take a cancel flag)
+//! and, for the other calls, raises `KeyboardInterrupt` as soon as the call returns.
 
 use hopsim::output;
 use hopsim::scene::{Override, Scene, Sweep};
@@ -294,13 +294,14 @@ fn sweep(
     out: Option<PathBuf>,
 ) -> PyResult<Py<PyBytes>> {
     let file = Sweep::load(&path).map_err(scene_err)?;
+    let cancel = std::sync::Arc::new(AtomicBool::new(false));
     let options = study::SweepOptions {
         jobs,
         progress: false,
+        cancel: Some(cancel.clone()),
     };
-    let never = AtomicBool::new(false);
     let results =
-        interruptible(py, &never, || study::run_sweep(&file, &options))?.map_err(to_py)?;
+        interruptible(py, &cancel, || study::run_sweep(&file, &options))?.map_err(to_py)?;
     if let Some(dir) = &out {
         output::write_sweep(dir, &file, &results).map_err(to_py)?;
     }

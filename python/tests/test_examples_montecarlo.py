@@ -105,3 +105,18 @@ def test_resume_after_ctrl_c_gives_the_uninterrupted_bytes(tmp_path):
     whole = hopsim.montecarlo(study, samples=60, jobs=2)
     assert resumed.samples_csv == whole.samples_csv
     assert resumed.statistics_json == whole.statistics_json
+
+
+def test_ctrl_c_cancels_a_sweep(tmp_path):
+    """SIGINT 0.5 s into a sweep of 10 000 engine hops (about three minutes on 2 cores): the
+    sweep took no cancel flag and ran to the end before KeyboardInterrupt; now it stops within
+    seconds."""
+    base = (ROOT / "scenes" / "hedgehog_phobos.ron").as_posix()
+    sweep = tmp_path / "long_sweep.ron"
+    sweep.write_text(f'Sweep(name: "long", base: "{base}", models: [Engine], vary: ['
+                     '(path: "maneuver.flywheel_rpm", values: Linear(from: 4000.0, to: 6000.0, n: 10000))])')
+    stdout, stderr, status, seconds = interrupt(f"hopsim.sweep({str(sweep)!r}, jobs=2)")
+    assert status != 0
+    assert "KeyboardInterrupt" in stderr and "done" not in stdout
+    # Polled every 50 ms; the running cases finish first (35 ms each): 10 s is ample margin.
+    assert seconds < 10.0

@@ -13,6 +13,9 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
+/// The most samples one study may have (README, Limits).
+pub const MAX_SAMPLES: usize = 1_000_000;
+
 /// The journal's file name in the output folder: one JSON line per finished sample, after a
 /// first line naming the run (its [`Manifest`]).
 pub const JOURNAL: &str = "journal.jsonl";
@@ -222,8 +225,12 @@ pub fn run_montecarlo(
 ) -> Result<McOutput, Error> {
     let samples = opts.samples.unwrap_or(study.file.samples);
     let seed = opts.seed.unwrap_or(study.file.seed);
-    if samples == 0 {
-        return Err(Error::Options("--samples must be ≥ 1".into()));
+    if !(1..=MAX_SAMPLES).contains(&samples) {
+        return Err(Error::Options(format!(
+            "samples = {samples} is out of range: 1 … {MAX_SAMPLES} (every row is held in \
+             memory for the statistics, about 1.5 kB a sample; split a larger study into \
+             several seeds)"
+        )));
     }
     if let Some((k, n)) = opts.shard
         && !(n >= 1 && (1..=n).contains(&k) && n <= samples)

@@ -211,8 +211,15 @@ impl Study {
     /// scene, and checks the targets' and plots' keys.
     fn validate(&self) -> Result<(), Error> {
         let f = &self.file;
-        if f.samples == 0 {
-            return Err(self.invalid("samples".into(), "must be ≥ 1".into()));
+        if !(1..=super::run::MAX_SAMPLES).contains(&f.samples) {
+            return Err(self.invalid(
+                "samples".into(),
+                format!(
+                    "{} is out of range: 1 … {}",
+                    f.samples,
+                    super::run::MAX_SAMPLES
+                ),
+            ));
         }
         let (_, mut rng) = sample_rng(f.seed, 0);
         for (k, v) in f.vary.iter().enumerate() {

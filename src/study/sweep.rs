@@ -6,6 +6,7 @@ use crate::scene::{Override, Scene, SceneError, Sweep, SweepTask};
 use crate::{Error, Model, Summary};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// How a sweep runs (not what it computes: results do not depend on these).
 #[derive(Debug, Clone, Default)]
@@ -14,6 +15,9 @@ pub struct SweepOptions {
     pub jobs: Option<usize>,
     /// Draw a progress bar on stderr (hidden anyway when stderr is not a terminal).
     pub progress: bool,
+    /// When set (by another thread: a signal handler, Python's Ctrl-C), no new case starts
+    /// and the sweep returns [`Error::Interrupted`].
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// What one model gave for one case.
@@ -278,6 +282,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepResults, Err
         message: format!("cannot start the worker threads: {e}"),
     })?;
     let bar = progress_bar((cases.total * models.len()) as u64, opts.progress);
+    let done = AtomicUsize::new(0);
     let outcomes: Result<Vec<CaseResult>, Error> = pool.install(|| {
         // Every case is validated before any runs, in parallel; the first invalid one in case
         // order is the error, whatever the threads. Small sweeps keep their scenes for the run.
@@ -285,6 +290,16 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepResults, Err
         (0..cases.total)
             .into_par_iter()
             .map(|index| {
+                if opts
+                    .cancel
+                    .as_ref()
+                    .is_some_and(|c| c.load(Ordering::Relaxed))
+                {
+                    return Err(Error::Interrupted {
+                        done: done.load(Ordering::Relaxed),
+                        total: cases.total * models.len(),
+                    });
+                }
                 let built;
                 let scene = match &kept {
                     Some(scenes) => &scenes[index],
@@ -298,6 +313,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepResults, Err
                     .map(|&model| {
                         let out = run_case(scene, model, task);
                         bar.inc(1);
+                        done.fetch_add(1, Ordering::Relaxed);
                         match out {
                             Ok(o) => Ok(Ok(o)),
                             Err(Error::Sim(e)) => Ok(Err(e.to_string())),
