@@ -40,6 +40,21 @@ pub enum SimError {
     /// The model does not apply to this scene (the reason says which field).
     #[error("{0}")]
     NotApplicable(String),
+    /// A result holds a number that is not finite (overflow, 0/0): the last guard every
+    /// output passes ([`crate::Summary::check_finite`]), so no `null` or `NaN` leaves with
+    /// exit 0.
+    #[error(
+        "the {model} model's result has {key} = {value}, not a finite number: nothing is \
+         printed or written"
+    )]
+    NonFinite {
+        /// The model.
+        model: String,
+        /// The summary key (`touchdowns[i].field` for a touchdown).
+        key: String,
+        /// The value, `NaN` or `±inf`.
+        value: String,
+    },
     /// The run would pass one of the engine's stated limits (steps, trajectory rows).
     #[error("stopped at t = {time_s:.6} s: {reason}")]
     Limit {

@@ -330,10 +330,27 @@ fn main() -> ExitCode {
             if is_broken_pipe(&e) {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_text(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes joined by `: `, each cause once: a cause that its error's own
+/// message already quotes (an I/O error inside "path: cause") is not repeated.
+fn error_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let part = cause.to_string();
+        if text.contains(&part) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&part);
+    }
+    text
 }
 
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
@@ -366,7 +383,7 @@ fn execute(command: Command) -> Result<()> {
             if json {
                 print(&output::json::summary_json(&run.summary)?)
             } else {
-                print(&output::text::summary_text(&run.summary))
+                print(&output::text::summary_text(&run.summary)?)
             }
         }
         Command::Plan {
@@ -387,7 +404,7 @@ fn execute(command: Command) -> Result<()> {
             if json {
                 print(&output::json::plan_json(&plan)?)
             } else {
-                print(&output::report::plan_text(&plan, distance, model))
+                print(&output::report::plan_text(&plan, distance, model)?)
             }
         }
         Command::Sweep { sweep, out, jobs } => {
@@ -421,9 +438,9 @@ fn execute(command: Command) -> Result<()> {
                     .with_context(|| format!("writing to {}", dir.display()))?;
             }
             if json {
-                print(&output::report::comparison_json(&comparison))
+                print(&output::report::comparison_json(&comparison)?)
             } else {
-                print(&output::report::comparison_table(&comparison))
+                print(&output::report::comparison_table(&comparison)?)
             }
         }
         Command::Montecarlo {

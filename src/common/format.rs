@@ -1,4 +1,4 @@
-//! Numbers as people read them in tables and notes.
+//! Numbers as people read them in tables, notes, errors and CSV cells.
 
 /// Whole numbers as such, others to six significant digits, without exponent clutter for
 /// ordinary magnitudes.
@@ -11,5 +11,40 @@ pub fn fmt_value(v: f64) -> String {
         format!("{v:.digits$}")
     } else {
         format!("{v:.5e}")
+    }
+}
+
+/// `v` in its shortest round-trip form: the shorter of the plain decimal and the exponent form
+/// (`1e308`, not 309 digits; `1e6`, not `1000000`; `0.25` and `1500` as they are), the plain
+/// one on a tie. Both forms parse back to exactly `v`.
+pub fn short(v: f64) -> String {
+    let plain = v.to_string();
+    let exp = format!("{v:e}");
+    if exp.len() < plain.len() { exp } else { plain }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short;
+
+    #[test]
+    fn short_forms_round_trip_and_stay_short() {
+        for (v, text) in [
+            (1e308, "1e308"),
+            (1e-308, "1e-308"),
+            (1e6, "1e6"),
+            (1e3, "1e3"),
+            (100.0, "100"),
+            (0.25, "0.25"),
+            (1500.0, "1500"),
+            (-2.5e-7, "-2.5e-7"),
+            (0.0, "0"),
+            (f64::MAX, "1.7976931348623157e308"),
+        ] {
+            assert_eq!(short(v), text);
+            assert_eq!(short(v).parse::<f64>(), Ok(v));
+        }
+        assert_eq!(short(f64::NAN), "NaN");
+        assert_eq!(short(f64::NEG_INFINITY), "-inf");
     }
 }

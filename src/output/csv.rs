@@ -1,8 +1,9 @@
 //! CSV tables: a run's trajectory and a sweep's `results.csv` (DESIGN.md §4).
 //!
-//! Numbers are written in Rust's shortest round-trip form, so the same results give the same
-//! bytes.
+//! Numbers are written in their shortest round-trip form ([`short`]: `1e308`, never 309
+//! digits), so the same results give the same bytes.
 
+use crate::common::short;
 use crate::scene::SweepTask;
 use crate::study::SweepResults;
 use crate::{Error, Summary, Trajectory};
@@ -30,7 +31,7 @@ pub fn trajectory_csv(trajectory: &Trajectory) -> Result<Vec<u8>, Error> {
         trajectory
             .rows
             .iter()
-            .map(|r| r.iter().map(f64::to_string).collect()),
+            .map(|r| r.iter().copied().map(short).collect()),
     )
 }
 
@@ -41,7 +42,7 @@ pub fn profile_csv(spacing: f64, heights: &[f64]) -> Result<Vec<u8>, Error> {
         heights
             .iter()
             .enumerate()
-            .map(|(i, h)| vec![(i as f64 * spacing).to_string(), h.to_string()]),
+            .map(|(i, h)| vec![short(i as f64 * spacing), short(*h)]),
     )
 }
 
@@ -58,8 +59,9 @@ pub fn results_columns(results: &SweepResults) -> Vec<String> {
     cols
 }
 
-/// A sweep's `results.csv`: one row per case and model, in case order. A failed run keeps
-/// its varied values and model, empty result cells and the message in `error`.
+/// A sweep's `results.csv`: one row per case and model, in case order. A failed run, or one
+/// whose summary holds a non-finite number ([`Summary::check_finite`]), keeps its varied
+/// values and model, empty result cells and the message in `error`.
 pub fn results_csv(results: &SweepResults) -> Result<Vec<u8>, Error> {
     let plan = matches!(results.task, SweepTask::Plan { .. });
     let rows = results.cases.iter().flat_map(|case| {
@@ -70,10 +72,16 @@ pub fn results_csv(results: &SweepResults) -> Result<Vec<u8>, Error> {
             .map(move |(model, output)| {
                 let mut row = case.labels.clone();
                 row.push(model.name().into());
-                match output {
+                let checked = output.as_ref().map_err(Clone::clone).and_then(|out| {
+                    out.summary()
+                        .check_finite()
+                        .map(|()| out)
+                        .map_err(|e| e.to_string())
+                });
+                match checked {
                     Ok(out) => {
                         if plan {
-                            row.push(out.value("flywheel_rpm").unwrap_or(f64::NAN).to_string());
+                            row.push(short(out.value("flywheel_rpm").unwrap_or(f64::NAN)));
                         }
                         row.extend(out.summary().csv_row());
                         row.push(String::new());
@@ -81,7 +89,7 @@ pub fn results_csv(results: &SweepResults) -> Result<Vec<u8>, Error> {
                     Err(message) => {
                         let blanks = Summary::CSV_KEYS.len() + usize::from(plan);
                         row.extend(std::iter::repeat_n(String::new(), blanks));
-                        row.push(message.clone());
+                        row.push(message);
                     }
                 }
                 row
@@ -96,6 +104,6 @@ pub fn events_csv(events: &[crate::Event]) -> Result<Vec<u8>, Error> {
         &["time_s".into(), "kind".into(), "detail".into()],
         events
             .iter()
-            .map(|e| vec![e.time_s.to_string(), e.kind.name().into(), e.kind.detail()]),
+            .map(|e| vec![short(e.time_s), e.kind.name().into(), e.kind.detail()]),
     )
 }

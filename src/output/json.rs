@@ -14,9 +14,23 @@ fn render(value: &impl Serialize) -> Result<String, Error> {
 }
 
 /// The summary as one pretty-printed JSON object, ending with a newline. Keys a model does
-/// not compute are left out; non-finite numbers are `null`.
+/// not compute are left out; a non-finite number is an error ([`Summary::check_finite`]).
 pub fn summary_json(summary: &Summary) -> Result<String, Error> {
+    summary.check_finite()?;
     render(summary)
+}
+
+/// `Ok` when the plan's flywheel speed is a finite number.
+pub(crate) fn finite_rpm(plan: &Plan) -> Result<(), Error> {
+    if plan.flywheel_rpm.is_finite() {
+        return Ok(());
+    }
+    Err(crate::SimError::NonFinite {
+        model: plan.summary.model.to_string(),
+        key: "flywheel_rpm".into(),
+        value: crate::common::short(plan.flywheel_rpm),
+    }
+    .into())
 }
 
 #[derive(Serialize)]
@@ -29,6 +43,8 @@ struct PlanJson<'a> {
 /// A plan as one JSON object: `flywheel_rpm`, then the summary keys of the hop at that speed,
 /// with the plan's notes before the hop's.
 pub fn plan_json(plan: &Plan) -> Result<String, Error> {
+    plan.summary.check_finite()?;
+    finite_rpm(plan)?;
     let mut summary = plan.summary.clone();
     summary.notes = plan
         .notes

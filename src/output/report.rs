@@ -7,8 +7,11 @@ use crate::{Error, Model};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-/// A plan as text: the speed, the notes, then the hop at that speed.
-pub fn plan_text(plan: &Plan, distance: f64, model: Model) -> String {
+/// A plan as text: the speed, the notes, then the hop at that speed; a non-finite number is an
+/// error ([`crate::Summary::check_finite`]).
+pub fn plan_text(plan: &Plan, distance: f64, model: Model) -> Result<String, Error> {
+    super::json::finite_rpm(plan)?;
+    let hop = summary_text(&plan.summary)?;
     let mut text = format!(
         "flywheel speed for a {distance} m hop ({model}): {} rpm\n",
         fmt_value(plan.flywheel_rpm)
@@ -16,12 +19,21 @@ pub fn plan_text(plan: &Plan, distance: f64, model: Model) -> String {
     for n in &plan.notes {
         let _ = writeln!(text, "note: {n}");
     }
-    text.push_str(&summary_text(&plan.summary));
-    text
+    text.push_str(&hop);
+    Ok(text)
+}
+
+/// `Ok` when every column's summary is finite ([`crate::Summary::check_finite`]).
+fn check_columns(comparison: &Comparison) -> Result<(), Error> {
+    for c in &comparison.columns {
+        c.run.summary.check_finite()?;
+    }
+    Ok(())
 }
 
 /// One JSON object: `columns` (label and summary each) and `assumptions` by label.
-pub fn comparison_json(comparison: &Comparison) -> String {
+pub fn comparison_json(comparison: &Comparison) -> Result<String, Error> {
+    check_columns(comparison)?;
     let columns: Vec<serde_json::Value> = comparison
         .columns
         .iter()
@@ -33,12 +45,13 @@ pub fn comparison_json(comparison: &Comparison) -> String {
         .map(|(label, list)| (label.clone(), serde_json::json!(list)))
         .collect();
     let value = serde_json::json!({ "columns": columns, "assumptions": assumptions });
-    format!("{value:#}\n")
+    Ok(format!("{value:#}\n"))
 }
 
 /// The table: one row per quantity, one column per model, then the differences from the
 /// engine in percent (degrees for the hop angle), then the assumptions.
-pub fn comparison_table(comparison: &Comparison) -> String {
+pub fn comparison_table(comparison: &Comparison) -> Result<String, Error> {
+    check_columns(comparison)?;
     let mut out = String::new();
     let w = 2 + comparison
         .columns
@@ -97,7 +110,7 @@ pub fn comparison_table(comparison: &Comparison) -> String {
             let _ = writeln!(out, "  - {a}");
         }
     }
-    out
+    Ok(out)
 }
 
 /// Writes a comparison as the whole content of `dir` (see [`super::write_folder`]):
@@ -109,7 +122,7 @@ pub fn write_comparison(
 ) -> Result<Vec<PathBuf>, Error> {
     let mut files = vec![(
         "comparison.json".to_string(),
-        comparison_json(comparison).into_bytes(),
+        comparison_json(comparison)?.into_bytes(),
     )];
     if let Some(engine) = comparison.columns.last() {
         files.extend(super::run_files(scene, &engine.run)?);

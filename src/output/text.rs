@@ -49,8 +49,10 @@ fn label(name: &str) -> &'static str {
     summary_key(name).map_or("", |k| k.label)
 }
 
-/// A summary as aligned `label  value` lines, then touchdowns, rest and notes.
-pub fn summary_text(s: &Summary) -> String {
+/// A summary as aligned `label  value` lines, then touchdowns, rest and notes; a non-finite
+/// number is an error ([`Summary::check_finite`]).
+pub fn summary_text(s: &Summary) -> Result<String, crate::Error> {
+    s.check_finite()?;
     let mut out = String::new();
     let _ = writeln!(out, "model: {}", s.model);
     for (key, label) in ROWS {
@@ -104,7 +106,7 @@ pub fn summary_text(s: &Summary) -> String {
     for n in &s.notes {
         let _ = writeln!(out, "  note: {n}");
     }
-    out
+    Ok(out)
 }
 
 pub use crate::common::fmt_value;

@@ -64,4 +64,67 @@ impl SceneError {
             message: e.code.to_string(),
         }
     }
+
+    /// [`SceneError::parse`] for an error in `text`: trailing characters are placed where they
+    /// start, not at the end of the value before them (ron's span).
+    pub(crate) fn parse_in(text: &str, origin: &str, e: &ron::error::SpannedError) -> SceneError {
+        let mut error = SceneError::parse(origin, e);
+        if e.code == ron::Error::TrailingCharacters
+            && let SceneError::Parse { line, col, .. } = &mut error
+            && let Some((l, c)) = first_token_after(text, *line, *col)
+        {
+            (*line, *col) = (l, c);
+        }
+        error
+    }
+}
+
+/// RON text read as a `T` by `options`, a UTF-8 byte-order mark skipped (editors on Windows
+/// write one), with errors located in `origin` as [`SceneError::parse_in`] places them. The
+/// one parse of scene, sweep and study files.
+pub(crate) fn from_ron<T: serde::de::DeserializeOwned>(
+    text: &str,
+    origin: &str,
+    options: &ron::Options,
+) -> Result<T, SceneError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    options
+        .from_str(text)
+        .map_err(|e| SceneError::parse_in(text, origin, &e))
+}
+
+/// The 1-based line and column of the first character after (line, col) that is neither
+/// white space nor inside a comment.
+fn first_token_after(text: &str, line: usize, col: usize) -> Option<(usize, usize)> {
+    let line_start = if line <= 1 {
+        0
+    } else {
+        text.match_indices('\n').nth(line - 2)?.0 + 1
+    };
+    let start = line_start
+        + text[line_start..]
+            .char_indices()
+            .nth(col.saturating_sub(1))
+            .map_or(text.len() - line_start, |(i, _)| i);
+    let mut rest = &text[start..];
+    loop {
+        let trimmed = rest.trim_start();
+        rest = if let Some(after) = trimmed.strip_prefix("//") {
+            after.find('\n').map_or("", |i| &after[i..])
+        } else if let Some(after) = trimmed.strip_prefix("/*") {
+            after.find("*/").map_or("", |i| &after[i + 2..])
+        } else {
+            trimmed
+        };
+        if rest.len() == trimmed.len() {
+            break;
+        }
+    }
+    if rest.is_empty() {
+        return None;
+    }
+    let before = &text[..text.len() - rest.len()];
+    let line = 1 + before.matches('\n').count();
+    let col = 1 + before.chars().rev().take_while(|&c| c != '\n').count();
+    Some((line, col))
 }

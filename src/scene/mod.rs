@@ -17,10 +17,14 @@ mod validate;
 
 pub use crate::common::{Params, radps_to_rpm, rpm_to_radps};
 pub use error::SceneError;
+pub(crate) use error::from_ron;
 pub use overrides::Override;
 pub use schema::*;
 pub use sweep::{PlotSpec, Range, Sweep, SweepFile, SweepTask, Vary};
-pub use validate::{MAX_FLYWHEEL_RPM, MAX_GRAVITY, MAX_PENETRATION_FRACTION, contact_step_limit};
+pub use validate::{
+    MAX_FLYWHEEL_RPM, MAX_GRAVITY, MAX_PENETRATION_FRACTION, MAX_SPIKES, MAX_TERRAIN_FILE_BYTES,
+    MAX_TERRAIN_SAMPLES, MAX_TRAJECTORY_ROWS, contact_step_limit,
+};
 
 use crate::common::terrain::{Ground, Profile};
 use std::path::{Path, PathBuf};
@@ -45,7 +49,7 @@ impl std::ops::Deref for Scene {
 impl SceneFile {
     /// Parses RON text. `origin` names the source in errors (a file path, or `<text>`).
     pub fn from_ron(text: &str, origin: &str) -> Result<SceneFile, SceneError> {
-        ron::from_str(text).map_err(|e| SceneError::parse(origin, &e))
+        from_ron(text, origin, &ron::Options::default())
     }
 
     /// Applies `overrides`, reads the terrain file (relative to the working folder) and

@@ -377,18 +377,22 @@ impl Parser<'_> {
         }
     }
 
+    /// A string literal with RON's escapes (`\"`, `\\`, `\n`, `\u{e9}`, …), decoded by ron
+    /// itself so that `--set` reads a string as a scene file does.
     fn string(&mut self) -> Result<RonValue, String> {
-        self.i += 1;
         let start = self.i;
+        self.i += 1;
         while self.i < self.s.len() && self.s[self.i] != b'"' {
-            self.i += 1;
+            self.i += if self.s[self.i] == b'\\' { 2 } else { 1 };
         }
-        if self.i == self.s.len() {
+        if self.i >= self.s.len() {
             return Err("unterminated string".into());
         }
-        let s = String::from_utf8_lossy(&self.s[start..self.i]).into_owned();
         self.i += 1;
-        Ok(RonValue::Str(s))
+        let literal = String::from_utf8_lossy(&self.s[start..self.i]);
+        ron::from_str::<String>(&literal)
+            .map(RonValue::Str)
+            .map_err(|e| format!("{literal}: {}", e.code))
     }
 
     fn number(&mut self) -> Result<RonValue, String> {

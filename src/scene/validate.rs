@@ -10,14 +10,24 @@ pub const MAX_GRAVITY: f64 = 1e3;
 /// rpm, the largest `maneuver.flywheel_rpm` (its energy stays finite and the reduced model's
 /// step stays above 1e-9 s).
 pub const MAX_FLYWHEEL_RPM: f64 = 1e6;
+/// The most trajectory rows a run may ask for: `simulation.output_interval` against the run's
+/// span (the `Time` stop, else `simulation.max_time`) is refused past it at load. The same figure
+/// as the engine's recorder limit (`engine::MAX_ROWS`, about 200 MB of rows).
+pub const MAX_TRAJECTORY_ROWS: f64 = 1e6;
+/// The most spikes of a `Custom` layout: every tip is checked against the ground at every
+/// step, and the trajectory SVG draws each one (50,000 spikes made a 48 MB picture).
+pub const MAX_SPIKES: usize = 1000;
+/// The most points of a `Polyline` terrain or samples of a `Heightfield` file: the same
+/// figure as a `Generated` profile's (4e6 intervals), about 64 MB of profile and index.
+pub const MAX_TERRAIN_SAMPLES: usize = 4_000_001;
+/// The largest heightfield file read, in bytes (MAX_TERRAIN_SAMPLES numbers of up to about
+/// 60 characters each); a larger file is refused before it is read.
+pub const MAX_TERRAIN_FILE_BYTES: u64 = 256 << 20;
 /// The largest `simulation.initial_penetration` as a fraction of `hopper.spike_length`: deeper,
 /// the preload is not a contact but the spike buried.
 pub const MAX_PENETRATION_FRACTION: f64 = 0.1;
 
-/// A value in its shortest round-trip form (`1e308`, not 309 digits).
-pub(crate) fn show(v: f64) -> String {
-    format!("{v:?}")
-}
+use crate::common::short as show;
 
 struct Checker<'a> {
     origin: &'a str,
@@ -93,6 +103,26 @@ pub fn contact_step_limit(scene: &Scene) -> Option<f64> {
     (limit.is_finite() && limit > 0.0).then_some(limit)
 }
 
+/// The least stance angle α (rad) from the surface normal for a constant brake τ̄ (N·m), when
+/// the scene's α is below it; `None` when α is enough.
+///
+/// Under the brake the body turns about the stance tip with |θ̈| = τ̄ / I_b (Eqs 17–18, the
+/// brake's torque far above gravity's), from rest, so when the spike reaches the surface
+/// normal (φ = θ − β = 0, after turning by α) θ̇² = 2 α τ̄ / I_b. Eq 19 there reads
+/// R_N = m (g cos β − l θ̇²): the tip has left the ground before the normal only if
+/// α ≥ g cos β I_b / (2 l τ̄). Below it the body vaults over its tip on the ground and the
+/// velocity at any later liftoff points into the ground. I_b = I_p − I_f, the platform about
+/// the tip, turns fastest (the coupled and engine models), so the bound refuses only what no
+/// model can launch. It applies while the brake acts: if it stops the flywheel (Eq 14) before
+/// the body has turned by α, the coast is Eq 19's case, which the models check.
+fn least_spike_angle(p: &crate::common::Params, torque: f64) -> Option<f64> {
+    let i_b = p.inertia_about_tip() - p.flywheel_inertia;
+    let least = p.gravity * p.slope.cos() * i_b / (2.0 * p.spike_length * torque);
+    let brake_s = p.flywheel_inertia * p.flywheel_speed / torque;
+    let turned_by_brake_end = 0.5 * torque / i_b * brake_s * brake_s;
+    (p.spike_angle < least && turned_by_brake_end > p.spike_angle).then_some(least)
+}
+
 pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
     let ch = Checker { origin };
     let h = &scene.hopper;
@@ -115,6 +145,16 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
         Some(90.0),
     )?;
     if let SpikeLayout::Custom(angles) = &h.spikes {
+        if angles.len() > MAX_SPIKES {
+            return Err(ch.fail(
+                &["hopper.spikes"],
+                format!("{} spikes", angles.len()),
+                &format!(
+                    "≤ {MAX_SPIKES} spikes: each tip is checked against the ground at every \
+                     step and drawn in the trajectory SVG"
+                ),
+            ));
+        }
         for a in angles {
             ch.finite("hopper.spikes", *a)?;
         }
@@ -146,7 +186,7 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
     if !(stance > 0.0 && stance < 90.0) {
         return Err(ch.fail(
             &["hopper.spike_angle_deg", "environment.slope_deg"],
-            format!("θ(0) = α + β = {stance}°"),
+            format!("θ(0) = α + β = {}°", show(stance)),
             "0° < α + β < 90°",
         ));
     }
@@ -191,6 +231,27 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
             ));
         }
     }
+    if let Brake::Constant { torque } = m.brake {
+        let p = scene.params();
+        if let Some(least) = least_spike_angle(&p, torque) {
+            return Err(ch.fail(
+                &[
+                    "hopper.spike_angle_deg",
+                    "maneuver.brake.torque",
+                    "environment.gravity",
+                    "environment.slope_deg",
+                    "hopper.spike_length",
+                ],
+                format!("{}°", show(h.spike_angle_deg)),
+                &format!(
+                    "≥ g cos β (I_p − I_f) / (2 l τ̄) = {}° for this brake: a smaller α turns the \
+                     stance spike past the surface normal before the tip can leave the ground \
+                     (Eq 19 at θ = β), and the launch would point into the ground",
+                    show(least.to_degrees())
+                ),
+            ));
+        }
+    }
     ch.non_negative("maneuver.hold_s", m.hold_s)?;
     if let Some(tau) = m.spin_up {
         ch.positive("maneuver.spin_up", tau)?;
@@ -206,7 +267,7 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
                     "environment.gravity",
                     "environment.slope_deg",
                 ],
-                format!("{tau} N·m"),
+                format!("{} N·m", show(tau)),
                 &format!("< τ_min = m g l sin(α + β) = {tau_min:.6e} N·m (Eq 6)"),
             ));
         }
@@ -268,17 +329,58 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
         ch.positive("simulation.output_interval", dt)?;
     }
     ch.positive("simulation.max_time", s.max_time)?;
-    if let Stop::Time(t) = s.stop {
-        ch.positive("simulation.stop", t)?;
-        if t > s.max_time {
+    let span = match s.stop {
+        Stop::Time(t) => {
+            ch.positive("simulation.stop", t)?;
+            if t > s.max_time {
+                return Err(ch.fail(
+                    &["simulation.stop", "simulation.max_time"],
+                    format!("Time({}) s", show(t)),
+                    &format!("≤ max_time = {} s", show(s.max_time)),
+                ));
+            }
+            ("simulation.stop", t)
+        }
+        _ => ("simulation.max_time", s.max_time),
+    };
+    if let Some(dt) = s.output_interval {
+        let rows = span.1 / dt;
+        if rows > MAX_TRAJECTORY_ROWS {
             return Err(ch.fail(
-                &["simulation.stop", "simulation.max_time"],
-                format!("Time({}) s", show(t)),
-                &format!("≤ max_time = {} s", show(s.max_time)),
+                &["simulation.output_interval", span.0],
+                format!(
+                    "{} s / {} s = {} trajectory rows",
+                    show(span.1),
+                    show(dt),
+                    show(rows.ceil())
+                ),
+                &format!(
+                    "≤ {} rows (the recorder's limit): raise output_interval or shorten {}",
+                    show(MAX_TRAJECTORY_ROWS),
+                    span.0
+                ),
             ));
         }
     }
     Ok(())
+}
+
+/// A terrain's point or sample count against [`MAX_TERRAIN_SAMPLES`], checked before the
+/// profile is built.
+pub(super) fn terrain_samples(
+    origin: &str,
+    field: &str,
+    count: usize,
+    what: &str,
+) -> Result<(), SceneError> {
+    if count <= MAX_TERRAIN_SAMPLES {
+        return Ok(());
+    }
+    Err(Checker { origin }.fail(
+        &[field],
+        format!("{count} {what}"),
+        &format!("≤ {MAX_TERRAIN_SAMPLES} {what}"),
+    ))
 }
 
 /// The fields of `Terrain::Generated`, checked before generating: they bound its size.
@@ -296,8 +398,13 @@ pub(super) fn validate_generated(
     if length / spacing > MAX_INTERVALS {
         return Err(ch.fail(
             &["environment.terrain.length", "environment.terrain.spacing"],
-            format!("{length} / {spacing} = {} intervals", length / spacing),
-            &format!("length / spacing ≤ {MAX_INTERVALS}"),
+            format!(
+                "{} / {} = {} intervals",
+                show(length),
+                show(spacing),
+                show(length / spacing)
+            ),
+            &format!("length / spacing ≤ {}", show(MAX_INTERVALS)),
         ));
     }
     if let Some(r) = roughness {
@@ -310,15 +417,19 @@ pub(super) fn validate_generated(
                     "environment.terrain.spacing",
                     "environment.terrain.length",
                 ],
-                r.correlation.to_string(),
-                &format!("spacing < correlation < length ({spacing} to {length} m)"),
+                show(r.correlation),
+                &format!(
+                    "spacing < correlation < length ({} to {} m)",
+                    show(spacing),
+                    show(length)
+                ),
             ));
         }
         ch.finite("environment.terrain.roughness.hurst", r.hurst)?;
         if !(r.hurst > 0.0 && r.hurst <= 1.0) {
             return Err(ch.fail(
                 &["environment.terrain.roughness.hurst"],
-                r.hurst.to_string(),
+                show(r.hurst),
                 "0 < hurst ≤ 1",
             ));
         }
@@ -333,7 +444,7 @@ pub(super) fn validate_generated(
                     "environment.terrain.boulders.d_max",
                     "environment.terrain.boulders.d_min",
                 ],
-                format!("{} ≤ {}", b.d_max, b.d_min),
+                format!("{} ≤ {}", show(b.d_max), show(b.d_min)),
                 "d_max > d_min",
             ));
         }
@@ -344,8 +455,13 @@ pub(super) fn validate_generated(
                     "environment.terrain.boulders.density",
                     "environment.terrain.length",
                 ],
-                format!("{} · {length} = {} boulders", b.density, b.density * length),
-                &format!("density · length ≤ {MAX_BOULDERS}"),
+                format!(
+                    "{} · {} = {} boulders",
+                    show(b.density),
+                    show(length),
+                    show(b.density * length)
+                ),
+                &format!("density · length ≤ {}", show(MAX_BOULDERS)),
             ));
         }
     }

@@ -1,5 +1,6 @@
 //! Events: one enum of what can happen in a run, shared by the models, with its CSV/JSON names.
 
+use crate::common::short;
 use serde::Serialize;
 
 /// One transition of a run, at a time.
@@ -145,7 +146,10 @@ impl EventKind {
             EventKind::SpinUp {
                 torque,
                 flywheel_rpm,
-            } => format!("motor torque {torque} N·m towards {flywheel_rpm:.1} rpm"),
+            } => format!(
+                "motor torque {} N·m towards {flywheel_rpm:.1} rpm",
+                short(*torque)
+            ),
             EventKind::QuasiStatic {
                 friction_ratio,
                 duration,
@@ -159,11 +163,12 @@ impl EventKind {
                 motor_work,
                 hold,
             } => format!(
-                "spin-up done at {flywheel_rpm:.1} rpm (motor {torque} N·m, work {motor_work:.4} J); \
-                 holding {hold:.4} s"
+                "spin-up done at {flywheel_rpm:.1} rpm (motor {} N·m, work {motor_work:.4} J); \
+                 holding {hold:.4} s",
+                short(*torque)
             ),
             EventKind::Brake(BrakeEngagement::Constant { torque }) => {
-                format!("constant torque {torque} N·m")
+                format!("constant torque {} N·m", short(*torque))
             }
             EventKind::Brake(BrakeEngagement::Impulsive {
                 body_rate,

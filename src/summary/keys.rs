@@ -6,7 +6,7 @@ use serde::Serialize;
 /// How a summary key's value is written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum KeyKind {
-    /// A real number, in Rust's shortest round-trip form.
+    /// A real number, in its shortest round-trip form ([`crate::common::short`]).
     Number,
     /// A whole count.
     Count,
@@ -18,7 +18,7 @@ impl KeyKind {
     /// `v` as a CSV cell.
     pub(super) fn cell(self, v: f64) -> String {
         match self {
-            KeyKind::Number => v.to_string(),
+            KeyKind::Number => crate::common::short(v),
             KeyKind::Count => (v as usize).to_string(),
             KeyKind::Flag => (v != 0.0).to_string(),
         }

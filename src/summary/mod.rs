@@ -1,5 +1,6 @@
 //! The summary every model produces (DESIGN.md §4): one type, so every study runs any model.
 
+use crate::SimError;
 use serde::Serialize;
 
 mod events;
@@ -108,6 +109,34 @@ impl Summary {
             .iter()
             .map(|k| (k.value)(self).map(|v| k.kind.cell(v)).unwrap_or_default())
             .collect()
+    }
+
+    /// `Ok` when every scalar key and every touchdown's field is a finite number; otherwise
+    /// [`SimError::NonFinite`] naming the first that is not. Every output of a summary (JSON,
+    /// text, tables, CSV rows, run folders) passes this check before it is rendered.
+    pub fn check_finite(&self) -> Result<(), SimError> {
+        let scalars = SUMMARY_KEYS
+            .iter()
+            .filter_map(|k| Some((k.name.to_string(), (k.value)(self)?)));
+        let touchdowns = self.touchdowns.iter().flatten().enumerate().flat_map(|(i, t)| {
+            [
+                ("time_s", Some(t.time_s)),
+                ("x_m", Some(t.x_m)),
+                ("y_m", Some(t.y_m)),
+                ("speed_mps", Some(t.speed_mps)),
+                ("energy_lost_J", t.energy_lost_J),
+            ]
+            .into_iter()
+            .filter_map(move |(name, v)| Some((format!("touchdowns[{i}].{name}"), v?)))
+        });
+        match scalars.chain(touchdowns).find(|(_, v)| !v.is_finite()) {
+            None => Ok(()),
+            Some((key, v)) => Err(SimError::NonFinite {
+                model: self.model.to_string(),
+                key,
+                value: crate::common::short(v),
+            }),
+        }
     }
 
     /// A summary key by name, as a number (booleans 0/1), for plots and comparisons.
