@@ -148,7 +148,7 @@ fn leaves_ground(p: &Params, theta: f64, rate: f64, when: &str) -> Result<(), Si
             "Eq 19: the normal reaction stays positive ({:e} N) {when} at {} rpm: the rover \
              rotates over its tip without leaving the ground",
             normal_reaction(p, theta, rate, acc),
-            crate::common::radps_to_rpm(p.flywheel_speed),
+            crate::common::short(crate::common::radps_to_rpm(p.flywheel_speed)),
         ),
     })
 }

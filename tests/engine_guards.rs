@@ -3,7 +3,7 @@
 //! of that refusal lives with the scene tests; these are the guards a valid scene can reach.
 
 use crate::util::{self, Edit};
-use hopsim::engine::{Engine, HopperState, MAX_ROWS};
+use hopsim::engine::{Engine, HopperState};
 use hopsim::scene::{Override, Scene};
 use hopsim::{EventKind, SimError};
 use rapier2d_f64::math::Vector;
@@ -126,24 +126,6 @@ fn a_stride_that_skips_and_settles_without_launching_is_no_hop_not_a_timeout() {
         other => panic!("expected NoHop, got {other:?}"),
     }
     assert!(engine.time() < 5.0, "stopped at {} s", engine.time());
-}
-
-#[test]
-fn output_interval_1e_7_stops_at_the_row_limit_instead_of_holding_2_6e9_rows() {
-    let s = parsed("scenes/hedgehog_phobos.ron").edit(|f| {
-        f.simulation.output_interval = Some(1e-7);
-    });
-    let (engine, result) = run_kept(&s);
-    match result {
-        Err(e @ SimError::Limit { .. }) => {
-            let text = e.to_string();
-            assert!(text.contains("output_interval"), "{text}");
-            assert!(text.contains(&MAX_ROWS.to_string()), "{text}");
-        }
-        other => panic!("expected Limit, got {other:?}"),
-    }
-    // One row per contact step, then 1e7 rows per second of flight: the limit within a second.
-    assert!(engine.time() < 1.0, "stopped at {} s", engine.time());
 }
 
 #[test]

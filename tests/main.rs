@@ -8,6 +8,7 @@ mod engine_guards;
 mod engine_hop;
 mod engine_physics;
 mod engine_skips;
+mod hardening;
 mod montecarlo_cli;
 mod montecarlo_stats;
 mod output_files;

@@ -1,8 +1,13 @@
-//! Hostile input and random valid scenes (issue 12): the parsers and `--set` never panic, and
+//! Hostile input and random valid scenes (issue 12): the scene, sweep and study parsers and
+//! `--set` never panic, every numeric field at its extremes gives an error or a finite result,
+//! the analytic and reduced models agree on whether the rover hops, and
 //! every result of a valid scene satisfies what physics requires of any result.
 //!
 //! Every runner has a fixed seed and case budget, so a CI run is repeatable and bounded.
 
+use crate::util;
+use hopsim::output::json::summary_json;
+use hopsim::prelude::{Error, Model, SimError, Stop, run};
 use hopsim::scene::{Override, Scene};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -327,4 +332,254 @@ fn engine_edge_cases_end_promptly_with_a_physical_result_or_a_reason() {
             Ok(())
         })
         .expect("physical results, promptly");
+}
+
+/// Every numeric leaf of the scene file as a `--set` path (enum variants are stepped over,
+/// as `--set` does), plus the optional fields as `Some(x)` and the `Time` stop.
+fn numeric_paths(scene: &Scene) -> Vec<(String, &'static str)> {
+    fn walk(v: &serde_json::Value, path: &str, out: &mut Vec<(String, &'static str)>) {
+        match v {
+            serde_json::Value::Number(_) => out.push((path.to_string(), "{}")),
+            serde_json::Value::Object(map) => {
+                let variant = map.len() == 1
+                    && map
+                        .keys()
+                        .all(|k| k.starts_with(|c: char| c.is_ascii_uppercase()));
+                for (k, child) in map {
+                    let p = match (variant, path.is_empty()) {
+                        (true, _) => path.to_string(),
+                        (false, true) => k.clone(),
+                        (false, false) => format!("{path}.{k}"),
+                    };
+                    walk(child, &p, out);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk(&serde_json::to_value(scene.file()).unwrap(), "", &mut out);
+    for p in [
+        "maneuver.spin_up",
+        "simulation.initial_penetration",
+        "simulation.output_interval",
+        "environment.contact.restitution",
+    ] {
+        out.push((p.to_string(), "Some({})"));
+    }
+    out.push(("simulation.stop".into(), "Time({})"));
+    out
+}
+
+/// Each numeric field at NaN, ±inf, −0, 1e308 and 1e-308: a clear error (never a panic), or a
+/// result whose every number is finite in the JSON the CLI prints, from the analytic and
+/// reduced models on two scenes and the engine to its liftoff (bounded by max_time = 1 s).
+#[test]
+fn every_numeric_field_at_extreme_values_gives_a_clear_error_or_a_finite_result() {
+    let values = ["NaN", "inf", "-inf", "-0.0", "1e308", "1e-308"];
+    let mut outcomes = [0usize; 3]; // refused at load, run error, finite result
+    for base in [
+        "scenes/hedgehog_phobos.ron",
+        "scenes/landing_heightfield.ron",
+    ] {
+        let scene = util::load(base, &[]);
+        let paths = numeric_paths(&scene);
+        assert!(paths.len() >= 20, "{} paths in {base}", paths.len());
+        for (path, shape) in &paths {
+            for v in values {
+                let set = format!("{path}={}", shape.replace("{}", v));
+                let Ok(o) = Override::parse(&set) else {
+                    outcomes[0] += 1;
+                    continue;
+                };
+                let Ok(s) = scene.with_overrides(&[o], "test") else {
+                    outcomes[0] += 1;
+                    continue;
+                };
+                for model in [Model::Analytic, Model::Reduced, Model::Engine] {
+                    let s = match model {
+                        // A valid step of 1e-308 s would run to the step limit (a minute).
+                        Model::Engine if s.simulation.dt < 1e-6 => continue,
+                        Model::Engine => {
+                            let mut f = s.file().clone();
+                            f.simulation.stop = Stop::Liftoff;
+                            f.simulation.max_time = 1.0;
+                            f.simulation.output_interval = None;
+                            match s.revise(f, "test") {
+                                Ok(s) => s,
+                                Err(_) => continue,
+                            }
+                        }
+                        _ => s.clone(),
+                    };
+                    match run(&s, model) {
+                        Err(e) => {
+                            assert!(!e.to_string().trim().is_empty(), "{set}");
+                            outcomes[1] += 1;
+                        }
+                        Ok(out) => match summary_json(&out.summary) {
+                            Ok(json) => {
+                                assert!(!json.contains("null"), "{set} {model}: {json}");
+                                outcomes[2] += 1;
+                            }
+                            Err(e) => {
+                                assert!(e.to_string().contains("not a finite"), "{e}");
+                                outcomes[1] += 1;
+                            }
+                        },
+                    }
+                }
+            }
+        }
+    }
+    // Most extreme values are refused at load; some (−0, 1e-308 in a tolerance-free field,
+    // 1e308 in max_time) are valid and run.
+    assert!(outcomes[0] > 0 && outcomes[2] > 0, "{outcomes:?}");
+}
+
+/// A shipped file's text with one edit at a random place: bytes removed, or a token put in.
+fn edited(files: Vec<String>) -> impl Strategy<Value = String> {
+    let tokens = prop::sample::select(vec![
+        "NaN",
+        "-inf",
+        "1e308",
+        "1e-308",
+        "-0.0",
+        "0",
+        "-1",
+        "99999999999",
+        "Some(",
+        ")",
+        "(",
+        ",",
+        ":",
+        "\"",
+        "[",
+        "]",
+        "//",
+        "\u{feff}",
+        "é",
+        "Log",
+        "n: 0",
+        "List([])",
+        "Ron([\"(\"])",
+        "",
+    ]);
+    (
+        prop::sample::select(files),
+        any::<prop::sample::Index>(),
+        0usize..12,
+        tokens,
+    )
+        .prop_map(|(text, at, cut, token)| {
+            let floor = |mut i: usize| {
+                while !text.is_char_boundary(i) {
+                    i -= 1;
+                }
+                i
+            };
+            let i = floor(at.index(text.len().max(1)));
+            let j = floor((i + cut).min(text.len()));
+            format!("{}{}{}", &text[..i], token, &text[j..])
+        })
+}
+
+/// The shipped files under `dir` with their relative `base` made absolute, so that an edited
+/// copy loads from a temporary folder.
+fn shipped(dir: &str) -> Vec<String> {
+    let scenes = util::scenes_dir();
+    let mut files: Vec<String> = std::fs::read_dir(scenes.join(dir))
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            (p.extension()? == "ron").then(|| std::fs::read_to_string(p).ok())?
+        })
+        .map(|t| t.replace("base: \"../", &format!("base: \"{}/", scenes.display())))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn sweep_and_study_parsers_never_panic_on_edited_shipped_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = Config {
+        cases: 150,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    for (folder, sweep) in [("paper", true), ("studies", false)] {
+        let mut runner = TestRunner::new_with_rng(
+            config.clone(),
+            TestRng::from_seed(RngAlgorithm::ChaCha, &[11; 32]),
+        );
+        let path = dir.path().join(format!("{folder}.ron"));
+        runner
+            .run(&edited(shipped(folder)), |text| {
+                std::fs::write(&path, &text).unwrap();
+                if sweep {
+                    if let Ok(s) = hopsim::scene::Sweep::load(&path) {
+                        // Build the cases of the small ones only: the case limit is 1e6.
+                        if hopsim::study::case_count(&s).is_ok_and(|n| n <= 2000) {
+                            let _ = hopsim::study::expand(&s);
+                        }
+                    }
+                } else {
+                    let _ = hopsim::montecarlo::Study::load(&path, &[]);
+                }
+                Ok(())
+            })
+            .expect("no panic");
+    }
+}
+
+/// Whether `model` finds a hop (`Ok`) or says it does not hop (`NoHop`); anything else fails.
+fn hops(scene: &Scene, model: Model) -> bool {
+    match run(scene, model) {
+        Ok(_) => true,
+        Err(Error::Sim(SimError::NoHop { .. })) => false,
+        Err(e) => panic!("{model}: {e}"),
+    }
+}
+
+/// ω* (rpm) where Eq 19 is first met after an impulsive brake for Table 1 on flat Phobos: at
+/// θ = α with θ̇₀ = I_f ω / I_p (Eq 28) and gravity's θ̈ = m g l sin α / I_p,
+/// l θ̇₀² cos α + l θ̈ sin α = g, from the table's figures.
+fn impulsive_threshold_rpm() -> f64 {
+    let (m, i_r, i_f, l, g) = (2.3, 0.013, 9.5e-4, 0.168, 5.8e-3);
+    let a = 45f64.to_radians();
+    let i_p = i_r + m * l * l;
+    let acc = m * g * l * a.sin() / i_p;
+    let rate = ((g - l * acc * a.sin()) / (l * a.cos())).sqrt();
+    rate * i_p / i_f * 30.0 / std::f64::consts::PI
+}
+
+/// Did-not-hop across the analytic and reduced models from 50 to 200 rpm (every 2 rpm).
+/// Impulsive brake: both agree with each other and with Eq 19's ω* (132.18 rpm) except within
+/// 2 rpm of it (the reduced model's compliant start). Constant 6 N·m brake: the analytic model
+/// checks Eq 19 only while the brake acts and at its end, where the body turns at the same
+/// I_f ω / I_p, so its threshold is ω* too; the reduced model's Kelvin–Voigt damper
+/// (C = 1e3 N·s/m against a weight of 0.013 N) unloads the tip as soon as it rises at
+/// m g / C = 1.3e-5 m/s, so it lifts off (at the full body rate, a few cm) from 96 rpm. They
+/// disagree there and only there (README, "Analytic"): measured, the reduced model hops from
+/// 96 rpm, not at 94.
+#[test]
+fn did_not_hop_agrees_between_analytic_and_reduced_over_50_to_200_rpm() {
+    let star = impulsive_threshold_rpm();
+    assert!((star - 132.18).abs() < 0.01, "ω* = {star}");
+    for (file, from) in [
+        ("scenes/hedgehog_phobos_impulsive.ron", star - 2.0),
+        ("scenes/hedgehog_phobos.ron", 95.0),
+    ] {
+        for rpm in (50..=200).step_by(2).map(f64::from) {
+            let scene = util::load(file, &[&format!("maneuver.flywheel_rpm={rpm}")]);
+            let (analytic, reduced) = (hops(&scene, Model::Analytic), hops(&scene, Model::Reduced));
+            if rpm < from || rpm > star + 2.0 {
+                assert_eq!(analytic, rpm > star, "{file} at {rpm} rpm: analytic");
+                assert_eq!(reduced, analytic, "{file} at {rpm} rpm: reduced");
+            } else if rpm < star - 2.0 {
+                assert!(reduced && !analytic, "{file} at {rpm} rpm: the damper band");
+            }
+        }
+    }
 }

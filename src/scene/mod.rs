@@ -23,7 +23,7 @@ pub use schema::*;
 pub use sweep::{PlotSpec, Range, Sweep, SweepFile, SweepTask, Vary};
 pub use validate::{
     MAX_FLYWHEEL_RPM, MAX_GRAVITY, MAX_PENETRATION_FRACTION, MAX_SPIKES, MAX_TERRAIN_FILE_BYTES,
-    MAX_TERRAIN_SAMPLES, MAX_TRAJECTORY_ROWS, contact_step_limit,
+    MAX_TERRAIN_SAMPLES, MAX_TRAJECTORY_ROWS, MIN_FLYWHEEL_RPM, contact_step_limit,
 };
 
 use crate::common::terrain::{Ground, Profile};

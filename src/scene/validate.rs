@@ -10,6 +10,10 @@ pub const MAX_GRAVITY: f64 = 1e3;
 /// rpm, the largest `maneuver.flywheel_rpm` (its energy stays finite and the reduced model's
 /// step stays above 1e-9 s).
 pub const MAX_FLYWHEEL_RPM: f64 = 1e6;
+/// rpm, the smallest non-zero `maneuver.flywheel_rpm`: one turn in two years hops on no body,
+/// and far below it the squared speeds of Eq 19 underflow (the reduced model's steps then
+/// grow without bound at 1e-200 rpm). Zero stays allowed: "no momentum" is a clear no-hop.
+pub const MIN_FLYWHEEL_RPM: f64 = 1e-6;
 /// The most trajectory rows a run may ask for: `simulation.output_interval` against the run's
 /// span (the `Time` stop, else `simulation.max_time`) is refused past it at load. The same figure
 /// as the engine's recorder limit (`engine::MAX_ROWS`, about 200 MB of rows).
@@ -210,6 +214,17 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
         true,
         Some(MAX_FLYWHEEL_RPM),
     )?;
+    if m.flywheel_rpm > 0.0 && m.flywheel_rpm < MIN_FLYWHEEL_RPM {
+        return Err(ch.fail(
+            &["maneuver.flywheel_rpm"],
+            show(m.flywheel_rpm),
+            &format!(
+                "0 or ≥ {} rpm and < {}",
+                show(MIN_FLYWHEEL_RPM),
+                show(MAX_FLYWHEEL_RPM)
+            ),
+        ));
+    }
     if let Brake::Constant { torque } = m.brake {
         ch.positive("maneuver.brake.torque", torque)?;
         let tau_min = scene.params().tau_min();

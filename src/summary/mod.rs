@@ -118,17 +118,22 @@ impl Summary {
         let scalars = SUMMARY_KEYS
             .iter()
             .filter_map(|k| Some((k.name.to_string(), (k.value)(self)?)));
-        let touchdowns = self.touchdowns.iter().flatten().enumerate().flat_map(|(i, t)| {
-            [
-                ("time_s", Some(t.time_s)),
-                ("x_m", Some(t.x_m)),
-                ("y_m", Some(t.y_m)),
-                ("speed_mps", Some(t.speed_mps)),
-                ("energy_lost_J", t.energy_lost_J),
-            ]
-            .into_iter()
-            .filter_map(move |(name, v)| Some((format!("touchdowns[{i}].{name}"), v?)))
-        });
+        let touchdowns = self
+            .touchdowns
+            .iter()
+            .flatten()
+            .enumerate()
+            .flat_map(|(i, t)| {
+                [
+                    ("time_s", Some(t.time_s)),
+                    ("x_m", Some(t.x_m)),
+                    ("y_m", Some(t.y_m)),
+                    ("speed_mps", Some(t.speed_mps)),
+                    ("energy_lost_J", t.energy_lost_J),
+                ]
+                .into_iter()
+                .filter_map(move |(name, v)| Some((format!("touchdowns[{i}].{name}"), v?)))
+            });
         match scalars.chain(touchdowns).find(|(_, v)| !v.is_finite()) {
             None => Ok(()),
             Some((key, v)) => Err(SimError::NonFinite {
