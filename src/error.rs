@@ -23,7 +23,10 @@ pub enum SimError {
         step_s: f64,
     },
     /// The run reached `simulation.max_time` before its stop condition.
-    #[error("no {what} by t = {time_s} s (simulation.max_time)")]
+    #[error(
+        "no {what} by t = {} s (simulation.max_time)",
+        crate::common::short(*time_s)
+    )]
     Timeout {
         /// What did not happen.
         what: String,

@@ -63,8 +63,13 @@ pub(super) fn load_profile(
                 roughness.as_ref(),
                 boulders.as_ref(),
             );
-            Profile::heightfield(&realization.heights, *spacing)
-                .map_err(|why| invalid("environment.terrain", format!("{length} m"), why))
+            Profile::heightfield(&realization.heights, *spacing).map_err(|why| {
+                invalid(
+                    "environment.terrain",
+                    format!("{} m", crate::common::short(*length)),
+                    why,
+                )
+            })
         }
     }
 }
