@@ -288,7 +288,7 @@ fn trajectory_and_event_csv_write_1e308_not_309_digits() {
 fn allowed_limits_print_short_not_1000000_0() {
     for (set, short) in [
         ("maneuver.flywheel_rpm=1e308", "≥ 0 and < 1e6"),
-        ("environment.gravity=1e308", "> 0 and < 1e3"),
+        ("environment.gravity=1e308", "> 0 and < 1000"),
         ("maneuver.brake.torque=1e-308", "1e-308 N·m"),
     ] {
         let (_, text) = invalid(with(&[set]));

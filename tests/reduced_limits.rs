@@ -232,8 +232,10 @@ fn eq19_reaction_vanishes_with_the_contact_force_at_liftoff() {
 #[test]
 fn guards_give_clear_errors() {
     // A brake just above the tipping torque of Eq 6 (1.585e-3 N·m) tips the body too slowly:
-    // it vaults over its tip without leaving the ground (below τ_min the scene is refused at load).
-    let s = base(&["maneuver.brake.torque=1.6e-3"]);
+    // it vaults over its tip without leaving the ground (below τ_min, or at 1.6e-3 N·m where
+    // α = 45° is below the least stance angle α* = 47.6°, the scene is refused at load; at
+    // 1.8e-3 N·m α* = 41.9°, and the gravity torque the bound leaves out still holds it down).
+    let s = base(&["maneuver.brake.torque=1.8e-3"]);
     match reduced::stride(&s) {
         Err(SimError::NoHop { reason: m }) => {
             assert!(m.contains("without leaving the ground"), "{m}")

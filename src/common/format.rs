@@ -14,13 +14,17 @@ pub fn fmt_value(v: f64) -> String {
     }
 }
 
-/// `v` in its shortest round-trip form: the shorter of the plain decimal and the exponent form
-/// (`1e308`, not 309 digits; `1e6`, not `1000000`; `0.25` and `1500` as they are), the plain
-/// one on a tie. Both forms parse back to exactly `v`.
+/// `v` in a short round-trip form: the exponent form where it saves two characters or more
+/// over the plain decimal (`1e308`, not 309 digits; `1e6`, not `1000000`; `1e-4`), else the
+/// plain one (`0.25`, `1500`, `5000`, `0.001`). Both forms parse back to exactly `v`.
 pub fn short(v: f64) -> String {
     let plain = v.to_string();
     let exp = format!("{v:e}");
-    if exp.len() < plain.len() { exp } else { plain }
+    if exp.len() + 2 <= plain.len() {
+        exp
+    } else {
+        plain
+    }
 }
 
 #[cfg(test)]
@@ -33,8 +37,11 @@ mod tests {
             (1e308, "1e308"),
             (1e-308, "1e-308"),
             (1e6, "1e6"),
-            (1e3, "1e3"),
-            (100.0, "100"),
+            (1e3, "1000"),
+            (5000.0, "5000"),
+            (1e4, "1e4"),
+            (1e-3, "0.001"),
+            (1e-4, "1e-4"),
             (0.25, "0.25"),
             (1500.0, "1500"),
             (-2.5e-7, "-2.5e-7"),

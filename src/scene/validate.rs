@@ -110,14 +110,15 @@ pub fn contact_step_limit(scene: &Scene) -> Option<f64> {
 /// The least stance angle α (rad) from the surface normal for a constant brake τ̄ (N·m), when
 /// the scene's α is below it; `None` when α is enough.
 ///
-/// Under the brake the body turns about the stance tip with |θ̈| = τ̄ / I_b (Eqs 17–18, the
-/// brake's torque far above gravity's), from rest, so when the spike reaches the surface
-/// normal (φ = θ − β = 0, after turning by α) θ̇² = 2 α τ̄ / I_b. Eq 19 there reads
-/// R_N = m (g cos β − l θ̇²): the tip has left the ground before the normal only if
-/// α ≥ g cos β I_b / (2 l τ̄). Below it the body vaults over its tip on the ground and the
+/// Under the brake the body turns about the stance tip with |θ̈| = a = τ̄ / I_b (Eqs 17–18;
+/// gravity's torque, left out, only slows it), from rest, so at φ = θ − β the rate is
+/// θ̇² = 2 a (α − φ). Eq 19 then reads R_N / m = g cos β + l a sin φ − 2 l a (α − φ) cos φ,
+/// which over 0 ≤ φ ≤ α is smallest at the surface normal φ = 0, where it is g cos β − 2 l a α:
+/// the tip leaves the ground before the normal only if α ≥ α* = g cos β I_b / (2 l τ̄), at any
+/// angle (no small-angle step). Below it the body vaults over its tip on the ground and the
 /// velocity at any later liftoff points into the ground. I_b = I_p − I_f, the platform about
-/// the tip, turns fastest (the coupled and engine models), so the bound refuses only what no
-/// model can launch. It applies while the brake acts: if it stops the flywheel (Eq 14) before
+/// the tip, turns fastest (the coupled and engine models), and gravity's torque makes the true
+/// bound larger, so this one refuses only what no model can launch. It applies while the brake acts: if it stops the flywheel (Eq 14) before
 /// the body has turned by α, the coast is Eq 19's case, which the models check.
 fn least_spike_angle(p: &crate::common::Params, torque: f64) -> Option<f64> {
     let i_b = p.inertia_about_tip() - p.flywheel_inertia;
@@ -259,9 +260,10 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
                 ],
                 format!("{}°", show(h.spike_angle_deg)),
                 &format!(
-                    "≥ g cos β (I_p − I_f) / (2 l τ̄) = {}° for this brake: a smaller α turns the \
-                     stance spike past the surface normal before the tip can leave the ground \
-                     (Eq 19 at θ = β), and the launch would point into the ground",
+                    "≥ g cos β (I_p − I_f) / (2 l τ̄) = {}° for this brake (or a stronger brake): \
+                     a smaller α turns the stance spike past the surface normal before the tip \
+                     can leave the ground (Eq 19 at θ = β), and the launch would point into the \
+                     ground",
                     show(least.to_degrees())
                 ),
             ));
