@@ -365,3 +365,27 @@ fn set_strings_take_ron_escapes() {
     assert!(err.contains("escape"), "{err}");
     assert!(Override::parse(r#"name="open\""#).is_err());
 }
+
+#[test]
+fn sweep_cases_share_the_heightfield_instead_of_rereading_it_per_case() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("h.csv");
+    std::fs::write(&csv, "0\n0.01\n0\n-0.01\n0\n").unwrap();
+    let scene = util::scenes_dir().join("landing_heightfield.ron");
+    let text = std::fs::read_to_string(&scene)
+        .unwrap()
+        .replace("../assets/rough_boulders.csv", &csv.display().to_string());
+    let path = dir.path().join("scene.ron");
+    std::fs::write(&path, text).unwrap();
+    let base = Scene::load(&path, &[]).expect("loads");
+    std::fs::remove_file(&csv).unwrap();
+    // A case is the base with its overrides (what a sweep builds): the file is gone, so a case
+    // that loads has shared the base's profile, not read the file again.
+    for rpm in [1000.0, 1500.0, 2000.0] {
+        let o = Override::parse(&format!("maneuver.flywheel_rpm={rpm}")).unwrap();
+        let case = base
+            .with_overrides(&[o], "case")
+            .expect("shares the terrain");
+        assert_eq!(case.profile(), base.profile());
+    }
+}
