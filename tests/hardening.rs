@@ -178,7 +178,7 @@ fn spike_angle_1e_9_is_refused_at_load_not_launched_into_the_ground_at_minus_26_
 /// below α* launches. Measured: the reduced model lies 1.1e-4° above ⅔ (α − α*) at every α
 /// (the contact's own give); the tolerance is 3e-4°. The shipped compliant contact (K = 1e4,
 /// C = 1e3) needs more than α*: its damper holds the tip down, and it still vaults at 3 α*
-/// (measured boundary 0.05°–0.07°, 4–5 α*), so the rule refuses only what no model launches.
+/// (measured boundary 0.05°–0.07°, 4–5.5 α*), so the rule refuses only what no model launches.
 #[test]
 fn least_spike_angle_is_where_a_stiff_contact_first_launches() {
     let least = least_alpha_deg();
