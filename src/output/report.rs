@@ -13,7 +13,8 @@ pub fn plan_text(plan: &Plan, distance: f64, model: Model) -> Result<String, Err
     super::json::finite_rpm(plan)?;
     let hop = summary_text(&plan.summary)?;
     let mut text = format!(
-        "flywheel speed for a {distance} m hop ({model}): {} rpm\n",
+        "flywheel speed for a {} m hop ({model}): {} rpm\n",
+        crate::common::short(distance),
         fmt_value(plan.flywheel_rpm)
     );
     for n in &plan.notes {
