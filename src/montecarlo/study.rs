@@ -156,9 +156,7 @@ impl Study {
         })?;
         let options = ron::Options::default()
             .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
-        let file: StudyFile = options
-            .from_str(&text)
-            .map_err(|e| SceneError::parse(&origin, &e))?;
+        let file: StudyFile = crate::scene::from_ron(&text, &origin, &options)?;
         let dir = path
             .parent()
             .map(Path::to_path_buf)

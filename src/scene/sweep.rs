@@ -218,7 +218,7 @@ impl Sweep {
             path: origin.clone(),
             source,
         })?;
-        let file: SweepFile = ron::from_str(&text).map_err(|e| SceneError::parse(&origin, &e))?;
+        let file: SweepFile = super::from_ron(&text, &origin, &ron::Options::default())?;
         let dir = path
             .parent()
             .filter(|d| !d.as_os_str().is_empty())

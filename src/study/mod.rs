@@ -14,9 +14,10 @@ pub use sweep::{
 use crate::scene::Scene;
 use crate::{Error, Model, RunOutput, Summary, analytic, engine, reduced};
 
-/// Runs one model on a validated scene.
+/// Runs one model on a validated scene. A summary with a non-finite number is an error
+/// ([`Summary::check_finite`]), so no study, sweep row or sample carries one.
 pub fn run(scene: &Scene, model: Model) -> Result<RunOutput, Error> {
-    Ok(match model {
+    let run = match model {
         Model::Analytic => RunOutput {
             summary: analytic::summarize(scene)?,
             trajectory: Default::default(),
@@ -24,14 +25,20 @@ pub fn run(scene: &Scene, model: Model) -> Result<RunOutput, Error> {
         },
         Model::Reduced => reduced::simulate(scene)?,
         Model::Engine => engine::simulate(scene)?,
-    })
+    };
+    run.summary.check_finite()?;
+    Ok(run)
 }
 
 /// The summary [`run`] would give, without the trajectory and events where a model can skip
 /// them (the reduced model samples nothing): what sweeps and plans need.
 pub fn summary(scene: &Scene, model: Model) -> Result<Summary, Error> {
     Ok(match model {
-        Model::Reduced => reduced::summarize(scene)?,
+        Model::Reduced => {
+            let summary = reduced::summarize(scene)?;
+            summary.check_finite()?;
+            summary
+        }
         Model::Analytic | Model::Engine => run(scene, model)?.summary,
     })
 }
