@@ -120,7 +120,8 @@ fn differences(
             }
             if let Some(d) = scene.simulation.initial_penetration {
                 out.push(format!(
-                    "initial penetration: {d} m preset; the engine starts at static equilibrium"
+                    "initial penetration: {} m preset; the engine starts at static equilibrium",
+                    crate::common::short(d)
                 ));
             }
             if scene.maneuver.brake == Brake::Impulsive {

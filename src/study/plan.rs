@@ -2,6 +2,7 @@
 //! finding on a simulated model).
 
 use crate::common::roots::{self, Method, Tolerance};
+use crate::common::short;
 use crate::scene::{Brake, MAX_FLYWHEEL_RPM, Scene, SceneError, radps_to_rpm};
 use crate::{Error, Model, SimError, Summary, analytic};
 
@@ -59,7 +60,7 @@ pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
     let at = |rpm: f64| {
         let mut file = scene.file().clone();
         file.maneuver.flywheel_rpm = rpm;
-        scene.revise(file, &format!("plan at {rpm} rpm"))
+        scene.revise(file, &format!("plan at {} rpm", short(rpm)))
     };
     match model {
         Model::Analytic => {
@@ -70,7 +71,9 @@ pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
             if let Brake::Constant { torque } = scene.maneuver.brake {
                 notes.push(format!(
                     "Eq 30 assumes the impulsive hop angle α + β; the scene's constant brake \
-                     ({torque} N·m) launches at another angle, so its hop differs from {distance} m"
+                     ({} N·m) launches at another angle, so its hop differs from {} m",
+                    short(torque),
+                    short(distance)
                 ));
             }
             Ok(Plan {
