@@ -19,6 +19,11 @@ pub fn fmt_value(v: f64) -> String {
 /// plain one (`0.25`, `1500`, `5000`, `0.001`). Both forms parse back to exactly `v`.
 pub fn short(v: f64) -> String {
     let plain = v.to_string();
+    // The exponent form saves two characters only over a run of three zeros ("0.0001",
+    // "1000000"): the digits are the same, and "e" with the exponent costs at least two.
+    if !plain.contains("000") {
+        return plain;
+    }
     let exp = format!("{v:e}");
     if exp.len() + 2 <= plain.len() {
         exp
@@ -53,5 +58,28 @@ mod tests {
         }
         assert_eq!(short(f64::NAN), "NaN");
         assert_eq!(short(f64::NEG_INFINITY), "-inf");
+    }
+
+    /// The shortcut (plain unless it holds "000") picks what comparing both forms picks.
+    #[test]
+    fn the_zero_run_shortcut_picks_what_comparing_both_forms_picks() {
+        let both = |v: f64| {
+            let (plain, exp) = (v.to_string(), format!("{v:e}"));
+            if exp.len() + 2 <= plain.len() {
+                exp
+            } else {
+                plain
+            }
+        };
+        for e in -40..=40 {
+            for m in [
+                1.0, 1.5, 2.25, 12.3, 123.0, 1.0001, 9.99, 100.5, 3.14159, 7.0e-3,
+            ] {
+                for sign in [1.0, -1.0] {
+                    let v = sign * m * 10f64.powi(e);
+                    assert_eq!(short(v), both(v), "{v:?}");
+                }
+            }
+        }
     }
 }

@@ -228,8 +228,8 @@ pub fn run_montecarlo(
     if !(1..=MAX_SAMPLES).contains(&samples) {
         return Err(Error::Options(format!(
             "samples = {samples} is out of range: 1 … {MAX_SAMPLES} (every row is held in \
-             memory for the statistics, about 1.5 kB a sample; split a larger study into \
-             several seeds)"
+             memory for the statistics, about 1.6 kB a sample; run a larger study as several \
+             studies with different seeds)"
         )));
     }
     if let Some((k, n)) = opts.shard
