@@ -65,6 +65,15 @@ impl BrakeController {
         self.phase == BrakePhase::Locked
     }
 
+    /// N·m, the brake's torque on the platform at relative speed `relative` (rad/s): the
+    /// reaction of the joint friction that opposes the flywheel's relative turn.
+    pub fn platform_torque(&self, relative: f64) -> f64 {
+        match self.phase {
+            BrakePhase::Braking(t) => t * relative.signum(),
+            _ => 0.0,
+        }
+    }
+
     /// Moves to `phase` and sets the joint's friction for it.
     pub fn set(&mut self, phase: BrakePhase, hopper: &mut HopperBody) {
         self.phase = phase;

@@ -7,9 +7,11 @@
 //! anchor slides to hold the force at μ F_n (the slip dissipates the spring's excess). The stick
 //! spring is a regularisation of Coulomb's ideal stick, not a property of the ground: it is the
 //! stiffest the contact step integrates accurately (ω_t dt = √κ with κ = [`STICK_STEP`], against
-//! the tip's smallest effective mass), critically damped, and never softer than K. Sticking
-//! thus tends to the ideal as dt → 0, holds a static pin for any μ (no creep: the anchor only
-//! moves in slip) and stays stable at the contact step for μ from 0.1 to 100 and beyond.
+//! the tip's smallest effective mass), heavily damped ([`STICK_DAMPING`]), and never softer
+//! than K. Both are taken implicitly over a step (`contacts.rs`), so a longer step only brings
+//! the stick closer to the ideal. Sticking thus tends to the ideal as dt → 0, holds a static
+//! pin for any μ (no creep: the anchor only moves in slip) and stays stable for μ from 0.1 to
+//! 100 and beyond.
 
 use crate::common::roots::{self, Tolerance};
 use crate::scene::{ContactLaw, Scene};
@@ -18,6 +20,10 @@ use std::convert::Infallible;
 
 /// κ = k_t dt² / m_eff of the stick spring (see the module notes).
 pub const STICK_STEP: f64 = 0.05;
+/// c_t dt / m_eff of its damper: treated implicitly, it takes 39/40 of a sticking tip's
+/// tangential velocity in one contact step against the smallest effective mass, close to
+/// Coulomb's ideal stick (and what the explicit damper took, 0.975, at its stability bound).
+pub const STICK_DAMPING: f64 = 39.0;
 
 /// Normal and tangential laws of one scene, in SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -121,9 +127,7 @@ impl ContactModel {
         let m_eff = scene.params().tip_effective_mass();
         let dt = scene.simulation.dt;
         let tangential_stiffness = (STICK_STEP * m_eff / (dt * dt)).max(c.stiffness);
-        // Critically damped, but within half the explicit stability bound when K sets k_t.
-        let bound = (2.0 - dt * dt * tangential_stiffness / m_eff).max(0.0) * m_eff / (2.0 * dt);
-        let tangential_damping = bound;
+        let tangential_damping = STICK_DAMPING * m_eff / dt;
         let damping = match (c.restitution, c.law) {
             (None, _) => Some(c.damping),
             (Some(e), ContactLaw::KelvinVoigt) => {
@@ -143,7 +147,8 @@ impl ContactModel {
     }
 }
 
-/// What one tip does against the ground during one step.
+/// One tip against the ground at a state: the law's forces there (what events, rows and the
+/// friction ratio read) and what the step's implicit solve needs.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TipForce {
     /// N, along the outward normal (≥ 0).
@@ -151,18 +156,25 @@ pub struct TipForce {
     /// N, the normal law before its cut at zero (K δ + damping while inside; −K × the distance
     /// outside): its sign tells contact, its zero crossing the instant of liftoff or touchdown.
     pub raw_normal: f64,
-    /// N, along the tangent t = (n_y, −n_x) (towards +x on flat ground).
+    /// N, along the tangent t = (n_y, −n_x) (towards +x on flat ground), the stick spring and
+    /// damper within ±μ F_n.
     pub tangential: f64,
-    /// Whether the tip slides (|F_t| = μ F_n).
+    /// Whether the tip slid over the last step (its implicit friction impulse reached μ P_n).
     pub slipping: bool,
     /// N, force vector in world axes.
     pub force: Vector,
-    /// N, the part of the force that is viscous (normal and tangential dampers), world axes.
-    pub viscous: Vector,
-    /// J, spring energy stored (normal ½ K δ² and tangential ½ K s²) at the step's start.
+    /// J, spring energy stored (normal ½ K δ² and tangential ½ k_t s²).
     pub spring_energy: f64,
-    /// J, dissipated by the anchor's slide (μ F_n times its length).
-    pub slip_loss: f64,
+    /// J, the tangential (stick) spring's part of it.
+    pub stick_energy: f64,
+    /// m, penetration δ (> 0 inside; 0 out of contact).
+    pub depth: f64,
+    /// m, the stick spring's stretch s along the tangent.
+    pub stretch: f64,
+    /// N·s/m, the normal damping at this state: C (Kelvin–Voigt) or C δ (Hunt–Crossley).
+    pub damping: f64,
+    /// The ground's outward unit normal at the tip's closest point.
+    pub direction: Vector,
 }
 
 /// Contact state of one spike tip: its anchor on the ground while it touches.
@@ -175,8 +187,10 @@ pub struct TipContact {
 }
 
 impl TipContact {
-    /// The force on a tip at penetration `depth` (m, > 0 inside) with the ground's closest point
-    /// `point`, outward `normal` and the tip's world velocity `velocity`; updates the anchor.
+    /// The law at penetration `depth` (m, > 0 inside) with the ground's closest point `point`,
+    /// outward `normal` and the tip's world velocity `velocity`. Ties the anchor at the first
+    /// touch and forgets it out of contact; only the step's solve slides it
+    /// ([`TipContact::slide`]).
     pub fn force(
         &mut self,
         model: &ContactModel,
@@ -189,13 +203,14 @@ impl TipContact {
             *self = TipContact::default();
             return TipForce {
                 raw_normal: model.stiffness * depth,
+                direction: normal,
                 ..TipForce::default()
             };
         }
         let k = model.stiffness;
         let rate = -velocity.dot(normal);
         let tangent = Vector::new(normal.y, -normal.x);
-        let damping = match (model.damping, model.law) {
+        let coefficient = match (model.damping, model.law) {
             (Some(c), _) => c,
             (None, _) => *self.impact_damping.get_or_insert_with(|| {
                 // The approach speed is floored so that a resting touchdown stays finite.
@@ -203,46 +218,43 @@ impl TipContact {
                 3.0 * k * (1.0 - model.restitution.unwrap_or(1.0)) / (2.0 * v)
             }),
         };
+        let damping = match model.law {
+            ContactLaw::KelvinVoigt => coefficient,
+            ContactLaw::HuntCrossley => coefficient * depth,
+        };
         let elastic = k * depth;
-        let viscous = match model.law {
-            ContactLaw::KelvinVoigt => damping * rate,
-            ContactLaw::HuntCrossley => damping * depth * rate,
-        };
-        let normal_force = (elastic + viscous).max(0.0);
-
+        let raw = elastic + damping * rate;
+        let normal_force = raw.max(0.0);
         let anchor = *self.anchor.get_or_insert(point);
-        let mut stretch = (point - anchor).dot(tangent);
-        let limit = model.friction * normal_force;
-        let mut slip_loss = 0.0;
-        let mut slipping = false;
+        let stretch = (point - anchor).dot(tangent);
         let k_t = model.tangential_stiffness;
-        if (k_t * stretch).abs() > limit {
-            // Slide the anchor so the spring holds exactly μ F_n. The slide dissipates μ F_n
-            // times its length: the work the tip did against the held force while it moved
-            // (the spring's excess beyond that is the step's discretisation, not friction).
-            let held = limit / k_t * stretch.signum();
-            slip_loss = limit * (stretch - held).abs();
-            self.anchor = Some(point - held * tangent);
-            stretch = held;
-            slipping = true;
-        }
+        let limit = model.friction * normal_force;
         let spring_t = -k_t * stretch;
-        let tangential = if slipping {
-            spring_t
-        } else {
-            (spring_t - model.tangential_damping * velocity.dot(tangent)).clamp(-limit, limit)
-        };
-        let viscous_t = tangential - spring_t;
-        let viscous_n = normal_force - elastic;
+        let tangential =
+            (spring_t - model.tangential_damping * velocity.dot(tangent)).clamp(-limit, limit);
+        let stick_energy = 0.5 * k_t * stretch * stretch;
         TipForce {
             normal: normal_force,
-            raw_normal: elastic + viscous,
+            raw_normal: raw,
             tangential,
-            slipping,
+            slipping: false,
             force: normal_force * normal + tangential * tangent,
-            viscous: viscous_n * normal + viscous_t * tangent,
-            spring_energy: 0.5 * (k * depth * depth + k_t * stretch * stretch),
-            slip_loss,
+            spring_energy: 0.5 * k * depth * depth + stick_energy,
+            stick_energy,
+            depth,
+            stretch,
+            damping,
+            direction: normal,
+        }
+    }
+
+    /// After a step in which the tip slid with friction force `tangential` (N, along the
+    /// tangent of `normal`), ties the anchor where the stick spring carries exactly that force
+    /// from the tip's ground point `point`: the slide, not the spring, took the rest.
+    pub fn slide(&mut self, model: &ContactModel, point: Vector, normal: Vector, tangential: f64) {
+        if self.anchor.is_some() {
+            let tangent = Vector::new(normal.y, -normal.x);
+            self.anchor = Some(point + tangential / model.tangential_stiffness * tangent);
         }
     }
 }

@@ -218,9 +218,14 @@ impl HopperBody {
         }
     }
 
-    /// Adds `force` (N) at world `point` (m) on the platform.
+    /// Adds `force` (N) at world `point` (m) on the platform. The torque is taken about the
+    /// platform's current position (its centre of mass): rapier's own `add_force_at_point`
+    /// reads a world centre of mass that a pose set by hand leaves stale until the next step.
     pub fn add_force_at_point(&mut self, force: Vector, point: Vector) {
-        self.bodies[self.platform].add_force_at_point(force, point, false);
+        let rb = &mut self.bodies[self.platform];
+        let torque = (point - rb.translation()).perp_dot(force);
+        rb.add_force(force, false);
+        rb.add_torque(torque, false);
     }
 
     /// Adds a motor torque (N·m) on the flywheel with its reaction on the platform.

@@ -1,6 +1,6 @@
 //! Ledger: the energy books of a run and the stability check that reads them.
 
-use super::contact::TipForce;
+use super::contacts::TipImpulse;
 use super::hopper::HopperState;
 use crate::SimError;
 use rapier2d_f64::math::Vector;
@@ -76,27 +76,40 @@ impl EnergyCheck {
         self.baseline = ledger.total();
     }
 
-    /// Books the step's damper, brake and motor work: every force's work over the step with
-    /// the mean generalized velocity, exact for semi-implicit Euler under constant forces.
+    /// Books the step's contact losses, brake and motor work from the impulses the step
+    /// applied: each force's work with the mean generalized velocity, which is what
+    /// semi-implicit Euler gives the kinetic energy exactly. The normal damper (and the cut at
+    /// zero force) takes the work of the force beyond K δ; the tangential impulse's work less
+    /// the change of the stick spring's energy (`stick_change`, J per tip) goes to friction
+    /// when the tip slid, to the stick damper when it held. What is left unbooked is the
+    /// normal spring's own step error (semi-implicit Euler's, O(h) and bounded).
     pub fn book(
         &mut self,
         ledger: &mut Ledger,
         step: &StepWork,
-        forces: &[TipForce],
+        impulses: &[TipImpulse],
+        stick_change: impl Iterator<Item = f64>,
         flywheel_inertia: f64,
     ) {
         let (s, s1, h) = (&step.before, &step.after, step.h);
         let v_mean = 0.5 * (s.velocity + s1.velocity);
         let w_mean = 0.5 * (s.rate + s1.rate);
-        for (f, r) in forces.iter().zip(step.levers) {
-            if f.viscous != Vector::ZERO {
-                let v_tip = v_mean + w_mean * r.perp();
-                let loss = -h * f.viscous.dot(v_tip);
-                ledger.damping_loss += loss;
-                // A passive damper only takes energy; an explicit one past its stable step
-                // overshoots and gives it back.
-                self.damping_generated += (-loss).max(0.0);
+        for ((f, r), stick) in impulses.iter().zip(step.levers).zip(stick_change) {
+            if f.force == Vector::ZERO && stick == 0.0 {
+                continue;
             }
+            let v_tip = v_mean + w_mean * r.perp();
+            let n = f.elastic.normalize_or_zero();
+            let normal_loss = -h * (f.normal * n - f.elastic).dot(v_tip);
+            let tangential_loss = -h * (f.force - f.normal * n).dot(v_tip) - stick;
+            ledger.damping_loss += normal_loss;
+            if f.slipping {
+                ledger.friction_loss += tangential_loss;
+            } else {
+                ledger.damping_loss += tangential_loss;
+            }
+            // A passive damper only takes energy: a step that gives it back is unstable.
+            self.damping_generated += (-normal_loss).max(0.0);
         }
         let rel_mean = 0.5 * (s.flywheel_rate + s1.flywheel_rate);
         let flywheel_torque =

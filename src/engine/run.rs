@@ -2,7 +2,7 @@
 
 use super::brake::{BrakeController, BrakePhase};
 use super::contact::ContactModel;
-use super::contacts::Contacts;
+use super::contacts::{Contacts, Motion};
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger, StepWork};
 use super::recorder::{MAX_ROWS, Pace, Recorder};
@@ -174,11 +174,27 @@ impl Engine {
             _ => 0.0,
         };
         self.hopper.reset_forces();
-        self.contacts.apply(&mut self.hopper, &mut self.levers);
+        let motion = Motion {
+            centre: s.position,
+            velocity: s.velocity - Vector::new(0.0, g * h),
+            rate: s.rate
+                + self.brake.platform_torque(s.flywheel_rate) * h / self.hopper.platform_inertia(),
+            mass: self.p.mass,
+            inertia: if self.brake.torque_free() {
+                self.p.inertia
+            } else {
+                self.hopper.platform_inertia()
+            },
+        };
+        self.contacts
+            .solve(h, &motion, &mut self.hopper, &mut self.levers);
         if motor != 0.0 {
             self.hopper.add_motor_torque(motor);
         }
         let s1 = self.stepper.advance(&mut self.hopper, &s, h, g);
+        let start = self.time;
+        self.time += h;
+        let now = self.contacts.evaluate(&self.hopper, &self.ground);
         let work = StepWork {
             before: s,
             after: s1,
@@ -187,15 +203,12 @@ impl Engine {
             levers: &self.levers,
         };
         let i_f = self.hopper.flywheel_inertia();
+        let (impulses, stick) = (self.contacts.impulses(), self.contacts.stick_change());
         self.check
-            .book(&mut self.ledger, &work, self.contacts.forces(), i_f);
-        let start = self.time;
-        self.time += h;
-        let now = self.contacts.evaluate(&self.hopper, &self.ground);
+            .book(&mut self.ledger, &work, impulses, stick, i_f);
         self.ledger.kinetic = self.hopper.kinetic_energy(&s1);
         self.ledger.potential = self.potential(&s1);
         self.ledger.spring = self.contacts.spring_energy();
-        self.ledger.friction_loss += self.contacts.slip_loss();
         self.check.check(self.time, &s1, &self.ledger)?;
         if kind == StepKind::Flight {
             self.stepper.flight_steps += 1;
