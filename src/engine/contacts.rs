@@ -9,12 +9,15 @@
 //! end: semi-implicit Euler on the spring, backward Euler on the damper, so no bound on c h / m);
 //! tangential F_t = −k_t (s + h v_t⁺) − c_t v_t⁺ (the stick anchor's spring and damper both
 //! implicit), clamped to μ F_n: a slip, after which the anchor slides to where the spring
-//! carries the friction force. Projected Gauss–Seidel over the tips' components on the exact
-//! 3 × 3 mobility; each component's update is the closed form of its own implicit law.
+//! carries the friction force. All tips at once: the laws are linear in the body's velocity
+//! change u, so (M + h Σ d g Jᵀ) u = h Σ g (e − d J v*) (3 × 3) gives it exactly; an active
+//! set marks a tip whose normal law would pull as cut and one whose friction leaves the cone
+//! as sliding (its impulse along J_n ± μ J_t), and solves again.
 
 use super::contact::{ContactModel, TipContact, TipForce};
 use super::hopper::HopperBody;
 use super::terrain::Ground;
+use glam::{DMat3, DVec3};
 use rapier2d_f64::math::Vector;
 
 /// What one evaluation found, over all tips.
@@ -29,8 +32,9 @@ pub(crate) struct ContactSummary {
     pub in_contact: bool,
     /// m, the smallest distance of a tip out of the ground (∞ if every tip is in).
     pub lowest_free: f64,
-    /// Tips in the ground.
+    /// Tips in the ground, and whether more than at the evaluation before.
     pub inside: usize,
+    pub entered: bool,
     /// The largest |F_t| / F_n of the tips the ground pushes (0 if none).
     pub friction_ratio: f64,
     /// Whether any tip slides.
@@ -78,9 +82,15 @@ pub(crate) struct Motion {
     pub inertia: f64,
 }
 
-/// Projected Gauss–Seidel sweeps at most, and the relative change that ends them.
-const SOLVE_SWEEPS: usize = 60;
-const SOLVE_TOLERANCE: f64 = 1e-12;
+/// A touching tip's state in the step's solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Status {
+    Stick,
+    /// Sliding, the friction impulse ±μ P_n with this sign.
+    Slip(f64),
+    /// The normal law would pull: no impulse.
+    Cut,
+}
 
 /// The tips' contact state (stick anchors, impact damping), their latest forces and the last
 /// step's impulses, stance pair first.
@@ -91,6 +101,9 @@ pub(crate) struct Contacts {
     impulses: Vec<TipImpulse>,
     /// J, each tip's stick-spring energy at the last step's start.
     stick_before: Vec<f64>,
+    /// N·s, the solve's normal and tangential impulses per tip, and each tip's status.
+    solved: Vec<(f64, f64)>,
+    status: Vec<Status>,
     summary: ContactSummary,
 }
 
@@ -107,10 +120,13 @@ impl Contacts {
             forces: vec![TipForce::default(); tips],
             impulses: vec![TipImpulse::default(); tips],
             stick_before: vec![0.0; tips],
+            solved: Vec::with_capacity(tips),
+            status: Vec::with_capacity(tips),
             summary: ContactSummary {
                 lowest: 0.0,
                 lowest_free: f64::INFINITY,
                 inside: 0,
+                entered: false,
                 measure: 0.0,
                 in_contact: false,
                 friction_ratio: 0.0,
@@ -154,6 +170,7 @@ impl Contacts {
             lowest,
             lowest_free,
             inside,
+            entered: inside > self.summary.inside,
             measure: self
                 .forces
                 .iter()
@@ -170,14 +187,17 @@ impl Contacts {
 
     /// Solves the step's impulses over `h` s from `motion` (see the module notes) and applies
     /// them as forces at the tips; returns the tips' lever arms (tip − centre of mass, m) into
-    /// `levers`.
+    /// `levers`, and the step's error estimate against the tolerance (`atol` m/s, `rtol`):
+    /// the largest over the tips of ½ h |ΔF| w / (atol + rtol |v⁺|), with ΔF the change of the
+    /// tip's force from the step before, w its largest mobility 1/m + r² / I and v⁺ its
+    /// velocity at the step's end.
     pub fn solve(
         &mut self,
         h: f64,
         motion: &Motion,
-        hopper: &mut HopperBody,
-        levers: &mut Vec<Vector>,
-    ) {
+        (hopper, levers): (&mut HopperBody, &mut Vec<Vector>),
+        (atol, rtol): (f64, f64),
+    ) -> f64 {
         levers.clear();
         for (i, f) in self.forces.iter().enumerate() {
             levers.push(hopper.world_point(hopper.tips()[i]) - motion.centre);
@@ -186,60 +206,106 @@ impl Contacts {
         let m = &self.model;
         let (k, k_t, c_t) = (m.stiffness, m.tangential_stiffness, m.tangential_damping);
         let (inv_m, inv_i) = (1.0 / motion.mass, 1.0 / motion.inertia);
-        let mut impulse = vec![(0.0_f64, 0.0_f64); self.forces.len()];
-        let (mut dv, mut dw) = (Vector::ZERO, 0.0);
-        let tip_velocity =
-            |r: Vector, dv: Vector, dw: f64| motion.velocity + dv + (motion.rate + dw) * r.perp();
+        let free = DVec3::new(motion.velocity.x, motion.velocity.y, motion.rate);
         let d_t = k_t * h + c_t;
-        for _ in 0..SOLVE_SWEEPS {
-            let mut change: f64 = 0.0;
-            let mut scale: f64 = 0.0;
-            for (i, f) in self.forces.iter().enumerate() {
-                if f.depth <= 0.0 {
-                    continue;
-                }
-                let (n, r) = (f.direction, levers[i]);
-                let t = Vector::new(n.y, -n.x);
-                let (p_n, p_t) = impulse[i];
-                // Normal: P = h (K δ − c v⁺), v⁺ = v + W (P − P_old), solved for P, cut at 0.
-                let w_n = inv_m + inv_i * r.perp_dot(n).powi(2);
-                let v_n = tip_velocity(r, dv, dw).dot(n) - w_n * p_n;
-                let new_n =
-                    (h * (k * f.depth - f.damping * v_n) / (1.0 + h * f.damping * w_n)).max(0.0);
-                dv += (new_n - p_n) * inv_m * n;
-                dw += (new_n - p_n) * inv_i * r.perp_dot(n);
-                // Tangential: P = h (−k_t s − (k_t h + c_t) v⁺), within ±μ P_n.
-                let w_t = inv_m + inv_i * r.perp_dot(t).powi(2);
-                let v_t = tip_velocity(r, dv, dw).dot(t) - w_t * p_t;
-                let limit = m.friction * new_n;
-                let new_t = (h * (-k_t * f.stretch - d_t * v_t) / (1.0 + h * d_t * w_t))
-                    .clamp(-limit, limit);
-                dv += (new_t - p_t) * inv_m * t;
-                dw += (new_t - p_t) * inv_i * r.perp_dot(t);
-                change = change.max((new_n - p_n).abs()).max((new_t - p_t).abs());
-                scale = scale.max(new_n.abs()).max(new_t.abs());
-                impulse[i] = (new_n, new_t);
+        // Each touching tip's rows (J_n, J_t on (v_x, v_y, ω)) and its status: sticking,
+        // sliding with the sign of its friction, or cut (the normal law would pull).
+        let rows = |f: &TipForce, r: Vector| {
+            let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
+            (
+                DVec3::new(n.x, n.y, r.perp_dot(n)),
+                DVec3::new(t.x, t.y, r.perp_dot(t)),
+            )
+        };
+        let status = &mut self.status;
+        status.clear();
+        status.extend(self.forces.iter().map(|f| {
+            if f.depth > 0.0 {
+                Status::Stick
+            } else {
+                Status::Cut
             }
-            if change <= SOLVE_TOLERANCE * scale {
+        }));
+        let impulse = &mut self.solved;
+        impulse.clear();
+        impulse.resize(self.forces.len(), (0.0, 0.0));
+        let mut u = DVec3::ZERO;
+        for _ in 0..=2 * self.forces.len() {
+            // (M + h Σ d g Jᵀ) u = h Σ g (e − d J·v*): every row's implicit law at once, g the
+            // direction its impulse acts along (J_n + sμ J_t for a sliding tip's normal).
+            let mut a = DMat3::from_diagonal(DVec3::new(motion.mass, motion.mass, motion.inertia));
+            let mut rhs = DVec3::ZERO;
+            let mut add = |g: DVec3, j: DVec3, e: f64, d: f64| {
+                a += h * d * DMat3::from_cols(g * j.x, g * j.y, g * j.z);
+                rhs += h * (e - d * j.dot(free)) * g;
+            };
+            for (i, f) in self.forces.iter().enumerate() {
+                let (j_n, j_t) = rows(f, levers[i]);
+                match status[i] {
+                    Status::Stick => {
+                        add(j_n, j_n, k * f.depth, f.damping);
+                        add(j_t, j_t, -k_t * f.stretch, d_t);
+                    }
+                    Status::Slip(sign) => {
+                        add(j_n + sign * m.friction * j_t, j_n, k * f.depth, f.damping)
+                    }
+                    Status::Cut => {}
+                }
+            }
+            u = a.inverse() * rhs;
+            let v = free + u;
+            let mut changed = false;
+            for (i, f) in self.forces.iter().enumerate() {
+                let (j_n, j_t) = rows(f, levers[i]);
+                let p_n = h * (k * f.depth - f.damping * j_n.dot(v));
+                let (p_n, p_t) = match status[i] {
+                    Status::Cut => (0.0, 0.0),
+                    _ if p_n < 0.0 => {
+                        status[i] = Status::Cut;
+                        changed = true;
+                        (0.0, 0.0)
+                    }
+                    Status::Stick => {
+                        let p_t = h * (-k_t * f.stretch - d_t * j_t.dot(v));
+                        if p_t.abs() > m.friction * p_n {
+                            status[i] = Status::Slip(p_t.signum());
+                            changed = true;
+                        }
+                        (p_n, p_t)
+                    }
+                    Status::Slip(sign) => (p_n, sign * m.friction * p_n),
+                };
+                impulse[i] = (p_n, p_t);
+            }
+            if !changed {
                 break;
             }
         }
+        let (dv, dw) = (Vector::new(u.x, u.y), u.z);
+        let tip_velocity =
+            |r: Vector, dv: Vector, dw: f64| motion.velocity + dv + (motion.rate + dw) * r.perp();
+        let mut ratio: f64 = 0.0;
         for (i, f) in self.forces.iter().enumerate() {
             let (p_n, p_t) = impulse[i];
             let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
-            let limit = m.friction * p_n;
             let applied = TipImpulse {
                 force: (p_n * n + p_t * t) / h,
                 elastic: k * f.depth * n,
                 tangential: p_t / h,
                 normal: p_n / h,
-                slipping: f.depth > 0.0 && limit > 0.0 && p_t.abs() >= limit * (1.0 - 1e-12),
+                slipping: matches!(self.status[i], Status::Slip(_)),
             };
             if applied.force != Vector::ZERO {
                 hopper.add_force_at_point(applied.force, levers[i] + motion.centre);
             }
+            let r = levers[i];
+            let change = (applied.force - self.impulses[i].force).length();
+            let w = inv_m + inv_i * r.length_squared();
+            let speed = tip_velocity(r, dv, dw).length();
+            ratio = ratio.max(0.5 * h * change * w / (atol + rtol * speed));
             self.impulses[i] = applied;
         }
+        ratio
     }
 
     /// The last step's impulses (as forces).

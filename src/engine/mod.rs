@@ -11,6 +11,7 @@
 //! | `ledger.rs` | ledger | [`Ledger`] and the stability check with its own baseline |
 //! | `tracker.rs` | tracker | liftoff, skips, launch, landing, touchdowns, bounces, rest |
 //! | `recorder.rs` | recorder | trajectory rows from the values it is handed; [`TRAJECTORY_COLUMNS`] |
+//! | `ks.rs` | (checks) | two-sample Kolmogorov–Smirnov test and median shift of outcomes |
 //! | `report.rs` | report | accessors, the run loop, the summary and the run's output |
 //! | `run.rs` | [`Engine`] | the stages and [`Engine::step`], which calls them in order |
 //!
@@ -55,6 +56,7 @@ mod brake;
 pub mod contact;
 mod contacts;
 mod hopper;
+pub mod ks;
 mod ledger;
 mod recorder;
 mod report;

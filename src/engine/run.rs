@@ -8,7 +8,7 @@ use super::ledger::{EnergyCheck, Ledger, StepWork};
 use super::recorder::{MAX_ROWS, Pace, Recorder};
 use super::spin_up::SpinUp;
 use super::stance::Stance;
-use super::stepper::{StepKind, Stepper};
+use super::stepper::{Settling, StepKind, Stepper};
 use super::terrain::Ground;
 use super::tracker::{StepView, Tracker};
 use crate::scene::{Params, Scene, Stop};
@@ -88,9 +88,13 @@ impl Engine {
         let ledger = Ledger::default();
         let tau_min = crate::analytic::tipping_torque(&p);
         let mut engine = Engine {
-            tracker: Tracker::new(stance.front, p.spike_length, p.gravity),
+            tracker: Tracker::new(stance.front, p.spike_length, p.gravity * sim.dt),
             recorder: Recorder::new(sim.output_interval, time, stance.front, stance.angle),
-            stepper: Stepper::new(sim.dt, sim.flight_dt),
+            stepper: Stepper::new(
+                sim.dt,
+                sim.flight_dt,
+                Stepper::contact_cap(model.stiffness, p.tip_effective_mass()),
+            ),
             levers: Vec::new(),
             check: EnergyCheck::new(&ledger, energy_scale),
             ledger,
@@ -163,9 +167,17 @@ impl Engine {
         }
         let before = self.contacts.summary();
         let flight = self.brake.torque_free() && !before.in_contact;
+        let settling = self.brake.torque_free() && self.tracker.launch.is_some();
         let (h, kind) = self.stepper.next(
             (self.time, [Some(0.0), self.stop_time()]),
-            flight.then_some((&s, before.lowest)),
+            (
+                flight.then_some((&s, before.lowest)),
+                settling.then_some(Settling {
+                    state: &s,
+                    lowest_free: before.lowest_free,
+                    entered: before.entered,
+                }),
+            ),
             &self.ground,
             (g, self.p.spike_length),
         );
@@ -186,8 +198,13 @@ impl Engine {
                 self.hopper.platform_inertia()
             },
         };
-        self.contacts
-            .solve(h, &motion, &mut self.hopper, &mut self.levers);
+        let tolerance = self.stepper.tolerance;
+        let estimate =
+            self.contacts
+                .solve(h, &motion, (&mut self.hopper, &mut self.levers), tolerance);
+        if settling && !flight {
+            self.stepper.adapt(estimate);
+        }
         if motor != 0.0 {
             self.hopper.add_motor_torque(motor);
         }

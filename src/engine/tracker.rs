@@ -84,8 +84,8 @@ pub(crate) struct StepView {
 /// The hop's events so far.
 pub(crate) struct Tracker {
     origin: Vector,
-    /// m/s², for the rest test's speed threshold.
-    gravity: f64,
+    /// m/s, g dt (`simulation.dt`), the rest test's speed margin.
+    gravity_step: f64,
     clearance: f64,
     airborne: bool,
     stage: Stage,
@@ -103,11 +103,11 @@ pub(crate) struct Tracker {
 
 impl Tracker {
     /// On the ground; positions from `origin`; tips clear by half of `spike_length` (m) for a
-    /// launch; `gravity` (m/s²).
-    pub fn new(origin: Vector, spike_length: f64, gravity: f64) -> Tracker {
+    /// launch; `gravity_step` is g dt (m/s, with `simulation.dt`).
+    pub fn new(origin: Vector, spike_length: f64, gravity_step: f64) -> Tracker {
         Tracker {
             origin,
-            gravity,
+            gravity_step,
             clearance: LAUNCH_CLEARANCE * spike_length,
             airborne: false,
             stage: Stage::Stance,
@@ -229,7 +229,7 @@ impl Tracker {
         self.airborne = airborne;
         let still = !airborne
             && braked
-            && s.velocity.length() < REST_SPEED + self.gravity * v.h
+            && s.velocity.length() < REST_SPEED + self.gravity_step
             && s.rate.abs() < REST_RATE
             && !v.braking;
         if still {
