@@ -7,9 +7,11 @@
 //! anchor slides to hold the force at μ F_n (the slip dissipates the spring's excess). The stick
 //! spring is a regularisation of Coulomb's ideal stick, not a property of the ground: it is the
 //! stiffest the contact step integrates accurately (ω_t dt = √κ with κ = [`STICK_STEP`], against
-//! the tip's smallest effective mass), heavily damped ([`STICK_DAMPING`]), and never softer
-//! than K. Both are taken implicitly over a step (`contacts.rs`), so a longer step only brings
-//! the stick closer to the ideal. Sticking thus tends to the ideal as dt → 0, holds a static
+//! the tip's smallest effective mass), heavily damped, and never softer than K. Before the
+//! launch the law is taken explicitly at `simulation.dt`, as it always was (the stride's
+//! figures are the explicit engine's); after it implicitly over the adaptive step
+//! (`contacts.rs`, [`STICK_DAMPING`]), so a longer step only brings the stick closer to the
+//! ideal. Sticking thus tends to the ideal as dt → 0, holds a static
 //! pin for any μ (no creep: the anchor only moves in slip) and stays stable for μ from 0.1 to
 //! 100 and beyond.
 
@@ -20,9 +22,9 @@ use std::convert::Infallible;
 
 /// κ = k_t dt² / m_eff of the stick spring (see the module notes).
 pub const STICK_STEP: f64 = 0.05;
-/// c_t dt / m_eff of its damper: treated implicitly, it takes 39/40 of a sticking tip's
-/// tangential velocity in one contact step against the smallest effective mass, close to
-/// Coulomb's ideal stick (and what the explicit damper took, 0.975, at its stability bound).
+/// c_t dt / m_eff of its damper taken implicitly: it takes 39/40 of a sticking tip's
+/// tangential velocity in one contact step against the smallest effective mass, as the
+/// explicit damper (0.975 m_eff / dt, at half its stability bound) does.
 pub const STICK_DAMPING: f64 = 39.0;
 
 /// Normal and tangential laws of one scene, in SI units.
@@ -38,8 +40,11 @@ pub struct ContactModel {
     pub restitution: Option<f64>,
     /// N/m, the stick spring.
     pub tangential_stiffness: f64,
-    /// N·s/m, its damper.
+    /// N·s/m, its damper, taken implicitly (after the launch).
     pub tangential_damping: f64,
+    /// N·s/m, its damper taken explicitly (before the launch): critical, but within half the
+    /// explicit stability bound when K sets k_t.
+    pub explicit_tangential_damping: f64,
     /// Coulomb μ.
     pub friction: f64,
 }
@@ -128,6 +133,8 @@ impl ContactModel {
         let dt = scene.simulation.dt;
         let tangential_stiffness = (STICK_STEP * m_eff / (dt * dt)).max(c.stiffness);
         let tangential_damping = STICK_DAMPING * m_eff / dt;
+        let explicit_tangential_damping =
+            (2.0 - dt * dt * tangential_stiffness / m_eff).max(0.0) * m_eff / (2.0 * dt);
         let damping = match (c.restitution, c.law) {
             (None, _) => Some(c.damping),
             (Some(e), ContactLaw::KelvinVoigt) => {
@@ -142,6 +149,7 @@ impl ContactModel {
             restitution: c.restitution,
             tangential_stiffness,
             tangential_damping,
+            explicit_tangential_damping,
             friction: c.friction,
         }
     }
@@ -175,6 +183,10 @@ pub struct TipForce {
     pub damping: f64,
     /// The ground's outward unit normal at the tip's closest point.
     pub direction: Vector,
+    /// m, that closest point (world).
+    pub point: Vector,
+    /// m/s, the tip's velocity along the tangent.
+    pub slide_rate: f64,
 }
 
 /// Contact state of one spike tip: its anchor on the ground while it touches.
@@ -204,6 +216,7 @@ impl TipContact {
             return TipForce {
                 raw_normal: model.stiffness * depth,
                 direction: normal,
+                point,
                 ..TipForce::default()
             };
         }
@@ -245,7 +258,28 @@ impl TipContact {
             stretch,
             damping,
             direction: normal,
+            point,
+            slide_rate: velocity.dot(tangent),
         }
+    }
+
+    /// The explicit stick–slip law on the tip's law `f` at a step's start: within μ F_n the
+    /// stick spring and its explicit damper (clamped), beyond it the anchor slides to where the
+    /// spring holds exactly μ F_n. Returns the tangential force (N) and whether it slides.
+    pub fn explicit_friction(&mut self, model: &ContactModel, f: &TipForce) -> (f64, bool) {
+        let (k_t, c_t) = (
+            model.tangential_stiffness,
+            model.explicit_tangential_damping,
+        );
+        let limit = model.friction * f.normal;
+        let spring = -k_t * f.stretch;
+        if spring.abs() > limit {
+            let held = limit / k_t * f.stretch.signum();
+            let tangent = Vector::new(f.direction.y, -f.direction.x);
+            self.anchor = Some(f.point - held * tangent);
+            return (-k_t * held, true);
+        }
+        ((spring - c_t * f.slide_rate).clamp(-limit, limit), false)
     }
 
     /// After a step in which the tip slid with friction force `tangential` (N, along the

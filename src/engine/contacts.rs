@@ -67,6 +67,9 @@ pub(crate) struct TipImpulse {
     pub normal: f64,
     /// Whether the tangential impulse reached μ P_n.
     pub slipping: bool,
+    /// Whether the anchor slides after the step (an implicit slip; the explicit law slides it
+    /// before).
+    pub reanchor: bool,
 }
 
 /// The hopper's motion at a step's start as the impulse solve reads it.
@@ -159,7 +162,7 @@ impl Contacts {
             }
             let v = s.velocity + s.rate * (p - s.position).perp();
             let slid = self.impulses[i];
-            if slid.slipping {
+            if slid.reanchor {
                 self.tips[i].slide(&self.model, q.point, q.normal, slid.tangential);
             }
             self.forces[i] = self.tips[i].force(&self.model, -q.distance, q.point, q.normal, v);
@@ -185,7 +188,8 @@ impl Contacts {
         self.summary
     }
 
-    /// Solves the step's impulses over `h` s from `motion` (see the module notes) and applies
+    /// Solves the step's impulses over `h` s from `motion` (see the module notes; `implicit`:
+    /// after the launch, else the explicit law at the step's start) and applies
     /// them as forces at the tips; returns the tips' lever arms (tip − centre of mass, m) into
     /// `levers`, and the step's error estimate against the tolerance (`atol` m/s, `rtol`):
     /// the largest over the tips of ½ h |ΔF| w / (atol + rtol |v⁺|), with ΔF the change of the
@@ -197,6 +201,7 @@ impl Contacts {
         motion: &Motion,
         (hopper, levers): (&mut HopperBody, &mut Vec<Vector>),
         (atol, rtol): (f64, f64),
+        implicit: bool,
     ) -> f64 {
         levers.clear();
         for (i, f) in self.forces.iter().enumerate() {
@@ -230,7 +235,29 @@ impl Contacts {
         impulse.clear();
         impulse.resize(self.forces.len(), (0.0, 0.0));
         let mut u = DVec3::ZERO;
-        for _ in 0..=2 * self.forces.len() {
+        if !implicit {
+            // The explicit law: the state's forces, friction sliding the anchor now.
+            for (i, (tip, f)) in self.tips.iter_mut().zip(&self.forces).enumerate() {
+                if f.depth > 0.0 {
+                    let (f_t, slip) = tip.explicit_friction(m, f);
+                    impulse[i] = (h * f.normal, h * f_t);
+                    status[i] = if slip {
+                        Status::Slip(f_t.signum())
+                    } else {
+                        Status::Stick
+                    };
+                    let (j_n, j_t) = rows(f, levers[i]);
+                    let p = impulse[i].0 * j_n + impulse[i].1 * j_t;
+                    u += DVec3::new(p.x / motion.mass, p.y / motion.mass, p.z / motion.inertia);
+                }
+            }
+        }
+        let passes = if implicit {
+            2 * self.forces.len() + 1
+        } else {
+            0
+        };
+        for _ in 0..passes {
             // (M + h Σ d g Jᵀ) u = h Σ g (e − d J·v*): every row's implicit law at once, g the
             // direction its impulse acts along (J_n + sμ J_t for a sliding tip's normal).
             let mut a = DMat3::from_diagonal(DVec3::new(motion.mass, motion.mass, motion.inertia));
@@ -294,6 +321,7 @@ impl Contacts {
                 tangential: p_t / h,
                 normal: p_n / h,
                 slipping: matches!(self.status[i], Status::Slip(_)),
+                reanchor: implicit && matches!(self.status[i], Status::Slip(_)),
             };
             if applied.force != Vector::ZERO {
                 hopper.add_force_at_point(applied.force, levers[i] + motion.centre);

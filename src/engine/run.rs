@@ -199,9 +199,13 @@ impl Engine {
             },
         };
         let tolerance = self.stepper.tolerance;
-        let estimate =
-            self.contacts
-                .solve(h, &motion, (&mut self.hopper, &mut self.levers), tolerance);
+        let estimate = self.contacts.solve(
+            h,
+            &motion,
+            (&mut self.hopper, &mut self.levers),
+            tolerance,
+            settling,
+        );
         if settling && !flight {
             self.stepper.adapt(estimate);
         }
