@@ -4,6 +4,7 @@ mod analytic;
 mod architecture;
 mod cli;
 mod determinism;
+mod engine_fast;
 mod engine_guards;
 mod engine_hop;
 mod engine_physics;

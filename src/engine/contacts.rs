@@ -12,7 +12,7 @@
 //! carries the friction force. All tips at once: the laws are linear in the body's velocity
 //! change u, so (M + h Σ d g Jᵀ) u = h Σ g (e − d J v*) (3 × 3) gives it exactly; an active
 //! set marks a tip whose normal law would pull as cut and one whose friction leaves the cone
-//! as sliding (its impulse along J_n ± μ J_t), and solves again.
+//! as sliding (friction ±μ F_n at the state's normal force), and solves again.
 
 use super::contact::{ContactModel, TipContact, TipForce};
 use super::hopper::HopperBody;
@@ -76,7 +76,9 @@ pub(crate) struct TipImpulse {
 pub(crate) struct Motion {
     /// m, the centre of mass.
     pub centre: Vector,
-    /// m/s and rad/s at the step's end without contact (gravity and the brake applied).
+    /// m/s and rad/s the tips move with over the step without contact: the state's, gravity's
+    /// opening half kick and the brake's torque applied (the closing half kick comes after the
+    /// positions have moved).
     pub velocity: Vector,
     pub rate: f64,
     /// kg and kg·m²: the mass and the inertia an external torque turns (the platform's alone
@@ -147,9 +149,18 @@ impl Contacts {
     }
 
     /// Each tip's law at the hopper's current state; ties new anchors, forgets those out of
-    /// contact, and slides those of the tips that slipped over the last step.
-    pub fn evaluate(&mut self, hopper: &HopperBody, ground: &Ground) -> ContactSummary {
-        let s = hopper.state();
+    /// contact, and slides those of the tips that slipped over the last step. The dampers read
+    /// the velocity that moved the tips over that step, the state's less gravity's closing
+    /// half kick `kick` (m/s; zero for a state put by hand): a body at rest on its springs then
+    /// reads zero, not −½ g h, and its springs alone carry its weight.
+    pub fn evaluate(
+        &mut self,
+        hopper: &HopperBody,
+        ground: &Ground,
+        kick: Vector,
+    ) -> ContactSummary {
+        let mut s = hopper.state();
+        s.velocity -= kick;
         let (mut lowest, mut lowest_free, mut inside) = (f64::INFINITY, f64::INFINITY, 0);
         for i in 0..self.tips.len() {
             let p = hopper.world_point(hopper.tips()[i]);
@@ -273,8 +284,12 @@ impl Contacts {
                         add(j_n, j_n, k * f.depth, f.damping);
                         add(j_t, j_t, -k_t * f.stretch, d_t);
                     }
+                    // The sliding friction at the state's normal force: tied to the implicit
+                    // normal impulse, a turn that presses the tip in (the Painlevé case) could
+                    // flip the solve's sign and cut a tip deep in the ground.
                     Status::Slip(sign) => {
-                        add(j_n + sign * m.friction * j_t, j_n, k * f.depth, f.damping)
+                        add(j_n, j_n, k * f.depth, f.damping);
+                        add(j_t, j_t, sign * m.friction * f.normal, 0.0);
                     }
                     Status::Cut => {}
                 }
@@ -300,7 +315,7 @@ impl Contacts {
                         }
                         (p_n, p_t)
                     }
-                    Status::Slip(sign) => (p_n, sign * m.friction * p_n),
+                    Status::Slip(sign) => (p_n, sign * m.friction * f.normal * h),
                 };
                 impulse[i] = (p_n, p_t);
             }

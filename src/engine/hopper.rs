@@ -97,14 +97,9 @@ impl HopperBody {
         let joint = multibody_joints
             .insert(platform, flywheel, revolute, true)
             .expect("a fresh dynamic pair always forms a multibody");
-        // One solver pass per step: the only constraint is the flywheel joint's dry friction
-        // (the brake, the lock), which one pass solves exactly; the contact is the engine's.
-        // No CCD: there is no collider.
         let params = IntegrationParameters {
             dt,
             length_unit: l,
-            num_solver_iterations: 1,
-            max_ccd_substeps: 0,
             ..IntegrationParameters::default()
         };
         let mut hopper = HopperBody {

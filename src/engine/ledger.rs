@@ -49,6 +49,8 @@ pub(crate) struct StepWork<'a> {
     pub h: f64,
     pub motor: f64,
     pub levers: &'a [Vector],
+    /// Whether the contact was taken implicitly (its dampers cannot overshoot).
+    pub implicit: bool,
 }
 
 /// The ledger's guard: its own baseline (the sum at the start, or at the last
@@ -108,8 +110,11 @@ impl EnergyCheck {
             } else {
                 ledger.damping_loss += tangential_loss;
             }
-            // A passive damper only takes energy: a step that gives it back is unstable.
-            self.damping_generated += (-normal_loss).max(0.0);
+            // A passive explicit damper only takes energy: a step that gives it back is past
+            // its stability bound (an implicit one's small negative steps are its step error).
+            if !step.implicit {
+                self.damping_generated += (-normal_loss).max(0.0);
+            }
         }
         let rel_mean = 0.5 * (s.flywheel_rate + s1.flywheel_rate);
         let flywheel_torque =

@@ -112,7 +112,9 @@ impl Engine {
             step_limit: super::MAX_STEPS,
             scene: scene.clone(),
         };
-        engine.contacts.evaluate(&engine.hopper, &engine.ground);
+        engine
+            .contacts
+            .evaluate(&engine.hopper, &engine.ground, Vector::ZERO);
         let s = engine.hopper.state();
         engine.ledger.kinetic = engine.hopper.kinetic_energy(&s);
         engine.ledger.spring = engine.contacts.spring_energy();
@@ -128,7 +130,9 @@ impl Engine {
         self.hopper
             .set_velocities(state.velocity, state.rate, state.flywheel_rate);
         self.contacts.clear();
-        let contact = self.contacts.evaluate(&self.hopper, &self.ground);
+        let contact = self
+            .contacts
+            .evaluate(&self.hopper, &self.ground, Vector::ZERO);
         self.tracker.set_airborne(!contact.in_contact);
         let s = self.hopper.state();
         self.ledger = Ledger {
@@ -188,7 +192,7 @@ impl Engine {
         self.hopper.reset_forces();
         let motion = Motion {
             centre: s.position,
-            velocity: s.velocity - Vector::new(0.0, g * h),
+            velocity: s.velocity - Vector::new(0.0, 0.5 * g * h),
             rate: s.rate
                 + self.brake.platform_torque(s.flywheel_rate) * h / self.hopper.platform_inertia(),
             mass: self.p.mass,
@@ -215,13 +219,17 @@ impl Engine {
         let s1 = self.stepper.advance(&mut self.hopper, &s, h, g);
         let start = self.time;
         self.time += h;
-        let now = self.contacts.evaluate(&self.hopper, &self.ground);
+        // The implicit law's dampers read the velocity that moved the tips (the explicit one,
+        // the stride's, the state's as it always did).
+        let kick = Vector::new(0.0, if settling { -0.5 * g * h } else { 0.0 });
+        let now = self.contacts.evaluate(&self.hopper, &self.ground, kick);
         let work = StepWork {
             before: s,
             after: s1,
             h,
             motor,
             levers: &self.levers,
+            implicit: settling,
         };
         let i_f = self.hopper.flywheel_inertia();
         let (impulses, stick) = (self.contacts.impulses(), self.contacts.stick_change());
