@@ -70,12 +70,13 @@ fn a_body_standing_still_at_earth_gravity_counts_as_at_rest() {
 
 #[test]
 fn shipped_landing_scenes_rest_when_they_rested_before_the_g_dt_margin() {
-    // Rest times before the rest test gained its g dt margin (g dt = 5.8e-7 m/s on Phobos
-    // against 1e-4): the margin may move them by at most two contact steps (measured: 0 and
-    // one step).
+    // Rest times of the implicit, adaptive landing (issue 8; the explicit engine's were 166.446
+    // and 185.127 s: single landings move with the scheme, their distribution does not, see
+    // engine_fast.rs) before the rest test's margin g dt (5.8e-7 m/s on Phobos against 1e-4):
+    // the margin may move them by at most two contact steps.
     for (path, before) in [
-        ("scenes/landing_flat.ron", 166.44640364098237),
-        ("scenes/landing_slope.ron", 185.12727606778552),
+        ("scenes/landing_flat.ron", 156.0186558845568),
+        ("scenes/landing_slope.ron", 198.43380780222043),
     ] {
         let out = hopsim::engine::simulate(&parsed(path)).unwrap();
         let rest = out.summary.rest_time_s.unwrap();
