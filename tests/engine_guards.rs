@@ -75,8 +75,8 @@ fn shipped_landing_scenes_rest_when_they_rested_before_the_g_dt_margin() {
     // engine_fast.rs) before the rest test's margin g dt (5.8e-7 m/s on Phobos against 1e-4):
     // the margin may move them by at most two contact steps.
     for (path, before) in [
-        ("scenes/landing_flat.ron", 156.0186558845568),
-        ("scenes/landing_slope.ron", 198.43380780222043),
+        ("scenes/landing_flat.ron", 155.67620142395387),
+        ("scenes/landing_slope.ron", 171.9004804250187),
     ] {
         let out = hopsim::engine::simulate(&parsed(path)).unwrap();
         let rest = out.summary.rest_time_s.unwrap();

@@ -234,9 +234,12 @@ impl HopperBody {
         self.bodies[self.platform].add_torque(-torque, false);
     }
 
-    /// One rapier step of `h` s without gravity (the engine applies gravity itself, exactly).
-    pub fn step(&mut self, h: f64) {
+    /// One rapier step of `h` s without gravity (the engine applies gravity itself, exactly), in
+    /// `passes` solver passes (rapier's substeps; the only constraint they solve is the flywheel
+    /// joint's friction, the brake and the lock).
+    pub fn step(&mut self, h: f64, passes: usize) {
         self.params.dt = h;
+        self.params.num_solver_iterations = passes;
         let before = self.bodies[self.platform].rotation().angle();
         self.pipeline.step(
             Vector::ZERO,

@@ -216,7 +216,7 @@ impl Engine {
         if motor != 0.0 {
             self.hopper.add_motor_torque(motor);
         }
-        let s1 = self.stepper.advance(&mut self.hopper, &s, h, g);
+        let s1 = self.stepper.advance(&mut self.hopper, &s, (h, g), settling);
         let start = self.time;
         self.time += h;
         // The implicit law's dampers read the velocity that moved the tips (the explicit one,

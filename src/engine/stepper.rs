@@ -156,17 +156,21 @@ impl Stepper {
     }
 
     /// One rapier step of `h` s from `s` under the forces already applied, with gravity
-    /// `g` (m/s²) in two half kicks around it; returns the state after it.
+    /// `g` (m/s²) in two half kicks around it; returns the state after it. Rapier's four
+    /// solver passes (its default substeps) through the stride, as the explicit engine always
+    /// took them; one in the landing, whose implicit contact is solved by the engine and whose
+    /// flywheel is locked (`landing`).
     pub fn advance(
         &mut self,
         hopper: &mut HopperBody,
         s: &HopperState,
-        h: f64,
-        g: f64,
+        (h, g): (f64, f64),
+        landing: bool,
     ) -> HopperState {
+        let passes = if landing { 1 } else { 4 };
         let kick = Vector::new(0.0, -0.5 * g * h);
         hopper.set_velocities(s.velocity + kick, s.rate, s.flywheel_rate);
-        hopper.step(h);
+        hopper.step(h, passes);
         let mid = hopper.state();
         hopper.set_velocities(mid.velocity + kick, mid.rate, mid.flywheel_rate);
         self.steps += 1;
