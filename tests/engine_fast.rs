@@ -167,3 +167,21 @@ fn a_step_just_inside_the_stable_contact_step_runs_from_the_brake_to_rest() {
         assert!(err.to_string().contains("simulation.dt"), "{err}");
     }
 }
+
+#[test]
+fn a_landing_that_never_rests_ends_at_max_time_in_long_steps_not_at_the_step_limit() {
+    // Landed on 20° with μ = 0.3 (< tan 20° = 0.36), the rover slides down for ever: its run
+    // ends at max_time. The explicit engine stepped every contact at dt (64 s of wall time for
+    // this run); the landing's adaptive step covers the hour in long steps.
+    let s = load(
+        "scenes/landing_slope.ron",
+        &[
+            "environment.slope_deg=20",
+            "environment.contact.friction=0.3",
+        ],
+    );
+    let mut engine = Engine::new(&s).unwrap();
+    let err = engine.run_to_stop().unwrap_err();
+    assert!(matches!(err, hopsim::SimError::Timeout { .. }), "{err}");
+    assert!(engine.steps() < 1_000_000, "{} steps", engine.steps());
+}

@@ -28,13 +28,16 @@
 //!   holds no collider.
 //! - **Ground and contact** ([`Ground`], [`contact`]): no ground collider; each step every tip is
 //!   projected on the ground, and the engine's own law (unilateral K δ + C δ̇ or Hunt–Crossley,
-//!   Coulomb friction with a stick-spring anchor) is applied with `add_force_at_point`.
+//!   Coulomb friction with a stick-spring anchor) is applied as a force at the tip: explicitly
+//!   at `simulation.dt` through the stride, linearly implicitly after the launch (one 3 × 3
+//!   solve of the tips' impulses, `contacts.rs`) with the adaptive landing step (`stepper.rs`).
 //! - **Energy ledger** ([`Ledger`]): kinetic, potential, spring (normal and stick springs),
 //!   and the losses to the dampers (including the cut-off), to sliding and to the brake, less
-//!   the motor's work; each loss is its force's work over the step at the step's mean velocity,
-//!   which is exact for semi-implicit Euler under constant forces, so the sum stays constant to
-//!   the springs' O(dt²) per step. A run whose sum grows beyond its value at the start (or
-//!   whose dampers give energy back, an explicit step past its stability bound) stops with
+//!   the motor's work; each loss is the work of the impulse the step applied at the step's mean
+//!   velocity, which is exact for semi-implicit Euler under constant forces (the tangential
+//!   work less the stick spring's energy change), so the sum moves only by the normal spring's
+//!   step error, O(h). A run whose sum grows beyond its value at the start (or whose explicit
+//!   dampers give energy back, a step past its stability bound) stops with
 //!   [`SimError::Unstable`].
 //! - **Events** ([`crate::EventKind`], times from the brake): see `tracker.rs` for liftoff,
 //!   skip, launch, landing, touchdown and rest; the brake controller and the spin-up add theirs.
