@@ -77,7 +77,11 @@ impl Checker<'_> {
     }
 }
 
-/// The largest stable contact step (s) for explicit stepping of the tip's spring-damper.
+/// The largest stable contact step (s) for explicit stepping of the tip's spring-damper: the
+/// engine's stride (brake to launch) takes its contact law explicitly at `simulation.dt`, so
+/// `dt` must stay below this. After the launch the engine's dampers are implicit and its
+/// adaptive step stays below √(m_eff / K), half the explicit spring's own bound 2 √(m_eff / K)
+/// whatever C is, so the landing adds no limit of its own.
 ///
 /// The tip's smallest effective mass along the normal is m_eff
 /// ([`crate::common::Params::tip_effective_mass`]). Semi-implicit Euler on m_eff ẍ = −K x − C ẋ
