@@ -1,9 +1,23 @@
-//! Contacts: each tip's contact force from the engine's law at the current state, and the
-//! per-step contact summary the other stages read.
+//! Contacts: each tip's contact law at the current state, the per-step contact summary the
+//! other stages read, and the step's contact impulses, solved linearly implicitly.
+//!
+//! Over a step of h the tips' impulses P = F h follow from the velocities at the step's end
+//! v⁺ = v* + W P (v*: the free motion under gravity; W: the body's mobility at the tips, from
+//! m and the platform's inertia, I_r − I_f while the flywheel turns freely, I_r once locked;
+//! v* includes gravity and the brake's torque on the platform):
+//! normal F_n = K δ − c v_n⁺ cut at zero (the spring at the step's start, the damper at its
+//! end: semi-implicit Euler on the spring, backward Euler on the damper, so no bound on c h / m);
+//! tangential F_t = −k_t (s + h v_t⁺) − c_t v_t⁺ (the stick anchor's spring and damper both
+//! implicit), clamped to μ F_n: a slip, after which the anchor slides to where the spring
+//! carries the friction force. All tips at once: the laws are linear in the body's velocity
+//! change u, so (M + h Σ d g Jᵀ) u = h Σ g (e − d J v*) (3 × 3) gives it exactly; an active
+//! set marks a tip whose normal law would pull as cut and one whose friction leaves the cone
+//! as sliding (friction ±μ F_n at the state's normal force), and solves again.
 
 use super::contact::{ContactModel, TipContact, TipForce};
 use super::hopper::HopperBody;
 use super::terrain::Ground;
+use glam::{DMat3, DVec3};
 use rapier2d_f64::math::Vector;
 
 /// What one evaluation found, over all tips.
@@ -16,6 +30,11 @@ pub(crate) struct ContactSummary {
     /// Whether the ground pushes on any tip (the stride ends when this falls to zero, as in
     /// the reduced model; a tip inside the ground whose force is cut at zero is leaving it).
     pub in_contact: bool,
+    /// m, the smallest distance of a tip out of the ground (∞ if every tip is in).
+    pub lowest_free: f64,
+    /// Tips in the ground, and whether more than at the evaluation before.
+    pub inside: usize,
+    pub entered: bool,
     /// The largest |F_t| / F_n of the tips the ground pushes (0 if none).
     pub friction_ratio: f64,
     /// Whether any tip slides.
@@ -35,12 +54,61 @@ pub(crate) struct RowForces {
     pub touching: usize,
 }
 
-/// The tips' contact state (stick anchors, impact damping) and their latest forces, stance
-/// pair first.
+/// One tip's share of a step: the force applied over it (N, world axes) and its spring part.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct TipImpulse {
+    /// N, the whole force, P / h.
+    pub force: Vector,
+    /// N, the normal spring's part, K δ n at the step's start.
+    pub elastic: Vector,
+    /// N, along the tangent.
+    pub tangential: f64,
+    /// N, along the normal.
+    pub normal: f64,
+    /// Whether the tangential impulse reached μ P_n.
+    pub slipping: bool,
+    /// Whether the anchor slides after the step (an implicit slip; the explicit law slides it
+    /// before).
+    pub reanchor: bool,
+}
+
+/// The hopper's motion at a step's start as the impulse solve reads it.
+pub(crate) struct Motion {
+    /// m, the centre of mass.
+    pub centre: Vector,
+    /// m/s and rad/s the tips move with over the step without contact: the state's, gravity's
+    /// opening half kick and the brake's torque applied (the closing half kick comes after the
+    /// positions have moved).
+    pub velocity: Vector,
+    pub rate: f64,
+    /// kg and kg·m²: the mass and the inertia an external torque turns (the platform's alone
+    /// while the flywheel turns freely, I_r once locked).
+    pub mass: f64,
+    pub inertia: f64,
+}
+
+/// A touching tip's state in the step's solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Status {
+    Stick,
+    /// Sliding, the friction impulse ±μ P_n with this sign.
+    Slip(f64),
+    /// The normal law would pull: no impulse.
+    Cut,
+}
+
+/// The tips' contact state (stick anchors, impact damping), their latest forces and the last
+/// step's impulses, stance pair first.
 pub(crate) struct Contacts {
     pub model: ContactModel,
     tips: Vec<TipContact>,
     forces: Vec<TipForce>,
+    impulses: Vec<TipImpulse>,
+    /// J, each tip's stick-spring energy at the last step's start.
+    stick_before: Vec<f64>,
+    /// N·s, the solve's normal and tangential impulses per tip, and each tip's status.
+    solved: Vec<(f64, f64)>,
+    status: Vec<Status>,
     summary: ContactSummary,
 }
 
@@ -55,8 +123,15 @@ impl Contacts {
             model,
             tips: state,
             forces: vec![TipForce::default(); tips],
+            impulses: vec![TipImpulse::default(); tips],
+            stick_before: vec![0.0; tips],
+            solved: Vec::with_capacity(tips),
+            status: Vec::with_capacity(tips),
             summary: ContactSummary {
                 lowest: 0.0,
+                lowest_free: f64::INFINITY,
+                inside: 0,
+                entered: false,
                 measure: 0.0,
                 in_contact: false,
                 friction_ratio: 0.0,
@@ -70,22 +145,46 @@ impl Contacts {
         for tip in &mut self.tips {
             *tip = TipContact::default();
         }
+        self.impulses.fill(TipImpulse::default());
     }
 
-    /// Each tip's force at the hopper's current state; updates the anchors.
-    pub fn evaluate(&mut self, hopper: &HopperBody, ground: &Ground) -> ContactSummary {
-        let s = hopper.state();
-        let mut lowest = f64::INFINITY;
+    /// Each tip's law at the hopper's current state; ties new anchors, forgets those out of
+    /// contact, and slides those of the tips that slipped over the last step. The dampers read
+    /// the velocity that moved the tips over that step, the state's less gravity's closing
+    /// half kick `kick` (m/s; zero for a state put by hand): a body at rest on its springs then
+    /// reads zero, not −½ g h, and its springs alone carry its weight.
+    pub fn evaluate(
+        &mut self,
+        hopper: &HopperBody,
+        ground: &Ground,
+        kick: Vector,
+    ) -> ContactSummary {
+        let mut s = hopper.state();
+        s.velocity -= kick;
+        let (mut lowest, mut lowest_free, mut inside) = (f64::INFINITY, f64::INFINITY, 0);
         for i in 0..self.tips.len() {
             let p = hopper.world_point(hopper.tips()[i]);
             let q = ground.query(p);
             lowest = lowest.min(q.distance);
+            if q.distance > 0.0 {
+                lowest_free = lowest_free.min(q.distance);
+            } else {
+                inside += 1;
+            }
             let v = s.velocity + s.rate * (p - s.position).perp();
+            let slid = self.impulses[i];
+            if slid.reanchor {
+                self.tips[i].slide(&self.model, q.point, q.normal, slid.tangential);
+            }
             self.forces[i] = self.tips[i].force(&self.model, -q.distance, q.point, q.normal, v);
+            self.forces[i].slipping = slid.slipping && self.forces[i].depth > 0.0;
         }
         let pushed = || self.forces.iter().filter(|f| f.normal > 0.0);
         self.summary = ContactSummary {
             lowest,
+            lowest_free,
+            inside,
+            entered: inside > self.summary.inside,
             measure: self
                 .forces
                 .iter()
@@ -98,6 +197,172 @@ impl Contacts {
             slipping: self.forces.iter().any(|f| f.slipping),
         };
         self.summary
+    }
+
+    /// Solves the step's impulses over `h` s from `motion` (see the module notes; `implicit`:
+    /// after the launch, else the explicit law at the step's start) and applies
+    /// them as forces at the tips; returns the tips' lever arms (tip − centre of mass, m) into
+    /// `levers`, and the step's error estimate against the tolerance (`atol` m/s, `rtol`):
+    /// the largest over the tips of ½ h |ΔF| w / (atol + rtol |v⁺|), with ΔF the change of the
+    /// tip's force from the step before, w its largest mobility 1/m + r² / I and v⁺ its
+    /// velocity at the step's end.
+    pub fn solve(
+        &mut self,
+        h: f64,
+        motion: &Motion,
+        (hopper, levers): (&mut HopperBody, &mut Vec<Vector>),
+        (atol, rtol): (f64, f64),
+        implicit: bool,
+    ) -> f64 {
+        levers.clear();
+        for (i, f) in self.forces.iter().enumerate() {
+            levers.push(hopper.world_point(hopper.tips()[i]) - motion.centre);
+            self.stick_before[i] = f.stick_energy;
+        }
+        let m = &self.model;
+        let (k, k_t, c_t) = (m.stiffness, m.tangential_stiffness, m.tangential_damping);
+        let (inv_m, inv_i) = (1.0 / motion.mass, 1.0 / motion.inertia);
+        let free = DVec3::new(motion.velocity.x, motion.velocity.y, motion.rate);
+        let d_t = k_t * h + c_t;
+        // Each touching tip's rows (J_n, J_t on (v_x, v_y, ω)) and its status: sticking,
+        // sliding with the sign of its friction, or cut (the normal law would pull).
+        let rows = |f: &TipForce, r: Vector| {
+            let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
+            (
+                DVec3::new(n.x, n.y, r.perp_dot(n)),
+                DVec3::new(t.x, t.y, r.perp_dot(t)),
+            )
+        };
+        let status = &mut self.status;
+        status.clear();
+        status.extend(self.forces.iter().map(|f| {
+            if f.depth > 0.0 {
+                Status::Stick
+            } else {
+                Status::Cut
+            }
+        }));
+        let impulse = &mut self.solved;
+        impulse.clear();
+        impulse.resize(self.forces.len(), (0.0, 0.0));
+        let mut u = DVec3::ZERO;
+        if !implicit {
+            // The explicit law: the state's forces, friction sliding the anchor now.
+            for (i, (tip, f)) in self.tips.iter_mut().zip(&self.forces).enumerate() {
+                if f.depth > 0.0 {
+                    let (f_t, slip) = tip.explicit_friction(m, f);
+                    impulse[i] = (h * f.normal, h * f_t);
+                    status[i] = if slip {
+                        Status::Slip(f_t.signum())
+                    } else {
+                        Status::Stick
+                    };
+                    let (j_n, j_t) = rows(f, levers[i]);
+                    let p = impulse[i].0 * j_n + impulse[i].1 * j_t;
+                    u += DVec3::new(p.x / motion.mass, p.y / motion.mass, p.z / motion.inertia);
+                }
+            }
+        }
+        let passes = if implicit {
+            2 * self.forces.len() + 1
+        } else {
+            0
+        };
+        for _ in 0..passes {
+            // (M + h Σ d g Jᵀ) u = h Σ g (e − d J·v*): every row's implicit law at once, g the
+            // direction its impulse acts along (J_n + sμ J_t for a sliding tip's normal).
+            let mut a = DMat3::from_diagonal(DVec3::new(motion.mass, motion.mass, motion.inertia));
+            let mut rhs = DVec3::ZERO;
+            let mut add = |g: DVec3, j: DVec3, e: f64, d: f64| {
+                a += h * d * DMat3::from_cols(g * j.x, g * j.y, g * j.z);
+                rhs += h * (e - d * j.dot(free)) * g;
+            };
+            for (i, f) in self.forces.iter().enumerate() {
+                let (j_n, j_t) = rows(f, levers[i]);
+                match status[i] {
+                    Status::Stick => {
+                        add(j_n, j_n, k * f.depth, f.damping);
+                        add(j_t, j_t, -k_t * f.stretch, d_t);
+                    }
+                    // The sliding friction at the state's normal force: tied to the implicit
+                    // normal impulse, a turn that presses the tip in (the Painlevé case) could
+                    // flip the solve's sign and cut a tip deep in the ground.
+                    Status::Slip(sign) => {
+                        add(j_n, j_n, k * f.depth, f.damping);
+                        add(j_t, j_t, sign * m.friction * f.normal, 0.0);
+                    }
+                    Status::Cut => {}
+                }
+            }
+            u = a.inverse() * rhs;
+            let v = free + u;
+            let mut changed = false;
+            for (i, f) in self.forces.iter().enumerate() {
+                let (j_n, j_t) = rows(f, levers[i]);
+                let p_n = h * (k * f.depth - f.damping * j_n.dot(v));
+                let (p_n, p_t) = match status[i] {
+                    Status::Cut => (0.0, 0.0),
+                    _ if p_n < 0.0 => {
+                        status[i] = Status::Cut;
+                        changed = true;
+                        (0.0, 0.0)
+                    }
+                    Status::Stick => {
+                        let p_t = h * (-k_t * f.stretch - d_t * j_t.dot(v));
+                        if p_t.abs() > m.friction * p_n {
+                            status[i] = Status::Slip(p_t.signum());
+                            changed = true;
+                        }
+                        (p_n, p_t)
+                    }
+                    Status::Slip(sign) => (p_n, sign * m.friction * f.normal * h),
+                };
+                impulse[i] = (p_n, p_t);
+            }
+            if !changed {
+                break;
+            }
+        }
+        let (dv, dw) = (Vector::new(u.x, u.y), u.z);
+        let tip_velocity =
+            |r: Vector, dv: Vector, dw: f64| motion.velocity + dv + (motion.rate + dw) * r.perp();
+        let mut ratio: f64 = 0.0;
+        for (i, f) in self.forces.iter().enumerate() {
+            let (p_n, p_t) = impulse[i];
+            let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
+            let applied = TipImpulse {
+                force: (p_n * n + p_t * t) / h,
+                elastic: k * f.depth * n,
+                tangential: p_t / h,
+                normal: p_n / h,
+                slipping: matches!(self.status[i], Status::Slip(_)),
+                reanchor: implicit && matches!(self.status[i], Status::Slip(_)),
+            };
+            if applied.force != Vector::ZERO {
+                hopper.add_force_at_point(applied.force, levers[i] + motion.centre);
+            }
+            let r = levers[i];
+            let change = (applied.force - self.impulses[i].force).length();
+            let w = inv_m + inv_i * r.length_squared();
+            let speed = tip_velocity(r, dv, dw).length();
+            ratio = ratio.max(0.5 * h * change * w / (atol + rtol * speed));
+            self.impulses[i] = applied;
+        }
+        ratio
+    }
+
+    /// The last step's impulses (as forces).
+    pub fn impulses(&self) -> &[TipImpulse] {
+        &self.impulses
+    }
+
+    /// J, each tip's change of stick-spring energy over the last step (from before its solve
+    /// to the latest evaluation).
+    pub fn stick_change(&self) -> impl Iterator<Item = f64> + '_ {
+        self.forces
+            .iter()
+            .zip(&self.stick_before)
+            .map(|(f, before)| f.stick_energy - before)
     }
 
     /// The latest evaluation's summary.
@@ -125,11 +390,6 @@ impl Contacts {
         self.forces.iter().map(|f| f.spring_energy).sum()
     }
 
-    /// J, lost to sliding in the latest evaluation.
-    pub fn slip_loss(&self) -> f64 {
-        self.forces.iter().map(|f| f.slip_loss).sum::<f64>()
-    }
-
     /// Whether every tip holds (none slides, each below 0.99 μ F_n): the body can stay at
     /// rest under the spin-up motor's reaction.
     pub fn holding(&self) -> bool {
@@ -138,19 +398,5 @@ impl Contacts {
                 .forces
                 .iter()
                 .all(|f| f.tangential.abs() <= 0.99 * self.model.friction * f.normal)
-    }
-
-    /// Applies each tip's force at its point for the next step; returns the tips' lever arms
-    /// (tip − centre of mass, m) into `levers`.
-    pub fn apply(&self, hopper: &mut HopperBody, levers: &mut Vec<Vector>) {
-        let centre = hopper.state().position;
-        levers.clear();
-        for (i, f) in self.forces.iter().enumerate() {
-            let p = hopper.world_point(hopper.tips()[i]);
-            levers.push(p - centre);
-            if f.normal > 0.0 || f.tangential != 0.0 {
-                hopper.add_force_at_point(f.force, p);
-            }
-        }
     }
 }

@@ -218,9 +218,14 @@ impl HopperBody {
         }
     }
 
-    /// Adds `force` (N) at world `point` (m) on the platform.
+    /// Adds `force` (N) at world `point` (m) on the platform. The torque is taken about the
+    /// platform's current position (its centre of mass): rapier's own `add_force_at_point`
+    /// reads a world centre of mass that a pose set by hand leaves stale until the next step.
     pub fn add_force_at_point(&mut self, force: Vector, point: Vector) {
-        self.bodies[self.platform].add_force_at_point(force, point, false);
+        let rb = &mut self.bodies[self.platform];
+        let torque = (point - rb.translation()).perp_dot(force);
+        rb.add_force(force, false);
+        rb.add_torque(torque, false);
     }
 
     /// Adds a motor torque (N·m) on the flywheel with its reaction on the platform.
@@ -229,9 +234,12 @@ impl HopperBody {
         self.bodies[self.platform].add_torque(-torque, false);
     }
 
-    /// One rapier step of `h` s without gravity (the engine applies gravity itself, exactly).
-    pub fn step(&mut self, h: f64) {
+    /// One rapier step of `h` s without gravity (the engine applies gravity itself, exactly), in
+    /// `passes` solver passes (rapier's substeps; the only constraint they solve is the flywheel
+    /// joint's friction, the brake and the lock).
+    pub fn step(&mut self, h: f64, passes: usize) {
         self.params.dt = h;
+        self.params.num_solver_iterations = passes;
         let before = self.bodies[self.platform].rotation().angle();
         self.pipeline.step(
             Vector::ZERO,

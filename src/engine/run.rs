@@ -2,13 +2,13 @@
 
 use super::brake::{BrakeController, BrakePhase};
 use super::contact::ContactModel;
-use super::contacts::Contacts;
+use super::contacts::{Contacts, Motion};
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger, StepWork};
 use super::recorder::{MAX_ROWS, Pace, Recorder};
 use super::spin_up::SpinUp;
 use super::stance::Stance;
-use super::stepper::{StepKind, Stepper};
+use super::stepper::{Settling, StepKind, Stepper};
 use super::terrain::Ground;
 use super::tracker::{StepView, Tracker};
 use crate::scene::{Params, Scene, Stop};
@@ -88,9 +88,13 @@ impl Engine {
         let ledger = Ledger::default();
         let tau_min = crate::analytic::tipping_torque(&p);
         let mut engine = Engine {
-            tracker: Tracker::new(stance.front, p.spike_length, p.gravity),
+            tracker: Tracker::new(stance.front, p.spike_length, p.gravity * sim.dt),
             recorder: Recorder::new(sim.output_interval, time, stance.front, stance.angle),
-            stepper: Stepper::new(sim.dt, sim.flight_dt),
+            stepper: Stepper::new(
+                sim.dt,
+                sim.flight_dt,
+                Stepper::contact_cap(model.stiffness, p.tip_effective_mass()),
+            ),
             levers: Vec::new(),
             check: EnergyCheck::new(&ledger, energy_scale),
             ledger,
@@ -108,7 +112,9 @@ impl Engine {
             step_limit: super::MAX_STEPS,
             scene: scene.clone(),
         };
-        engine.contacts.evaluate(&engine.hopper, &engine.ground);
+        engine
+            .contacts
+            .evaluate(&engine.hopper, &engine.ground, Vector::ZERO);
         let s = engine.hopper.state();
         engine.ledger.kinetic = engine.hopper.kinetic_energy(&s);
         engine.ledger.spring = engine.contacts.spring_energy();
@@ -124,7 +130,9 @@ impl Engine {
         self.hopper
             .set_velocities(state.velocity, state.rate, state.flywheel_rate);
         self.contacts.clear();
-        let contact = self.contacts.evaluate(&self.hopper, &self.ground);
+        let contact = self
+            .contacts
+            .evaluate(&self.hopper, &self.ground, Vector::ZERO);
         self.tracker.set_airborne(!contact.in_contact);
         let s = self.hopper.state();
         self.ledger = Ledger {
@@ -163,9 +171,17 @@ impl Engine {
         }
         let before = self.contacts.summary();
         let flight = self.brake.torque_free() && !before.in_contact;
+        let settling = self.brake.torque_free() && self.tracker.launch.is_some();
         let (h, kind) = self.stepper.next(
             (self.time, [Some(0.0), self.stop_time()]),
-            flight.then_some((&s, before.lowest)),
+            (
+                flight.then_some((&s, before.lowest)),
+                settling.then_some(Settling {
+                    state: &s,
+                    lowest_free: before.lowest_free,
+                    entered: before.entered,
+                }),
+            ),
             &self.ground,
             (g, self.p.spike_length),
         );
@@ -174,28 +190,54 @@ impl Engine {
             _ => 0.0,
         };
         self.hopper.reset_forces();
-        self.contacts.apply(&mut self.hopper, &mut self.levers);
+        let motion = Motion {
+            centre: s.position,
+            velocity: s.velocity - Vector::new(0.0, 0.5 * g * h),
+            rate: s.rate
+                + self.brake.platform_torque(s.flywheel_rate) * h / self.hopper.platform_inertia(),
+            mass: self.p.mass,
+            inertia: if self.brake.torque_free() {
+                self.p.inertia
+            } else {
+                self.hopper.platform_inertia()
+            },
+        };
+        let tolerance = self.stepper.tolerance;
+        let estimate = self.contacts.solve(
+            h,
+            &motion,
+            (&mut self.hopper, &mut self.levers),
+            tolerance,
+            settling,
+        );
+        if settling && !flight {
+            self.stepper.adapt(estimate);
+        }
         if motor != 0.0 {
             self.hopper.add_motor_torque(motor);
         }
-        let s1 = self.stepper.advance(&mut self.hopper, &s, h, g);
+        let s1 = self.stepper.advance(&mut self.hopper, &s, (h, g), settling);
+        let start = self.time;
+        self.time += h;
+        // The implicit law's dampers read the velocity that moved the tips (the explicit one,
+        // the stride's, the state's as it always did).
+        let kick = Vector::new(0.0, if settling { -0.5 * g * h } else { 0.0 });
+        let now = self.contacts.evaluate(&self.hopper, &self.ground, kick);
         let work = StepWork {
             before: s,
             after: s1,
             h,
             motor,
             levers: &self.levers,
+            implicit: settling,
         };
         let i_f = self.hopper.flywheel_inertia();
+        let (impulses, stick) = (self.contacts.impulses(), self.contacts.stick_change());
         self.check
-            .book(&mut self.ledger, &work, self.contacts.forces(), i_f);
-        let start = self.time;
-        self.time += h;
-        let now = self.contacts.evaluate(&self.hopper, &self.ground);
+            .book(&mut self.ledger, &work, impulses, stick, i_f);
         self.ledger.kinetic = self.hopper.kinetic_energy(&s1);
         self.ledger.potential = self.potential(&s1);
         self.ledger.spring = self.contacts.spring_energy();
-        self.ledger.friction_loss += self.contacts.slip_loss();
         self.check.check(self.time, &s1, &self.ledger)?;
         if kind == StepKind::Flight {
             self.stepper.flight_steps += 1;
