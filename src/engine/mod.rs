@@ -64,6 +64,7 @@ mod ledger;
 mod recorder;
 mod report;
 mod run;
+mod setup;
 mod spin_up;
 mod stance;
 mod stepper;

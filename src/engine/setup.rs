@@ -1,0 +1,110 @@
+//! The engine's start: the hopper in static equilibrium on its stance spikes (or a state set
+//! by hand), every stage made and the first row recorded.
+
+use super::brake::{BrakeController, BrakePhase};
+use super::contact::ContactModel;
+use super::contacts::Contacts;
+use super::hopper::{HopperBody, HopperState};
+use super::ledger::{EnergyCheck, Ledger};
+use super::recorder::Recorder;
+use super::run::Engine;
+use super::spin_up::SpinUp;
+use super::stance::Stance;
+use super::stepper::Stepper;
+use super::tracker::Tracker;
+use crate::SimError;
+use crate::scene::Scene;
+use rapier2d_f64::math::Vector;
+
+impl Engine {
+    /// The hopper at rest on its two stance spikes in static equilibrium on the ground at
+    /// `environment.start_x`, flywheel at speed (or at rest before a simulated spin-up), at
+    /// t = 0 (the brake) or at t = −(I_f ω_f / τ + hold) with a spin-up.
+    pub fn new(scene: &Scene) -> Result<Engine, SimError> {
+        let p = scene.params();
+        let ground = scene.ground();
+        let model = ContactModel::from_scene(scene);
+        let sim = &scene.simulation;
+        let spin_up = SpinUp::from_scene(scene, &p);
+        let (phase, time) = match &spin_up {
+            Some((s, start)) => (BrakePhase::SpinUp(s.torque), *start),
+            None => (BrakePhase::Hold, 0.0),
+        };
+        let stance = Stance::equilibrium(scene, &p, &ground, model.stiffness);
+        let mut hopper = HopperBody::new(scene, stance.centre, stance.angle, sim.dt);
+        let spin = match phase {
+            BrakePhase::SpinUp(_) => 0.0,
+            _ => -p.flywheel_speed,
+        };
+        hopper.set_velocities(Vector::ZERO, 0.0, spin);
+        let contacts = Contacts::new(model, hopper.tips().len(), [stance.front, stance.rear]);
+        let omega_f = p.flywheel_speed;
+        let energy_scale =
+            0.5 * p.flywheel_inertia * omega_f * omega_f + p.mass * p.gravity * p.spike_length;
+        let brake =
+            BrakeController::new(scene.maneuver.brake, omega_f, p.inertia, phase, &mut hopper);
+        let mut events = Vec::new();
+        if let Some((s, _)) = &spin_up {
+            events.push(s.start_event(time));
+        }
+        let ledger = Ledger::default();
+        let tau_min = crate::analytic::tipping_torque(&p);
+        let mut engine = Engine {
+            tracker: Tracker::new(stance.front, p.spike_length, p.gravity * sim.dt),
+            recorder: Recorder::new(sim.output_interval, time, stance.front, stance.angle),
+            stepper: Stepper::new(
+                sim.dt,
+                sim.flight_dt,
+                Stepper::contact_cap(model.stiffness, p.tip_effective_mass()),
+            ),
+            levers: Vec::new(),
+            check: EnergyCheck::new(&ledger, energy_scale),
+            ledger,
+            p,
+            hopper,
+            ground,
+            contacts,
+            brake,
+            spin_up: spin_up.map(|(s, _)| s),
+            events,
+            time,
+            start_height: stance.centre.y,
+            origin: stance.front,
+            tau_min,
+            step_limit: super::MAX_STEPS,
+            scene: scene.clone(),
+        };
+        engine
+            .contacts
+            .evaluate(&engine.hopper, &engine.ground, Vector::ZERO);
+        let s = engine.hopper.state();
+        engine.ledger.kinetic = engine.hopper.kinetic_energy(&s);
+        engine.ledger.spring = engine.contacts.spring_energy();
+        engine.check = EnergyCheck::new(&engine.ledger, energy_scale);
+        engine.record(&s);
+        Ok(engine)
+    }
+
+    /// Puts the hopper in `state` (world axes), clearing all contacts, e.g. to drop it onto the
+    /// ground; the ledger and its baseline restart from the new state's energy.
+    pub fn set_state(&mut self, state: HopperState) {
+        self.hopper.set_pose(state.position, state.angle);
+        self.hopper
+            .set_velocities(state.velocity, state.rate, state.flywheel_rate);
+        self.contacts.clear();
+        let contact = self
+            .contacts
+            .evaluate(&self.hopper, &self.ground, Vector::ZERO);
+        self.tracker.set_airborne(!contact.in_contact);
+        let s = self.hopper.state();
+        self.ledger = Ledger {
+            kinetic: self.hopper.kinetic_energy(&s),
+            potential: self.potential(&s),
+            spring: self.contacts.spring_energy(),
+            ..Ledger::default()
+        };
+        self.check.restart(&self.ledger);
+        self.recorder.clear();
+        self.record(&s);
+    }
+}
