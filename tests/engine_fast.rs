@@ -5,7 +5,7 @@
 use crate::util::load;
 use hopsim::Summary;
 use hopsim::engine::Engine;
-use hopsim::engine::ks::{kolmogorov_q, median_shift, two_sample};
+use hopsim::montecarlo::ks::{kolmogorov_q, median_shift, two_sample};
 use hopsim::montecarlo::{Study, run_sample};
 use std::path::Path;
 

@@ -59,7 +59,6 @@ mod brake;
 pub mod contact;
 mod contacts;
 mod hopper;
-pub mod ks;
 mod ledger;
 mod recorder;
 mod report;

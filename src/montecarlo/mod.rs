@@ -4,6 +4,7 @@
 //! are. Runs can be sharded and merged, interrupted and resumed, with the same bytes.
 
 mod dist;
+pub mod ks;
 mod merge;
 mod output;
 mod plan;
