@@ -209,14 +209,13 @@ impl Cases<'_> {
 
     /// Case `index`'s scene (0-based), validated.
     fn scene(&self, index: usize) -> Result<Scene, Error> {
-        let overrides: Vec<Override> = self
-            .picks(index)
+        let picks = self.picks(index);
+        let overrides: Vec<Override> = picks
             .iter()
             .zip(&self.axes)
             .map(|(&i, (o, _))| o[i].clone())
             .collect();
-        let (labels, _) = self.labels_values(index);
-        let origin = self.origin_of(index, &labels);
+        let origin = self.origin_of(index, &picks);
         self.base.with_overrides(&overrides, &origin).map_err(|e| {
             match e {
                 SceneError::Override { path, message } => self.sweep.locate(SceneError::Override {
@@ -230,13 +229,13 @@ impl Cases<'_> {
     }
 
     /// `sweep `name` case i of n (path = value, ...)`: where a case's error comes from.
-    fn origin_of(&self, index: usize, labels: &[String]) -> String {
+    fn origin_of(&self, index: usize, picks: &[usize]) -> String {
         let description = self
             .sweep
             .vary
             .iter()
-            .zip(labels)
-            .map(|(v, l)| format!("{} = {l}", v.path))
+            .zip(picks.iter().zip(&self.axes))
+            .map(|(v, (&i, (_, labels)))| format!("{} = {}", v.path, labels[i]))
             .collect::<Vec<_>>()
             .join(", ");
         format!(
