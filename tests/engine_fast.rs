@@ -204,3 +204,35 @@ fn a_landing_that_never_rests_ends_at_max_time_in_long_steps_not_at_the_step_lim
     assert!(matches!(err, hopsim::SimError::Timeout { .. }), "{err}");
     assert!(engine.steps() < 1_000_000, "{} steps", engine.steps());
 }
+
+#[test]
+fn a_tip_the_ground_stops_pushing_drops_its_stick_anchor_so_the_dampers_never_give_energy_back() {
+    // A tip inside the ground whose normal law is cut holds no friction (μ × 0): it kept its
+    // anchor, so its stick spring stretched as it moved and, when the push came back, pulled it
+    // towards the old anchor. The ledger booked that as the dampers giving back energy: 4.0e-5 J
+    // in one 10 ms row on this landing (the kinetic energy of a 6 mm/s bounce), 1.7e-4 J per
+    // run at a quarter of dt. Dampers only take energy: what a step may give back is its own
+    // step error, at most 3e-9 J a 10 ms row here once the anchor follows the tip; the
+    // bound keeps 30× of margin and is 400× below the old figure.
+    let s = load(
+        "scenes/landing_slope.ron",
+        &[
+            "maneuver.flywheel_rpm=1504.575947665324",
+            "environment.contact.friction=0.8799143657750126",
+            "maneuver.brake=Constant(torque: 5.296188004361336)",
+            "environment.slope_deg=10.484844739500831",
+        ],
+    );
+    let mut engine = Engine::new(&s).unwrap();
+    let (mut worst, mut before) = (0.0f64, engine.ledger().damping_loss);
+    while engine.summary().rest_time_s.is_none() {
+        engine.step().unwrap();
+        let now = engine.ledger().damping_loss;
+        worst = worst.max(before - now);
+        before = now;
+    }
+    assert!(
+        worst < 1e-7,
+        "the dampers gave back {worst:e} J in one step"
+    );
+}

@@ -336,7 +336,13 @@ impl Contacts {
                 tangential: p_t / h,
                 normal: p_n / h,
                 slipping: matches!(self.status[i], Status::Slip(_)),
-                reanchor: implicit && matches!(self.status[i], Status::Slip(_)),
+                // A tip the ground no longer pushes holds no friction: its anchor follows it.
+                reanchor: implicit
+                    && match self.status[i] {
+                        Status::Slip(_) => true,
+                        Status::Cut => f.depth > 0.0,
+                        Status::Stick => false,
+                    },
             };
             if applied.force != Vector::ZERO {
                 hopper.add_force_at_point(applied.force, levers[i] + motion.centre);
