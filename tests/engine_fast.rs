@@ -236,3 +236,30 @@ fn a_tip_the_ground_stops_pushing_drops_its_stick_anchor_so_the_dampers_never_gi
         "the dampers gave back {worst:e} J in one step"
     );
 }
+
+#[test]
+fn the_stable_step_check_reads_the_damping_restitution_gives_not_the_scenes_c() {
+    // landing_slope's C = 1e3 N·s/m is the reduced model's; the engine's is 2 ζ(0.3) √(K m)
+    // ≈ 1e2 N·s/m. Checked against C = 1e3, dt had to stay below 3.0e-4 s; the engine's own
+    // damping allows 2.2e-3 s, where the landing runs from the brake to rest with its ledger
+    // closed (hop speed measured 3.5 % above dt = 1e-4's: the stride's first-order error).
+    let base = load("scenes/landing_slope.ron", &[]);
+    let p = base.params();
+    let m_eff = p.tip_effective_mass();
+    let (k, c) = (
+        p.stiffness / m_eff,
+        base.environment.contact.damping / m_eff,
+    );
+    let with_scene_c = 2.0 / (c + (c * c + 2.0 * k).sqrt());
+    let limit = hopsim::scene::contact_step_limit(&base).unwrap();
+    assert!(limit > 5.0 * with_scene_c, "{limit} vs {with_scene_c}");
+    let s = load(
+        "scenes/landing_slope.ron",
+        &[&format!("simulation.dt={:e}", 0.99 * limit)],
+    );
+    let out = hopsim::engine::simulate(&s).unwrap();
+    assert!(out.summary.rest_time_s.is_some());
+    let fine = hopsim::engine::simulate(&base).unwrap().summary;
+    let ratio = out.summary.hop_speed_mps / fine.hop_speed_mps;
+    assert!((ratio - 1.0).abs() < 0.06, "hop speed ratio {ratio}");
+}

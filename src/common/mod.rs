@@ -7,6 +7,7 @@
 mod format;
 mod model;
 mod params;
+pub mod restitution;
 pub mod roots;
 pub mod terrain;
 

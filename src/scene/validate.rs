@@ -1,8 +1,10 @@
 //! Range checks: each rule names every field it involves, the value and the allowed range.
 
 use super::{
-    Boulders, Brake, Roughness, Scene, SceneError, SpikeLayout, Stop, params::has_stance_pair,
+    Boulders, Brake, ContactLaw, Roughness, Scene, SceneError, SpikeLayout, Stop,
+    params::has_stance_pair,
 };
+use crate::common::restitution::damping_ratio_for_restitution;
 
 /// m/s², the largest `environment.gravity` (beyond any planet's surface gravity; past it
 /// the models' figures overflow or the contact step vanishes).
@@ -106,7 +108,19 @@ impl Checker<'_> {
 pub fn contact_step_limit(scene: &Scene) -> Option<f64> {
     let p = scene.params();
     let m_eff = p.tip_effective_mass();
-    let (k, c) = (p.stiffness / m_eff, p.damping / m_eff);
+    let contact = &scene.environment.contact;
+    // The damping the engine applies: with `restitution`, Kelvin–Voigt's C is derived from it
+    // (2 ζ(e) √(K m), as `engine::contact::ContactModel` does); Hunt–Crossley's C δ is set per
+    // impact then, unknown at load, and vanishes at touchdown: its spring alone is checked.
+    // Without it Hunt–Crossley's C (N·s/m²) is read as N·s/m, C δ at δ = 1 m: conservative.
+    let damping = match (contact.restitution, contact.law) {
+        (None, _) => p.damping,
+        (Some(e), ContactLaw::KelvinVoigt) => {
+            2.0 * damping_ratio_for_restitution(e) * (p.stiffness * p.mass).sqrt()
+        }
+        (Some(_), ContactLaw::HuntCrossley) => 0.0,
+    };
+    let (k, c) = (p.stiffness / m_eff, damping / m_eff);
     let limit = 2.0 / (c + (c * c + 2.0 * k).sqrt());
     (limit.is_finite() && limit > 0.0).then_some(limit)
 }
@@ -333,7 +347,10 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
                 "environment.contact.damping",
             ],
             format!("{} s", show(s.dt)),
-            &format!("≤ {limit:.3e} s, the stable contact step for this K and C"),
+            &format!(
+                "≤ {limit:.3e} s, the stable contact step for this K and C (C from \
+                 environment.contact.restitution when it is given)"
+            ),
         ));
     }
     ch.finite("simulation.flight_dt", s.flight_dt)?;
