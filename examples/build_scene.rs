@@ -15,6 +15,7 @@ fn main() -> Result<(), Error> {
             spike_length: 0.168,
             spike_angle_deg: 45.0,
             spikes: SpikeLayout::Rhombus,
+            body_radius: None,
         },
         environment: Environment {
             gravity: 1.0e-4, // a small comet nucleus
@@ -28,6 +29,10 @@ fn main() -> Result<(), Error> {
                 restitution: None,
             },
             start_x: 0.0,
+            start_height: None,
+            start_velocity: (0.0, 0.0),
+            start_angle_deg: 0.0,
+            start_rate_radps: 0.0,
         },
         maneuver: Maneuver {
             flywheel_rpm: 800.0,

@@ -82,6 +82,9 @@ pub fn required_flywheel_speed(p: &Params, distance: f64) -> f64 {
 /// assumptions fail. [`SimError::NoHop`] when Eq 19 never holds: at once after an impulsive
 /// brake, nor during or at the end of a constant brake.
 pub fn summarize(scene: &Scene) -> Result<Summary, SimError> {
+    if let Some(why) = scene.stance_only("analytic") {
+        return Err(SimError::NotApplicable(why));
+    }
     let p = scene.params();
     let tau_min = tipping_torque(&p);
     let l = p.spike_length;

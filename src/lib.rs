@@ -19,8 +19,9 @@ mod summary;
 
 pub use error::{Error, SimError};
 pub use summary::{
-    BrakeEngagement, Event, EventKind, FlywheelStop, KeyKind, Launch, Model, PinLiftoff, RunOutput,
-    SUMMARY_KEYS, Summary, SummaryKey, Touchdown, Trajectory, summary_key,
+    BrakeEngagement, ContactPart, ContactsByPart, Event, EventKind, FlywheelStop, KeyKind, Launch,
+    Model, PinLiftoff, RunOutput, SUMMARY_KEYS, Summary, SummaryKey, Touchdown, Trajectory,
+    summary_key,
 };
 
 /// What a Rust user needs to build and run a scene.

@@ -254,6 +254,7 @@ fn a_non_finite_summary_is_an_error_naming_the_key_not_a_null_with_exit_0() {
         x_m: 1.0,
         y_m: 0.0,
         speed_mps: f64::INFINITY,
+        part: hopsim::ContactPart::Tip,
         energy_lost_J: None,
     }]);
     let text = summary_json(&s).unwrap_err().to_string();

@@ -10,6 +10,7 @@ mod engine_hop;
 mod engine_physics;
 mod engine_skips;
 mod hardening;
+mod landing_gear;
 mod montecarlo_cli;
 mod montecarlo_stats;
 mod output_files;

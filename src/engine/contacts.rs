@@ -14,9 +14,11 @@
 //! set marks a tip whose normal law would pull as cut and one whose friction leaves the cone
 //! as sliding (friction ±μ F_n at the state's normal force), and solves again.
 
+use super::body::BodyShape;
 use super::contact::{ContactModel, TipContact, TipForce};
 use super::hopper::HopperBody;
 use super::terrain::Ground;
+use crate::{ContactPart, ContactsByPart};
 use glam::{DMat3, DVec3};
 use rapier2d_f64::math::Vector;
 
@@ -39,6 +41,10 @@ pub(crate) struct ContactSummary {
     pub friction_ratio: f64,
     /// Whether any tip slides.
     pub slipping: bool,
+    /// The part at `lowest`.
+    pub lowest_part: ContactPart,
+    /// Points of each part that entered the ground since the evaluation before.
+    pub entries: ContactsByPart,
 }
 
 /// The summed forces a trajectory row shows.
@@ -97,11 +103,21 @@ enum Status {
     Cut,
 }
 
-/// The tips' contact state (stick anchors, impact damping), their latest forces and the last
-/// step's impulses, stance pair first.
+/// The contact points' state (stick anchors, impact damping), their latest forces and the
+/// last step's impulses: the tips, stance pair first, then with a body shape the disk and each
+/// spike's shaft (what the module notes say of a tip holds for every point).
 pub(crate) struct Contacts {
     pub model: ContactModel,
     tips: Vec<TipContact>,
+    /// Each point's part and its body-frame position at the latest evaluation (a tip's is
+    /// fixed; the disk's and a shaft's is their deepest point then).
+    parts: Vec<ContactPart>,
+    local: Vec<Vector>,
+    /// Whether each point was in the ground at the latest evaluation.
+    inside: Vec<bool>,
+    body: Option<BodyShape>,
+    /// s, the last solved step: a body point's stick spring stretches by its slide over it.
+    last_h: f64,
     forces: Vec<TipForce>,
     impulses: Vec<TipImpulse>,
     /// J, each tip's stick-spring energy at the last step's start.
@@ -113,20 +129,39 @@ pub(crate) struct Contacts {
 }
 
 impl Contacts {
-    /// No tip in contact yet; the stance pair's stick anchors at `anchors` (forward, rear).
-    pub fn new(model: ContactModel, tips: usize, anchors: [Vector; 2]) -> Contacts {
-        let mut state = vec![TipContact::default(); tips];
+    /// No point in contact yet; the stance pair's stick anchors at `anchors` (forward, rear;
+    /// none for a start in flight); the `tips` (body frame) and, with `body`, its parts.
+    pub fn new(
+        model: ContactModel,
+        tip_points: &[Vector],
+        body: Option<BodyShape>,
+        anchors: &[Vector],
+    ) -> Contacts {
+        let mut parts = vec![ContactPart::Tip; tip_points.len()];
+        let mut local = tip_points.to_vec();
+        if let Some(b) = &body {
+            parts.push(ContactPart::Body);
+            parts.extend(std::iter::repeat_n(ContactPart::Shaft, b.parts() - 1));
+            local.resize(parts.len(), Vector::ZERO);
+        }
+        let n = parts.len();
+        let mut state = vec![TipContact::default(); n];
         for (tip, anchor) in state.iter_mut().zip(anchors) {
-            tip.anchor = Some(anchor);
+            tip.anchor = Some(*anchor);
         }
         Contacts {
             model,
             tips: state,
-            forces: vec![TipForce::default(); tips],
-            impulses: vec![TipImpulse::default(); tips],
-            stick_before: vec![0.0; tips],
-            solved: Vec::with_capacity(tips),
-            status: Vec::with_capacity(tips),
+            parts,
+            local,
+            inside: vec![false; n],
+            body,
+            last_h: 0.0,
+            forces: vec![TipForce::default(); n],
+            impulses: vec![TipImpulse::default(); n],
+            stick_before: vec![0.0; n],
+            solved: Vec::with_capacity(n),
+            status: Vec::with_capacity(n),
             summary: ContactSummary {
                 lowest: 0.0,
                 lowest_free: f64::INFINITY,
@@ -136,15 +171,18 @@ impl Contacts {
                 in_contact: false,
                 friction_ratio: 0.0,
                 slipping: false,
+                lowest_part: ContactPart::Tip,
+                entries: ContactsByPart::default(),
             },
         }
     }
 
-    /// Forgets every tip's contact (anchors, impact damping).
+    /// Forgets every point's contact (anchors, impact damping).
     pub fn clear(&mut self) {
         for tip in &mut self.tips {
             *tip = TipContact::default();
         }
+        self.inside.fill(false);
         self.impulses.fill(TipImpulse::default());
     }
 
@@ -161,22 +199,58 @@ impl Contacts {
     ) -> ContactSummary {
         let mut s = hopper.state();
         s.velocity -= kick;
+        let pose = hopper.pose();
         let (mut lowest, mut lowest_free, mut inside) = (f64::INFINITY, f64::INFINITY, 0);
+        let mut lowest_part = ContactPart::Tip;
+        let mut entries = ContactsByPart::default();
         for i in 0..self.tips.len() {
-            let p = hopper.world_point(hopper.tips()[i]);
-            let q = ground.query(p);
-            lowest = lowest.min(q.distance);
-            if q.distance > 0.0 {
-                lowest_free = lowest_free.min(q.distance);
+            // A tip: the ground's exact query; the disk and a shaft: parry's contact, or no
+            // contact within its prediction (a lower bound of its distance).
+            let (distance, point, normal, at) = match (self.parts[i], &self.body) {
+                (ContactPart::Tip, _) | (_, None) => {
+                    let p = hopper.world_point(self.local[i]);
+                    let q = ground.query(p);
+                    (q.distance, q.point, q.normal, p)
+                }
+                (_, Some(body)) => {
+                    let first_tip = self.parts.len() - body.parts();
+                    match body.contact(i - first_tip, &pose) {
+                        Some(c) => {
+                            self.local[i] = pose.inverse_transform_point(c.body_point);
+                            (c.distance, c.ground_point, c.normal, c.body_point)
+                        }
+                        None => (body.prediction, s.position, Vector::Y, s.position),
+                    }
+                }
+            };
+            if distance < lowest {
+                lowest = distance;
+                lowest_part = self.parts[i];
+            }
+            if distance > 0.0 {
+                lowest_free = lowest_free.min(distance);
             } else {
                 inside += 1;
+                if !self.inside[i] {
+                    entries.add(self.parts[i]);
+                }
             }
-            let v = s.velocity + s.rate * (p - s.position).perp();
+            self.inside[i] = distance <= 0.0;
+            let v = s.velocity + s.rate * (at - s.position).perp();
             let slid = self.impulses[i];
+            let tip = &mut self.tips[i];
             if slid.reanchor {
-                self.tips[i].slide(&self.model, q.point, q.normal, slid.tangential);
+                tip.slide(&self.model, point, normal, slid.tangential);
+            } else if self.parts[i] != ContactPart::Tip
+                && let Some(_) = tip.anchor
+            {
+                // The disk's and a shaft's contact point moves over the body as it rolls: its
+                // stick spring stretches by the body's slide there, not by the point's travel.
+                let tangent = Vector::new(normal.y, -normal.x);
+                let stretch = self.forces[i].stretch + self.last_h * v.dot(tangent);
+                tip.anchor = Some(point - stretch * tangent);
             }
-            self.forces[i] = self.tips[i].force(&self.model, -q.distance, q.point, q.normal, v);
+            self.forces[i] = tip.force(&self.model, -distance, point, normal, v);
             self.forces[i].slipping = slid.slipping && self.forces[i].depth > 0.0;
         }
         let pushed = || self.forces.iter().filter(|f| f.normal > 0.0);
@@ -195,6 +269,8 @@ impl Contacts {
                 .map(|f| f.tangential.abs() / f.normal)
                 .fold(0.0, f64::max),
             slipping: self.forces.iter().any(|f| f.slipping),
+            lowest_part,
+            entries,
         };
         self.summary
     }
@@ -215,8 +291,9 @@ impl Contacts {
         implicit: bool,
     ) -> f64 {
         levers.clear();
+        self.last_h = h;
         for (i, f) in self.forces.iter().enumerate() {
-            levers.push(hopper.world_point(hopper.tips()[i]) - motion.centre);
+            levers.push(hopper.world_point(self.local[i]) - motion.centre);
             self.stick_before[i] = f.stick_energy;
         }
         let m = &self.model;

@@ -4,7 +4,7 @@
 //! no collider.
 
 use crate::scene::Scene;
-use rapier2d_f64::math::Vector;
+use rapier2d_f64::math::{Pose, Vector};
 use rapier2d_f64::prelude::*;
 
 /// Fraction of the total mass carried by the flywheel link. It sits at the centre of mass, so
@@ -171,6 +171,11 @@ impl HopperBody {
             rate: v[DOF_BODY],
             flywheel_rate: v[DOF_FLYWHEEL],
         }
+    }
+
+    /// The platform's pose (centre of mass and rotation) in the world.
+    pub fn pose(&self) -> Pose {
+        *self.bodies[self.platform].position()
     }
 
     /// World position of body-frame point `local` (m).

@@ -97,7 +97,7 @@ impl EnergyCheck {
         let v_mean = 0.5 * (s.velocity + s1.velocity);
         let w_mean = 0.5 * (s.rate + s1.rate);
         for ((f, r), stick) in impulses.iter().zip(step.levers).zip(stick_change) {
-            if f.force == Vector::ZERO && stick == 0.0 {
+            if f.force == Vector::ZERO && f.elastic == Vector::ZERO && stick == 0.0 {
                 continue;
             }
             let v_tip = v_mean + w_mean * r.perp();

@@ -55,6 +55,7 @@
 //! A run at a glance: spin-up (optional, negative times) → hold → brake → stride → first
 //! liftoff → skips → launch → flight → landing → bounces → rest.
 
+mod body;
 mod brake;
 pub mod contact;
 mod contacts;

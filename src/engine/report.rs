@@ -17,8 +17,13 @@ use rapier2d_f64::math::Vector;
 pub const MAX_STEPS: usize = 10_000_000;
 
 /// The summary of a run whose flywheel stopped at `brake_stop` (s) with the hop `tracker`
-/// has seen so far.
-pub(crate) fn summary(p: &Params, brake_stop: Option<f64>, tracker: &Tracker) -> Summary {
+/// has seen so far; `in_flight`: the run started in flight (no launch keys, no skips).
+pub(crate) fn summary(
+    p: &Params,
+    brake_stop: Option<f64>,
+    tracker: &Tracker,
+    in_flight: bool,
+) -> Summary {
     let mut notes = Vec::new();
     let (v, rate, stride) = match tracker.launch {
         Some(l) => (l.state.velocity, -l.state.rate, l.time),
@@ -54,6 +59,7 @@ pub(crate) fn summary(p: &Params, brake_stop: Option<f64>, tracker: &Tracker) ->
             x_m: t.position.x,
             y_m: t.position.y,
             speed_mps: t.speed,
+            part: t.part,
             energy_lost_J: t.energy_after.map(|e| t.energy - e),
         })
         .collect();
@@ -69,14 +75,16 @@ pub(crate) fn summary(p: &Params, brake_stop: Option<f64>, tracker: &Tracker) ->
         range_flat_m: if_launched(hop.range_flat_m),
         range_slope_m: if_launched(hop.range_slope_m),
         flywheel_stopped_before_liftoff: stopped,
-        first_liftoff_s: tracker.first_liftoff,
-        skips: Some(tracker.skips),
+        first_liftoff_s: tracker.first_liftoff.filter(|_| !in_flight),
+        skips: (!in_flight).then_some(tracker.skips),
         touchdowns: Some(touchdowns),
         bounces: Some(tracker.bounces),
         rest_time_s: tracker.rest.map(|r| r.0),
         rest_x_m: tracker.rest.map(|r| r.1.x),
         max_friction_ratio: Some(tracker.max_friction_ratio),
-        stance_slipped: Some(tracker.stance_slipped),
+        stance_slipped: (!in_flight).then_some(tracker.stance_slipped),
+        contacts_by_part: Some(tracker.contacts_by_part),
+        start_in_flight: in_flight,
         notes,
     }
 }
@@ -225,7 +233,8 @@ impl Engine {
 
     /// The summary of the run so far.
     pub fn summary(&self) -> Summary {
-        super::report::summary(&self.p, self.brake.stop, &self.tracker)
+        let in_flight = self.scene.environment.start_height.is_some();
+        super::report::summary(&self.p, self.brake.stop, &self.tracker, in_flight)
     }
 
     /// The run's output: summary, trajectory (with a last row at the current time) and events

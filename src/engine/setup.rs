@@ -1,6 +1,7 @@
 //! The engine's start: the hopper in static equilibrium on its stance spikes (or a state set
 //! by hand), every stage made and the first row recorded.
 
+use super::body::BodyShape;
 use super::brake::{BrakeController, BrakePhase};
 use super::contact::ContactModel;
 use super::contacts::Contacts;
@@ -19,7 +20,9 @@ use rapier2d_f64::math::Vector;
 impl Engine {
     /// The hopper at rest on its two stance spikes in static equilibrium on the ground at
     /// `environment.start_x`, flywheel at speed (or at rest before a simulated spin-up), at
-    /// t = 0 (the brake) or at t = −(I_f ω_f / τ + hold) with a spin-up.
+    /// t = 0 (the brake) or at t = −(I_f ω_f / τ + hold) with a spin-up; or, with
+    /// `environment.start_height`, in flight above that point at t = 0 in the `start_*` state,
+    /// the flywheel locked at rest, its flight counted as the launch (no brake, no stride).
     pub fn new(scene: &Scene) -> Result<Engine, SimError> {
         let p = scene.params();
         let ground = scene.ground();
@@ -30,17 +33,42 @@ impl Engine {
             Some((s, start)) => (BrakePhase::SpinUp(s.torque), *start),
             None => (BrakePhase::Hold, 0.0),
         };
-        let stance = Stance::equilibrium(scene, &p, &ground, model.stiffness);
+        let flight = scene.flight_start();
+        let stance = match &flight {
+            Some(start) => Stance::in_flight(scene, &ground, start),
+            None => Stance::equilibrium(scene, &p, &ground, model.stiffness),
+        };
         let mut hopper = HopperBody::new(scene, stance.centre, stance.angle, sim.dt);
         let spin = match phase {
             BrakePhase::SpinUp(_) => 0.0,
             _ => -p.flywheel_speed,
         };
-        hopper.set_velocities(Vector::ZERO, 0.0, spin);
-        let contacts = Contacts::new(model, hopper.tips().len(), [stance.front, stance.rear]);
+        let (velocity, rate) = flight.map_or((Vector::ZERO, 0.0), |f| (f.velocity, f.rate));
+        hopper.set_velocities(velocity, rate, spin);
+        let anchors = [stance.front, stance.rear];
+        let anchors: &[Vector] = if flight.is_some() { &[] } else { &anchors };
+        let plane = scene.profile().vertices() == 0;
+        let body = scene
+            .hopper
+            .body_radius
+            .map(|r| BodyShape::new((&ground, plane), r, hopper.tips(), p.spike_length));
+        let contacts = Contacts::new(model, hopper.tips(), body, anchors);
         let omega_f = p.flywheel_speed;
-        let energy_scale =
-            0.5 * p.flywheel_inertia * omega_f * omega_f + p.mass * p.gravity * p.spike_length;
+        // A drop's energy: its kinetic energy and its fall to the ground under it.
+        let drop = flight.map_or(0.0, |f| {
+            0.5 * p.mass * f.velocity.length_squared()
+                + 0.5 * p.inertia * f.rate * f.rate
+                + p.mass * p.gravity * f.height
+        });
+        let energy_scale = 0.5 * p.flywheel_inertia * omega_f * omega_f
+            + p.mass * p.gravity * p.spike_length
+            + drop;
+        // In flight the flywheel starts locked to the body and no brake engages.
+        let phase = if flight.is_some() {
+            BrakePhase::Locked
+        } else {
+            phase
+        };
         let brake =
             BrakeController::new(scene.maneuver.brake, omega_f, p.inertia, phase, &mut hopper);
         let mut events = Vec::new();
@@ -78,6 +106,9 @@ impl Engine {
             .contacts
             .evaluate(&engine.hopper, &engine.ground, Vector::ZERO);
         let s = engine.hopper.state();
+        if flight.is_some() {
+            engine.tracker.start_in_flight(engine.time, &s);
+        }
         engine.ledger.kinetic = engine.hopper.kinetic_energy(&s);
         engine.ledger.spring = engine.contacts.spring_energy();
         engine.check = EnergyCheck::new(&engine.ledger, energy_scale);

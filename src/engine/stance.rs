@@ -1,9 +1,9 @@
 //! Stance: the initial pose, both stance tips on the ground in linear static equilibrium on
-//! their springs, the forward one at `environment.start_x`.
+//! their springs, the forward one at `environment.start_x`; or a start in flight above it.
 
 use super::terrain::Ground;
 use crate::common::roots::{self, Tolerance};
-use crate::scene::{Params, Scene};
+use crate::scene::{FlightStart, Params, Scene};
 use rapier2d_f64::math::Vector;
 use std::convert::Infallible;
 
@@ -46,6 +46,21 @@ impl Stance {
             angle: psi + phi,
             front,
             rear,
+        }
+    }
+}
+
+impl Stance {
+    /// A start in flight: the centre of mass `start.height` above the surface point at
+    /// `environment.start_x`, which is the trajectory's origin (both "stance points": no tip
+    /// touches).
+    pub fn in_flight(scene: &Scene, ground: &Ground, start: &FlightStart) -> Stance {
+        let origin = ground.surface_at(scene.environment.start_x).0;
+        Stance {
+            centre: start.centre(ground, scene.environment.start_x),
+            angle: start.angle,
+            front: origin,
+            rear: origin,
         }
     }
 }

@@ -15,7 +15,7 @@
 
 use super::contacts::ContactSummary;
 use super::hopper::HopperState;
-use crate::{Event, EventKind};
+use crate::{ContactPart, ContactsByPart, Event, EventKind};
 use rapier2d_f64::math::Vector;
 
 /// A flight carries the hop (is the launch) once the brake has stopped and every tip rises this
@@ -47,6 +47,8 @@ pub(crate) struct TouchdownRecord {
     /// J, mechanical energy at the impact and at the next liftoff or rest.
     pub energy: f64,
     pub energy_after: Option<f64>,
+    /// The part deepest in the ground at the impact's first step.
+    pub part: ContactPart,
 }
 
 /// Where the hopper is between the ground and a flight.
@@ -99,6 +101,8 @@ pub(crate) struct Tracker {
     pub rest: Option<(f64, Vector)>,
     pub max_friction_ratio: f64,
     pub stance_slipped: bool,
+    /// Each part's touchdowns since the launch.
+    pub contacts_by_part: ContactsByPart,
 }
 
 impl Tracker {
@@ -120,7 +124,19 @@ impl Tracker {
             rest: None,
             max_friction_ratio: 0.0,
             stance_slipped: false,
+            contacts_by_part: ContactsByPart::default(),
         }
+    }
+
+    /// A start in flight at `time` in `state`: that flight is the launch.
+    pub fn start_in_flight(&mut self, time: f64, state: &HopperState) {
+        let record = LiftoffRecord {
+            time,
+            state: *state,
+        };
+        self.airborne = true;
+        self.stage = Stage::Flight(record);
+        self.launch = Some(record);
     }
 
     /// Whether no tip touched at the last step: for a state put by hand.
@@ -140,6 +156,9 @@ impl Tracker {
         }
         let airborne = !v.now.in_contact;
         let prev_airborne = self.airborne;
+        if self.launch.is_some() {
+            self.contacts_by_part += v.now.entries;
+        }
         // Liftoff at the contact force's zero crossing (but not before a brake stop in the same
         // step: the force drops when the brake torque ends), touchdown at the lowest tip's.
         let cross = |before: f64, now: f64| {
@@ -196,6 +215,7 @@ impl Tracker {
                         speed,
                         energy: v.energy,
                         energy_after: None,
+                        part: v.now.lowest_part,
                     });
                     let kind = if first {
                         EventKind::Landing { speed }

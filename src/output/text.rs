@@ -60,12 +60,14 @@ pub fn summary_text(s: &Summary) -> Result<String, crate::Error> {
             let _ = writeln!(out, "  {label:<30} {}", fmt_value(v));
         }
     }
-    let _ = writeln!(
-        out,
-        "  {:<30} {}",
-        label("flywheel_stopped_before_liftoff"),
-        s.flywheel_stopped_before_liftoff
-    );
+    if let Some(v) = s.value("flywheel_stopped_before_liftoff") {
+        let _ = writeln!(
+            out,
+            "  {:<30} {}",
+            label("flywheel_stopped_before_liftoff"),
+            v != 0.0
+        );
+    }
     if let Some(r) = s.max_friction_ratio {
         let _ = writeln!(
             out,
@@ -80,8 +82,9 @@ pub fn summary_text(s: &Summary) -> Result<String, crate::Error> {
     for (i, t) in s.touchdowns.iter().flatten().enumerate() {
         let _ = write!(
             out,
-            "  touchdown {}: t = {} s, x = {} m, y = {} m, speed = {} m/s",
+            "  touchdown {} ({}): t = {} s, x = {} m, y = {} m, speed = {} m/s",
             i + 1,
+            t.part.name(),
             fmt_value(t.time_s),
             fmt_value(t.x_m),
             fmt_value(t.y_m),
@@ -94,6 +97,13 @@ pub fn summary_text(s: &Summary) -> Result<String, crate::Error> {
     }
     if let Some(b) = s.bounces {
         let _ = writeln!(out, "  {:<30} {b}", label("bounces"));
+    }
+    if let Some(c) = s.contacts_by_part {
+        let _ = writeln!(
+            out,
+            "  {:<30} tip {}, shaft {}, body {}",
+            "touchdowns by part", c.tip, c.shaft, c.body
+        );
     }
     if let (Some(t), Some(x)) = (s.rest_time_s, s.rest_x_m) {
         let _ = writeln!(

@@ -55,6 +55,9 @@ struct Setup {
 
 impl Setup {
     fn new(scene: &Scene) -> Result<Setup, SimError> {
+        if let Some(why) = scene.stance_only("reduced") {
+            return Err(SimError::NotApplicable(why));
+        }
         let p = scene.params();
         if scene.environment.contact.law == ContactLaw::HuntCrossley {
             return Err(SimError::NotApplicable(

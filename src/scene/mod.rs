@@ -20,6 +20,7 @@ pub use crate::common::{Params, radps_to_rpm, rpm_to_radps};
 pub use error::SceneError;
 pub(crate) use error::from_ron;
 pub use overrides::Override;
+pub use params::FlightStart;
 pub use schema::*;
 pub(crate) use sweep::locate_path;
 pub use sweep::{PlotSpec, Range, Sweep, SweepFile, SweepTask, Vary};
@@ -182,6 +183,10 @@ fn unsign_zeros(file: &mut SceneFile) {
         &mut e.gravity,
         &mut e.slope_deg,
         &mut e.start_x,
+        &mut e.start_velocity.0,
+        &mut e.start_velocity.1,
+        &mut e.start_angle_deg,
+        &mut e.start_rate_radps,
         &mut e.contact.stiffness,
         &mut e.contact.damping,
         &mut e.contact.friction,

@@ -476,8 +476,10 @@ mod tests {
     fn numbers_set_in_place_as_the_json_route_sets_them() {
         let text = r#"Scene(
             hopper: (mass: 2.3, inertia: 0.013, flywheel_inertia: 9.5e-4, spike_length: 0.168,
-                     spike_angle_deg: 45.0),
+                     spike_angle_deg: 45.0, body_radius: Some(0.09)),
             environment: (gravity: 5.8e-3, slope_deg: 5.0, start_x: 1.0,
+                start_height: Some(0.5), start_velocity: (0.1, -0.2), start_angle_deg: 10.0,
+                start_rate_radps: 0.3,
                 terrain: Generated(length: 50.0, spacing: 0.05, seed: 3,
                     roughness: Some((rms: 0.01, correlation: 0.5, hurst: 0.8)),
                     boulders: Some((density: 0.2, d_min: 0.05, d_max: 0.5, exponent: 3.0))),
@@ -504,6 +506,11 @@ mod tests {
                             };
                             leaves(x, p, out);
                         }
+                    }
+                }
+                Value::Array(a) => {
+                    for (i, x) in a.iter().enumerate() {
+                        leaves(x, format!("{path}.{i}"), out);
                     }
                 }
                 Value::Number(n) => out.push((path, n.is_u64() && !n.is_f64())),

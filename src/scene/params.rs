@@ -2,7 +2,31 @@
 //! and where the spike layout becomes body-frame directions ([`Scene::spike_directions`]).
 
 use super::{Brake, Hopper, Scene, SpikeLayout};
+use crate::common::terrain::Ground;
 use crate::common::{Params, rpm_to_radps};
+use glam::DVec2;
+
+/// A start in flight (`environment.start_height` and the other `start_*` fields), in SI.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlightStart {
+    /// m, the centre of mass above the ground under it.
+    pub height: f64,
+    /// m/s, the centre of mass's velocity.
+    pub velocity: DVec2,
+    /// rad, the platform's angle in the world: β + `start_angle_deg` (0: the body's down axis
+    /// along gravity).
+    pub angle: f64,
+    /// rad/s, the body's rate, counterclockwise.
+    pub rate: f64,
+}
+
+impl FlightStart {
+    /// m, the centre of mass in the world: `height` above the surface point at the terrain
+    /// abscissa `start_x`.
+    pub fn centre(&self, ground: &Ground, start_x: f64) -> DVec2 {
+        ground.surface_at(start_x).0 + DVec2::new(0.0, self.height)
+    }
+}
 
 /// Two spike angles in degrees name the same spike when closer than this.
 const SAME_SPIKE_DEG: f64 = 1e-9;
@@ -29,6 +53,27 @@ impl Scene {
                 Brake::Constant { torque } => Some(torque),
             },
         }
+    }
+
+    /// The start in flight, if `environment.start_height` is given.
+    pub fn flight_start(&self) -> Option<FlightStart> {
+        let e = &self.environment;
+        Some(FlightStart {
+            height: e.start_height?,
+            velocity: DVec2::new(e.start_velocity.0, e.start_velocity.1),
+            angle: e.slope_deg.to_radians() + e.start_angle_deg.to_radians(),
+            rate: e.start_rate_radps,
+        })
+    }
+
+    /// Why the `model` of the stance (analytic, reduced) does not apply: a start in flight,
+    /// which the engine alone simulates; None for a stance start.
+    pub fn stance_only(&self, model: &str) -> Option<String> {
+        let h = self.environment.start_height?;
+        Some(format!(
+            "environment.start_height = Some({h}): a start in flight has no stride, and the \
+             {model} model simulates only the stride from the stance; use --model engine"
+        ))
     }
 
     /// rad, every spike's direction in the body frame, counterclockwise from the body's down

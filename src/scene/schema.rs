@@ -20,7 +20,9 @@ pub struct SceneFile {
     pub hopper: Hopper,
     /// Gravity, slope, terrain and contact.
     pub environment: Environment,
-    /// The flywheel speed and the brake.
+    /// The flywheel speed and the brake; may be left out of a scene that starts in flight
+    /// (`environment.start_height`), which needs neither (the default: flywheel at rest).
+    #[serde(default)]
     pub maneuver: Maneuver,
     /// Formulation, initial state, steps, stop condition.
     #[serde(default)]
@@ -48,6 +50,11 @@ pub struct Hopper {
     /// Layout of the spikes around the body.
     #[serde(default)]
     pub spikes: SpikeLayout,
+    /// m, Some(r): the body is a disk of radius r about the centre of mass, and it and each
+    /// spike's shaft (from the disk's rim to the tip) touch the terrain as the tips do (engine
+    /// model); None: the tips alone touch it.
+    #[serde(default)]
+    pub body_radius: Option<f64>,
 }
 
 /// Where the spikes point, in the body frame.
@@ -78,6 +85,21 @@ pub struct Environment {
     /// m, where the hopper stands along the terrain's x axis (before the tilt), engine model.
     #[serde(default)]
     pub start_x: f64,
+    /// m, Some(h): start in flight (engine model), the centre of mass h above the ground under
+    /// it at `start_x`, with no brake and the flywheel locked at rest; None: at rest on the
+    /// stance spikes, the brake about to engage.
+    #[serde(default)]
+    pub start_height: Option<f64>,
+    /// m/s, (vx, vy): the centre of mass's velocity at a start in flight.
+    #[serde(default)]
+    pub start_velocity: (f64, f64),
+    /// degrees, counterclockwise: the body's rotation at a start in flight from the upright
+    /// stance attitude (the stance pair symmetric about the terrain's normal, tilted by β).
+    #[serde(default)]
+    pub start_angle_deg: f64,
+    /// rad/s, counterclockwise: the body's rate at a start in flight.
+    #[serde(default)]
+    pub start_rate_radps: f64,
 }
 
 /// The ground's shape in the terrain frame (x along the unslanted ground, y up), tilted by β.
@@ -163,6 +185,18 @@ pub struct Maneuver {
 
 fn default_hold() -> f64 {
     1.0
+}
+
+/// No maneuver: the flywheel at rest, so nothing to brake (a scene that starts in flight).
+impl Default for Maneuver {
+    fn default() -> Self {
+        Maneuver {
+            flywheel_rpm: 0.0,
+            brake: Brake::Impulsive,
+            spin_up: None,
+            hold_s: default_hold(),
+        }
+    }
 }
 
 /// The brake that transfers the flywheel's momentum to the body.

@@ -58,7 +58,7 @@ const fn flag(v: bool) -> f64 {
 }
 
 /// Every scalar summary key, in the contract's order (the CSV columns and the JSON keys).
-pub const SUMMARY_KEYS: [SummaryKey; 17] = {
+pub const SUMMARY_KEYS: [SummaryKey; 20] = {
     use KeyKind::{Count, Flag, Number};
     const fn key(
         name: &'static str,
@@ -92,7 +92,7 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
             "energy efficiency",
             "efficiency",
             Number,
-            |s| Some(s.efficiency),
+            |s| s.launch(s.efficiency),
         ),
         key(
             "stride_duration_s",
@@ -100,7 +100,7 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
             "stride (launch) [s]",
             "stride duration",
             Number,
-            |s| Some(s.stride_duration_s),
+            |s| s.launch(s.stride_duration_s),
         ),
         key(
             "hop_angle_deg",
@@ -108,7 +108,7 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
             "hop angle [deg]",
             "hop angle",
             Number,
-            |s| Some(s.hop_angle_deg),
+            |s| s.launch(s.hop_angle_deg),
         ),
         key(
             "hop_speed_mps",
@@ -116,7 +116,7 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
             "hop speed [m/s]",
             "hop speed",
             Number,
-            |s| Some(s.hop_speed_mps),
+            |s| s.launch(s.hop_speed_mps),
         ),
         key(
             "body_rate_radps",
@@ -124,7 +124,7 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
             "body rate [rad/s]",
             "body rate",
             Number,
-            |s| Some(s.body_rate_radps),
+            |s| s.launch(s.body_rate_radps),
         ),
         key(
             "range_flat_m",
@@ -132,7 +132,7 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
             "range, flat (Eq 20) [m]",
             "hop distance to launch height (Eq 20)",
             Number,
-            |s| Some(s.range_flat_m),
+            |s| s.launch(s.range_flat_m),
         ),
         key(
             "range_slope_m",
@@ -140,7 +140,7 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
             "range along slope [m]",
             "hop distance along the slope",
             Number,
-            |s| Some(s.range_slope_m),
+            |s| s.launch(s.range_slope_m),
         ),
         key(
             "flywheel_stopped_before_liftoff",
@@ -148,7 +148,7 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
             "flywheel stopped before liftoff",
             "flywheel stopped before liftoff (1 = yes)",
             Flag,
-            |s| Some(flag(s.flywheel_stopped_before_liftoff)),
+            |s| s.launch(flag(s.flywheel_stopped_before_liftoff)),
         ),
         key(
             "first_liftoff_s",
@@ -194,6 +194,30 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
             Flag,
             |s| s.stance_slipped.map(flag),
         ),
+        key(
+            "contacts_by_part.tip",
+            "",
+            "tip touchdowns",
+            "tip touchdowns",
+            Count,
+            |s| s.contacts_by_part.map(|c| c.tip as f64),
+        ),
+        key(
+            "contacts_by_part.shaft",
+            "",
+            "shaft touchdowns",
+            "shaft touchdowns",
+            Count,
+            |s| s.contacts_by_part.map(|c| c.shaft as f64),
+        ),
+        key(
+            "contacts_by_part.body",
+            "",
+            "body touchdowns",
+            "body touchdowns",
+            Count,
+            |s| s.contacts_by_part.map(|c| c.body as f64),
+        ),
     ]
 };
 
@@ -212,8 +236,15 @@ pub fn summary_key(name: &str) -> Option<&'static SummaryKey> {
     SUMMARY_KEYS.iter().find(|k| k.name == name)
 }
 
+impl Summary {
+    /// `v`, a launch key's value, unless the run started in flight (it had no launch).
+    fn launch(&self, v: f64) -> Option<f64> {
+        (!self.start_in_flight).then_some(v)
+    }
+}
+
 /// The JSON object of DESIGN.md §4: `model`, the keys of [`SUMMARY_KEYS`] that the model
-/// computes (`touchdowns` as the list), then the notes.
+/// computes (`touchdowns` as the list, `contacts_by_part.*` as one object), then the notes.
 impl Serialize for Summary {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
@@ -222,6 +253,13 @@ impl Serialize for Summary {
         for key in &SUMMARY_KEYS {
             match (key.name, &self.touchdowns) {
                 ("touchdowns", Some(list)) => map.serialize_entry(key.name, list)?,
+                // The three `contacts_by_part.*` columns are one object in JSON.
+                ("contacts_by_part.tip", _) => {
+                    if let Some(c) = &self.contacts_by_part {
+                        map.serialize_entry("contacts_by_part", c)?;
+                    }
+                }
+                ("contacts_by_part.shaft" | "contacts_by_part.body", _) => {}
                 _ => match ((key.value)(self), key.kind) {
                     (None, _) => {}
                     (Some(v), KeyKind::Number) => map.serialize_entry(key.name, &v)?,

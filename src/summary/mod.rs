@@ -11,6 +11,65 @@ pub use events::{BrakeEngagement, Event, EventKind, FlywheelStop, PinLiftoff};
 use keys::key_names;
 pub use keys::{KeyKind, SUMMARY_KEYS, SummaryKey, summary_key};
 
+/// What part of the hopper touches the terrain (`touchdowns[].part`, `contacts_by_part`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ContactPart {
+    /// A spike's tip.
+    Tip,
+    /// A spike's shaft, between the body's rim and the tip (`hopper.body_radius`).
+    Shaft,
+    /// The body's disk (`hopper.body_radius`).
+    Body,
+}
+
+/// Touchdowns of each part over the run, from the launch (or the start in flight) on: each
+/// time a tip, a shaft or the body enters the ground.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct ContactsByPart {
+    /// Tips' touchdowns.
+    pub tip: usize,
+    /// Shafts' touchdowns.
+    pub shaft: usize,
+    /// The body's touchdowns.
+    pub body: usize,
+}
+
+impl ContactPart {
+    /// Its name in JSON and text.
+    pub fn name(self) -> &'static str {
+        match self {
+            ContactPart::Tip => "tip",
+            ContactPart::Shaft => "shaft",
+            ContactPart::Body => "body",
+        }
+    }
+}
+
+impl Serialize for ContactPart {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
+impl std::ops::AddAssign for ContactsByPart {
+    fn add_assign(&mut self, other: ContactsByPart) {
+        self.tip += other.tip;
+        self.shaft += other.shaft;
+        self.body += other.body;
+    }
+}
+
+impl ContactsByPart {
+    /// One more touchdown of `part`.
+    pub fn add(&mut self, part: ContactPart) {
+        match part {
+            ContactPart::Tip => self.tip += 1,
+            ContactPart::Shaft => self.shaft += 1,
+            ContactPart::Body => self.body += 1,
+        }
+    }
+}
+
 /// One touchdown after the launch.
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -23,6 +82,8 @@ pub struct Touchdown {
     pub y_m: f64,
     /// m/s, centre-of-mass speed just before the impact.
     pub speed_mps: f64,
+    /// What touched first (the deepest part in the ground at the impact's first step).
+    pub part: ContactPart,
     /// J, mechanical energy lost in this impact (to the next flight or to rest).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub energy_lost_J: Option<f64>,
@@ -68,6 +129,13 @@ pub struct Summary {
     pub max_friction_ratio: Option<f64>,
     /// Whether the stance tip slipped before liftoff (engine).
     pub stance_slipped: Option<bool>,
+    /// Touchdowns of each part (engine).
+    pub contacts_by_part: Option<ContactsByPart>,
+    /// Whether the run started in flight (`environment.start_height`, engine): it has no
+    /// launch, and the launch keys (efficiency, stride, hop angle and speed, body rate, ranges,
+    /// the flywheel flag; their fields here hold 0 and `false`) have no value in
+    /// [`Summary::value`], the JSON, CSV and text outputs.
+    pub start_in_flight: bool,
     /// Remarks on the assumptions that apply (or fail) for this scene.
     pub notes: Vec<String>,
 }
@@ -95,6 +163,8 @@ impl Summary {
             rest_x_m: None,
             max_friction_ratio: None,
             stance_slipped: None,
+            contacts_by_part: None,
+            start_in_flight: false,
             notes: Vec::new(),
         }
     }

@@ -1,0 +1,187 @@
+//! Landing gear (issue 9): starts in flight against the free fall's closed form and the
+//! energy ledger, and the whole body's contact against the static and impact closed forms.
+
+use crate::util::load;
+use hopsim::montecarlo::{self as mc, McOptions, Study};
+use hopsim::output::json::summary_json;
+use hopsim::prelude::*;
+use hopsim::{ContactPart, EventKind, SUMMARY_KEYS};
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+const DROP: &str = "scenes/drop_flat.ron";
+
+/// A vertical drop from h lands when the lowest tips (±α from the down axis, l cos α below the
+/// centre) reach the plane: at t = √(2 (h − l cos α) / g), at speed √(2 g (h − l cos α)).
+#[test]
+fn a_vertical_drop_lands_at_the_free_falls_time_and_speed() {
+    for h in [0.2, 0.5, 2.0] {
+        let scene = load(DROP, &[&format!("environment.start_height=Some({h})")]);
+        let p = scene.params();
+        let fall = h - p.spike_length * p.spike_angle.cos();
+        let t = (2.0 * fall / p.gravity).sqrt();
+        let v = (2.0 * p.gravity * fall).sqrt();
+        let out = hopsim::engine::simulate(&scene).unwrap();
+        let td = &out.summary.touchdowns.as_ref().unwrap()[0];
+        // The touchdown is interpolated within its contact step, on the ballistic path the
+        // gravity half kicks make exact: measured within 1e-15 s. The speed is the step's end's,
+        // which the contact has begun to slow over the part of the step inside the ground:
+        // measured 1.9e-5 relative at most (h = 0.2 m). Bounds 1e-10 s and 5e-5 (margin ×2.6).
+        assert!(
+            (td.time_s - t).abs() < 1e-10,
+            "h = {h}: {} vs {t} s",
+            td.time_s
+        );
+        assert!(
+            (td.speed_mps / v - 1.0).abs() < 5e-5,
+            "h = {h}: {} vs {v} m/s",
+            td.speed_mps
+        );
+        assert_eq!(td.part, ContactPart::Tip);
+        assert!(
+            td.x_m.abs() < 1e-12,
+            "a vertical drop stays on its vertical"
+        );
+    }
+}
+
+/// The ledger's sum (kinetic + potential + springs + losses) holds its start value, m g h
+/// above the ground's, through the fall, the impacts and the bounces to rest.
+#[test]
+fn the_ledger_closes_through_a_drop_to_rest() {
+    let scene = load(DROP, &[]);
+    let p = scene.params();
+    let out = hopsim::engine::simulate(&scene).unwrap();
+    let at = |i: usize, name: &str| {
+        let c = out.trajectory.index(name).unwrap();
+        out.trajectory.rows[i][c]
+    };
+    let rows = out.trajectory.rows.len();
+    let fall = p.mass * p.gravity * (0.5 - p.spike_length * p.spike_angle.cos());
+    let drift = (0..rows)
+        .map(|i| (at(i, "energy_total_J") - at(0, "energy_total_J")).abs())
+        .fold(0.0, f64::max);
+    // Measured 1.5e-4 of the fall's energy (the normal spring's O(h) step error in the
+    // impacts); margin ×3.
+    assert!(drift < 5e-4 * fall, "drift {drift} J of {fall} J");
+    // At rest the fall's energy is gone to the dampers and to friction.
+    let last = rows - 1;
+    let lost = at(last, "damping_loss_J") + at(last, "friction_loss_J");
+    assert!(
+        (lost / fall - 1.0).abs() < 0.01,
+        "lost {lost} J of {fall} J"
+    );
+    assert!(out.summary.rest_time_s.is_some());
+    assert!(
+        !out.events
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::Brake(_) | EventKind::Launch { .. })),
+        "a drop has no brake and no launch"
+    );
+}
+
+/// A drop has no launch: the launch keys are absent from the JSON and empty in the CSV row,
+/// not zeros; the landing keys are there.
+#[test]
+fn a_drops_summary_has_no_launch_keys() {
+    let out = hopsim::engine::simulate(&load(DROP, &[])).unwrap();
+    let s = &out.summary;
+    let json = summary_json(s).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let launch = [
+        "efficiency",
+        "stride_duration_s",
+        "hop_angle_deg",
+        "hop_speed_mps",
+        "body_rate_radps",
+        "range_flat_m",
+        "range_slope_m",
+        "flywheel_stopped_before_liftoff",
+        "first_liftoff_s",
+        "skips",
+        "stance_slipped",
+    ];
+    let row = s.csv_row();
+    for key in launch {
+        assert!(v.get(key).is_none(), "{key} in {json}");
+        let i = SUMMARY_KEYS.iter().position(|k| k.name == key).unwrap();
+        assert_eq!(row[i], "", "{key}");
+    }
+    for key in [
+        "touchdowns",
+        "bounces",
+        "rest_time_s",
+        "rest_x_m",
+        "contacts_by_part",
+    ] {
+        assert!(v.get(key).is_some(), "{key} missing from {json}");
+    }
+    assert_eq!(v["touchdowns"][0]["part"], "tip");
+    assert_eq!(v["contacts_by_part"]["body"], 0);
+}
+
+/// The least start height: upright, the stance tips at l cos α below the centre; turned by
+/// α, one spike points straight down, l below it. An error names the field and that height.
+#[test]
+fn a_start_below_the_ground_is_refused_with_the_least_height() {
+    let l: f64 = 0.168;
+    for (angle, least) in [(0.0, l * 45f64.to_radians().cos()), (45.0, l)] {
+        let set = |h: f64| {
+            let h = format!("environment.start_height=Some({h})");
+            let a = format!("environment.start_angle_deg={angle}");
+            let o: Vec<Override> = [h, a].iter().map(|s| Override::parse(s).unwrap()).collect();
+            Scene::load(Path::new(DROP), &o)
+        };
+        assert!(set(least * 1.001).is_ok(), "{angle}°");
+        let e = set(least * 0.999).unwrap_err().to_string();
+        assert!(e.contains("environment.start_height"), "{e}");
+        let shown: f64 = e
+            .split("≥ ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|x| x.parse().ok())
+            .unwrap_or_else(|| panic!("no least height in {e}"));
+        // The bisection's 60 halvings leave far below 1e-9 m.
+        assert!((shown - least).abs() < 1e-9, "{angle}°: {shown} vs {least}");
+    }
+    let e = load(DROP, &[])
+        .file()
+        .clone()
+        .prepare(
+            &[Override::parse("maneuver.flywheel_rpm=1500").unwrap()],
+            "test",
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("maneuver.flywheel_rpm"), "{e}");
+}
+
+#[test]
+fn the_stance_models_refuse_a_start_in_flight() {
+    let scene = load(DROP, &[]);
+    for model in [Model::Analytic, Model::Reduced] {
+        let e = run(&scene, model).unwrap_err().to_string();
+        assert!(e.contains("environment.start_height"), "{model}: {e}");
+    }
+}
+
+/// A Monte Carlo study of drops gives the statistics of the keys a drop has, and none of the
+/// launch keys (their cells are empty, not zeros).
+#[test]
+fn a_monte_carlo_study_of_drops_gives_the_landing_keys_statistics() {
+    let study = Study::load(Path::new("scenes/studies/drop_flat.ron"), &[]).unwrap();
+    let opts = McOptions {
+        samples: Some(8),
+        ..Default::default()
+    };
+    let out = mc::run_montecarlo(&study, &opts, None, &|_, _| {}, &AtomicBool::new(false)).unwrap();
+    let stats = &out.statistics;
+    assert_eq!(stats.failed, 0);
+    let has = |k: &str| stats.keys.iter().any(|(name, _)| name == k);
+    for key in ["touchdowns", "bounces", "rest_x_m", "contacts_by_part.tip"] {
+        assert!(has(key), "{key}");
+    }
+    for key in ["hop_speed_mps", "range_flat_m", "efficiency", "skips"] {
+        assert!(!has(key), "{key}");
+    }
+}
