@@ -88,19 +88,12 @@ fn a_drops_summary_has_no_launch_keys() {
     let s = &out.summary;
     let json = summary_json(s).unwrap();
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    let launch = [
-        "efficiency",
-        "stride_duration_s",
-        "hop_angle_deg",
-        "hop_speed_mps",
-        "body_rate_radps",
-        "range_flat_m",
-        "range_slope_m",
-        "flywheel_stopped_before_liftoff",
-        "first_liftoff_s",
-        "skips",
-        "stance_slipped",
-    ];
+    // The launch keys: efficiency to the flywheel flag (the contract's order), then the
+    // stride's own.
+    let launch = SUMMARY_KEYS[1..9]
+        .iter()
+        .map(|k| k.name)
+        .chain(["first_liftoff_s", "skips", "stance_slipped"]);
     let row = s.csv_row();
     for key in launch {
         assert!(v.get(key).is_none(), "{key} in {json}");
