@@ -1,7 +1,7 @@
 //! Landing gear (issue 9): starts in flight against the free fall's closed form and the
 //! energy ledger, and the whole body's contact against the static and impact closed forms.
 
-use crate::util::load;
+use crate::util::{Edit, load};
 use hopsim::montecarlo::{self as mc, McOptions, Study};
 use hopsim::output::json::summary_json;
 use hopsim::prelude::*;
@@ -90,10 +90,11 @@ fn a_drops_summary_has_no_launch_keys() {
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     // The launch keys: efficiency to the flywheel flag (the contract's order), then the
     // stride's own.
-    let launch = SUMMARY_KEYS[1..9]
-        .iter()
-        .map(|k| k.name)
-        .chain(["first_liftoff_s", "skips", "stance_slipped"]);
+    let launch = SUMMARY_KEYS[1..9].iter().map(|k| k.name).chain([
+        "first_liftoff_s",
+        "skips",
+        "stance_slipped",
+    ]);
     let row = s.csv_row();
     for key in launch {
         assert!(v.get(key).is_none(), "{key} in {json}");
@@ -176,5 +177,87 @@ fn a_monte_carlo_study_of_drops_gives_the_landing_keys_statistics() {
     }
     for key in ["hop_speed_mps", "range_flat_m", "efficiency", "skips"] {
         assert!(!has(key), "{key}");
+    }
+}
+
+const BOULDER: &str = "scenes/drop_body_boulder.ron";
+
+/// The deepest point of `part` over the engine's latest evaluation: its depth (m) and force
+/// (N), or zeros when that part has no point in the ground.
+fn deepest(engine: &hopsim::engine::Engine, part: ContactPart) -> (f64, f64) {
+    engine
+        .tip_forces()
+        .iter()
+        .zip(engine.contact_parts())
+        .filter(|(_, p)| **p == part)
+        .map(|(f, _)| (f.depth, f.normal))
+        .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a })
+}
+
+/// Dropped flat onto a boulder taller than its spikes' clearance below the disk, the body
+/// lands on the disk and rests there: the disk carries the weight, m g, at the static sag
+/// m g / K, and no tip touches.
+#[test]
+fn the_body_dropped_flat_on_a_boulder_rests_on_its_disk_at_the_static_sag() {
+    let scene = load(BOULDER, &[]);
+    let p = scene.params();
+    let mut engine = hopsim::engine::Engine::new(&scene).unwrap();
+    engine.run_to_stop().unwrap();
+    let weight = p.mass * p.gravity;
+    let (depth, force) = deepest(&engine, ContactPart::Body);
+    // At rest: measured 2.4e-14 off in force and 1.5e-11 in depth; bounds 1e-9.
+    assert!(
+        (force / weight - 1.0).abs() < 1e-9,
+        "{force} N vs m g = {weight} N"
+    );
+    let sag = weight / p.stiffness;
+    assert!(
+        (depth / sag - 1.0).abs() < 1e-9,
+        "{depth} m vs m g / K = {sag} m"
+    );
+    assert_eq!(deepest(&engine, ContactPart::Tip), (0.0, 0.0));
+    assert_eq!(deepest(&engine, ContactPart::Shaft), (0.0, 0.0));
+    let out = engine.into_output();
+    assert_eq!(
+        out.summary.touchdowns.as_ref().unwrap()[0].part,
+        ContactPart::Body
+    );
+    let by_part = out.summary.contacts_by_part.unwrap();
+    assert!(
+        by_part.body >= 1 && by_part.tip == 0 && by_part.shaft == 0,
+        "{by_part:?}"
+    );
+}
+
+/// Without damping the disk's impact is the spring's: from a fall of d onto it, energy
+/// conservation m g (d + δ) = ½ K δ² gives the peak compression δ = (m g + √((m g)² +
+/// 2 K m g d)) / K and force K δ.
+#[test]
+fn the_disks_undamped_impact_peaks_at_the_energy_balances_force() {
+    let scene = load(
+        BOULDER,
+        &[
+            "environment.contact.restitution=None",
+            "environment.contact.damping=0",
+            "simulation.stop=Time(2.0)",
+        ],
+    );
+    let p = scene.params();
+    let (mg, k) = (p.mass * p.gravity, p.stiffness);
+    let d = 0.01;
+    let peak = mg + (mg * mg + 2.0 * k * mg * d).sqrt();
+    // The largest force of the steps: the adaptive landing step samples the peak of the
+    // contact's cosine (ω = √(K / m) = 66 rad/s) at steps of a few ms. Measured 1.9e-3 below
+    // the closed form at dt = 1e-4 s, 6.6e-4 at 2.5e-5 s (2.8e-4 at 1e-5 s); bounds ×2.5.
+    for (dt, bound) in [(1e-4, 5e-3), (2.5e-5, 1.6e-3)] {
+        let scene = scene.edit(|f| f.simulation.dt = dt);
+        let mut engine = hopsim::engine::Engine::new(&scene).unwrap();
+        let mut highest: f64 = 0.0;
+        while engine.time() < 2.0 {
+            engine.step().unwrap();
+            highest = highest.max(deepest(&engine, ContactPart::Body).1);
+        }
+        let error = highest / peak - 1.0;
+        assert!(error.abs() < bound, "dt {dt}: {highest} N vs {peak} N");
     }
 }

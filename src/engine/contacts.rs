@@ -452,6 +452,11 @@ impl Contacts {
         &self.forces
     }
 
+    /// Each point's part, in the order of [`Contacts::forces`].
+    pub fn parts(&self) -> &[ContactPart] {
+        &self.parts
+    }
+
     /// The forces a trajectory row shows.
     pub fn row_forces(&self) -> RowForces {
         RowForces {

@@ -110,9 +110,15 @@ impl Engine {
         self.ledger
     }
 
-    /// Each tip's contact force from the latest evaluation (stance pair first).
+    /// Each contact point's force from the latest evaluation: the tips (stance pair first),
+    /// then with `hopper.body_radius` the disk and each spike's shaft ([`Engine::contact_parts`]).
     pub fn tip_forces(&self) -> &[TipForce] {
         self.contacts.forces()
+    }
+
+    /// The part of each point of [`Engine::tip_forces`].
+    pub fn contact_parts(&self) -> &[crate::ContactPart] {
+        self.contacts.parts()
     }
 
     /// The ground.
