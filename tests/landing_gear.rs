@@ -261,3 +261,86 @@ fn the_disks_undamped_impact_peaks_at_the_energy_balances_force() {
         assert!(error.abs() < bound, "dt {dt}: {highest} N vs {peak} N");
     }
 }
+
+/// `hop_boulders` with a body: through the stride, the flight, the landing on boulders and the
+/// bounces to rest, no point sinks deeper than a spring can store the hop's energy
+/// (½ K δ² ≤ E, E the launch's kinetic energy and the fall below the start), and at rest none
+/// deeper than the static sag of the whole weight on one point, m g / K.
+#[test]
+fn hop_boulders_with_a_body_interpenetrates_no_deeper_than_its_sag_allows() {
+    let scene = load(
+        "scenes/hop_boulders.ron",
+        &["hopper.body_radius=Some(0.0924)", "simulation.stop=Rest"],
+    );
+    let p = scene.params();
+    let mut engine = hopsim::engine::Engine::new(&scene).unwrap();
+    let y0 = engine.state().position.y;
+    let (mut deepest_any, mut lowest_y): (f64, f64) = (0.0, y0);
+    while engine.summary().rest_time_s.is_none() {
+        engine.step().unwrap();
+        lowest_y = lowest_y.min(engine.state().position.y);
+        for f in engine.tip_forces() {
+            deepest_any = deepest_any.max(f.depth);
+        }
+    }
+    let s = engine.summary();
+    let energy = 0.5 * p.mass * s.hop_speed_mps.powi(2)
+        + 0.5 * p.inertia * s.body_rate_radps.powi(2)
+        + p.mass * p.gravity * (y0 - lowest_y);
+    let bound = (2.0 * energy / p.stiffness).sqrt();
+    let at_rest = engine
+        .tip_forces()
+        .iter()
+        .map(|f| f.depth)
+        .fold(0.0, f64::max);
+    let sag = p.mass * p.gravity / p.stiffness;
+    // Measured: 9.2e-4 m deepest in the run, 9.7× below the energy's bound 8.9e-3 m; 6.7e-7 m
+    // at rest (two tips share the weight), 2× below the sag 1.33e-6 m.
+    assert!(deepest_any < bound, "{deepest_any} m vs {bound} m");
+    assert!(at_rest < sag, "{at_rest} m vs {sag} m");
+}
+
+/// A body whose disk and shafts touch nothing hops exactly as the tips alone do, on the plane
+/// (parry's half-space) and on a polyline through the same line.
+#[test]
+fn a_body_that_touches_nothing_changes_nothing() {
+    for terrain in ["Plane", "Polyline([(-5, 0), (5, 0)])"] {
+        let tips = load(
+            "scenes/landing_flat.ron",
+            &[
+                "simulation.stop=Liftoff",
+                &format!("environment.terrain={terrain}"),
+            ],
+        );
+        let body = tips.edit(|f| f.hopper.body_radius = Some(0.0924));
+        let (a, b) = (
+            hopsim::engine::simulate(&tips).unwrap(),
+            hopsim::engine::simulate(&body).unwrap(),
+        );
+        assert_eq!(a.summary, b.summary, "{terrain}");
+        assert_eq!(a.trajectory, b.trajectory, "{terrain}");
+    }
+}
+
+/// Dropped upright over a sharp peak under the middle of its forward stance spike, the body
+/// first touches with that shaft, when the shaft's point 0.092 m out along it (0.092 m below
+/// and beside the centre) meets the peak: after the free fall of the 1 cm gap.
+#[test]
+fn a_shaft_over_a_peak_touches_first_after_the_gaps_free_fall() {
+    let scene = load(
+        BOULDER,
+        &[
+            "environment.terrain=Polyline([(-1, 0), (0.087, 0), (0.092, 0.05), (0.097, 0), (1, 0)])",
+            "environment.start_height=Some(0.152)",
+            "simulation.stop=FirstTouchdown",
+        ],
+    );
+    let g = scene.params().gravity;
+    let out = hopsim::engine::simulate(&scene).unwrap();
+    let td = &out.summary.touchdowns.as_ref().unwrap()[0];
+    assert_eq!(td.part, ContactPart::Shaft);
+    let t = (2.0 * 0.01 / g).sqrt();
+    // Interpolated within the contact step on parry's segment distances: measured 4.6e-10 s
+    // off; bound 2e-9 s (×4).
+    assert!((td.time_s - t).abs() < 2e-9, "{} vs {t} s", td.time_s);
+}

@@ -88,10 +88,12 @@ impl BodyShape {
             0 => &self.disk,
             k => &self.shafts[k - 1],
         };
-        let c = query::contact(pose, part, &Pose::IDENTITY, terrain, self.prediction).ok()??;
+        // The terrain first: parry 0.31's support-map–half-space contact reads the half-space
+        // first's relative pose whichever order it is given in.
+        let c = query::contact(&Pose::IDENTITY, terrain, pose, part, self.prediction).ok()??;
         if i > 0 {
             let s = &self.shafts[i - 1];
-            let along = (pose.inverse_transform_point(c.point1) - s.a).dot(s.b - s.a)
+            let along = (pose.inverse_transform_point(c.point2) - s.a).dot(s.b - s.a)
                 / (s.b - s.a).length_squared();
             if !(END_FRACTION..=1.0 - END_FRACTION).contains(&along) {
                 return None;
@@ -99,9 +101,9 @@ impl BodyShape {
         }
         Some(PartContact {
             distance: c.dist,
-            body_point: c.point1,
-            ground_point: c.point2,
-            normal: c.normal2,
+            body_point: c.point2,
+            ground_point: c.point1,
+            normal: c.normal1,
         })
     }
 }
