@@ -242,12 +242,15 @@ impl Contacts {
             if slid.reanchor {
                 tip.slide(&self.model, point, normal, slid.tangential);
             } else if self.parts[i] != ContactPart::Tip
-                && let Some(_) = tip.anchor
+                && let Some(anchor) = tip.anchor
             {
                 // The disk's and a shaft's contact point moves over the body as it rolls: its
-                // stick spring stretches by the body's slide there, not by the point's travel.
+                // stick spring stretches by the body's slide there, not by the point's travel
+                // (from the stretch after the last step's solve, which an explicit slip moved).
+                let before = &self.forces[i];
+                let was = Vector::new(before.direction.y, -before.direction.x);
                 let tangent = Vector::new(normal.y, -normal.x);
-                let stretch = self.forces[i].stretch + self.last_h * v.dot(tangent);
+                let stretch = (before.point - anchor).dot(was) + self.last_h * v.dot(tangent);
                 tip.anchor = Some(point - stretch * tangent);
             }
             self.forces[i] = tip.force(&self.model, -distance, point, normal, v);
