@@ -1,0 +1,346 @@
+//! Landing gear (issue 9): starts in flight against the free fall's closed form and the
+//! energy ledger, and the whole body's contact against the static and impact closed forms.
+
+use crate::util::{Edit, load};
+use hopsim::montecarlo::{self as mc, McOptions, Study};
+use hopsim::output::json::summary_json;
+use hopsim::prelude::*;
+use hopsim::{ContactPart, EventKind, SUMMARY_KEYS};
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+const DROP: &str = "scenes/drop_flat.ron";
+
+/// A vertical drop from h lands when the lowest tips (±α from the down axis, l cos α below the
+/// centre) reach the plane: at t = √(2 (h − l cos α) / g), at speed √(2 g (h − l cos α)).
+#[test]
+fn a_vertical_drop_lands_at_the_free_falls_time_and_speed() {
+    for h in [0.2, 0.5, 2.0] {
+        let scene = load(DROP, &[&format!("environment.start_height=Some({h})")]);
+        let p = scene.params();
+        let fall = h - p.spike_length * p.spike_angle.cos();
+        let t = (2.0 * fall / p.gravity).sqrt();
+        let v = (2.0 * p.gravity * fall).sqrt();
+        let out = hopsim::engine::simulate(&scene).unwrap();
+        let td = &out.summary.touchdowns.as_ref().unwrap()[0];
+        // The touchdown is interpolated within its contact step, on the ballistic path the
+        // gravity half kicks make exact: measured within 1e-15 s. The speed is the step's end's,
+        // which the contact has begun to slow over the part of the step inside the ground:
+        // measured 1.9e-5 relative at most (h = 0.2 m). Bounds 1e-10 s and 5e-5 (margin ×2.6).
+        assert!(
+            (td.time_s - t).abs() < 1e-10,
+            "h = {h}: {} vs {t} s",
+            td.time_s
+        );
+        assert!(
+            (td.speed_mps / v - 1.0).abs() < 5e-5,
+            "h = {h}: {} vs {v} m/s",
+            td.speed_mps
+        );
+        assert_eq!(td.part, ContactPart::Tip);
+        assert!(
+            td.x_m.abs() < 1e-12,
+            "a vertical drop stays on its vertical"
+        );
+    }
+}
+
+/// The ledger's sum (kinetic + potential + springs + losses) holds its start value, m g h
+/// above the ground's, through the fall, the impacts and the bounces to rest.
+#[test]
+fn the_ledger_closes_through_a_drop_to_rest() {
+    let scene = load(DROP, &[]);
+    let p = scene.params();
+    let out = hopsim::engine::simulate(&scene).unwrap();
+    let at = |i: usize, name: &str| {
+        let c = out.trajectory.index(name).unwrap();
+        out.trajectory.rows[i][c]
+    };
+    let rows = out.trajectory.rows.len();
+    let fall = p.mass * p.gravity * (0.5 - p.spike_length * p.spike_angle.cos());
+    let drift = (0..rows)
+        .map(|i| (at(i, "energy_total_J") - at(0, "energy_total_J")).abs())
+        .fold(0.0, f64::max);
+    // Measured 1.5e-4 of the fall's energy (the normal spring's O(h) step error in the
+    // impacts); margin ×3.
+    assert!(drift < 5e-4 * fall, "drift {drift} J of {fall} J");
+    // At rest the fall's energy is gone to the dampers and to friction.
+    let last = rows - 1;
+    let lost = at(last, "damping_loss_J") + at(last, "friction_loss_J");
+    assert!(
+        (lost / fall - 1.0).abs() < 0.01,
+        "lost {lost} J of {fall} J"
+    );
+    assert!(out.summary.rest_time_s.is_some());
+    assert!(
+        !out.events
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::Brake(_) | EventKind::Launch { .. })),
+        "a drop has no brake and no launch"
+    );
+}
+
+/// A drop has no launch: the launch keys are absent from the JSON and empty in the CSV row,
+/// not zeros; the landing keys are there.
+#[test]
+fn a_drops_summary_has_no_launch_keys() {
+    let out = hopsim::engine::simulate(&load(DROP, &[])).unwrap();
+    let s = &out.summary;
+    let json = summary_json(s).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    // The launch keys: efficiency to the flywheel flag (the contract's order), then the
+    // stride's own.
+    let launch = SUMMARY_KEYS[1..9].iter().map(|k| k.name).chain([
+        "first_liftoff_s",
+        "skips",
+        "stance_slipped",
+    ]);
+    let row = s.csv_row();
+    for key in launch {
+        assert!(v.get(key).is_none(), "{key} in {json}");
+        let i = SUMMARY_KEYS.iter().position(|k| k.name == key).unwrap();
+        assert_eq!(row[i], "", "{key}");
+    }
+    for key in [
+        "touchdowns",
+        "bounces",
+        "rest_time_s",
+        "rest_x_m",
+        "contacts_by_part",
+    ] {
+        assert!(v.get(key).is_some(), "{key} missing from {json}");
+    }
+    assert_eq!(v["touchdowns"][0]["part"], "tip");
+    assert_eq!(v["contacts_by_part"]["body"], 0);
+}
+
+/// The least start height: upright, the stance tips at l cos α below the centre; turned by
+/// α, one spike points straight down, l below it. An error names the field and that height.
+#[test]
+fn a_start_below_the_ground_is_refused_with_the_least_height() {
+    let l: f64 = 0.168;
+    for (angle, least) in [(0.0, l * 45f64.to_radians().cos()), (45.0, l)] {
+        let set = |h: f64| {
+            let h = format!("environment.start_height=Some({h})");
+            let a = format!("environment.start_angle_deg={angle}");
+            let o: Vec<Override> = [h, a].iter().map(|s| Override::parse(s).unwrap()).collect();
+            Scene::load(Path::new(DROP), &o)
+        };
+        assert!(set(least * 1.001).is_ok(), "{angle}°");
+        let e = set(least * 0.999).unwrap_err().to_string();
+        assert!(e.contains("environment.start_height"), "{e}");
+        let shown: f64 = e
+            .split("≥ ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|x| x.parse().ok())
+            .unwrap_or_else(|| panic!("no least height in {e}"));
+        // The bisection's 60 halvings leave far below 1e-9 m.
+        assert!((shown - least).abs() < 1e-9, "{angle}°: {shown} vs {least}");
+    }
+    let e = load(DROP, &[])
+        .file()
+        .clone()
+        .prepare(
+            &[Override::parse("maneuver.flywheel_rpm=1500").unwrap()],
+            "test",
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("maneuver.flywheel_rpm"), "{e}");
+}
+
+#[test]
+fn the_stance_models_refuse_a_start_in_flight() {
+    let scene = load(DROP, &[]);
+    for model in [Model::Analytic, Model::Reduced] {
+        let e = run(&scene, model).unwrap_err().to_string();
+        assert!(e.contains("environment.start_height"), "{model}: {e}");
+    }
+}
+
+/// A Monte Carlo study of drops gives the statistics of the keys a drop has, and none of the
+/// launch keys (their cells are empty, not zeros).
+#[test]
+fn a_monte_carlo_study_of_drops_gives_the_landing_keys_statistics() {
+    let study = Study::load(Path::new("scenes/studies/drop_flat.ron"), &[]).unwrap();
+    let opts = McOptions {
+        samples: Some(8),
+        ..Default::default()
+    };
+    let out = mc::run_montecarlo(&study, &opts, None, &|_, _| {}, &AtomicBool::new(false)).unwrap();
+    let stats = &out.statistics;
+    assert_eq!(stats.failed, 0);
+    let has = |k: &str| stats.keys.iter().any(|(name, _)| name == k);
+    for key in ["touchdowns", "bounces", "rest_x_m", "contacts_by_part.tip"] {
+        assert!(has(key), "{key}");
+    }
+    for key in ["hop_speed_mps", "range_flat_m", "efficiency", "skips"] {
+        assert!(!has(key), "{key}");
+    }
+}
+
+const BOULDER: &str = "scenes/drop_body_boulder.ron";
+
+/// The deepest point of `part` over the engine's latest evaluation: its depth (m) and force
+/// (N), or zeros when that part has no point in the ground.
+fn deepest(engine: &hopsim::engine::Engine, part: ContactPart) -> (f64, f64) {
+    engine
+        .tip_forces()
+        .iter()
+        .zip(engine.contact_parts())
+        .filter(|(_, p)| **p == part)
+        .map(|(f, _)| (f.depth, f.normal))
+        .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a })
+}
+
+/// Dropped flat onto a boulder taller than its spikes' clearance below the disk, the body
+/// lands on the disk and rests there: the disk carries the weight, m g, at the static sag
+/// m g / K, and no tip touches.
+#[test]
+fn the_body_dropped_flat_on_a_boulder_rests_on_its_disk_at_the_static_sag() {
+    let scene = load(BOULDER, &[]);
+    let p = scene.params();
+    let mut engine = hopsim::engine::Engine::new(&scene).unwrap();
+    engine.run_to_stop().unwrap();
+    let weight = p.mass * p.gravity;
+    let (depth, force) = deepest(&engine, ContactPart::Body);
+    // At rest: measured 2.4e-14 off in force and 1.5e-11 in depth; bounds 1e-9.
+    assert!(
+        (force / weight - 1.0).abs() < 1e-9,
+        "{force} N vs m g = {weight} N"
+    );
+    let sag = weight / p.stiffness;
+    assert!(
+        (depth / sag - 1.0).abs() < 1e-9,
+        "{depth} m vs m g / K = {sag} m"
+    );
+    assert_eq!(deepest(&engine, ContactPart::Tip), (0.0, 0.0));
+    assert_eq!(deepest(&engine, ContactPart::Shaft), (0.0, 0.0));
+    let out = engine.into_output();
+    assert_eq!(
+        out.summary.touchdowns.as_ref().unwrap()[0].part,
+        ContactPart::Body
+    );
+    let by_part = out.summary.contacts_by_part.unwrap();
+    assert!(
+        by_part.body >= 1 && by_part.tip == 0 && by_part.shaft == 0,
+        "{by_part:?}"
+    );
+}
+
+/// Without damping the disk's impact is the spring's: from a fall of d onto it, energy
+/// conservation m g (d + δ) = ½ K δ² gives the peak compression δ = (m g + √((m g)² +
+/// 2 K m g d)) / K and force K δ.
+#[test]
+fn the_disks_undamped_impact_peaks_at_the_energy_balances_force() {
+    let scene = load(
+        BOULDER,
+        &[
+            "environment.contact.restitution=None",
+            "environment.contact.damping=0",
+            "simulation.stop=Time(2.0)",
+        ],
+    );
+    let p = scene.params();
+    let (mg, k) = (p.mass * p.gravity, p.stiffness);
+    let d = 0.01;
+    let peak = mg + (mg * mg + 2.0 * k * mg * d).sqrt();
+    // The largest force of the steps: the adaptive landing step samples the peak of the
+    // contact's cosine (ω = √(K / m) = 66 rad/s) at steps of a few ms. Measured 1.9e-3 below
+    // the closed form at dt = 1e-4 s, 6.6e-4 at 2.5e-5 s (2.8e-4 at 1e-5 s); bounds ×2.5.
+    for (dt, bound) in [(1e-4, 5e-3), (2.5e-5, 1.6e-3)] {
+        let scene = scene.edit(|f| f.simulation.dt = dt);
+        let mut engine = hopsim::engine::Engine::new(&scene).unwrap();
+        let mut highest: f64 = 0.0;
+        while engine.time() < 2.0 {
+            engine.step().unwrap();
+            highest = highest.max(deepest(&engine, ContactPart::Body).1);
+        }
+        let error = highest / peak - 1.0;
+        assert!(error.abs() < bound, "dt {dt}: {highest} N vs {peak} N");
+    }
+}
+
+/// `hop_boulders` with a body: through the stride, the flight, the landing on boulders and the
+/// bounces to rest, no point sinks deeper than a spring can store the hop's energy
+/// (½ K δ² ≤ E, E the launch's kinetic energy and the fall below the start), and at rest none
+/// deeper than the static sag of the whole weight on one point, m g / K.
+#[test]
+fn hop_boulders_with_a_body_interpenetrates_no_deeper_than_its_sag_allows() {
+    let scene = load(
+        "scenes/hop_boulders.ron",
+        &["hopper.body_radius=Some(0.0924)", "simulation.stop=Rest"],
+    );
+    let p = scene.params();
+    let mut engine = hopsim::engine::Engine::new(&scene).unwrap();
+    let y0 = engine.state().position.y;
+    let (mut deepest_any, mut lowest_y): (f64, f64) = (0.0, y0);
+    while engine.summary().rest_time_s.is_none() {
+        engine.step().unwrap();
+        lowest_y = lowest_y.min(engine.state().position.y);
+        for f in engine.tip_forces() {
+            deepest_any = deepest_any.max(f.depth);
+        }
+    }
+    let s = engine.summary();
+    let energy = 0.5 * p.mass * s.hop_speed_mps.powi(2)
+        + 0.5 * p.inertia * s.body_rate_radps.powi(2)
+        + p.mass * p.gravity * (y0 - lowest_y);
+    let bound = (2.0 * energy / p.stiffness).sqrt();
+    let at_rest = engine
+        .tip_forces()
+        .iter()
+        .map(|f| f.depth)
+        .fold(0.0, f64::max);
+    let sag = p.mass * p.gravity / p.stiffness;
+    // Measured: 9.2e-4 m deepest in the run, 9.7× below the energy's bound 8.9e-3 m; 6.7e-7 m
+    // at rest (two tips share the weight), 2× below the sag 1.33e-6 m.
+    assert!(deepest_any < bound, "{deepest_any} m vs {bound} m");
+    assert!(at_rest < sag, "{at_rest} m vs {sag} m");
+}
+
+/// A body whose disk and shafts touch nothing hops exactly as the tips alone do, on the plane
+/// (parry's half-space) and on a polyline through the same line.
+#[test]
+fn a_body_that_touches_nothing_changes_nothing() {
+    for terrain in ["Plane", "Polyline([(-5, 0), (5, 0)])"] {
+        let tips = load(
+            "scenes/landing_flat.ron",
+            &[
+                "simulation.stop=Liftoff",
+                &format!("environment.terrain={terrain}"),
+            ],
+        );
+        let body = tips.edit(|f| f.hopper.body_radius = Some(0.0924));
+        let (a, b) = (
+            hopsim::engine::simulate(&tips).unwrap(),
+            hopsim::engine::simulate(&body).unwrap(),
+        );
+        assert_eq!(a.summary, b.summary, "{terrain}");
+        assert_eq!(a.trajectory, b.trajectory, "{terrain}");
+    }
+}
+
+/// Dropped upright over a sharp peak under the middle of its forward stance spike, the body
+/// first touches with that shaft, when the shaft's point 0.092 m out along it (0.092 m below
+/// and beside the centre) meets the peak: after the free fall of the 1 cm gap.
+#[test]
+fn a_shaft_over_a_peak_touches_first_after_the_gaps_free_fall() {
+    let scene = load(
+        BOULDER,
+        &[
+            "environment.terrain=Polyline([(-1, 0), (0.087, 0), (0.092, 0.05), (0.097, 0), (1, 0)])",
+            "environment.start_height=Some(0.152)",
+            "simulation.stop=FirstTouchdown",
+        ],
+    );
+    let g = scene.params().gravity;
+    let out = hopsim::engine::simulate(&scene).unwrap();
+    let td = &out.summary.touchdowns.as_ref().unwrap()[0];
+    assert_eq!(td.part, ContactPart::Shaft);
+    let t = (2.0 * 0.01 / g).sqrt();
+    // Interpolated within the contact step on parry's segment distances: measured 4.6e-10 s
+    // off; bound 2e-9 s (×4).
+    assert!((td.time_s - t).abs() < 2e-9, "{} vs {t} s", td.time_s);
+}
