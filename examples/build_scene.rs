@@ -34,6 +34,8 @@ fn main() -> Result<(), Error> {
             brake: Brake::Constant { torque: 3.0 },
             spin_up: None,
             hold_s: 1.0,
+            motor: Motor::default(),
+            program: None,
         },
         simulation: Simulation {
             formulation: Formulation::Coupled,

@@ -7,9 +7,11 @@
 mod format;
 mod model;
 mod params;
+mod program;
 pub mod roots;
 pub mod terrain;
 
 pub use format::{fmt_value, short};
 pub use model::Model;
 pub use params::{Params, radps_to_rpm, rpm_to_radps};
+pub use program::{AttitudeGoal, MotorLimits, ProgramPhase};

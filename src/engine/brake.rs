@@ -21,6 +21,11 @@ pub enum BrakePhase {
     Braking(f64),
     /// Flywheel and platform locked together.
     Locked,
+    /// A maneuver program's motor torque (N·m, on the flywheel; reaction on the body), the
+    /// joint free.
+    Motor(f64),
+    /// The joint free and no torque: the flywheel keeps its own spin (a program's coast).
+    Free,
 }
 
 /// The brake's phase and when the flywheel stopped.
@@ -62,7 +67,16 @@ impl BrakeController {
 
     /// Whether no torque acts between flywheel and platform but the lock's.
     pub fn torque_free(&self) -> bool {
-        self.phase == BrakePhase::Locked
+        matches!(self.phase, BrakePhase::Locked | BrakePhase::Free)
+    }
+
+    /// N·m on the flywheel: the spin-up's or a program's motor torque.
+    pub fn motor_torque(&self) -> f64 {
+        match self.phase {
+            BrakePhase::SpinUp(tau) => -tau,
+            BrakePhase::Motor(tau) => tau,
+            _ => 0.0,
+        }
     }
 
     /// N·m, the brake's torque on the platform at relative speed `relative` (rad/s): the
@@ -70,6 +84,7 @@ impl BrakeController {
     pub fn platform_torque(&self, relative: f64) -> f64 {
         match self.phase {
             BrakePhase::Braking(t) => t * relative.signum(),
+            BrakePhase::Motor(tau) => -tau,
             _ => 0.0,
         }
     }
@@ -82,14 +97,16 @@ impl BrakeController {
 
     fn apply(&self, hopper: &mut HopperBody) {
         let torque = match self.phase {
-            BrakePhase::SpinUp(_) | BrakePhase::Hold => 0.0,
+            BrakePhase::SpinUp(_) | BrakePhase::Hold | BrakePhase::Motor(_) | BrakePhase::Free => {
+                0.0
+            }
             BrakePhase::Braking(t) => t,
             BrakePhase::Locked => LOCK_TORQUE,
         };
         hopper.set_joint_friction(torque);
     }
 
-    /// Engages the brake at `time` with the hopper in `s`.
+    /// Engages the scene's brake at `time` with the hopper in `s`.
     pub fn engage(
         &mut self,
         time: f64,
@@ -97,7 +114,18 @@ impl BrakeController {
         hopper: &mut HopperBody,
         ledger: &mut Ledger,
     ) -> Event {
-        let engagement = match self.brake {
+        self.engage_with(self.brake, time, (s, hopper), ledger)
+    }
+
+    /// Engages `brake` at `time` with the hopper in `s` (the scene's, or a program's).
+    pub fn engage_with(
+        &mut self,
+        brake: Brake,
+        time: f64,
+        (s, hopper): (&HopperState, &mut HopperBody),
+        ledger: &mut Ledger,
+    ) -> Event {
+        let engagement = match brake {
             Brake::Impulsive => {
                 // Zero the relative speed at once, keeping the spin momentum about the centre of
                 // mass (an internal impulse: the compliant ground gives none in zero time).

@@ -58,8 +58,11 @@
 mod brake;
 pub mod contact;
 mod contacts;
+mod control;
 mod hopper;
 mod ledger;
+mod maneuver;
+mod motor;
 mod recorder;
 mod report;
 mod run;

@@ -16,9 +16,22 @@ use rapier2d_f64::math::Vector;
 /// of contact); a run that needs more stops with [`SimError::Limit`].
 pub const MAX_STEPS: usize = 10_000_000;
 
+/// What the motor and the program report: J of motor work, s of attitude saturation, rad of
+/// landing attitude error.
+pub(crate) struct ControlReport {
+    pub motor_work: f64,
+    pub saturated_s: Option<f64>,
+    pub landing_error: Option<f64>,
+}
+
 /// The summary of a run whose flywheel stopped at `brake_stop` (s) with the hop `tracker`
 /// has seen so far.
-pub(crate) fn summary(p: &Params, brake_stop: Option<f64>, tracker: &Tracker) -> Summary {
+pub(crate) fn summary(
+    p: &Params,
+    brake_stop: Option<f64>,
+    tracker: &Tracker,
+    control: &ControlReport,
+) -> Summary {
     let mut notes = Vec::new();
     let (v, rate, stride) = match tracker.launch {
         Some(l) => (l.state.velocity, -l.state.rate, l.time),
@@ -77,6 +90,13 @@ pub(crate) fn summary(p: &Params, brake_stop: Option<f64>, tracker: &Tracker) ->
         rest_x_m: tracker.rest.map(|r| r.1.x),
         max_friction_ratio: Some(tracker.max_friction_ratio),
         stance_slipped: Some(tracker.stance_slipped),
+        motor_energy_J: Some(control.motor_work),
+        attitude_saturated_s: control.saturated_s,
+        landing_attitude_error_deg: control.landing_error.map(f64::to_degrees),
+        travel_after_landing_m: match (tracker.rest, tracker.touchdowns.first()) {
+            (Some((_, rest)), Some(first)) => Some(rest.x - first.position.x),
+            _ => None,
+        },
         notes,
     }
 }
@@ -139,6 +159,11 @@ impl Engine {
 
     /// Whether the stop condition is met.
     fn done(&self) -> bool {
+        if self.program.is_active() {
+            let window =
+                matches!(self.scene.simulation.stop, Stop::Time(t) if self.time >= t - 1e-12);
+            return self.program.finished() || window;
+        }
         match self.scene.simulation.stop {
             Stop::Liftoff => self.tracker.launch.is_some(),
             Stop::FirstTouchdown => !self.tracker.touchdowns.is_empty(),
@@ -165,7 +190,7 @@ impl Engine {
     pub fn run_to_stop(&mut self) -> Result<(), SimError> {
         let max_time = self.scene.simulation.max_time;
         let stop = self.scene.simulation.stop;
-        let window = matches!(stop, Stop::Time(_));
+        let window = matches!(stop, Stop::Time(_)) || self.program.is_active();
         loop {
             if let (Some((since, _)), None, false) =
                 (self.tracker.rest, self.tracker.launch, window)
@@ -225,7 +250,12 @@ impl Engine {
 
     /// The summary of the run so far.
     pub fn summary(&self) -> Summary {
-        super::report::summary(&self.p, self.brake.stop, &self.tracker)
+        let control = ControlReport {
+            motor_work: self.ledger.motor_work,
+            saturated_s: self.program.saturated_s,
+            landing_error: self.program.landing_error,
+        };
+        super::report::summary(&self.p, self.brake.stop, &self.tracker, &control)
     }
 
     /// The run's output: summary, trajectory (with a last row at the current time) and events

@@ -2,6 +2,7 @@
 
 use super::brake::{BrakeController, BrakePhase};
 use super::contacts::{Contacts, Motion};
+use super::control::{CONTROL_DT, Program};
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger, StepWork};
 use super::recorder::{MAX_ROWS, Pace, Recorder};
@@ -33,6 +34,7 @@ pub struct Engine {
     pub(super) contacts: Contacts,
     pub(super) brake: BrakeController,
     pub(super) spin_up: Option<SpinUp>,
+    pub(super) program: Program,
     pub(super) stepper: Stepper,
     /// Each tip's lever arm at the current step's start (m).
     pub(super) levers: Vec<Vector>,
@@ -77,9 +79,10 @@ impl Engine {
             return Ok(StepKind::QuasiStatic);
         }
         let before = self.contacts.summary();
-        let flight = self.brake.torque_free() && !before.in_contact;
+        let controlled = self.controlled_flight();
+        let flight = (self.brake.torque_free() || controlled) && !before.in_contact;
         let settling = self.brake.torque_free() && self.tracker.launch.is_some();
-        let (h, kind) = self.stepper.next(
+        let (mut h, kind) = self.stepper.next(
             (self.time, [Some(0.0), self.stop_time()]),
             (
                 flight.then_some((&s, before.lowest)),
@@ -92,10 +95,10 @@ impl Engine {
             &self.ground,
             (g, self.p.spike_length),
         );
-        let motor = match self.brake.phase {
-            BrakePhase::SpinUp(tau) => -tau,
-            _ => 0.0,
-        };
+        if controlled {
+            h = h.min(CONTROL_DT);
+        }
+        let motor = self.brake.motor_torque();
         self.hopper.reset_forces();
         let motion = Motion {
             centre: s.position,
@@ -103,7 +106,7 @@ impl Engine {
             rate: s.rate
                 + self.brake.platform_torque(s.flywheel_rate) * h / self.hopper.platform_inertia(),
             mass: self.p.mass,
-            inertia: if self.brake.torque_free() {
+            inertia: if self.brake.phase == BrakePhase::Locked {
                 self.p.inertia
             } else {
                 self.hopper.platform_inertia()
@@ -170,6 +173,7 @@ impl Engine {
             energy: self.hopper.kinetic_energy(&s1) + self.potential(&s1) + self.ledger.spring,
         };
         self.tracker.update(&view, &mut self.events);
+        self.program_step(&s1, h);
         if kind != StepKind::Flight && self.recorder.due(self.time) {
             self.record(&s1);
         }

@@ -4,6 +4,7 @@
 use super::brake::{BrakeController, BrakePhase};
 use super::contact::ContactModel;
 use super::contacts::Contacts;
+use super::control::Program;
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger};
 use super::recorder::Recorder;
@@ -66,6 +67,7 @@ impl Engine {
             contacts,
             brake,
             spin_up: spin_up.map(|(s, _)| s),
+            program: Program::from_scene(scene, &p),
             events,
             time,
             start_height: stance.centre.y,

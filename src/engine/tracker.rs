@@ -25,9 +25,9 @@ const LAUNCH_CLEARANCE: f64 = 0.5;
 const LAUNCH_DURATION: f64 = 2.0;
 /// Rest: speed (m/s, plus g dt: 8× a static body's step-end speed) and rate (rad/s) below
 /// these, in contact, for `REST_DURATION` s.
-const REST_SPEED: f64 = 1e-4;
-const REST_RATE: f64 = 1e-3;
-const REST_DURATION: f64 = 1.0;
+pub(super) const REST_SPEED: f64 = 1e-4;
+pub(super) const REST_RATE: f64 = 1e-3;
+pub(super) const REST_DURATION: f64 = 1.0;
 
 /// A liftoff: when, and the state then.
 #[derive(Debug, Clone, Copy)]

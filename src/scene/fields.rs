@@ -40,6 +40,9 @@ pub(super) fn slot<'a>(file: &'a mut SceneFile, path: &str) -> Option<Slot<'a>> 
         ("maneuver", "flywheel_rpm") => Number(&mut file.maneuver.flywheel_rpm),
         ("maneuver", "spin_up") => Optional(&mut file.maneuver.spin_up),
         ("maneuver", "hold_s") => Number(&mut file.maneuver.hold_s),
+        ("maneuver", "motor.max_torque") => Optional(&mut file.maneuver.motor.max_torque),
+        ("maneuver", "motor.max_rpm") => Optional(&mut file.maneuver.motor.max_rpm),
+        ("maneuver", "motor.max_power") => Optional(&mut file.maneuver.motor.max_power),
         ("maneuver", "brake.torque") => match &mut file.maneuver.brake {
             Brake::Constant { torque } => Number(torque),
             Brake::Impulsive => return None,

@@ -483,7 +483,8 @@ mod tests {
                     boulders: Some((density: 0.2, d_min: 0.05, d_max: 0.5, exponent: 3.0))),
                 contact: (stiffness: 1e4, damping: 1e3, friction: 0.8, restitution: Some(0.3))),
             maneuver: (flywheel_rpm: 1500.0, brake: Constant(torque: 6.0), spin_up: Some(1e-3),
-                       hold_s: 1.0),
+                       hold_s: 1.0,
+                       motor: (max_torque: Some(0.1), max_rpm: Some(3000.0), max_power: Some(2.0))),
             simulation: (initial_penetration: Some(1e-4), output_interval: Some(0.1)),
         )"#;
         let file = SceneFile::from_ron(text, "test").unwrap();

@@ -1,8 +1,8 @@
 //! `Scene::params`: the one place where the scene's degrees and rpm become radians and rad/s,
 //! and where the spike layout becomes body-frame directions ([`Scene::spike_directions`]).
 
-use super::{Brake, Hopper, Scene, SpikeLayout};
-use crate::common::{Params, rpm_to_radps};
+use super::{AttitudeTarget, Brake, Direction, Hopper, Phase, Scene, SpikeLayout};
+use crate::common::{AttitudeGoal, MotorLimits, Params, ProgramPhase, rpm_to_radps};
 
 /// Two spike angles in degrees name the same spike when closer than this.
 const SAME_SPIKE_DEG: f64 = 1e-9;
@@ -29,6 +29,40 @@ impl Scene {
                 Brake::Constant { torque } => Some(torque),
             },
         }
+    }
+
+    /// The flywheel motor's limits in SI units (infinite where the scene sets none).
+    pub fn motor_limits(&self) -> MotorLimits {
+        let m = &self.maneuver.motor;
+        MotorLimits {
+            max_torque: m.max_torque.unwrap_or(f64::INFINITY),
+            max_speed: m.max_rpm.map_or(f64::INFINITY, rpm_to_radps),
+            max_power: m.max_power.unwrap_or(f64::INFINITY),
+        }
+    }
+
+    /// The maneuver program in SI units (empty without one).
+    pub fn program(&self) -> Vec<ProgramPhase> {
+        let phase = |p: &Phase| match *p {
+            Phase::SpinUp { rpm, torque } => ProgramPhase::SpinUp {
+                speed: rpm_to_radps(rpm),
+                torque,
+            },
+            Phase::Brake(Brake::Impulsive) => ProgramPhase::Brake(None),
+            Phase::Brake(Brake::Constant { torque }) => ProgramPhase::Brake(Some(torque)),
+            Phase::AttitudeHold { target, max_torque } => ProgramPhase::AttitudeHold {
+                target: match target {
+                    AttitudeTarget::Angle(deg) => AttitudeGoal::Angle(deg.to_radians()),
+                    AttitudeTarget::LandingPose => AttitudeGoal::LandingPose,
+                },
+                max_torque,
+            },
+            Phase::WaitRest => ProgramPhase::WaitRest,
+            Phase::Tumble { direction } => ProgramPhase::Tumble {
+                forward: direction == Direction::Forward,
+            },
+        };
+        self.maneuver.program.iter().flatten().map(phase).collect()
     }
 
     /// rad, every spike's direction in the body frame, counterclockwise from the body's down

@@ -159,6 +159,80 @@ pub struct Maneuver {
     /// s, hold after the spin-up before the brake engages (engine model, with `spin_up`).
     #[serde(default = "default_hold")]
     pub hold_s: f64,
+    /// The flywheel motor's limits (engine model); the default has none.
+    #[serde(default)]
+    pub motor: Motor,
+    /// Phases run in order once the hop's brake has locked the flywheel (engine model); None:
+    /// the hop alone, as without a program.
+    #[serde(default)]
+    pub program: Option<Vec<Phase>>,
+}
+
+/// The flywheel motor: limits on what it can give (each None: no limit).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Motor {
+    /// N·m, > 0, the largest torque.
+    #[serde(default)]
+    pub max_torque: Option<f64>,
+    /// rpm, > 0, the flywheel's largest speed relative to the body: no torque drives it faster.
+    #[serde(default)]
+    pub max_rpm: Option<f64>,
+    /// W, > 0, the largest mechanical power |τ ω_rel| it gives.
+    #[serde(default)]
+    pub max_power: Option<f64>,
+}
+
+/// One phase of a maneuver program, with its end condition.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Phase {
+    /// The motor drives the flywheel at `torque` N·m (< τ_min, Eq 6: the body stays on its
+    /// stance) until it turns at `rpm` relative to the body, in the hop's sense.
+    SpinUp {
+        /// rpm, > 0.
+        rpm: f64,
+        /// N·m, > 0.
+        torque: f64,
+    },
+    /// The brake engages; ends when the flywheel is locked.
+    Brake(Brake),
+    /// In flight, the motor turns the body to `target` by touchdown, its torque at most
+    /// `max_torque` N·m (and the motor's limits); ends at touchdown, the flywheel then free.
+    AttitudeHold {
+        /// The attitude to land in.
+        target: AttitudeTarget,
+        /// N·m, > 0.
+        max_torque: f64,
+    },
+    /// Ends once the rover is at rest (the rest test of the landing).
+    WaitRest,
+    /// Rolls the rover over its forward (or rear) stance tip onto the next stance pair: the
+    /// motor's reaction tips it up to the balance point, it falls onto the next pair, then the
+    /// flywheel is slowed below τ_min (Eq 6) and locked; ends at rest.
+    Tumble {
+        /// Which way.
+        direction: Direction,
+    },
+}
+
+/// The attitude an [`Phase::AttitudeHold`] lands in.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum AttitudeTarget {
+    /// degrees, the body's rotation from upright (counterclockwise), or the nearest
+    /// equivalent turn.
+    Angle(f64),
+    /// Two spikes symmetric about the ground normal at the predicted landing point (the
+    /// ballistic arc met with the terrain).
+    LandingPose,
+}
+
+/// The sense of a [`Phase::Tumble`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Direction {
+    /// Over the forward (+x) stance tip.
+    Forward,
+    /// Over the rear stance tip.
+    Backward,
 }
 
 fn default_hold() -> f64 {

@@ -1,7 +1,8 @@
 //! Range checks: each rule names every field it involves, the value and the allowed range.
 
 use super::{
-    Boulders, Brake, Roughness, Scene, SceneError, SpikeLayout, Stop, params::has_stance_pair,
+    AttitudeTarget, Boulders, Brake, Phase, Roughness, Scene, SceneError, SpikeLayout, Stop,
+    params::has_stance_pair,
 };
 
 /// m/s², the largest `environment.gravity` (beyond any planet's surface gravity; past it
@@ -89,6 +90,69 @@ impl Checker<'_> {
     fn non_negative(&self, field: &str, v: f64) -> Result<(), SceneError> {
         self.range(field, v, 0.0, true, None)
     }
+}
+
+/// `maneuver.motor`'s limits (positive; the hop's spin-up within them) and each phase of
+/// `maneuver.program` (positive torques and speeds; a spin-up below τ_min, Eq 6).
+fn validate_motor_and_program(ch: &Checker, scene: &Scene) -> Result<(), SceneError> {
+    let m = &scene.maneuver;
+    let motor = &m.motor;
+    for (field, v) in [
+        ("maneuver.motor.max_torque", motor.max_torque),
+        ("maneuver.motor.max_rpm", motor.max_rpm),
+        ("maneuver.motor.max_power", motor.max_power),
+    ] {
+        if let Some(v) = v {
+            ch.positive(field, v)?;
+        }
+    }
+    if let (Some(tau), Some(max)) = (m.spin_up, motor.max_torque)
+        && tau > max
+    {
+        return Err(ch.fail(
+            &["maneuver.spin_up", "maneuver.motor.max_torque"],
+            format!("{} N·m", show(tau)),
+            &format!("≤ maneuver.motor.max_torque = {} N·m", show(max)),
+        ));
+    }
+    if let (Some(_), Some(max)) = (m.spin_up, motor.max_rpm)
+        && m.flywheel_rpm > max
+    {
+        return Err(ch.fail(
+            &["maneuver.flywheel_rpm", "maneuver.motor.max_rpm"],
+            format!("{} rpm", show(m.flywheel_rpm)),
+            &format!(
+                "≤ maneuver.motor.max_rpm = {} rpm with a spin-up",
+                show(max)
+            ),
+        ));
+    }
+    let tau_min = scene.params().tau_min();
+    for (i, phase) in m.program.iter().flatten().enumerate() {
+        let field = |name: &str| format!("maneuver.program[{i}].{name}");
+        match *phase {
+            Phase::SpinUp { rpm, torque } => {
+                ch.range(&field("rpm"), rpm, 0.0, false, Some(MAX_FLYWHEEL_RPM))?;
+                ch.positive(&field("torque"), torque)?;
+                if torque >= tau_min {
+                    return Err(ch.fail(
+                        &[&field("torque")],
+                        format!("{} N·m", show(torque)),
+                        &format!("< τ_min = m g l sin(α + β) = {tau_min:.6e} N·m (Eq 6)"),
+                    ));
+                }
+            }
+            Phase::Brake(Brake::Constant { torque }) => ch.positive(&field("torque"), torque)?,
+            Phase::AttitudeHold { target, max_torque } => {
+                ch.positive(&field("max_torque"), max_torque)?;
+                if let AttitudeTarget::Angle(deg) = target {
+                    ch.finite(&field("target"), deg)?;
+                }
+            }
+            Phase::Brake(Brake::Impulsive) | Phase::WaitRest | Phase::Tumble { .. } => {}
+        }
+    }
+    Ok(())
 }
 
 /// The largest stable contact step (s) for explicit stepping of the tip's spring-damper: the
@@ -293,6 +357,7 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
             ));
         }
     }
+    validate_motor_and_program(&ch, scene)?;
 
     let s = &scene.simulation;
     if let Some(p) = s.initial_penetration {

@@ -74,6 +74,23 @@ pub enum EventKind {
     Rest,
     /// The centre of mass is back on the launch plane (reduced: it has no landing).
     LaunchPlane,
+    /// A phase of the maneuver program starts (engine).
+    PhaseStart {
+        /// The phase's name (`ProgramPhase::name`).
+        phase: &'static str,
+    },
+    /// A phase of the maneuver program ends (engine).
+    PhaseEnd {
+        /// The phase's name.
+        phase: &'static str,
+        /// J, the motor's work so far.
+        motor_work: f64,
+    },
+    /// The motor's torque reaches a limit (engine: the phase's or the motor's).
+    MotorSaturated {
+        /// Which: `torque`, `speed` or `power`.
+        limit: &'static str,
+    },
     /// The run's stop condition is met.
     Stop(crate::scene::Stop),
 }
@@ -136,6 +153,9 @@ impl EventKind {
             EventKind::Touchdown { .. } => "touchdown",
             EventKind::Rest => "rest",
             EventKind::LaunchPlane => "launch_plane",
+            EventKind::PhaseStart { .. } => "phase_start",
+            EventKind::PhaseEnd { .. } => "phase_end",
+            EventKind::MotorSaturated { .. } => "motor_saturated",
             EventKind::Stop(_) => "stop",
         }
     }
@@ -203,6 +223,11 @@ impl EventKind {
             EventKind::LaunchPlane => "the centre of mass is back on the launch plane (the \
                                        reduced model has no landing)"
                 .into(),
+            EventKind::PhaseStart { phase } => (*phase).into(),
+            EventKind::PhaseEnd { phase, motor_work } => {
+                format!("{phase}; motor work {motor_work:.6} J")
+            }
+            EventKind::MotorSaturated { limit } => format!("at its {limit} limit"),
             EventKind::Stop(stop) => format!("{stop:?}"),
             EventKind::Liftoff(None) | EventKind::Rest => String::new(),
         }

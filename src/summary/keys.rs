@@ -58,7 +58,7 @@ const fn flag(v: bool) -> f64 {
 }
 
 /// Every scalar summary key, in the contract's order (the CSV columns and the JSON keys).
-pub const SUMMARY_KEYS: [SummaryKey; 17] = {
+pub const SUMMARY_KEYS: [SummaryKey; 21] = {
     use KeyKind::{Count, Flag, Number};
     const fn key(
         name: &'static str,
@@ -193,6 +193,38 @@ pub const SUMMARY_KEYS: [SummaryKey; 17] = {
             "stance slipped",
             Flag,
             |s| s.stance_slipped.map(flag),
+        ),
+        key(
+            "motor_energy_J",
+            "J",
+            "motor energy drawn [J]",
+            "motor energy",
+            Number,
+            |s| s.motor_energy_J,
+        ),
+        key(
+            "attitude_saturated_s",
+            "s",
+            "attitude torque saturated [s]",
+            "attitude saturation time",
+            Number,
+            |s| s.attitude_saturated_s,
+        ),
+        key(
+            "landing_attitude_error_deg",
+            "deg",
+            "landing attitude error [deg]",
+            "landing attitude error",
+            Number,
+            |s| s.landing_attitude_error_deg,
+        ),
+        key(
+            "travel_after_landing_m",
+            "m",
+            "travel after first touchdown [m]",
+            "travel after first touchdown",
+            Number,
+            |s| s.travel_after_landing_m,
         ),
     ]
 };

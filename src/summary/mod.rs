@@ -68,6 +68,15 @@ pub struct Summary {
     pub max_friction_ratio: Option<f64>,
     /// Whether the stance tip slipped before liftoff (engine).
     pub stance_slipped: Option<bool>,
+    /// J, the flywheel motor's work ∫ τ ω_rel dt, positive when drawn (engine).
+    pub motor_energy_J: Option<f64>,
+    /// s, how long an attitude hold's torque was held at a limit (engine, with one).
+    pub attitude_saturated_s: Option<f64>,
+    /// degrees, body attitude minus an attitude hold's target at the touchdown that ended it
+    /// (engine).
+    pub landing_attitude_error_deg: Option<f64>,
+    /// m, centre of mass from the first touchdown to rest, along x (engine, at rest).
+    pub travel_after_landing_m: Option<f64>,
     /// Remarks on the assumptions that apply (or fail) for this scene.
     pub notes: Vec<String>,
 }
@@ -95,6 +104,10 @@ impl Summary {
             rest_x_m: None,
             max_friction_ratio: None,
             stance_slipped: None,
+            motor_energy_J: None,
+            attitude_saturated_s: None,
+            landing_attitude_error_deg: None,
+            travel_after_landing_m: None,
             notes: Vec::new(),
         }
     }

@@ -1,0 +1,507 @@
+//! The maneuver program (`maneuver.program`): its phases in order once the hop's brake has
+//! locked the flywheel, each commanding the flywheel joint (a motor torque through the motor's
+//! limits, a brake, free or locked) until its end condition.
+//!
+//! - **Attitude hold** (in flight): a rate loop around a square-root (near time-optimal)
+//!   angle law, ω_d = −sgn(e) min(k_p |e|, √(2 r a |e|), r a T), a = τ_max / (I_r − I_f) the
+//!   body's largest angular acceleration, T the predicted time to touchdown, r < 1 the share of
+//!   it the law plans with: the body is brought to the target and stopped by touchdown when it
+//!   can be, and otherwise turned as far as it can be while still stopping by touchdown. The
+//!   motor's torque is internal, so the total spin momentum (I_r − I_f) ω + I_f (ω + ω_rel) is
+//!   conserved: the controller only trades it between body and flywheel.
+//! - **Tumble** (on the ground): the motor's reaction drives the body about its forward (or
+//!   rear) stance tip at the rate ω* = √(g / 4l) (the centripetal l ω*² a quarter of gravity:
+//!   the pivot stays loaded) with gravity's torque fed forward, up to the balance point; the
+//!   body falls onto the next stance pair, and once still the flywheel is slowed at half τ_min
+//!   (Eq 6, so the body stays put) and locked.
+
+use super::brake::BrakePhase;
+use super::hopper::HopperState;
+use super::motor::deliver;
+use super::terrain::Ground;
+use super::tracker::{REST_DURATION, REST_RATE, REST_SPEED};
+use crate::common::roots::{self, Tolerance};
+use crate::common::{AttitudeGoal, MotorLimits, Params, ProgramPhase};
+use crate::scene::{Brake, Scene};
+use crate::{Event, EventKind};
+use rapier2d_f64::math::Vector;
+use std::convert::Infallible;
+use std::f64::consts::TAU;
+
+/// s, the longest flight step while the attitude controller acts (its sample period).
+pub(crate) const CONTROL_DT: f64 = 1e-2;
+/// 1/s, the attitude rate loop's gain k_v (k_v × `CONTROL_DT` = 0.1: far inside the sampled
+/// loop's stability bound of 2).
+const RATE_GAIN: f64 = 10.0;
+/// 1/s, the angle gain k_p = k_v / 4: the two loops critically damped.
+const ANGLE_GAIN: f64 = 0.25 * RATE_GAIN;
+/// r, the share of the largest acceleration the angle law plans with (the rest is the rate
+/// loop's margin).
+pub const REACH_SHARE: f64 = 0.8;
+/// The tumble's body rate ω* as √(`ROLL_LOAD` g / l).
+const ROLL_LOAD: f64 = 0.25;
+/// 1/s, the tumble's rate loop gain.
+const ROLL_GAIN: f64 = 2.0;
+/// The despin torque as a share of τ_min.
+const DESPIN_SHARE: f64 = 0.5;
+/// Control starts once every tip is this many spike lengths above the ground (the tracker's
+/// launch clearance): a body turned at once after liftoff would strike the ground with a tip.
+const CONTROL_CLEARANCE: f64 = 0.5;
+
+/// What the engine does to the flywheel joint for the program.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Command {
+    /// Set the joint's phase (a motor torque, free, locked).
+    Phase(BrakePhase),
+    /// Engage this brake.
+    Engage(Brake),
+}
+
+/// One step as the program sees it.
+pub(crate) struct ProgramView<'a> {
+    /// s, the step's end and its length.
+    pub time: f64,
+    pub h: f64,
+    pub state: &'a HopperState,
+    /// Whether a tip is in the ground, and the lowest tip's height above it (m).
+    pub in_contact: bool,
+    pub lowest: f64,
+    pub phase: BrakePhase,
+    /// The tips in world axes (stance pair first).
+    pub tips: &'a [Vector],
+    pub ground: &'a Ground,
+    /// J, the motor's work so far.
+    pub motor_work: f64,
+}
+
+/// The tumble's stages.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Roll {
+    /// Driven about the pivot tip (world point, m) up to the balance point.
+    Up(Vector),
+    /// Free, falling onto the next pair and settling.
+    Fall,
+    /// The flywheel slowed at the despin torque.
+    Despin,
+    /// Locked, until rest.
+    Settle,
+}
+
+/// The phase being run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Active {
+    SpinUp {
+        speed: f64,
+        torque: f64,
+    },
+    Brake,
+    /// `aim`: rad, the target attitude chosen when control starts.
+    Attitude {
+        goal: AttitudeGoal,
+        max_torque: f64,
+        aim: Option<f64>,
+    },
+    WaitRest,
+    Tumble {
+        forward: bool,
+        roll: Roll,
+    },
+}
+
+/// The program's state and what it reports.
+pub(crate) struct Program {
+    phases: Vec<ProgramPhase>,
+    next: usize,
+    current: Option<(ProgramPhase, Active)>,
+    started: bool,
+    limits: MotorLimits,
+    /// rad, the spikes' body-frame directions.
+    spikes: Vec<f64>,
+    p: Params,
+    /// m/s, g dt: the rest test's margin (the tracker's).
+    gravity_step: f64,
+    still_since: Option<f64>,
+    /// The limit the last command was cut at.
+    cut: Option<&'static str>,
+    /// s, an attitude hold's time at a limit (Some once a program holds one).
+    pub saturated_s: Option<f64>,
+    /// rad, attitude minus target at the touchdown that ended an attitude hold.
+    pub landing_error: Option<f64>,
+}
+
+impl Program {
+    /// The scene's program (empty without one).
+    pub fn from_scene(scene: &Scene, p: &Params) -> Program {
+        let phases = scene.program();
+        let holds = phases
+            .iter()
+            .any(|ph| matches!(ph, ProgramPhase::AttitudeHold { .. }));
+        Program {
+            phases,
+            next: 0,
+            current: None,
+            started: false,
+            limits: scene.motor_limits(),
+            spikes: scene.spike_directions(),
+            p: *p,
+            gravity_step: p.gravity * scene.simulation.dt,
+            still_since: None,
+            cut: None,
+            saturated_s: holds.then_some(0.0),
+            landing_error: None,
+        }
+    }
+
+    /// Whether the scene has a program.
+    pub fn is_active(&self) -> bool {
+        !self.phases.is_empty()
+    }
+
+    /// Whether every phase has ended.
+    pub fn finished(&self) -> bool {
+        self.next >= self.phases.len() && self.current.is_none()
+    }
+
+    /// Whether the attitude controller acts in flight (flight steps then capped at
+    /// [`CONTROL_DT`]).
+    pub fn controlling(&self) -> bool {
+        matches!(
+            self.current,
+            Some((_, Active::Attitude { aim: Some(_), .. }))
+        )
+    }
+
+    /// After a step (its transitions booked): ends and starts phases, and the joint's command
+    /// for the next step.
+    pub fn update(&mut self, v: &ProgramView, events: &mut Vec<Event>) -> Option<Command> {
+        if let (Some((_, Active::Attitude { .. })), Some(s)) = (self.current, &mut self.saturated_s)
+            && self.cut.is_some()
+        {
+            *s += v.h;
+        }
+        if self.current.is_none() {
+            let ready = self.started || v.phase == BrakePhase::Locked;
+            if self.next >= self.phases.len() || !ready {
+                return None;
+            }
+            self.started = true;
+            if let Some(command) = self.start(v, events) {
+                return Some(command);
+            }
+        }
+        let command = self.run(v, events);
+        if self.current.is_none() && self.next < self.phases.len() {
+            return self.start(v, events).or(command);
+        }
+        command
+    }
+
+    /// Starts the next phase at `v.time`.
+    fn start(&mut self, v: &ProgramView, events: &mut Vec<Event>) -> Option<Command> {
+        let phase = self.phases[self.next];
+        self.next += 1;
+        self.still_since = None;
+        self.cut = None;
+        events.push(Event {
+            time_s: v.time,
+            kind: EventKind::PhaseStart {
+                phase: phase.name(),
+            },
+        });
+        let (active, command) = match phase {
+            ProgramPhase::SpinUp { speed, torque } => (Active::SpinUp { speed, torque }, None),
+            ProgramPhase::Brake(b) => {
+                let brake = b.map_or(Brake::Impulsive, |torque| Brake::Constant { torque });
+                (Active::Brake, Some(Command::Engage(brake)))
+            }
+            ProgramPhase::AttitudeHold { target, max_torque } => (
+                Active::Attitude {
+                    goal: target,
+                    max_torque,
+                    aim: None,
+                },
+                None,
+            ),
+            ProgramPhase::WaitRest => (Active::WaitRest, None),
+            ProgramPhase::Tumble { forward } => {
+                let pivot = pivot(v, forward, self.p.spike_length);
+                let roll = Roll::Up(pivot);
+                (Active::Tumble { forward, roll }, None)
+            }
+        };
+        self.current = Some((phase, active));
+        command
+    }
+
+    fn end(&mut self, v: &ProgramView, events: &mut Vec<Event>) {
+        if let Some((phase, _)) = self.current.take() {
+            events.push(Event {
+                time_s: v.time,
+                kind: EventKind::PhaseEnd {
+                    phase: phase.name(),
+                    motor_work: v.motor_work,
+                },
+            });
+        }
+    }
+
+    /// The motor's torque for `command` N·m (on the flywheel), with a saturation event when
+    /// a limit starts to cut it.
+    fn motor(
+        &mut self,
+        command: f64,
+        cap: f64,
+        v: &ProgramView,
+        events: &mut Vec<Event>,
+    ) -> Command {
+        let (torque, cut) = if command.abs() > cap {
+            let (t, cut) = deliver(&self.limits, cap.copysign(command), v.state.flywheel_rate);
+            (t, cut.or(Some("torque")))
+        } else {
+            deliver(&self.limits, command, v.state.flywheel_rate)
+        };
+        if let (Some(limit), None) = (cut, self.cut) {
+            events.push(Event {
+                time_s: v.time,
+                kind: EventKind::MotorSaturated { limit },
+            });
+        }
+        self.cut = cut;
+        Command::Phase(BrakePhase::Motor(torque))
+    }
+
+    /// Whether the rover has been still (the tracker's rest test) for the rest duration.
+    fn rested(&mut self, v: &ProgramView) -> bool {
+        let s = v.state;
+        let still = v.in_contact
+            && s.velocity.length() < REST_SPEED + self.gravity_step
+            && s.rate.abs() < REST_RATE;
+        if !still {
+            self.still_since = None;
+            return false;
+        }
+        v.time - *self.still_since.get_or_insert(v.time) >= REST_DURATION
+    }
+
+    fn run(&mut self, v: &ProgramView, events: &mut Vec<Event>) -> Option<Command> {
+        let (phase, active) = self.current?;
+        let s = v.state;
+        match active {
+            Active::SpinUp { speed, torque } => {
+                if s.flywheel_rate.abs() >= speed {
+                    self.end(v, events);
+                    return Some(Command::Phase(BrakePhase::Free));
+                }
+                Some(self.motor(-torque, torque, v, events))
+            }
+            Active::Brake => {
+                if v.phase == BrakePhase::Locked {
+                    self.end(v, events);
+                }
+                None
+            }
+            Active::Attitude {
+                goal,
+                max_torque,
+                aim,
+            } => {
+                let aim = match aim {
+                    Some(_) if v.in_contact => {
+                        self.landing_error = aim.map(|a| s.angle - a);
+                        self.end(v, events);
+                        return Some(Command::Phase(BrakePhase::Free));
+                    }
+                    Some(a) => a,
+                    None if v.in_contact || v.lowest < CONTROL_CLEARANCE * self.p.spike_length => {
+                        return None;
+                    }
+                    None => {
+                        let a = self.aim(v, goal, max_torque);
+                        self.current = Some((
+                            phase,
+                            Active::Attitude {
+                                goal,
+                                max_torque,
+                                aim: Some(a),
+                            },
+                        ));
+                        a
+                    }
+                };
+                let torque = self.attitude_torque(v, aim, max_torque);
+                Some(self.motor(torque, max_torque, v, events))
+            }
+            Active::WaitRest => {
+                if self.rested(v) {
+                    self.end(v, events);
+                }
+                None
+            }
+            Active::Tumble { forward, roll } => {
+                let (next, command) = self.tumble(v, forward, roll, events);
+                if next != Some(roll) {
+                    self.still_since = None;
+                }
+                if let Some(next) = next {
+                    self.current = Some((
+                        phase,
+                        Active::Tumble {
+                            forward,
+                            roll: next,
+                        },
+                    ));
+                } else {
+                    self.end(v, events);
+                }
+                command
+            }
+        }
+    }
+
+    /// kg·m², I_r − I_f.
+    fn body_inertia(&self) -> f64 {
+        self.p.platform_inertia()
+    }
+
+    /// rad/s², the body's largest angular acceleration under `max_torque` (and the motor's).
+    fn reach(&self, max_torque: f64) -> f64 {
+        max_torque.min(self.limits.max_torque) / self.body_inertia()
+    }
+
+    /// rad, the attitude to land in: of the target's equivalent turns, the one nearest where
+    /// a stop at the planned acceleration from the current rate would leave the body.
+    fn aim(&self, v: &ProgramView, goal: AttitudeGoal, max_torque: f64) -> f64 {
+        let s = v.state;
+        let a = REACH_SHARE * self.reach(max_torque);
+        let stop = s.angle + s.rate * s.rate.abs() / (2.0 * a);
+        let nearest = |base: f64, period: f64| base + period * ((stop - base) / period).round();
+        match goal {
+            AttitudeGoal::Angle(target) => nearest(target, TAU),
+            AttitudeGoal::LandingPose => {
+                let (_, point) = self.touchdown(v, self.p.spike_angle);
+                let normal = v.ground.query(point).normal;
+                // The body angle that points the pair's bisector b along −n: ψ − b, ψ the
+                // normal's tilt from the vertical.
+                let psi = (-normal.x).atan2(normal.y);
+                self.pairs()
+                    .into_iter()
+                    .map(|(b, _)| nearest(psi - b, TAU))
+                    .min_by(|x, y| (x - stop).abs().total_cmp(&(y - stop).abs()))
+                    .unwrap_or(stop)
+            }
+        }
+    }
+
+    /// Each pair of neighbouring spikes less than half a turn apart: their bisector and half
+    /// the angle between them (rad, body frame).
+    fn pairs(&self) -> Vec<(f64, f64)> {
+        let mut a: Vec<f64> = self.spikes.iter().map(|x| x.rem_euclid(TAU)).collect();
+        a.sort_by(f64::total_cmp);
+        let n = a.len();
+        (0..n)
+            .filter_map(|i| {
+                let (lo, hi) = (a[i], if i + 1 < n { a[i + 1] } else { a[0] + TAU });
+                let gap = hi - lo;
+                (gap < 0.5 * TAU && gap > 0.0).then_some((0.5 * (lo + hi), 0.5 * gap))
+            })
+            .collect()
+    }
+
+    /// s from now and the centre of mass (world, m) where the ballistic arc brings the centre
+    /// of mass within l cos(`half`) of the ground: a pair `half` from its bisector touches.
+    fn touchdown(&self, v: &ProgramView, half: f64) -> (f64, Vector) {
+        let (s, g) = (v.state, self.p.gravity);
+        let at = |t: f64| s.position + s.velocity * t - Vector::new(0.0, 0.5 * g * t * t);
+        let depth = self.p.spike_length * half.cos();
+        let gap = |t: f64| v.ground.query(at(t)).distance - depth;
+        let past = |d: f64| d <= 0.0;
+        let start = (0.0, gap(0.0));
+        if past(start.1) {
+            return (0.0, at(0.0));
+        }
+        let next = |t: f64| if t == 0.0 { 0.05 } else { 1.5 * t };
+        let ends = roots::expand(|t| Ok::<_, Infallible>(gap(t)), start, next, past, 60);
+        let t = match ends {
+            Ok(Some((before, after))) => {
+                roots::refine_pure(gap, before, after, past, Tolerance::bisection(60)).mid()
+            }
+            _ => 0.0,
+        };
+        (t, at(t))
+    }
+
+    /// N·m on the flywheel, the attitude law's command towards `aim` (see the module's doc).
+    fn attitude_torque(&self, v: &ProgramView, aim: f64, max_torque: f64) -> f64 {
+        let s = v.state;
+        let a = REACH_SHARE * self.reach(max_torque);
+        let half = self.p.spike_angle;
+        let (remaining, _) = self.touchdown(v, half);
+        let e = s.angle - aim;
+        let speed = (ANGLE_GAIN * e.abs())
+            .min((2.0 * a * e.abs()).sqrt())
+            .min(a * remaining);
+        let wanted = -e.signum() * speed;
+        let accel = RATE_GAIN * (wanted - s.rate);
+        // The body's (I_r − I_f) ω̇ = −τ: the motor's reaction.
+        -self.body_inertia() * accel
+    }
+
+    /// The tumble's next stage (None: done) and the joint's command.
+    fn tumble(
+        &mut self,
+        v: &ProgramView,
+        forward: bool,
+        roll: Roll,
+        events: &mut Vec<Event>,
+    ) -> (Option<Roll>, Option<Command>) {
+        let s = v.state;
+        let p = self.p;
+        let sense = if forward { -1.0 } else { 1.0 };
+        match roll {
+            Roll::Up(pivot) => {
+                let r = s.position - pivot;
+                if r.x * sense <= 0.0 {
+                    return (Some(Roll::Fall), Some(Command::Phase(BrakePhase::Free)));
+                }
+                // About the pivot, (I_p − I_f) θ̈ = −τ + τ_g with τ_g = −m g r_x.
+                let inertia = p.inertia_about_tip() - p.flywheel_inertia;
+                let gravity = -p.mass * p.gravity * r.x;
+                let rate = sense * (ROLL_LOAD * p.gravity / p.spike_length).sqrt();
+                let accel = ROLL_GAIN * (rate - s.rate);
+                let command = gravity - inertia * accel;
+                (
+                    Some(roll),
+                    Some(self.motor(command, f64::INFINITY, v, events)),
+                )
+            }
+            Roll::Fall if self.rested(v) => (Some(Roll::Despin), None),
+            Roll::Fall => (Some(roll), None),
+            Roll::Despin => {
+                let torque = DESPIN_SHARE * p.tau_min();
+                let rel = s.flywheel_rate;
+                let decel = torque * (1.0 / p.flywheel_inertia + 1.0 / p.platform_inertia());
+                if rel.abs() <= decel * v.h {
+                    return (Some(Roll::Settle), Some(Command::Phase(BrakePhase::Locked)));
+                }
+                let command = self.motor(-torque.copysign(rel), torque, v, events);
+                (Some(roll), Some(command))
+            }
+            Roll::Settle if self.rested(v) => (None, None),
+            Roll::Settle => (Some(roll), None),
+        }
+    }
+}
+
+/// The stance tip the tumble turns about: of the tips within a tenth of a spike length `l`
+/// (m) of the ground, the foremost along x (or the rearmost).
+fn pivot(v: &ProgramView, forward: bool, l: f64) -> Vector {
+    let near = |t: &&Vector| v.ground.query(**t).distance < 0.1 * l;
+    let key = |t: &Vector| if forward { t.x } else { -t.x };
+    v.tips
+        .iter()
+        .filter(near)
+        .max_by(|a, b| key(a).total_cmp(&key(b)))
+        .or(v.tips.first())
+        .copied()
+        .unwrap_or(v.state.position)
+}

@@ -1,0 +1,53 @@
+//! The program's place in [`Engine::step`]: the view it is handed after the tracker, and its
+//! command applied to the flywheel joint.
+
+use super::brake::BrakePhase;
+use super::control::{Command, ProgramView};
+use super::hopper::HopperState;
+use super::run::Engine;
+use rapier2d_f64::math::Vector;
+
+impl Engine {
+    /// The program's turn after a step of `h` s that ended in `s`.
+    pub(super) fn program_step(&mut self, s: &HopperState, h: f64) {
+        if !self.program.is_active() {
+            return;
+        }
+        let tips: Vec<Vector> = self
+            .hopper
+            .tips()
+            .iter()
+            .map(|&t| self.hopper.world_point(t))
+            .collect();
+        let contact = self.contacts.summary();
+        let view = ProgramView {
+            time: self.time,
+            h,
+            state: s,
+            in_contact: contact.in_contact,
+            lowest: contact.lowest,
+            phase: self.brake.phase,
+            tips: &tips,
+            ground: &self.ground,
+            motor_work: self.ledger.motor_work,
+        };
+        match self.program.update(&view, &mut self.events) {
+            Some(Command::Phase(phase)) => self.brake.set(phase, &mut self.hopper),
+            Some(Command::Engage(brake)) => {
+                let event = self.brake.engage_with(
+                    brake,
+                    self.time,
+                    (s, &mut self.hopper),
+                    &mut self.ledger,
+                );
+                self.events.push(event);
+            }
+            None => {}
+        }
+    }
+
+    /// Whether the program's attitude controller acts: flight steps then at most its period.
+    pub(super) fn controlled_flight(&self) -> bool {
+        self.program.controlling() && matches!(self.brake.phase, BrakePhase::Motor(_))
+    }
+}
