@@ -3,6 +3,7 @@
 mod analytic;
 mod architecture;
 mod cli;
+mod control;
 mod determinism;
 mod engine_fast;
 mod engine_guards;

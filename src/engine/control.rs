@@ -162,13 +162,16 @@ impl Program {
         self.next >= self.phases.len() && self.current.is_none()
     }
 
-    /// Whether the attitude controller acts in flight (flight steps then capped at
+    /// Whether an attitude hold runs or is the next phase (flight steps then capped at
     /// [`CONTROL_DT`]).
     pub fn controlling(&self) -> bool {
-        matches!(
-            self.current,
-            Some((_, Active::Attitude { aim: Some(_), .. }))
-        )
+        match self.current {
+            Some((_, active)) => matches!(active, Active::Attitude { .. }),
+            None => matches!(
+                self.phases.get(self.next),
+                Some(ProgramPhase::AttitudeHold { .. })
+            ),
+        }
     }
 
     /// After a step (its transitions booked): ends and starts phases, and the joint's command
@@ -378,23 +381,23 @@ impl Program {
         match goal {
             AttitudeGoal::Angle(target) => nearest(target, TAU),
             AttitudeGoal::LandingPose => {
-                let (_, point) = self.touchdown(v, self.p.spike_angle);
+                let (_, point) = self.touchdown(v, s.angle);
                 let normal = v.ground.query(point).normal;
                 // The body angle that points the pair's bisector b along −n: ψ − b, ψ the
                 // normal's tilt from the vertical.
                 let psi = (-normal.x).atan2(normal.y);
                 self.pairs()
                     .into_iter()
-                    .map(|(b, _)| nearest(psi - b, TAU))
+                    .map(|b| nearest(psi - b, TAU))
                     .min_by(|x, y| (x - stop).abs().total_cmp(&(y - stop).abs()))
                     .unwrap_or(stop)
             }
         }
     }
 
-    /// Each pair of neighbouring spikes less than half a turn apart: their bisector and half
-    /// the angle between them (rad, body frame).
-    fn pairs(&self) -> Vec<(f64, f64)> {
+    /// Each pair of neighbouring spikes less than half a turn apart: their bisector (rad,
+    /// body frame).
+    fn pairs(&self) -> Vec<f64> {
         let mut a: Vec<f64> = self.spikes.iter().map(|x| x.rem_euclid(TAU)).collect();
         a.sort_by(f64::total_cmp);
         let n = a.len();
@@ -402,18 +405,31 @@ impl Program {
             .filter_map(|i| {
                 let (lo, hi) = (a[i], if i + 1 < n { a[i + 1] } else { a[0] + TAU });
                 let gap = hi - lo;
-                (gap < 0.5 * TAU && gap > 0.0).then_some((0.5 * (lo + hi), 0.5 * gap))
+                (gap < 0.5 * TAU && gap > 0.0).then_some(0.5 * (lo + hi))
             })
             .collect()
     }
 
-    /// s from now and the centre of mass (world, m) where the ballistic arc brings the centre
-    /// of mass within l cos(`half`) of the ground: a pair `half` from its bisector touches.
-    fn touchdown(&self, v: &ProgramView, half: f64) -> (f64, Vector) {
-        let (s, g) = (v.state, self.p.gravity);
+    /// s from now to the first touchdown of a body held at `angle` (rad) on the ballistic arc
+    /// of the centre of mass, and the centre of mass (world, m) then.
+    fn touchdown(&self, v: &ProgramView, angle: f64) -> (f64, Vector) {
+        let (s, g, l) = (v.state, self.p.gravity, self.p.spike_length);
+        let (cos, sin) = (angle.cos(), angle.sin());
+        let tips: Vec<Vector> = self
+            .spikes
+            .iter()
+            .map(|a| {
+                let b = Vector::new(l * a.sin(), -l * a.cos());
+                Vector::new(cos * b.x - sin * b.y, sin * b.x + cos * b.y)
+            })
+            .collect();
         let at = |t: f64| s.position + s.velocity * t - Vector::new(0.0, 0.5 * g * t * t);
-        let depth = self.p.spike_length * half.cos();
-        let gap = |t: f64| v.ground.query(at(t)).distance - depth;
+        let gap = |t: f64| {
+            let c = at(t);
+            tips.iter()
+                .map(|&r| v.ground.query(c + r).distance)
+                .fold(f64::INFINITY, f64::min)
+        };
         let past = |d: f64| d <= 0.0;
         let start = (0.0, gap(0.0));
         if past(start.1) {
@@ -434,8 +450,7 @@ impl Program {
     fn attitude_torque(&self, v: &ProgramView, aim: f64, max_torque: f64) -> f64 {
         let s = v.state;
         let a = REACH_SHARE * self.reach(max_torque);
-        let half = self.p.spike_angle;
-        let (remaining, _) = self.touchdown(v, half);
+        let (remaining, _) = self.touchdown(v, aim);
         let e = s.angle - aim;
         let speed = (ANGLE_GAIN * e.abs())
             .min((2.0 * a * e.abs()).sqrt())

@@ -48,6 +48,10 @@ impl Engine {
 
     /// Whether the program's attitude controller acts: flight steps then at most its period.
     pub(super) fn controlled_flight(&self) -> bool {
-        self.program.controlling() && matches!(self.brake.phase, BrakePhase::Motor(_))
+        self.program.controlling()
+            && matches!(
+                self.brake.phase,
+                BrakePhase::Motor(_) | BrakePhase::Locked | BrakePhase::Free
+            )
     }
 }

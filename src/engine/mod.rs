@@ -74,6 +74,7 @@ mod tracker;
 
 pub use brake::BrakePhase;
 pub use contact::{ContactModel, TipContact, TipForce};
+pub use control::REACH_SHARE;
 pub use hopper::{HopperBody, HopperState, spike_angles};
 pub use ledger::Ledger;
 pub use recorder::{MAX_ROWS, TRAJECTORY_COLUMNS};
