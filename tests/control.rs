@@ -171,3 +171,66 @@ fn a_tumble_moves_the_stance_one_spike_pitch_and_ends_at_rest() {
         assert_eq!(engine.phase(), hopsim::engine::BrakePhase::Locked);
     }
 }
+
+#[test]
+fn a_power_limited_spin_up_takes_the_closed_form_time_and_draws_the_flywheel_energy() {
+    let (torque, power) = (1.0e-3, 5.0e-3);
+    let s = programmed(
+        &format!("SpinUp(rpm: 100.0, torque: {torque})"),
+        &[&format!("maneuver.motor.max_power={power}")],
+    );
+    let p = s.params();
+    let out = Engine::new(&s).unwrap().run().unwrap();
+    // Body held by its stance (τ < τ_min), so ω̇_rel = τ / I_f up to ω_p = P / τ, then
+    // I_f ω ω̇ = P: t = I_f ω_p / τ + I_f (ω_e² − ω_p²) / (2 P); the work ½ I_f ω_e².
+    let w_e = 100.0 * std::f64::consts::PI / 30.0;
+    let w_p = power / torque;
+    let i_f = p.flywheel_inertia;
+    let t = i_f * w_p / torque + i_f * (w_e * w_e - w_p * w_p) / (2.0 * power);
+    let end = out
+        .events
+        .iter()
+        .find(|e| matches!(e.kind, EventKind::PhaseEnd { .. }))
+        .unwrap();
+    let work = out.summary.motor_energy_J.unwrap();
+    let energy = 0.5 * i_f * w_e * w_e;
+    // Measured 8.4e-5 s late (the speed is checked at each step's end: within one step, dt)
+    // and 2.1e-6 more work (that step's overshoot, 2 τ dt / (I_f ω_e) = 1e-5 at most, plus
+    // the stance springs' energy).
+    assert!(
+        end.time_s >= t && end.time_s - t <= s.simulation.dt,
+        "end {} s vs {t} s",
+        end.time_s
+    );
+    assert!((work / energy - 1.0).abs() < 1e-5, "{work} J vs {energy} J");
+    assert!(
+        out.events
+            .iter()
+            .any(|e| e.kind == EventKind::MotorSaturated { limit: "power" })
+    );
+}
+
+#[test]
+fn program_and_motor_values_out_of_range_name_their_field() {
+    let cases = [
+        (
+            "maneuver.program=Some([SpinUp(rpm: 100.0, torque: 0.01)])",
+            "maneuver.program[0].torque",
+        ),
+        (
+            "maneuver.program=Some([WaitRest, AttitudeHold(target: LandingPose, max_torque: 0.0)])",
+            "maneuver.program[1].max_torque",
+        ),
+        ("maneuver.motor.max_rpm=-1", "maneuver.motor.max_rpm"),
+    ];
+    for (set, field) in cases {
+        let path = std::path::Path::new("scenes/landing_flat.ron");
+        let o = hopsim::scene::Override::parse(set).unwrap();
+        match Scene::load(path, &[o]) {
+            Err(hopsim::scene::SceneError::Invalid { fields, .. }) => {
+                assert_eq!(fields, [field], "{set}")
+            }
+            other => panic!("{set}: {other:?}"),
+        }
+    }
+}
