@@ -234,3 +234,27 @@ fn program_and_motor_values_out_of_range_name_their_field() {
         }
     }
 }
+
+#[test]
+fn landing_pose_on_a_slope_sets_the_stance_pair_symmetric_about_its_normal() {
+    let s = programmed(
+        "AttitudeHold(target: LandingPose, max_torque: 0.01)",
+        &["environment.slope_deg=10.0"],
+    );
+    let mut engine = Engine::new(&s).unwrap();
+    dropped(&mut engine, 1.0);
+    let (end, _) = fly_to_touchdown(&mut engine);
+    // The Rhombus's pairs are a quarter turn apart: symmetric about the normal of a plane
+    // tilted by β means a body angle of β + k π/2.
+    let beta = s.params().slope;
+    let quarter = 0.5 * std::f64::consts::PI;
+    let off = end.angle - beta;
+    let off = off - quarter * (off / quarter).round();
+    // Measured 1e-13 rad (as on the flat: the loops settle long before touchdown).
+    assert!(off.abs() < 1e-8, "{off} rad from the pose");
+    // Both tips of the pair meet the ground together: at the first contact step their
+    // depths agree (measured 4.560564e-6 m both, 3e-16 apart); 1e-12 m is far below one
+    // step's travel (the fall speed 0.1 m/s × dt = 1e-5 m).
+    let depths: Vec<f64> = engine.tip_forces().iter().map(|f| f.depth).collect();
+    assert!(depths[0] > 0.0 && (depths[0] - depths[1]).abs() < 1e-12, "{depths:?}");
+}
