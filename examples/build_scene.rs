@@ -3,7 +3,7 @@
 //! `cargo run --release --example build_scene`
 
 use hopsim::prelude::*;
-use hopsim::scene::{ContactLaw, Formulation, Integrator, SpikeLayout};
+use hopsim::scene::{ContactLaw, Formulation, Integrator, Motor, SpikeLayout};
 
 fn main() -> Result<(), Error> {
     let scene = SceneFile {

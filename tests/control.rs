@@ -256,5 +256,8 @@ fn landing_pose_on_a_slope_sets_the_stance_pair_symmetric_about_its_normal() {
     // depths agree (measured 4.560564e-6 m both, 3e-16 apart); 1e-12 m is far below one
     // step's travel (the fall speed 0.1 m/s × dt = 1e-5 m).
     let depths: Vec<f64> = engine.tip_forces().iter().map(|f| f.depth).collect();
-    assert!(depths[0] > 0.0 && (depths[0] - depths[1]).abs() < 1e-12, "{depths:?}");
+    assert!(
+        depths[0] > 0.0 && (depths[0] - depths[1]).abs() < 1e-12,
+        "{depths:?}"
+    );
 }

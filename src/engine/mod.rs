@@ -11,6 +11,9 @@
 //! | `ledger.rs` | ledger | [`Ledger`] and the stability check with its own baseline |
 //! | `tracker.rs` | tracker | liftoff, skips, launch, landing, touchdowns, bounces, rest |
 //! | `recorder.rs` | recorder | trajectory rows from the values it is handed; [`TRAJECTORY_COLUMNS`] |
+//! | `control.rs` | program (optional) | `maneuver.program`'s phases after the brake; the attitude law, the tumble |
+//! | `maneuver.rs` | (program) | the program's view of a step and its command on the flywheel joint |
+//! | `motor.rs` | (motor) | a torque cut to `maneuver.motor`'s limits |
 //! | `ks.rs` | (checks) | two-sample Kolmogorov–Smirnov test and median shift of outcomes |
 //! | `report.rs` | report | accessors, the run loop, the summary and the run's output |
 //! | `run.rs` | [`Engine`] | the stages and [`Engine::step`], which calls them in order |
@@ -19,7 +22,8 @@
 //! → choose the step (`dt` in contact or under torque, longer in free flight, landing on
 //! t = 0 and a `Time` stop) → apply the tips' forces and the motor's torque → the rapier step
 //! between two gravity half kicks → book the step's work in the ledger → evaluate the contacts
-//! → check the ledger → rows inside a flight step → brake controller → tracker → a row if due.
+//! → check the ledger → rows inside a flight step → brake controller → tracker → program
+//! → a row if due.
 //!
 //! - **Hopper** ([`HopperBody`]): a rapier2d-f64 multibody, the platform (m − m_f, I_r − I_f)
 //!   as the free root and the flywheel (m_f, I_f) on a revolute joint at the centre of mass;
