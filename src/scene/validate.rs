@@ -1,8 +1,8 @@
 //! Range checks: each rule names every field it involves, the value and the allowed range.
 
 use super::{
-    AttitudeTarget, Boulders, Brake, Phase, Roughness, Scene, SceneError, SpikeLayout, Stop,
-    params::has_stance_pair,
+    AttitudeTarget, Boulders, Brake, Direction, Phase, Roughness, Scene, SceneError, SpikeLayout,
+    Stop, params::has_stance_pair,
 };
 
 /// m/s², the largest `environment.gravity` (beyond any planet's surface gravity; past it
@@ -149,7 +149,29 @@ fn validate_motor_and_program(ch: &Checker, scene: &Scene) -> Result<(), SceneEr
                     ch.finite(&field("target"), deg)?;
                 }
             }
-            Phase::Brake(Brake::Impulsive) | Phase::WaitRest | Phase::Tumble { .. } => {}
+            Phase::Tumble { direction } => {
+                // The motor's reaction must tip the body over the pivot tip: Eq 6 about the
+                // forward tip, m g l sin(α − β) about the rear one.
+                let p = scene.params();
+                let lean = match direction {
+                    Direction::Forward => p.spike_angle + p.slope,
+                    Direction::Backward => p.spike_angle - p.slope,
+                };
+                let needed = p.mass * p.gravity * p.spike_length * lean.sin();
+                if let Some(max) = motor.max_torque
+                    && max <= needed
+                {
+                    return Err(ch.fail(
+                        &["maneuver.motor.max_torque", &field("direction")],
+                        format!("{} N·m", show(max)),
+                        &format!(
+                            "> m g l sin(α ± β) = {needed:.6e} N·m for this tumble (Eq 6 about \
+                             its pivot tip): a weaker motor cannot tip the body over it"
+                        ),
+                    ));
+                }
+            }
+            Phase::Brake(Brake::Impulsive) | Phase::WaitRest => {}
         }
     }
     Ok(())
