@@ -58,6 +58,15 @@ pub enum SimError {
         /// The value, `NaN` or `±inf`.
         value: String,
     },
+    /// A phase of the maneuver program cannot be carried out (the reason says why and what
+    /// it would need).
+    #[error("the maneuver cannot go on at t = {time_s:.6} s: {reason}")]
+    Maneuver {
+        /// s of simulated time.
+        time_s: f64,
+        /// Why, with the figures.
+        reason: String,
+    },
     /// The run would pass one of the engine's stated limits (steps, trajectory rows).
     #[error("stopped at t = {time_s:.6} s: {reason}")]
     Limit {

@@ -266,3 +266,51 @@ fn landing_pose_on_a_slope_sets_the_stance_pair_symmetric_about_its_normal() {
         "{depths:?}"
     );
 }
+
+#[test]
+fn self_right_rolls_off_a_wide_pair_onto_a_hop_stance_or_names_the_torque_it_needs() {
+    // α = 30°: the Rhombus's pairs alternate 2α = 60° (hop stances) and 180° − 2α = 120°. A
+    // forward tumble from the stance lands on a wide pair; the self-right rolls on once more.
+    let s = programmed(
+        "Tumble(direction: Forward), SelfRight",
+        &["hopper.spike_angle_deg=30.0"],
+    );
+    let p = s.params();
+    let mut engine = Engine::new(&s).unwrap();
+    let x0 = engine.state().position.x;
+    engine.run_to_stop().unwrap();
+    let end = engine.state();
+    // Over the 120° pair's chord 2 l sin 60°, then the 60° pair's 2 l sin 30°: the centre of
+    // mass, over the middle of each pair at rest, moves by the half-chords of both ends.
+    let l = p.spike_length;
+    let a = p.spike_angle;
+    let wide = 2.0 * l * (0.5 * std::f64::consts::PI - a).sin();
+    let narrow = 2.0 * l * a.sin();
+    let moved = end.position.x - x0;
+    // Measured 0.459110 m of 0.458985 (+1.3e-4 m, the rebounds of the two landings, as in
+    // the single tumble); 5e-4 m bounds it. A half turn: on the stance pair's mirror.
+    assert!((moved - (wide + narrow)).abs() < 5e-4, "{moved} m");
+    assert!(
+        (end.angle + std::f64::consts::PI).abs() < 1e-3,
+        "{}",
+        end.angle
+    );
+    assert!(end.rate.abs() < 1e-3 && end.velocity.length() < 1e-4);
+    // A weaker motor tips the body off its stance (τ_min = m g l sin 30° = 1.12e-3 N·m) but
+    // not off the wide pair (m g l sin 60° = 1.94e-3 N·m): the self-right says so.
+    let weak = programmed(
+        "Tumble(direction: Forward), SelfRight",
+        &[
+            "hopper.spike_angle_deg=30.0",
+            "maneuver.motor.max_torque=1.5e-3",
+        ],
+    );
+    let err = Engine::new(&weak).unwrap().run_to_stop().unwrap_err();
+    let needed = p.mass * p.gravity * l * (0.5 * std::f64::consts::PI - a).sin();
+    match err {
+        hopsim::SimError::Maneuver { reason, .. } => {
+            assert!(reason.contains(&format!("{needed:.6e}")), "{reason}")
+        }
+        other => panic!("{other}"),
+    }
+}

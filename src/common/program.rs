@@ -38,6 +38,8 @@ pub enum ProgramPhase {
         /// Over the forward tip.
         forward: bool,
     },
+    /// Forward rolls until the rover rests on a hop stance.
+    SelfRight,
 }
 
 /// The attitude an attitude hold aims at.
@@ -59,6 +61,7 @@ impl ProgramPhase {
             ProgramPhase::WaitRest => "wait_rest",
             ProgramPhase::Tumble { forward: true } => "tumble_forward",
             ProgramPhase::Tumble { forward: false } => "tumble_backward",
+            ProgramPhase::SelfRight => "self_right",
         }
     }
 }

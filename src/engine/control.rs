@@ -23,7 +23,7 @@ use super::tracker::{REST_DURATION, REST_RATE, REST_SPEED};
 use crate::common::roots::{self, Tolerance};
 use crate::common::{AttitudeGoal, MotorLimits, Params, ProgramPhase};
 use crate::scene::{Brake, Scene};
-use crate::{Event, EventKind};
+use crate::{Event, EventKind, SimError};
 use rapier2d_f64::math::Vector;
 use std::convert::Infallible;
 use std::f64::consts::TAU;
@@ -102,9 +102,11 @@ enum Active {
         aim: Option<f64>,
     },
     WaitRest,
+    /// `righting`: a self-right, with the tumbles it has made.
     Tumble {
         forward: bool,
         roll: Roll,
+        righting: Option<usize>,
     },
 }
 
@@ -176,7 +178,11 @@ impl Program {
 
     /// After a step (its transitions booked): ends and starts phases, and the joint's command
     /// for the next step.
-    pub fn update(&mut self, v: &ProgramView, events: &mut Vec<Event>) -> Option<Command> {
+    pub fn update(
+        &mut self,
+        v: &ProgramView,
+        events: &mut Vec<Event>,
+    ) -> Result<Option<Command>, SimError> {
         if let (Some((_, Active::Attitude { .. })), Some(s)) = (self.current, &mut self.saturated_s)
             && self.cut.is_some()
         {
@@ -185,22 +191,26 @@ impl Program {
         if self.current.is_none() {
             let ready = self.started || v.phase == BrakePhase::Locked;
             if self.next >= self.phases.len() || !ready {
-                return None;
+                return Ok(None);
             }
             self.started = true;
-            if let Some(command) = self.start(v, events) {
-                return Some(command);
+            if let Some(command) = self.start(v, events)? {
+                return Ok(Some(command));
             }
         }
-        let command = self.run(v, events);
+        let command = self.run(v, events)?;
         if self.current.is_none() && self.next < self.phases.len() {
-            return self.start(v, events).or(command);
+            return Ok(self.start(v, events)?.or(command));
         }
-        command
+        Ok(command)
     }
 
     /// Starts the next phase at `v.time`.
-    fn start(&mut self, v: &ProgramView, events: &mut Vec<Event>) -> Option<Command> {
+    fn start(
+        &mut self,
+        v: &ProgramView,
+        events: &mut Vec<Event>,
+    ) -> Result<Option<Command>, SimError> {
         let phase = self.phases[self.next];
         self.next += 1;
         self.still_since = None;
@@ -227,13 +237,72 @@ impl Program {
             ),
             ProgramPhase::WaitRest => (Active::WaitRest, None),
             ProgramPhase::Tumble { forward } => {
-                let pivot = pivot(v, forward, self.p.spike_length);
-                let roll = Roll::Up(pivot);
-                (Active::Tumble { forward, roll }, None)
+                let roll = self.roll_up(v, forward)?;
+                let righting = None;
+                (
+                    Active::Tumble {
+                        forward,
+                        roll,
+                        righting,
+                    },
+                    None,
+                )
+            }
+            ProgramPhase::SelfRight => {
+                let forward = true;
+                let roll = match self.hop_stance(v) {
+                    true => Roll::Settle,
+                    false => self.roll_up(v, forward)?,
+                };
+                let righting = Some(0);
+                (
+                    Active::Tumble {
+                        forward,
+                        roll,
+                        righting,
+                    },
+                    None,
+                )
             }
         };
         self.current = Some((phase, active));
-        command
+        Ok(command)
+    }
+
+    /// A roll about the stance tip towards `forward`, if the motor can tip the body over it:
+    /// its torque must beat gravity's, m g times the centre of mass's lever about the tip.
+    fn roll_up(&self, v: &ProgramView, forward: bool) -> Result<Roll, SimError> {
+        let pivot = pivot(v, forward, self.p.spike_length);
+        let needed = self.p.mass * self.p.gravity * (v.state.position.x - pivot.x).abs();
+        if self.limits.max_torque <= needed {
+            return Err(SimError::Maneuver {
+                time_s: v.time,
+                reason: format!(
+                    "the motor's {} N·m (maneuver.motor.max_torque) cannot tip the body over its \
+                     stance tip: that takes more than m g × lever = {needed:.6e} N·m",
+                    crate::common::short(self.limits.max_torque)
+                ),
+            });
+        }
+        Ok(Roll::Up(pivot))
+    }
+
+    /// Whether the rover rests on two spikes 2α apart (the stance pair or its mirror): a pose
+    /// it can hop from.
+    fn hop_stance(&self, v: &ProgramView) -> bool {
+        let l = self.p.spike_length;
+        let down: Vec<f64> = v
+            .tips
+            .iter()
+            .zip(&self.spikes)
+            .filter(|(t, _)| v.ground.query(**t).distance < 1e-3 * l)
+            .map(|(_, &a)| a)
+            .collect();
+        let [a, b] = down[..] else {
+            return false;
+        };
+        let gap = (a - b).rem_euclid(TAU);
+        (gap.min(TAU - gap) - 2.0 * self.p.spike_angle).abs() < 1e-6
     }
 
     fn end(&mut self, v: &ProgramView, events: &mut Vec<Event>) {
@@ -286,22 +355,28 @@ impl Program {
         v.time - *self.still_since.get_or_insert(v.time) >= REST_DURATION
     }
 
-    fn run(&mut self, v: &ProgramView, events: &mut Vec<Event>) -> Option<Command> {
-        let (phase, active) = self.current?;
+    fn run(
+        &mut self,
+        v: &ProgramView,
+        events: &mut Vec<Event>,
+    ) -> Result<Option<Command>, SimError> {
+        let Some((phase, active)) = self.current else {
+            return Ok(None);
+        };
         let s = v.state;
         match active {
             Active::SpinUp { speed, torque } => {
                 if s.flywheel_rate.abs() >= speed {
                     self.end(v, events);
-                    return Some(Command::Phase(BrakePhase::Free));
+                    return Ok(Some(Command::Phase(BrakePhase::Free)));
                 }
-                Some(self.motor(-torque, torque, v, events))
+                Ok(Some(self.motor(-torque, torque, v, events)))
             }
             Active::Brake => {
                 if v.phase == BrakePhase::Locked {
                     self.end(v, events);
                 }
-                None
+                Ok(None)
             }
             Active::Attitude {
                 goal,
@@ -312,11 +387,11 @@ impl Program {
                     Some(_) if v.in_contact => {
                         self.landing_error = aim.map(|a| s.angle - a);
                         self.end(v, events);
-                        return Some(Command::Phase(BrakePhase::Free));
+                        return Ok(Some(Command::Phase(BrakePhase::Free)));
                     }
                     Some(a) => a,
                     None if v.in_contact || v.lowest < CONTROL_CLEARANCE * self.p.spike_length => {
-                        return None;
+                        return Ok(None);
                     }
                     None => {
                         let a = self.aim(v, goal, max_torque);
@@ -332,31 +407,48 @@ impl Program {
                     }
                 };
                 let torque = self.attitude_torque(v, aim, max_torque);
-                Some(self.motor(torque, max_torque, v, events))
+                Ok(Some(self.motor(torque, max_torque, v, events)))
             }
             Active::WaitRest => {
                 if self.rested(v) {
                     self.end(v, events);
                 }
-                None
+                Ok(None)
             }
-            Active::Tumble { forward, roll } => {
-                let (next, command) = self.tumble(v, forward, roll, events);
+            Active::Tumble {
+                forward,
+                roll,
+                righting,
+            } => {
+                let (mut next, command) = self.tumble(v, forward, roll, events);
+                let mut righting = righting;
+                // A self-right rolls on until it rests on a hop stance, once per spike at most.
+                if let (None, Some(n)) = (next, righting)
+                    && !self.hop_stance(v)
+                {
+                    if n >= self.spikes.len() {
+                        return Err(SimError::Maneuver {
+                            time_s: v.time,
+                            reason: format!("no hop stance after {n} tumbles"),
+                        });
+                    }
+                    next = Some(self.roll_up(v, forward)?);
+                    righting = Some(n + 1);
+                }
                 if next != Some(roll) {
                     self.still_since = None;
                 }
-                if let Some(next) = next {
-                    self.current = Some((
-                        phase,
-                        Active::Tumble {
-                            forward,
-                            roll: next,
-                        },
-                    ));
+                if let Some(roll) = next {
+                    let active = Active::Tumble {
+                        forward,
+                        roll,
+                        righting,
+                    };
+                    self.current = Some((phase, active));
                 } else {
                     self.end(v, events);
                 }
-                command
+                Ok(command)
             }
         }
     }

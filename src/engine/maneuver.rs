@@ -5,13 +5,14 @@ use super::brake::BrakePhase;
 use super::control::{Command, ProgramView};
 use super::hopper::HopperState;
 use super::run::Engine;
+use crate::SimError;
 use rapier2d_f64::math::Vector;
 
 impl Engine {
     /// The program's turn after a step of `h` s that ended in `s`.
-    pub(super) fn program_step(&mut self, s: &HopperState, h: f64) {
+    pub(super) fn program_step(&mut self, s: &HopperState, h: f64) -> Result<(), SimError> {
         if !self.program.is_active() {
-            return;
+            return Ok(());
         }
         let tips: Vec<Vector> = self
             .hopper
@@ -31,7 +32,7 @@ impl Engine {
             ground: &self.ground,
             motor_work: self.ledger.motor_work,
         };
-        match self.program.update(&view, &mut self.events) {
+        match self.program.update(&view, &mut self.events)? {
             Some(Command::Phase(phase)) => self.brake.set(phase, &mut self.hopper),
             Some(Command::Engage(brake)) => {
                 let event = self.brake.engage_with(
@@ -44,6 +45,7 @@ impl Engine {
             }
             None => {}
         }
+        Ok(())
     }
 
     /// Whether the program's attitude controller acts: flight steps then at most its period.

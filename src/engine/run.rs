@@ -173,7 +173,7 @@ impl Engine {
             energy: self.hopper.kinetic_energy(&s1) + self.potential(&s1) + self.ledger.spring,
         };
         self.tracker.update(&view, &mut self.events);
-        self.program_step(&s1, h);
+        self.program_step(&s1, h)?;
         if kind != StepKind::Flight && self.recorder.due(self.time) {
             self.record(&s1);
         }

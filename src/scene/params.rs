@@ -58,6 +58,7 @@ impl Scene {
                 max_torque,
             },
             Phase::WaitRest => ProgramPhase::WaitRest,
+            Phase::SelfRight => ProgramPhase::SelfRight,
             Phase::Tumble { direction } => ProgramPhase::Tumble {
                 forward: direction == Direction::Forward,
             },

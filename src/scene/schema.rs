@@ -213,6 +213,10 @@ pub enum Phase {
         /// Which way.
         direction: Direction,
     },
+    /// From rest, forward tumbles until the rover rests on a hop stance (two spikes 2α apart:
+    /// the stance pair or its mirror), none if it already does; an error naming the torque
+    /// when the motor cannot tip the body; ends at rest.
+    SelfRight,
 }
 
 /// The attitude an [`Phase::AttitudeHold`] lands in.

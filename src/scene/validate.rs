@@ -171,7 +171,7 @@ fn validate_motor_and_program(ch: &Checker, scene: &Scene) -> Result<(), SceneEr
                     ));
                 }
             }
-            Phase::Brake(Brake::Impulsive) | Phase::WaitRest => {}
+            Phase::Brake(Brake::Impulsive) | Phase::WaitRest | Phase::SelfRight => {}
         }
     }
     Ok(())
