@@ -314,3 +314,36 @@ fn self_right_rolls_off_a_wide_pair_onto_a_hop_stance_or_names_the_torque_it_nee
         other => panic!("{other}"),
     }
 }
+
+#[test]
+fn self_right_after_landings_leaves_each_rover_on_a_hop_stance() {
+    // α = 30°: landings at 1400–1600 rpm come to rest on either kind of pair (1400 rpm on a
+    // wide one, measured); after the self-right each rests with a hop stance's bisector along
+    // the normal, a body angle of 0 or π on flat ground.
+    let mut tumbled = 0;
+    for rpm in [1400.0, 1500.0, 1600.0] {
+        let rpm = format!("maneuver.flywheel_rpm={rpm}");
+        let s = load(
+            "scenes/landing_flat.ron",
+            &[
+                "hopper.spike_angle_deg=30.0",
+                &rpm,
+                "maneuver.program=Some([WaitRest, SelfRight])",
+            ],
+        );
+        let mut engine = Engine::new(&s).unwrap();
+        engine.run_to_stop().unwrap();
+        let end = engine.state();
+        let pi = std::f64::consts::PI;
+        let off = end.angle - pi * (end.angle / pi).round();
+        assert!(off.abs() < 1e-3, "{rpm}: {} rad", end.angle);
+        assert!(
+            end.rate.abs() < 1e-3 && end.velocity.length() < 1e-4,
+            "{rpm}"
+        );
+        if engine.ledger().motor_work > 0.0 {
+            tumbled += 1;
+        }
+    }
+    assert!(tumbled > 0 && tumbled < 3, "{tumbled} of 3 needed a tumble");
+}
