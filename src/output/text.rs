@@ -103,6 +103,21 @@ pub fn summary_text(s: &Summary) -> Result<String, crate::Error> {
             fmt_value(x)
         );
     }
+    // The flywheel motor's and the maneuver program's keys (engine), where they apply.
+    let control = [
+        "motor_energy_J",
+        "travel_after_landing_m",
+        "attitude_saturated_s",
+        "landing_attitude_error_deg",
+    ];
+    for key in control {
+        if let Some(v) = s
+            .value(key)
+            .filter(|&v| key != "motor_energy_J" || v != 0.0)
+        {
+            let _ = writeln!(out, "  {:<30} {}", label(key), fmt_value(v));
+        }
+    }
     for n in &s.notes {
         let _ = writeln!(out, "  note: {n}");
     }
