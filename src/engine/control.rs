@@ -15,17 +15,16 @@
 //!   body falls onto the next stance pair, and once still the flywheel is slowed at half τ_min
 //!   (Eq 6, so the body stays put) and locked.
 
+use super::attitude::{pairs, pivot, touchdown};
 use super::brake::BrakePhase;
 use super::hopper::HopperState;
 use super::motor::deliver;
 use super::terrain::Ground;
 use super::tracker::{REST_DURATION, REST_RATE, REST_SPEED};
-use crate::common::roots::{self, Tolerance};
 use crate::common::{AttitudeGoal, MotorLimits, Params, ProgramPhase};
 use crate::scene::{Brake, Scene};
 use crate::{Event, EventKind, SimError};
 use rapier2d_f64::math::Vector;
-use std::convert::Infallible;
 use std::f64::consts::TAU;
 
 /// s, the longest flight step while the attitude controller acts (its sample period).
@@ -272,7 +271,8 @@ impl Program {
     /// A roll about the stance tip towards `forward`, if the motor can tip the body over it:
     /// its torque must beat gravity's, m g times the centre of mass's lever about the tip.
     fn roll_up(&self, v: &ProgramView, forward: bool) -> Result<Roll, SimError> {
-        let pivot = pivot(v, forward, self.p.spike_length);
+        let l = self.p.spike_length;
+        let pivot = pivot(v.ground, v.tips, v.state.position, forward, l);
         let needed = self.p.mass * self.p.gravity * (v.state.position.x - pivot.x).abs();
         if self.limits.max_torque <= needed {
             return Err(SimError::Maneuver {
@@ -473,12 +473,12 @@ impl Program {
         match goal {
             AttitudeGoal::Angle(target) => nearest(target, TAU),
             AttitudeGoal::LandingPose => {
-                let (_, point) = self.touchdown(v, s.angle);
+                let (_, point) = touchdown((v.ground, s), &self.spikes, &self.p, s.angle);
                 let normal = v.ground.query(point).normal;
                 // The body angle that points the pair's bisector b along −n: ψ − b, ψ the
                 // normal's tilt from the vertical.
                 let psi = (-normal.x).atan2(normal.y);
-                self.pairs()
+                pairs(&self.spikes)
                     .into_iter()
                     .map(|b| nearest(psi - b, TAU))
                     .min_by(|x, y| (x - stop).abs().total_cmp(&(y - stop).abs()))
@@ -487,62 +487,11 @@ impl Program {
         }
     }
 
-    /// Each pair of neighbouring spikes less than half a turn apart: their bisector (rad,
-    /// body frame).
-    fn pairs(&self) -> Vec<f64> {
-        let mut a: Vec<f64> = self.spikes.iter().map(|x| x.rem_euclid(TAU)).collect();
-        a.sort_by(f64::total_cmp);
-        let n = a.len();
-        (0..n)
-            .filter_map(|i| {
-                let (lo, hi) = (a[i], if i + 1 < n { a[i + 1] } else { a[0] + TAU });
-                let gap = hi - lo;
-                (gap < 0.5 * TAU && gap > 0.0).then_some(0.5 * (lo + hi))
-            })
-            .collect()
-    }
-
-    /// s from now to the first touchdown of a body held at `angle` (rad) on the ballistic arc
-    /// of the centre of mass, and the centre of mass (world, m) then.
-    fn touchdown(&self, v: &ProgramView, angle: f64) -> (f64, Vector) {
-        let (s, g, l) = (v.state, self.p.gravity, self.p.spike_length);
-        let (cos, sin) = (angle.cos(), angle.sin());
-        let tips: Vec<Vector> = self
-            .spikes
-            .iter()
-            .map(|a| {
-                let b = Vector::new(l * a.sin(), -l * a.cos());
-                Vector::new(cos * b.x - sin * b.y, sin * b.x + cos * b.y)
-            })
-            .collect();
-        let at = |t: f64| s.position + s.velocity * t - Vector::new(0.0, 0.5 * g * t * t);
-        let gap = |t: f64| {
-            let c = at(t);
-            tips.iter()
-                .map(|&r| v.ground.query(c + r).distance)
-                .fold(f64::INFINITY, f64::min)
-        };
-        let past = |d: f64| d <= 0.0;
-        let start = (0.0, gap(0.0));
-        if past(start.1) {
-            return (0.0, at(0.0));
-        }
-        let next = |t: f64| if t == 0.0 { 0.05 } else { 1.5 * t };
-        let ends = roots::expand(|t| Ok::<_, Infallible>(gap(t)), start, next, past, 60);
-        let t = match ends {
-            Ok(Some((before, after))) => {
-                roots::refine_pure(gap, before, after, past, Tolerance::bisection(60)).mid()
-            }
-            _ => 0.0,
-        };
-        (t, at(t))
-    }
-
     /// N·m on the flywheel, the attitude law's command towards `aim` (see the module's doc).
     fn attitude_torque(&self, v: &ProgramView, aim: f64, max_torque: f64) -> f64 {
         let s = v.state;
         let a = REACH_SHARE * self.reach(max_torque);
-        let (remaining, _) = self.touchdown(v, aim);
+        let (remaining, _) = touchdown((v.ground, s), &self.spikes, &self.p, aim);
         let e = s.angle - aim;
         let speed = (ANGLE_GAIN * e.abs())
             .min((2.0 * a * e.abs()).sqrt())
@@ -597,18 +546,4 @@ impl Program {
             Roll::Settle => (Some(roll), None),
         }
     }
-}
-
-/// The stance tip the tumble turns about: of the tips within a tenth of a spike length `l`
-/// (m) of the ground, the foremost along x (or the rearmost).
-fn pivot(v: &ProgramView, forward: bool, l: f64) -> Vector {
-    let near = |t: &&Vector| v.ground.query(**t).distance < 0.1 * l;
-    let key = |t: &Vector| if forward { t.x } else { -t.x };
-    v.tips
-        .iter()
-        .filter(near)
-        .max_by(|a, b| key(a).total_cmp(&key(b)))
-        .or(v.tips.first())
-        .copied()
-        .unwrap_or(v.state.position)
 }

@@ -11,6 +11,7 @@
 //! | `ledger.rs` | ledger | [`Ledger`] and the stability check with its own baseline |
 //! | `tracker.rs` | tracker | liftoff, skips, launch, landing, touchdowns, bounces, rest |
 //! | `recorder.rs` | recorder | trajectory rows from the values it is handed; [`TRAJECTORY_COLUMNS`] |
+//! | `attitude.rs` | (program) | a pose's touchdown on the ballistic arc, spike pairs, the tumble's pivot |
 //! | `control.rs` | program (optional) | `maneuver.program`'s phases after the brake; the attitude law, the tumble |
 //! | `maneuver.rs` | (program) | the program's view of a step and its command on the flywheel joint |
 //! | `motor.rs` | (motor) | a torque cut to `maneuver.motor`'s limits |
@@ -59,6 +60,7 @@
 //! A run at a glance: spin-up (optional, negative times) → hold → brake → stride → first
 //! liftoff → skips → launch → flight → landing → bounces → rest.
 
+mod attitude;
 mod brake;
 pub mod contact;
 mod contacts;
