@@ -3,7 +3,7 @@
 //! `cargo run --release --example build_scene`
 
 use hopsim::prelude::*;
-use hopsim::scene::{ContactLaw, Formulation, Integrator, SpikeLayout};
+use hopsim::scene::{ContactLaw, Formulation, Integrator, Motor, SpikeLayout};
 
 fn main() -> Result<(), Error> {
     let scene = SceneFile {
@@ -39,6 +39,8 @@ fn main() -> Result<(), Error> {
             brake: Brake::Constant { torque: 3.0 },
             spin_up: None,
             hold_s: 1.0,
+            motor: Motor::default(),
+            program: None,
         },
         simulation: Simulation {
             formulation: Formulation::Coupled,

@@ -7,6 +7,7 @@
 mod format;
 mod model;
 mod params;
+mod program;
 pub mod restitution;
 pub mod roots;
 pub mod terrain;
@@ -14,3 +15,4 @@ pub mod terrain;
 pub use format::{fmt_value, short};
 pub use model::Model;
 pub use params::{Params, radps_to_rpm, rpm_to_radps};
+pub use program::{AttitudeGoal, MotorLimits, ProgramPhase};

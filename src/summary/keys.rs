@@ -58,7 +58,7 @@ const fn flag(v: bool) -> f64 {
 }
 
 /// Every scalar summary key, in the contract's order (the CSV columns and the JSON keys).
-pub const SUMMARY_KEYS: [SummaryKey; 20] = {
+pub const SUMMARY_KEYS: [SummaryKey; 24] = {
     use KeyKind::{Count, Flag, Number};
     const fn key(
         name: &'static str,
@@ -217,6 +217,38 @@ pub const SUMMARY_KEYS: [SummaryKey; 20] = {
             "body touchdowns",
             Count,
             |s| s.contacts_by_part.map(|c| c.body as f64),
+        ),
+        key(
+            "motor_energy_J",
+            "J",
+            "motor energy drawn [J]",
+            "motor energy",
+            Number,
+            |s| s.motor_energy_J,
+        ),
+        key(
+            "attitude_saturated_s",
+            "s",
+            "attitude torque saturated [s]",
+            "attitude saturation time",
+            Number,
+            |s| s.attitude_saturated_s,
+        ),
+        key(
+            "landing_attitude_error_deg",
+            "deg",
+            "landing attitude error [deg]",
+            "landing attitude error",
+            Number,
+            |s| s.landing_attitude_error_deg,
+        ),
+        key(
+            "travel_after_landing_m",
+            "m",
+            "travel after first touchdown [m]",
+            "travel after first touchdown",
+            Number,
+            |s| s.travel_after_landing_m,
         ),
     ]
 };
