@@ -35,8 +35,12 @@ def test_summary_equals_cli_json(cli, path, model):
     assert hopsim.run(scene, model).summary == json.loads(proc.stdout)
 
 
+# Three stance scenes: a scene that starts in flight (`drop_*`) has no stride to reduce.
+STANCE = [p for p in SCENES if "start_height" not in p.read_text()][:3]
+
+
 @pytest.mark.parametrize("model", ["reduced", "engine"])
-@pytest.mark.parametrize("path", SCENES[:3], ids=_ids)
+@pytest.mark.parametrize("path", STANCE, ids=_ids)
 def test_trajectory_and_events_equal_cli_csv(cli, tmp_path, path, model):
     proc = cli("run", str(path), "--model", model, "--out", str(tmp_path))
     assert proc.returncode == 0, proc.stderr
