@@ -344,3 +344,36 @@ fn a_shaft_over_a_peak_touches_first_after_the_gaps_free_fall() {
     // off; bound 2e-9 s (×4).
     assert!((td.time_s - t).abs() < 2e-9, "{} vs {t} s", td.time_s);
 }
+
+#[test]
+fn an_upright_undamped_drop_peaks_at_the_energy_balances_deceleration() {
+    // Upright, both stance tips land together on springs K each (restitution 1: no damper);
+    // energy ½ m v² + m g δ = ½ (2K) δ² gives the deepest δ, and the peak deceleration is
+    // 2 K δ / m (the contact force over the mass, gravity aside): 6.2068 m/s² here. Measured
+    // 5.5e-4 below it at dt (the adaptive step samples the peak), 1.8e-4 at dt/4; the bounds
+    // keep 3× of margin and ask the error to shrink with the step.
+    let mut errors = Vec::new();
+    for dt in ["1e-4", "2.5e-5"] {
+        let s = load(
+            "scenes/drop_flat.ron",
+            &[
+                "environment.contact.restitution=Some(1.0)",
+                "simulation.stop=Time(11.8)",
+                &format!("simulation.dt={dt}"),
+            ],
+        );
+        let p = s.params();
+        let (m, g, k) = (p.mass, p.gravity, 2.0 * p.stiffness);
+        let fall = s.environment.start_height.unwrap() - p.spike_length * p.spike_angle.cos();
+        let v2 = 2.0 * g * fall;
+        let depth = (m * g + ((m * g).powi(2) + k * m * v2).sqrt()) / k;
+        let expect = k * depth / m;
+        let out = hopsim::engine::simulate(&s).unwrap();
+        let peak = out.summary.peak_deceleration_mps2.unwrap();
+        errors.push((peak / expect - 1.0).abs());
+    }
+    assert!(
+        errors[0] < 1.7e-3 && errors[1] < 0.5 * errors[0],
+        "{errors:?}"
+    );
+}

@@ -97,6 +97,8 @@ pub(crate) fn summary(
         motor_energy_J: Some(control.motor_work),
         attitude_saturated_s: control.saturated_s,
         landing_attitude_error_deg: control.landing_error.map(f64::to_degrees),
+        peak_deceleration_mps2: (!tracker.touchdowns.is_empty())
+            .then_some(tracker.peak_deceleration),
         travel_after_landing_m: match (tracker.rest, tracker.touchdowns.first()) {
             (Some((_, rest)), Some(first)) => Some(rest.x - first.position.x),
             _ => None,

@@ -122,6 +122,9 @@ impl Engine {
         );
         if settling && !flight {
             self.stepper.adapt(estimate);
+            let force: Vector = self.contacts.impulses().iter().map(|f| f.force).sum();
+            let peak = &mut self.tracker.peak_deceleration;
+            *peak = peak.max(force.length() / self.p.mass);
         }
         if motor != 0.0 {
             self.hopper.add_motor_torque(motor);

@@ -103,6 +103,9 @@ pub(crate) struct Tracker {
     pub stance_slipped: bool,
     /// Each part's touchdowns since the launch.
     pub contacts_by_part: ContactsByPart,
+    /// m/s², the largest contact force over the mass since the launch (what an accelerometer
+    /// on the body reads, gravity aside).
+    pub peak_deceleration: f64,
 }
 
 impl Tracker {
@@ -125,6 +128,7 @@ impl Tracker {
             max_friction_ratio: 0.0,
             stance_slipped: false,
             contacts_by_part: ContactsByPart::default(),
+            peak_deceleration: 0.0,
         }
     }
 

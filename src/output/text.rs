@@ -117,6 +117,7 @@ pub fn summary_text(s: &Summary) -> Result<String, crate::Error> {
     let control = [
         "motor_energy_J",
         "travel_after_landing_m",
+        "peak_deceleration_mps2",
         "attitude_saturated_s",
         "landing_attitude_error_deg",
     ];

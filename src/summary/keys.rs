@@ -58,7 +58,7 @@ const fn flag(v: bool) -> f64 {
 }
 
 /// Every scalar summary key, in the contract's order (the CSV columns and the JSON keys).
-pub const SUMMARY_KEYS: [SummaryKey; 24] = {
+pub const SUMMARY_KEYS: [SummaryKey; 25] = {
     use KeyKind::{Count, Flag, Number};
     const fn key(
         name: &'static str,
@@ -249,6 +249,14 @@ pub const SUMMARY_KEYS: [SummaryKey; 24] = {
             "travel after first touchdown",
             Number,
             |s| s.travel_after_landing_m,
+        ),
+        key(
+            "peak_deceleration_mps2",
+            "m/s²",
+            "peak deceleration [m/s²]",
+            "peak deceleration",
+            Number,
+            |s| s.peak_deceleration_mps2,
         ),
     ]
 };

@@ -145,6 +145,9 @@ pub struct Summary {
     pub landing_attitude_error_deg: Option<f64>,
     /// m, centre of mass from the first touchdown to rest, along x (engine, at rest).
     pub travel_after_landing_m: Option<f64>,
+    /// m/s², the largest contact force over the mass from the launch on, the impacts' peak
+    /// deceleration (engine, once it has landed).
+    pub peak_deceleration_mps2: Option<f64>,
     /// Remarks on the assumptions that apply (or fail) for this scene.
     pub notes: Vec<String>,
 }
@@ -178,6 +181,7 @@ impl Summary {
             attitude_saturated_s: None,
             landing_attitude_error_deg: None,
             travel_after_landing_m: None,
+            peak_deceleration_mps2: None,
             notes: Vec::new(),
         }
     }
