@@ -73,10 +73,11 @@ fn shipped_landing_scenes_rest_when_they_rested_before_the_g_dt_margin() {
     // Rest times of the implicit, adaptive landing (issue 8; the explicit engine's were 166.446
     // and 185.127 s: single landings move with the scheme, their distribution does not, see
     // engine_fast.rs) before the rest test's margin g dt (5.8e-7 m/s on Phobos against 1e-4):
-    // the margin may move them by at most two contact steps. The slope's figure is the one
-    // after a cut tip's stick anchor was made to follow it (171.900 s before that fix).
+    // the margin may move them by at most two contact steps. The figures are the ones after a
+    // cut tip's stick anchor was made to follow it (slope: 171.900 s before) and a stick beyond
+    // the cone was made to slide before it is cut (flat: 155.67620 s before).
     for (path, before) in [
-        ("scenes/landing_flat.ron", 155.67620142395387),
+        ("scenes/landing_flat.ron", 155.6764087447074),
         ("scenes/landing_slope.ron", 171.99045553826764),
     ] {
         let out = hopsim::engine::simulate(&parsed(path)).unwrap();

@@ -377,3 +377,34 @@ fn an_upright_undamped_drop_peaks_at_the_energy_balances_deceleration() {
         "{errors:?}"
     );
 }
+
+#[test]
+fn a_stick_beyond_the_cone_slides_before_it_is_cut_so_a_sliding_tip_never_sinks_unpushed() {
+    // A fast, spinning landing (0.53 m/s along the ground, −0.43 rad/s): held by its stick, the
+    // first tip down turned the body so that its normal law pulled; the solve cut it before
+    // trying a slide, and the tip sank with no force while the ledger booked the dampers giving
+    // energy back, until the check stopped the run (energy grew 2.2 % at t = 1.66 s, the same
+    // at dt/4 and dt/10). Sliding first, it lands, bounces and rests; the dampers only take
+    // energy (per-step give-back measured below 1e-9 J; the bound keeps 100×).
+    let s = load(
+        "scenes/drop_flat.ron",
+        &[
+            "environment.start_height=0.3945724275916903",
+            "environment.start_angle_deg=42.34070533022579",
+            "environment.start_rate_radps=-0.4331990653831055",
+            "environment.start_velocity=(0.5323286923286599, -0.1619050013933322)",
+        ],
+    );
+    let mut engine = hopsim::engine::Engine::new(&s).unwrap();
+    let (mut worst, mut before) = (0.0f64, 0.0);
+    while engine.summary().rest_time_s.is_none() {
+        engine.step().unwrap();
+        let now = engine.ledger().damping_loss;
+        worst = worst.max(before - now);
+        before = now;
+    }
+    assert!(
+        worst < 1e-7,
+        "the dampers gave back {worst:e} J in one step"
+    );
+}

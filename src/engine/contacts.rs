@@ -380,21 +380,23 @@ impl Contacts {
             for (i, f) in self.forces.iter().enumerate() {
                 let (j_n, j_t) = rows(f, levers[i]);
                 let p_n = h * (k * f.depth - f.damping * j_n.dot(v));
+                let stick = h * (-k_t * f.stretch - d_t * j_t.dot(v));
                 let (p_n, p_t) = match status[i] {
                     Status::Cut => (0.0, 0.0),
+                    // A stick beyond the cone slides first: held by the stick, a tip sliding
+                    // fast can turn the body so that its normal law pulls, and cutting it then
+                    // would let it sink with no force at all.
+                    Status::Stick if stick.abs() > m.friction * p_n.max(0.0) => {
+                        status[i] = Status::Slip(stick.signum());
+                        changed = true;
+                        (p_n, stick)
+                    }
                     _ if p_n < 0.0 => {
                         status[i] = Status::Cut;
                         changed = true;
                         (0.0, 0.0)
                     }
-                    Status::Stick => {
-                        let p_t = h * (-k_t * f.stretch - d_t * j_t.dot(v));
-                        if p_t.abs() > m.friction * p_n {
-                            status[i] = Status::Slip(p_t.signum());
-                            changed = true;
-                        }
-                        (p_n, p_t)
-                    }
+                    Status::Stick => (p_n, stick),
                     Status::Slip(sign) => (p_n, sign * m.friction * f.normal * h),
                 };
                 impulse[i] = (p_n, p_t);
