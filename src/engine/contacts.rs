@@ -17,6 +17,7 @@
 use super::body::BodyShape;
 use super::contact::{ContactModel, TipContact, TipForce};
 use super::hopper::HopperBody;
+use super::suspension::{Row, Suspension};
 use super::terrain::Ground;
 use crate::{ContactPart, ContactsByPart};
 use glam::{DMat3, DVec3};
@@ -76,6 +77,10 @@ pub(crate) struct TipImpulse {
     /// Whether the anchor slides after the step (an implicit slip; the explicit law slides it
     /// before).
     pub reanchor: bool,
+    /// m/s, a suspended tip's velocity relative to the body (along its spike) over the step.
+    pub relative: Vector,
+    /// J, its suspension's loss over the step.
+    pub suspension_loss: f64,
 }
 
 /// The hopper's motion at a step's start as the impulse solve reads it.
@@ -126,15 +131,18 @@ pub(crate) struct Contacts {
     solved: Vec<(f64, f64)>,
     status: Vec<Status>,
     summary: ContactSummary,
+    /// The spikes' suspension (`hopper.spike_suspension`), over the tips.
+    suspension: Option<Suspension>,
 }
 
 impl Contacts {
     /// No point in contact yet; the stance pair's stick anchors at `anchors` (forward, rear;
-    /// none for a start in flight); the `tips` (body frame) and, with `body`, its parts.
+    /// none for a start in flight); the `tips` (body frame) and, with `body`, its parts; the
+    /// tips on `suspension`'s springs if given.
     pub fn new(
         model: ContactModel,
         tip_points: &[Vector],
-        body: Option<BodyShape>,
+        (body, suspension): (Option<BodyShape>, Option<Suspension>),
         anchors: &[Vector],
     ) -> Contacts {
         let mut parts = vec![ContactPart::Tip; tip_points.len()];
@@ -174,6 +182,7 @@ impl Contacts {
                 lowest_part: ContactPart::Tip,
                 entries: ContactsByPart::default(),
             },
+            suspension,
         }
     }
 
@@ -301,6 +310,23 @@ impl Contacts {
         }
         let m = &self.model;
         let (k, k_t, c_t) = (m.stiffness, m.tangential_stiffness, m.tangential_damping);
+        // A suspended tip's spike axis (world) and its series normal law (suspension.rs).
+        let suspended = self.suspension.as_ref().map_or(0, Suspension::tips);
+        let spike = |i: usize| Row {
+            stiffness: k,
+            axis: hopper.world_point(self.suspension.as_ref().map_or(Vector::ZERO, |s| s.axis(i)))
+                - hopper.world_point(Vector::ZERO),
+            h,
+        };
+        let spikes: Vec<Row> = (0..suspended).map(spike).collect();
+        if let Some(s) = &mut self.suspension {
+            s.begin();
+        }
+        let suspension = &mut self.suspension;
+        let normal_row = |i: usize, f: &TipForce, s: &Option<Suspension>| match s {
+            Some(s) if i < suspended => s.row(i, f, &spikes[i]),
+            _ => (k * f.depth, f.damping),
+        };
         let (inv_m, inv_i) = (1.0 / motion.mass, 1.0 / motion.inertia);
         let free = DVec3::new(motion.velocity.x, motion.velocity.y, motion.rate);
         let d_t = k_t * h + c_t;
@@ -331,7 +357,18 @@ impl Contacts {
             for (i, (tip, f)) in self.tips.iter_mut().zip(&self.forces).enumerate() {
                 if f.depth > 0.0 {
                     let (f_t, slip) = tip.explicit_friction(m, f);
-                    impulse[i] = (h * f.normal, h * f_t);
+                    let (j_n, _) = rows(f, levers[i]);
+                    let p_n = |s: &Option<Suspension>| {
+                        let (e, d) = normal_row(i, f, s);
+                        h * (e - d * j_n.dot(free)).max(0.0)
+                    };
+                    let mut p = p_n(suspension);
+                    if let Some(s) = suspension.as_mut().filter(|_| i < suspended)
+                        && s.update(i, f, &spikes[i], p, j_n.dot(free))
+                    {
+                        p = p_n(suspension);
+                    }
+                    impulse[i] = (p, h * f_t);
                     status[i] = if slip {
                         Status::Slip(f_t.signum())
                     } else {
@@ -344,7 +381,7 @@ impl Contacts {
             }
         }
         let passes = if implicit {
-            2 * self.forces.len() + 1
+            2 * self.forces.len() + 2 * suspended + 1
         } else {
             0
         };
@@ -359,16 +396,17 @@ impl Contacts {
             };
             for (i, f) in self.forces.iter().enumerate() {
                 let (j_n, j_t) = rows(f, levers[i]);
+                let (e, d) = normal_row(i, f, suspension);
                 match status[i] {
                     Status::Stick => {
-                        add(j_n, j_n, k * f.depth, f.damping);
+                        add(j_n, j_n, e, d);
                         add(j_t, j_t, -k_t * f.stretch, d_t);
                     }
                     // The sliding friction at the state's normal force: tied to the implicit
                     // normal impulse, a turn that presses the tip in (the Painlevé case) could
                     // flip the solve's sign and cut a tip deep in the ground.
                     Status::Slip(sign) => {
-                        add(j_n, j_n, k * f.depth, f.damping);
+                        add(j_n, j_n, e, d);
                         add(j_t, j_t, sign * m.friction * f.normal, 0.0);
                     }
                     Status::Cut => {}
@@ -379,7 +417,8 @@ impl Contacts {
             let mut changed = false;
             for (i, f) in self.forces.iter().enumerate() {
                 let (j_n, j_t) = rows(f, levers[i]);
-                let p_n = h * (k * f.depth - f.damping * j_n.dot(v));
+                let (e, d) = normal_row(i, f, suspension);
+                let p_n = h * (e - d * j_n.dot(v));
                 let (p_n, p_t) = match status[i] {
                     Status::Cut => (0.0, 0.0),
                     _ if p_n < 0.0 => {
@@ -398,6 +437,9 @@ impl Contacts {
                     Status::Slip(sign) => (p_n, sign * m.friction * f.normal * h),
                 };
                 impulse[i] = (p_n, p_t);
+                if let Some(s) = suspension.as_mut().filter(|_| i < suspended) {
+                    changed |= s.update(i, f, &spikes[i], p_n, j_n.dot(v));
+                }
             }
             if !changed {
                 break;
@@ -407,12 +449,26 @@ impl Contacts {
         let tip_velocity =
             |r: Vector, dv: Vector, dw: f64| motion.velocity + dv + (motion.rate + dw) * r.perp();
         let mut ratio: f64 = 0.0;
+        let v = free + u;
         for (i, f) in self.forces.iter().enumerate() {
             let (p_n, p_t) = impulse[i];
             let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
+            let (j_n, _) = rows(f, levers[i]);
+            let (relative, suspension_loss) = match suspension.as_mut() {
+                Some(s) if i < suspended => {
+                    let moved = s.finish(i, f, &spikes[i], p_n, j_n.dot(v));
+                    self.local[i] = s.point(i);
+                    moved
+                }
+                _ => (Vector::ZERO, 0.0),
+            };
+            // A suspended tip's ground spring at its travel's end, K δ − K a h ẋ.
+            let depth = f.depth - h * relative.dot(n);
             let applied = TipImpulse {
                 force: (p_n * n + p_t * t) / h,
-                elastic: k * f.depth * n,
+                elastic: k * depth.max(0.0) * n,
+                relative,
+                suspension_loss,
                 tangential: p_t / h,
                 normal: p_n / h,
                 slipping: matches!(self.status[i], Status::Slip(_)),
@@ -476,9 +532,15 @@ impl Contacts {
         }
     }
 
-    /// J, the contact springs' energy.
+    /// J, the contact springs' energy and the spikes' suspension springs'.
     pub fn spring_energy(&self) -> f64 {
-        self.forces.iter().map(|f| f.spring_energy).sum()
+        let suspension = self.suspension.as_ref().map_or(0.0, Suspension::energy);
+        self.forces.iter().map(|f| f.spring_energy).sum::<f64>() + suspension
+    }
+
+    /// m, each suspended tip's travel x from full extension (empty with rigid spikes).
+    pub fn spike_travel(&self) -> &[f64] {
+        self.suspension.as_ref().map_or(&[], Suspension::travel)
     }
 
     /// Whether every tip holds (none slides, each below 0.99 μ F_n): the body can stay at

@@ -101,11 +101,11 @@ impl EnergyCheck {
             if f.force == Vector::ZERO && f.elastic == Vector::ZERO && stick == 0.0 {
                 continue;
             }
-            let v_tip = v_mean + w_mean * r.perp();
+            let v_tip = v_mean + w_mean * r.perp() + f.relative;
             let n = f.elastic.normalize_or_zero();
             let normal_loss = -h * (f.normal * n - f.elastic).dot(v_tip);
             let tangential_loss = -h * (f.force - f.normal * n).dot(v_tip) - stick;
-            ledger.damping_loss += normal_loss;
+            ledger.damping_loss += normal_loss + f.suspension_loss;
             if f.slipping {
                 ledger.friction_loss += tangential_loss;
             } else {

@@ -78,6 +78,7 @@ mod setup;
 mod spin_up;
 mod stance;
 mod stepper;
+mod suspension;
 mod tracker;
 
 pub use brake::BrakePhase;

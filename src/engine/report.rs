@@ -137,6 +137,12 @@ impl Engine {
         self.contacts.parts()
     }
 
+    /// m, each spike's travel x behind its full extension (`hopper.spike_suspension`; empty
+    /// with rigid spikes).
+    pub fn spike_travel(&self) -> &[f64] {
+        self.contacts.spike_travel()
+    }
+
     /// The ground.
     pub fn ground(&self) -> &Ground {
         &self.ground

@@ -13,6 +13,7 @@ use super::run::Engine;
 use super::spin_up::SpinUp;
 use super::stance::Stance;
 use super::stepper::Stepper;
+use super::suspension::Suspension;
 use super::tracker::Tracker;
 use crate::SimError;
 use crate::scene::Scene;
@@ -53,7 +54,11 @@ impl Engine {
             .hopper
             .body_radius
             .map(|r| BodyShape::new((&ground, plane), r, hopper.tips(), p.spike_length));
-        let contacts = Contacts::new(model, hopper.tips(), body, anchors);
+        let suspension = scene
+            .hopper
+            .spike_suspension
+            .map(|law| Suspension::new(law, hopper.tips()));
+        let contacts = Contacts::new(model, hopper.tips(), (body, suspension), anchors);
         let omega_f = p.flywheel_speed;
         // A drop's energy: its kinetic energy and its fall to the ground under it.
         let drop = flight.map_or(0.0, |f| {

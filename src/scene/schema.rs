@@ -55,6 +55,26 @@ pub struct Hopper {
     /// model); None: the tips alone touch it.
     #[serde(default)]
     pub body_radius: Option<f64>,
+    /// Some: each spike is a massless spring–damper along its own axis in series with its
+    /// tip's ground contact (engine model, issue 9); None: rigid spikes.
+    #[serde(default)]
+    pub spike_suspension: Option<SpikeSuspension>,
+}
+
+/// A spike's suspension: the tip slides along the spike's axis towards the body by x, from 0
+/// (full extension, where the preload holds it) to `stroke` (the stop), against the axial
+/// force P + k x + c ẋ.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpikeSuspension {
+    /// N/m, k.
+    pub stiffness: f64,
+    /// N·s/m, c.
+    pub damping: f64,
+    /// m, the travel from full extension to the stop.
+    pub stroke: f64,
+    /// N, P: the axial force below which the spike stays at full extension.
+    pub preload: f64,
 }
 
 /// Where the spikes point, in the body frame.

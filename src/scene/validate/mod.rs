@@ -198,6 +198,25 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
     if let Some(r) = h.body_radius {
         ch.range("hopper.body_radius", r, 0.0, false, Some(h.spike_length))?;
     }
+    if let Some(s) = &h.spike_suspension {
+        ch.positive("hopper.spike_suspension.stiffness", s.stiffness)?;
+        ch.non_negative("hopper.spike_suspension.damping", s.damping)?;
+        ch.range(
+            "hopper.spike_suspension.stroke",
+            s.stroke,
+            0.0,
+            false,
+            Some(h.spike_length),
+        )?;
+        ch.non_negative("hopper.spike_suspension.preload", s.preload)?;
+        if scene.environment.start_height.is_none() {
+            return Err(ch.fail(
+                &["hopper.spike_suspension", "environment.start_height"],
+                "a stance start".into(),
+                "a start in flight (Some(h)): the stance's equilibrium and stride are rigid spikes'",
+            ));
+        }
+    }
 
     let e = &scene.environment;
     ch.range(
