@@ -23,6 +23,7 @@ mod scene_errors;
 mod study_paper_scenes;
 mod study_plan;
 mod study_sweep;
+mod suspension;
 mod terrain_gen;
 mod terrain_query;
 mod terrain_scenes;

@@ -462,8 +462,12 @@ impl Contacts {
                 }
                 _ => (Vector::ZERO, 0.0),
             };
-            // A suspended tip's ground spring at its travel's end, K δ − K a h ẋ.
-            let depth = f.depth - h * relative.dot(n);
+            // A suspended tip's ground spring at the step's end, K (δ − h v_n) (suspension.rs).
+            let depth = if i < suspended && p_n > 0.0 {
+                f.depth - h * (j_n.dot(v) + relative.dot(n))
+            } else {
+                f.depth
+            };
             let applied = TipImpulse {
                 force: (p_n * n + p_t * t) / h,
                 elastic: k * depth.max(0.0) * n,

@@ -98,7 +98,11 @@ impl EnergyCheck {
         let w_mean = 0.5 * (s.rate + s1.rate);
         for ((f, r), stick) in impulses.iter().zip(step.levers).zip(stick_change) {
             // A tip the cut holds at zero force still books its spring's release (K δ).
-            if f.force == Vector::ZERO && f.elastic == Vector::ZERO && stick == 0.0 {
+            if f.force == Vector::ZERO
+                && f.elastic == Vector::ZERO
+                && stick == 0.0
+                && f.suspension_loss == 0.0
+            {
                 continue;
             }
             let v_tip = v_mean + w_mean * r.perp() + f.relative;

@@ -4,12 +4,13 @@
 //! The tip sits x behind its full extension (0 ≤ x ≤ stroke) along the spike's outward axis u;
 //! massless, it carries the axial force P + k x + c ẋ (P the preload) equal to the ground's
 //! normal force's axial part F_n a, a = −u·n. The ground's law reads the tip's own velocity,
-//! the body point's v_b (along n) plus a ẋ: F_n = K δ − C (v_b + a ẋ). Over a step of h, x is
-//! taken by backward Euler (x⁺ = x + h ẋ, its spring and the ground's δ at x⁺: it has no
-//! inertia to bound an explicit step), the body's v_b at the step's end as the contact solve
-//! does; the two laws then give
-//! ẋ = (a (K δ − C v_b) − P − k x) / D, D = c + k h + a² (C + K h), and
-//! F_n = e − d v_b, e = ((P + k x) a (C + K h) + (c + k h) K δ) / D, d = (c + k h) C / D:
+//! the body point's v_b (along n) plus a ẋ: F_n = K δ − C (v_b + a ẋ). Over a step of h both
+//! springs are taken by backward Euler (x⁺ = x + h ẋ, δ⁺ = δ − h (v_b + a ẋ), v_b at the step's
+//! end as the contact solve takes it: the tip has no inertia to bound an explicit step, and a
+//! soft spike spring against a stiff ground would otherwise pull the tip out of the ground in
+//! a step); with C' = C + K h and c' = c + k h the two laws give
+//! ẋ = (a (K δ − C' v_b) − P − k x) / D, D = c' + a² C', and
+//! F_n = e − d v_b, e = (c' K δ + C' a (P + k x)) / D, d = c' C' / D:
 //! the solve's normal row with e and d in place of the rigid K δ and C. At full extension
 //! (F_n a ≤ P) and at the stop (F_n a ≥ P + k stroke) the spike is rigid at that x (an active
 //! set, as the cut and the slip). The friction's axial part is not fed to the spring (the
@@ -108,14 +109,15 @@ impl Suspension {
         let (a, x) = (Self::factor(f, row), self.travel[i]);
         match self.status[i] {
             Travel::Free if a > 0.0 => {
-                let d_all = c + k * h + a * a * (c_g + k_g * h);
-                let e = ((p + k * x) * a * (c_g + k_g * h) + (c + k * h) * k_g * f.depth) / d_all;
-                (e, (c + k * h) * c_g / d_all)
+                let (c_g, c) = (c_g + k_g * h, c + k * h);
+                let d_all = c + a * a * c_g;
+                let e = (c * k_g * f.depth + c_g * a * (p + k * x)) / d_all;
+                (e, c * c_g / d_all)
             }
-            Travel::Free => (k_g * f.depth, c_g),
+            Travel::Free => (k_g * f.depth, c_g + k_g * h),
             Travel::Held(target) => {
                 let y = target - x;
-                (k_g * (f.depth - a * y) - c_g * a * y / h, c_g)
+                (k_g * (f.depth - a * y) - c_g * a * y / h, c_g + k_g * h)
             }
         }
     }
@@ -126,10 +128,20 @@ impl Suspension {
         let (k_g, c_g, h) = (row.stiffness, f.damping, row.h);
         let (k, c, p) = (self.law.stiffness, self.law.damping, self.law.preload);
         let (a, x) = (Self::factor(f, row), self.travel[i]);
+        let (c_g, c) = (c_g + k_g * h, c + k * h);
         match self.status[i] {
-            _ if p_n <= 0.0 => -(p + k * x) / (c + k * h),
+            // Unloaded, it extends, but not past the ground: δ⁺ ≤ 0 (δ the signed depth).
+            _ if p_n <= 0.0 => {
+                let relax = -(p + k * x) / c;
+                let depth = if f.depth > 0.0 { f.depth } else { f.raw_normal / k_g };
+                if a > 0.0 {
+                    relax.max(((depth / h - v_b) / a).min(0.0))
+                } else {
+                    relax
+                }
+            }
             Travel::Free if a > 0.0 => {
-                let d_all = c + k * h + a * a * (c_g + k_g * h);
+                let d_all = c + a * a * c_g;
                 (a * (k_g * f.depth - c_g * v_b) - p - k * x) / d_all
             }
             Travel::Free => 0.0,
