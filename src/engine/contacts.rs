@@ -81,6 +81,8 @@ pub(crate) struct TipImpulse {
     pub relative: Vector,
     /// J, its suspension's loss over the step.
     pub suspension_loss: f64,
+    /// Whether the tip is on a suspension, loaded over the step.
+    pub suspended: bool,
 }
 
 /// The hopper's motion at a step's start as the impulse solve reads it.
@@ -462,9 +464,11 @@ impl Contacts {
                 }
                 _ => (Vector::ZERO, 0.0),
             };
-            // A suspended tip's ground spring at the step's end, K (δ − h v_n) (suspension.rs).
+            // A suspended tip's ground spring over the step, K (δ + δ⁺) / 2 with
+            // δ⁺ = δ − h v_n (suspension.rs): its energy's change exactly, so that the ledger
+            // books backward Euler's loss ½ K (h v_n)² with the damper's.
             let depth = if i < suspended && p_n > 0.0 {
-                f.depth - h * (j_n.dot(v) + relative.dot(n))
+                f.depth - 0.5 * h * (j_n.dot(v) + relative.dot(n))
             } else {
                 f.depth
             };
@@ -473,6 +477,7 @@ impl Contacts {
                 elastic: k * depth.max(0.0) * n,
                 relative,
                 suspension_loss,
+                suspended: i < suspended && p_n > 0.0,
                 tangential: p_t / h,
                 normal: p_n / h,
                 slipping: matches!(self.status[i], Status::Slip(_)),

@@ -107,7 +107,15 @@ impl EnergyCheck {
             }
             let v_tip = v_mean + w_mean * r.perp() + f.relative;
             let n = f.elastic.normalize_or_zero();
-            let normal_loss = -h * (f.normal * n - f.elastic).dot(v_tip);
+            // A suspended tip's springs moved with the step's end velocity (suspension.rs):
+            // their energy took the elastic force's work at it, the dampers and that step's
+            // own loss the rest of the normal force's work at the mean.
+            let normal_loss = if f.suspended {
+                let v_end = s1.velocity + s1.rate * r.perp() + f.relative;
+                -h * (f.normal * n).dot(v_tip) + h * f.elastic.dot(v_end)
+            } else {
+                -h * (f.normal * n - f.elastic).dot(v_tip)
+            };
             let tangential_loss = -h * (f.force - f.normal * n).dot(v_tip) - stick;
             ledger.damping_loss += normal_loss + f.suspension_loss;
             if f.slipping {

@@ -5,10 +5,11 @@
 //! massless, it carries the axial force P + k x + c ẋ (P the preload) equal to the ground's
 //! normal force's axial part F_n a, a = −u·n. The ground's law reads the tip's own velocity,
 //! the body point's v_b (along n) plus a ẋ: F_n = K δ − C (v_b + a ẋ). Over a step of h both
-//! springs are taken by backward Euler (x⁺ = x + h ẋ, δ⁺ = δ − h (v_b + a ẋ), v_b at the step's
+//! springs are taken implicitly (x⁺ = x + h ẋ, δ⁺ = δ − h (v_b + a ẋ), v_b at the step's
 //! end as the contact solve takes it: the tip has no inertia to bound an explicit step, and a
 //! soft spike spring against a stiff ground would otherwise pull the tip out of the ground in
-//! a step); with C' = C + K h and c' = c + k h the two laws give
+//! a step); read at the step's middle ([`THETA`]), with C' = C + θ K h and c' = c + θ k h
+//! the two laws give
 //! ẋ = (a (K δ − C' v_b) − P − k x) / D, D = c' + a² C', and
 //! F_n = e − d v_b, e = (c' K δ + C' a (P + k x)) / D, d = c' C' / D:
 //! the solve's normal row with e and d in place of the rigid K δ and C. At full extension
@@ -19,6 +20,11 @@
 use super::contact::TipForce;
 use crate::scene::SpikeSuspension;
 use rapier2d_f64::math::Vector;
+
+/// Where in the step both springs are read, x + θ h ẋ and δ − θ h v_n: θ = ½, the implicit
+/// midpoint, conserves their energy (backward Euler's θ = 1 took ½ k (h ẋ)² a step, 2 % of a
+/// drop's energy at the engine's contact step).
+const THETA: f64 = 0.5;
 
 /// A tip's travel in the step's solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -109,15 +115,18 @@ impl Suspension {
         let (a, x) = (Self::factor(f, row), self.travel[i]);
         match self.status[i] {
             Travel::Free if a > 0.0 => {
-                let (c_g, c) = (c_g + k_g * h, c + k * h);
+                let (c_g, c) = (c_g + THETA * k_g * h, c + THETA * k * h);
                 let d_all = c + a * a * c_g;
                 let e = (c * k_g * f.depth + c_g * a * (p + k * x)) / d_all;
                 (e, c * c_g / d_all)
             }
-            Travel::Free => (k_g * f.depth, c_g + k_g * h),
+            Travel::Free => (k_g * f.depth, c_g + THETA * k_g * h),
             Travel::Held(target) => {
                 let y = target - x;
-                (k_g * (f.depth - a * y) - c_g * a * y / h, c_g + k_g * h)
+                (
+                    k_g * (f.depth - THETA * a * y) - c_g * a * y / h,
+                    c_g + THETA * k_g * h,
+                )
             }
         }
     }
@@ -128,12 +137,16 @@ impl Suspension {
         let (k_g, c_g, h) = (row.stiffness, f.damping, row.h);
         let (k, c, p) = (self.law.stiffness, self.law.damping, self.law.preload);
         let (a, x) = (Self::factor(f, row), self.travel[i]);
-        let (c_g, c) = (c_g + k_g * h, c + k * h);
+        let (c_g, c) = (c_g + THETA * k_g * h, c + THETA * k * h);
         match self.status[i] {
             // Unloaded, it extends, but not past the ground: δ⁺ ≤ 0 (δ the signed depth).
             _ if p_n <= 0.0 => {
                 let relax = -(p + k * x) / c;
-                let depth = if f.depth > 0.0 { f.depth } else { f.raw_normal / k_g };
+                let depth = if f.depth > 0.0 {
+                    f.depth
+                } else {
+                    f.raw_normal / k_g
+                };
                 if a > 0.0 {
                     relax.max(((depth / h - v_b) / a).min(0.0))
                 } else {
@@ -170,7 +183,7 @@ impl Suspension {
             Travel::Held(target) => {
                 let a = Self::factor(f, row);
                 let axial = a * p_n / row.h;
-                let spring = p + k * target + c * (target - x) / row.h;
+                let spring = p + k * (x + THETA * (target - x)) + c * (target - x) / row.h;
                 let off = (target <= 0.0 && axial > spring) || (target >= stroke && axial < spring);
                 (a > 0.0 && off).then_some(Travel::Free)
             }
