@@ -16,6 +16,7 @@ fn main() -> Result<(), Error> {
             spike_angle_deg: 45.0,
             spikes: SpikeLayout::Rhombus,
             body_radius: None,
+            spike_suspension: None,
         },
         environment: Environment {
             gravity: 1.0e-4, // a small comet nucleus
