@@ -178,11 +178,14 @@ fn an_undamped_spike_conserves_the_energy_through_the_impact() {
     );
 }
 
+/// A change that makes a suspension invalid.
+type Spoil = fn(&mut SpikeSuspension);
+
 #[test]
 fn a_bad_suspension_is_refused_naming_its_field() {
     let scene = load(DROP, &[]);
     let good = scene.hopper.spike_suspension.unwrap();
-    let cases: [(fn(&mut SpikeSuspension), &str); 4] = [
+    let cases: [(Spoil, &str); 4] = [
         (|s| s.stiffness = 0.0, "hopper.spike_suspension.stiffness"),
         (|s| s.damping = -1.0, "hopper.spike_suspension.damping"),
         (|s| s.stroke = 0.168, "hopper.spike_suspension.stroke"),

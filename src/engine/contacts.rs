@@ -359,16 +359,20 @@ impl Contacts {
             for (i, (tip, f)) in self.tips.iter_mut().zip(&self.forces).enumerate() {
                 if f.depth > 0.0 {
                     let (f_t, slip) = tip.explicit_friction(m, f);
+                    // A rigid tip's law at the state; a suspended one's series row at v*.
                     let (j_n, _) = rows(f, levers[i]);
                     let p_n = |s: &Option<Suspension>| {
                         let (e, d) = normal_row(i, f, s);
                         h * (e - d * j_n.dot(free)).max(0.0)
                     };
-                    let mut p = p_n(suspension);
-                    if let Some(s) = suspension.as_mut().filter(|_| i < suspended)
-                        && s.update(i, f, &spikes[i], p, j_n.dot(free))
-                    {
+                    let mut p = h * f.normal;
+                    if i < suspended {
                         p = p_n(suspension);
+                        if let Some(s) = suspension.as_mut()
+                            && s.update(i, f, &spikes[i], p, j_n.dot(free))
+                        {
+                            p = p_n(suspension);
+                        }
                     }
                     impulse[i] = (p, h * f_t);
                     status[i] = if slip {
