@@ -59,6 +59,26 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Hop, self-right and tumble in the engine from the scene's start to a goal.
+    Traverse {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// m, the goal's x for the centre of mass (world axis, as environment.start_x).
+        #[arg(long, allow_negative_numbers = true)]
+        goal: f64,
+        /// m, how near counts as reached (default: one spike pitch, 2 l sin α).
+        #[arg(long, allow_negative_numbers = true)]
+        tolerance: Option<f64>,
+        /// The most hops tried.
+        #[arg(long, default_value_t = 10)]
+        max_hops: usize,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Write summary.json, trajectory.csv and trajectory.svg here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Run a sweep file: results.csv and the SVG plots it asks for.
     Sweep {
         /// The sweep file (RON).
@@ -407,6 +427,31 @@ fn execute(command: Command) -> Result<()> {
                 print(&output::report::plan_text(&plan, distance, model)?)
             }
         }
+        Command::Traverse {
+            scene,
+            goal,
+            tolerance,
+            max_hops,
+            json,
+            out,
+        } => {
+            let scene = scene.load()?;
+            let options = study::TraverseOptions {
+                goal,
+                tolerance,
+                max_hops,
+            };
+            let traverse = study::traverse(&scene, &options)?;
+            if let Some(dir) = &out {
+                output::write_folder(dir, &output::traverse_files(&scene, &traverse)?)
+                    .with_context(|| format!("writing to {}", dir.display()))?;
+            }
+            if json {
+                print(&output::json::traverse_json(&traverse)?)
+            } else {
+                print(&traverse_text(&traverse))
+            }
+        }
         Command::Sweep { sweep, out, jobs } => {
             let file = sweep.clone();
             let sweep = Sweep::load(&sweep)?;
@@ -465,6 +510,39 @@ fn execute(command: Command) -> Result<()> {
             print(&format!("{}: ok\n", path.display()))
         }
     }
+}
+
+/// A traverse as a table of its primitives and a verdict.
+fn traverse_text(t: &study::Traverse) -> String {
+    let mut text = format!(
+        "{:<10} {:>10} {:>10} {:>12} {:>12} {:>10} {:>12}\n",
+        "primitive", "start_s", "end_s", "x_start_m", "x_end_m", "rpm", "motor_J"
+    );
+    for p in &t.primitives {
+        let kind = serde_json::to_value(p.kind).map_or(String::new(), |v| {
+            v.as_str().unwrap_or_default().to_string()
+        });
+        text.push_str(&format!(
+            "{kind:<10} {:>10.3} {:>10.3} {:>12.6} {:>12.6} {:>10.3} {:>12.6e}\n",
+            p.start_s, p.end_s, p.x_start_m, p.x_end_m, p.flywheel_rpm, p.motor_energy_J
+        ));
+    }
+    text.push_str(&format!(
+        "reached: {} ({} hops, {} tumbles, {} self-rights) in {:.3} s, motor {:.6e} J, \
+         final x {:.6} m, {:.6} m from the goal\n",
+        t.reached,
+        t.hops,
+        t.tumbles,
+        t.self_rights,
+        t.time_s,
+        t.motor_energy_J,
+        t.final_x_m,
+        t.final_distance_m
+    ));
+    if let Some(reason) = &t.reason {
+        text.push_str(&format!("not reached: {reason}\n"));
+    }
+    text
 }
 
 fn default_out(file: &Path) -> PathBuf {

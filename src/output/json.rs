@@ -57,3 +57,9 @@ pub fn plan_json(plan: &Plan) -> Result<String, Error> {
         summary: &summary,
     })
 }
+
+/// A traverse's summary (DESIGN.md §7) as one pretty-printed JSON object, ending with a
+/// newline.
+pub fn traverse_json(traverse: &crate::study::Traverse) -> Result<String, Error> {
+    render(traverse)
+}

@@ -118,6 +118,32 @@ pub fn run_files(
     Ok(files)
 }
 
+/// The files of a traverse of `scene`: `summary.json`, the whole traverse's `trajectory.csv`
+/// and `trajectory.svg` over the scene's ground.
+pub fn traverse_files(
+    scene: &crate::scene::Scene,
+    traverse: &crate::study::Traverse,
+) -> Result<Vec<(String, Vec<u8>)>, Error> {
+    let mut files = vec![(
+        "summary.json".to_string(),
+        json::traverse_json(traverse)?.into_bytes(),
+    )];
+    if !traverse.trajectory.rows.is_empty() {
+        files.push((
+            "trajectory.csv".to_string(),
+            csv::trajectory_csv(&traverse.trajectory)?,
+        ));
+        let svg = trajectory_svg::trajectory_svg(
+            scene,
+            &traverse.trajectory,
+            &scene.ground(),
+            traverse.origin,
+        )?;
+        files.push(("trajectory.svg".to_string(), svg.into_bytes()));
+    }
+    Ok(files)
+}
+
 /// Writes one run of `scene` ([`run_files`]) as the whole content of `dir` (see
 /// [`write_folder`]) and returns the paths written.
 pub fn write_run(

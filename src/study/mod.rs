@@ -3,6 +3,7 @@
 mod compare;
 mod plan;
 mod sweep;
+mod traverse;
 
 pub use compare::{Column, Comparison, compare};
 pub use plan::{Plan, plan};
@@ -10,6 +11,7 @@ pub use sweep::{
     CaseOutput, CaseResult, MAX_CASES, SweepOptions, SweepResults, case_count, expand, run_sweep,
     worker_threads,
 };
+pub use traverse::{MAX_HOPS, Primitive, PrimitiveKind, Traverse, TraverseOptions, traverse};
 
 use crate::scene::Scene;
 use crate::{Error, Model, RunOutput, Summary, analytic, engine, reduced};

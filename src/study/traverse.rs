@@ -1,0 +1,378 @@
+//! Multi-hop traverses (issue 10): hops planned by the engine from where the rover rests,
+//! self-rights after the landings that need one, and tumbles of one spike pitch to the goal.
+
+use super::plan::plan;
+use crate::engine::{Engine, HopperState};
+use crate::scene::{Direction, Phase, Scene, SceneError, SceneFile, Stop, radps_to_rpm};
+use crate::{Error, Model, Trajectory};
+use rapier2d_f64::math::Vector;
+use serde::Serialize;
+
+/// What a traverse is asked for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraverseOptions {
+    /// m, the goal's abscissa for the centre of mass (world x, as `environment.start_x`).
+    pub goal: f64,
+    /// m, > 0, how near the goal counts as reached; None: one spike pitch 2 l sin α.
+    pub tolerance: Option<f64>,
+    /// ≥ 1, the most hops tried.
+    pub max_hops: usize,
+}
+
+/// The most hops a traverse may be asked for.
+pub const MAX_HOPS: usize = 1000;
+/// Tumbles that do not bring the rover nearer the goal before the traverse gives up.
+const MAX_IDLE_TUMBLES: usize = 2;
+/// Plans of one hop, each aim scaled by the travel to rest the last one predicts.
+const AIM_ITERATIONS: usize = 8;
+/// The largest share of the last aim a re-plan keeps.
+const AIM_SHRINK: f64 = 0.8;
+/// Within this many spike pitches of the goal the traverse tumbles instead of hopping.
+const TUMBLE_PITCHES: f64 = 2.0;
+
+/// A motion primitive's kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PrimitiveKind {
+    /// A hop: brake, stride, flight, landing and rebounds to rest.
+    Hop,
+    /// A roll over a stance tip onto the next pair (one spike pitch).
+    Tumble,
+    /// Tumbles from a rest pose onto a hop stance.
+    SelfRight,
+}
+
+/// One primitive of a traverse: its times from the traverse's start and its centre of mass's
+/// abscissa (world x) at its start and its end.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[allow(non_snake_case)]
+pub struct Primitive {
+    /// What it was.
+    pub kind: PrimitiveKind,
+    /// s.
+    pub start_s: f64,
+    /// s.
+    pub end_s: f64,
+    /// m.
+    pub x_start_m: f64,
+    /// m.
+    pub x_end_m: f64,
+    /// rpm, the flywheel speed the hop was planned with (0 for the motor's primitives).
+    pub flywheel_rpm: f64,
+    /// J, drawn by the motor: ½ I_f ω_f² to spin up a hop (the body held on its stance),
+    /// the motor's work in a program.
+    pub motor_energy_J: f64,
+}
+
+/// A traverse's result; the keys of `--json` (DESIGN.md §7).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[allow(non_snake_case)]
+pub struct Traverse {
+    /// Whether the rover ended within the tolerance of the goal.
+    pub reached: bool,
+    /// Why not, when it did not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Hops made.
+    pub hops: usize,
+    /// Tumbles made (the self-rights' own not counted).
+    pub tumbles: usize,
+    /// Self-rights that tumbled the rover.
+    pub self_rights: usize,
+    /// s, the primitives' total time (the spin-ups not simulated).
+    pub time_s: f64,
+    /// J, the motor's energy over every primitive.
+    pub motor_energy_J: f64,
+    /// m, the centre of mass at the end (world x).
+    pub final_x_m: f64,
+    /// m, |goal − final_x_m|.
+    pub final_distance_m: f64,
+    /// m, the tolerance used.
+    pub tolerance_m: f64,
+    /// In order.
+    pub primitives: Vec<Primitive>,
+    /// The whole traverse's engine trajectory: times from the traverse's start, positions from
+    /// [`Traverse::origin`]; the energy columns restart with each primitive.
+    #[serde(skip)]
+    pub trajectory: Trajectory,
+    /// The first primitive's trajectory origin (world point): the forward stance tip's contact.
+    #[serde(skip)]
+    pub origin: Vector,
+}
+
+/// Runs a traverse of `scene` towards `options.goal` in the engine.
+///
+/// From the scene's start (its program and spin-up dropped): while the goal is more than
+/// [`TUMBLE_PITCHES`] spike pitches (2 l sin α) ahead, plan the hop for the remaining distance
+/// with the engine-based plan ([`plan`] with `Model::Engine`: the root of `range_flat_m(ω_f) =
+/// d`) from a stance at the rest point, its aim shortened while the rest the plan's engine
+/// run predicts passes the goal beyond the tumbles' reach, run it to rest, and self-right (`SelfRight` phase) from
+/// the rest pose; nearer, tumble towards the goal until within the tolerance. Not reached: the
+/// goal behind the rover beyond the tumbles' reach (hops go towards +x only), `max_hops` hops
+/// used, or tumbles that no longer bring it nearer (a tolerance under half a pitch).
+pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Error> {
+    let p = scene.params();
+    let pitch = 2.0 * p.spike_length * p.spike_angle.sin();
+    let tolerance = check_options(options, pitch)?;
+    let goal = options.goal;
+    let mut run = Runner::new(scene)?;
+    let mut idle = 0;
+    let reason = loop {
+        let x = run.x;
+        let remaining = goal - x;
+        if remaining.abs() <= tolerance {
+            break None;
+        }
+        if remaining > TUMBLE_PITCHES * pitch {
+            if run.count(PrimitiveKind::Hop) >= options.max_hops {
+                break Some(format!(
+                    "{} hops (--max-hops) left the rover {remaining:.6} m short of the goal",
+                    options.max_hops
+                ));
+            }
+            run.hop(remaining, TUMBLE_PITCHES * pitch)?;
+            run.self_right()?;
+        } else if remaining < -TUMBLE_PITCHES * pitch {
+            break Some(format!(
+                "the goal is {:.6} m behind the rover (x = {x:.6} m): hops go towards +x only, \
+                 and tumbles cover {TUMBLE_PITCHES} spike pitches ({:.6} m)",
+                -remaining,
+                TUMBLE_PITCHES * pitch
+            ));
+        } else {
+            let forward = remaining > 0.0;
+            run.tumble(if forward {
+                Direction::Forward
+            } else {
+                Direction::Backward
+            })?;
+            if (goal - run.x).abs() >= remaining.abs() {
+                idle += 1;
+                if idle >= MAX_IDLE_TUMBLES {
+                    break Some(format!(
+                        "tumbles of one spike pitch ({pitch:.6} m) no longer bring the rover \
+                         nearer than {:.6} m (tolerance {tolerance:.6} m)",
+                        (goal - run.x).abs()
+                    ));
+                }
+            } else {
+                idle = 0;
+            }
+        }
+    };
+    Ok(run.finish(goal, tolerance, reason))
+}
+
+/// The tolerance (m) the options give, or the flag that is out of range.
+fn check_options(o: &TraverseOptions, pitch: f64) -> Result<f64, Error> {
+    let invalid = |field: &str, value: String, allowed: String| -> Error {
+        SceneError::Invalid {
+            origin: "traverse".into(),
+            fields: vec![field.into()],
+            value,
+            allowed,
+        }
+        .into()
+    };
+    if !o.goal.is_finite() {
+        return Err(invalid(
+            "--goal",
+            format!("{:?}", o.goal),
+            "a finite x (m)".into(),
+        ));
+    }
+    let tolerance = o.tolerance.unwrap_or(pitch);
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(invalid(
+            "--tolerance",
+            format!("{tolerance:?}"),
+            "a finite distance > 0 m".into(),
+        ));
+    }
+    if !(1..=MAX_HOPS).contains(&o.max_hops) {
+        return Err(invalid(
+            "--max-hops",
+            o.max_hops.to_string(),
+            format!("1 to {MAX_HOPS}"),
+        ));
+    }
+    Ok(tolerance)
+}
+
+/// The traverse so far: the rover's rest state and what each primitive added.
+struct Runner<'a> {
+    scene: &'a Scene,
+    /// The scene without its program and spin-up, run to rest.
+    base: SceneFile,
+    /// The rest state the next primitive starts from (None: the scene's own stance).
+    rest: Option<HopperState>,
+    /// m, the centre of mass's abscissa now.
+    x: f64,
+    /// m, the centre of mass behind the forward stance tip's abscissa in a stance (start_x − x).
+    lead: f64,
+    time: f64,
+    primitives: Vec<Primitive>,
+    trajectory: Trajectory,
+    origin: Vector,
+}
+
+impl<'a> Runner<'a> {
+    fn new(scene: &'a Scene) -> Result<Runner<'a>, Error> {
+        let mut base = scene.file().clone();
+        base.maneuver.program = None;
+        base.maneuver.spin_up = None;
+        base.simulation.stop = Stop::Rest;
+        let start = Engine::new(&scene.revise(base.clone(), "traverse start")?)?;
+        let x = start.state().position.x;
+        Ok(Runner {
+            scene,
+            lead: scene.environment.start_x - x,
+            base,
+            rest: None,
+            x,
+            time: 0.0,
+            primitives: Vec::new(),
+            trajectory: Trajectory::default(),
+            origin: start.origin(),
+        })
+    }
+
+    fn count(&self, kind: PrimitiveKind) -> usize {
+        self.primitives.iter().filter(|p| p.kind == kind).count()
+    }
+
+    /// The base scene with its stance's centre of mass at the rover's abscissa and `edit`.
+    fn scene_here(&self, edit: impl FnOnce(&mut SceneFile)) -> Result<Scene, Error> {
+        let mut file = self.base.clone();
+        file.environment.start_x = self.x + self.lead;
+        edit(&mut file);
+        Ok(self.scene.revise(file, "traverse primitive")?)
+    }
+
+    /// A hop towards a goal `distance` m ahead, from a stance here, run to rest. The
+    /// engine-based plan aims the ballistic range (`range_flat_m`); the landing's rebounds carry
+    /// the rover further, by a travel that jumps with the speed (measured on flat Phobos: 3 m
+    /// after a 19 m hop at 1500 rpm, 27 m after a 27 m one at 1800 rpm). The plan's own engine
+    /// run predicts the rest, so an aim whose rest would pass the goal by more than `reach` m
+    /// is scaled by the distance over that travel (at most [`AIM_SHRINK`]) and planned again,
+    /// up to [`AIM_ITERATIONS`] plans; a rest short of the goal is kept (the next hop goes on).
+    fn hop(&mut self, distance: f64, reach: f64) -> Result<(), Error> {
+        let here = self.scene_here(|_| {})?;
+        let mut aim = distance;
+        let mut planned = plan(&here, aim, Model::Engine)?;
+        for _ in 1..AIM_ITERATIONS {
+            let Some(rest) = planned.summary.rest_x_m else {
+                break;
+            };
+            let travel = rest + self.lead;
+            if travel <= distance + reach {
+                break;
+            }
+            aim *= (distance / travel).min(AIM_SHRINK);
+            planned = plan(&here, aim, Model::Engine)?;
+        }
+        let hop = self.scene_here(|f| f.maneuver.flywheel_rpm = planned.flywheel_rpm)?;
+        let p = hop.params();
+        let spin_up = 0.5 * p.flywheel_inertia * p.flywheel_speed * p.flywheel_speed;
+        let engine = Engine::new(&hop)?;
+        let rpm = radps_to_rpm(p.flywheel_speed);
+        self.finish_primitive(PrimitiveKind::Hop, engine, rpm, spin_up, false)
+    }
+
+    /// A self-right from the rest pose; no primitive when the rover already rests on a hop
+    /// stance (the phase then tumbles none).
+    fn self_right(&mut self) -> Result<(), Error> {
+        self.program(PrimitiveKind::SelfRight, Phase::SelfRight, true)
+    }
+
+    fn tumble(&mut self, direction: Direction) -> Result<(), Error> {
+        self.program(PrimitiveKind::Tumble, Phase::Tumble { direction }, false)
+    }
+
+    /// Runs the program `phase`, the flywheel at rest, from the rest pose.
+    fn program(&mut self, kind: PrimitiveKind, phase: Phase, optional: bool) -> Result<(), Error> {
+        let scene = self.scene_here(|f| {
+            f.maneuver.flywheel_rpm = 0.0;
+            f.maneuver.program = Some(vec![phase]);
+        })?;
+        let mut engine = Engine::new(&scene)?;
+        if let Some(rest) = self.rest {
+            engine.set_state(rest);
+        }
+        self.finish_primitive(kind, engine, 0.0, 0.0, optional)
+    }
+
+    /// Runs `engine` to rest and books it; an `optional` primitive in which the motor did no
+    /// work is dropped.
+    fn finish_primitive(
+        &mut self,
+        kind: PrimitiveKind,
+        mut engine: Engine,
+        flywheel_rpm: f64,
+        energy: f64,
+        optional: bool,
+    ) -> Result<(), Error> {
+        let t0 = engine.time();
+        let x_start = engine.state().position.x;
+        engine.run_to_stop()?;
+        let end = engine.state();
+        let work = engine.ledger().motor_work;
+        if optional && work == 0.0 {
+            return Ok(());
+        }
+        let start_s = self.time;
+        let end_s = start_s + (engine.time() - t0);
+        let shift = engine.origin() - self.origin;
+        let out = engine.into_output();
+        self.append(&out.trajectory, start_s - t0, shift);
+        self.primitives.push(Primitive {
+            kind,
+            start_s,
+            end_s,
+            x_start_m: x_start,
+            x_end_m: end.position.x,
+            flywheel_rpm,
+            motor_energy_J: energy + work,
+        });
+        self.time = end_s;
+        self.x = end.position.x;
+        self.rest = Some(end);
+        Ok(())
+    }
+
+    /// Appends `t`'s rows, their times shifted by `dt` s and their positions by `shift` m.
+    fn append(&mut self, t: &Trajectory, dt: f64, shift: Vector) {
+        if self.trajectory.columns.is_empty() {
+            self.trajectory.columns = t.columns.clone();
+        }
+        let (it, ix, iy) = (t.index("t_s"), t.index("x_m"), t.index("y_m"));
+        for row in &t.rows {
+            let mut row = row.clone();
+            for (i, d) in [(it, dt), (ix, shift.x), (iy, shift.y)] {
+                if let Some(i) = i {
+                    row[i] += d;
+                }
+            }
+            self.trajectory.rows.push(row);
+        }
+    }
+
+    fn finish(self, goal: f64, tolerance: f64, reason: Option<String>) -> Traverse {
+        let count = |k| self.count(k);
+        Traverse {
+            reached: reason.is_none(),
+            hops: count(PrimitiveKind::Hop),
+            tumbles: count(PrimitiveKind::Tumble),
+            self_rights: count(PrimitiveKind::SelfRight),
+            reason,
+            time_s: self.time,
+            motor_energy_J: self.primitives.iter().map(|p| p.motor_energy_J).sum(),
+            final_x_m: self.x,
+            final_distance_m: (goal - self.x).abs(),
+            tolerance_m: tolerance,
+            primitives: self.primitives,
+            trajectory: self.trajectory,
+            origin: self.origin,
+        }
+    }
+}
