@@ -27,4 +27,5 @@ mod terrain_gen;
 mod terrain_query;
 mod terrain_scenes;
 mod terrain_svg;
+mod traverse;
 mod util;

@@ -366,7 +366,10 @@ impl<'a> Runner<'a> {
             self_rights: count(PrimitiveKind::SelfRight),
             reason,
             time_s: self.time,
-            motor_energy_J: self.primitives.iter().map(|p| p.motor_energy_J).sum(),
+            motor_energy_J: self
+                .primitives
+                .iter()
+                .fold(0.0, |e, p| e + p.motor_energy_J),
             final_x_m: self.x,
             final_distance_m: (goal - self.x).abs(),
             tolerance_m: tolerance,
