@@ -101,7 +101,12 @@ fn a_goal_one_pitch_ahead_is_reached_by_one_tumble_of_the_pitch() {
     let goal = start_x(&s) + pitch(&s);
     // A tolerance of a fifth of the pitch: the start (one pitch away) is not within it.
     let t = run_within(&s, goal, Some(0.2 * pitch(&s)), 10);
-    assert!(t.reached && t.hops == 0 && t.tumbles == 1, "{t:?}");
+    assert!(
+        t.reached && t.hops == 0 && t.tumbles == 1,
+        "{:?} {:?}",
+        t.reason,
+        t.primitives
+    );
     let p = &t.primitives[0];
     assert_eq!(p.kind, PrimitiveKind::Tumble);
     // 2 l sin α = 0.2376 m; the tumble test's 5e-4 m (the landing's rebound on the next pair).
@@ -122,7 +127,7 @@ fn a_goal_behind_or_beyond_the_hops_allowed_is_not_reached_with_a_reason() {
     );
     assert!((behind.final_distance_m - 2.0).abs() < 1e-12);
     let far = run(&s, start_x(&s) + 40.0, 1);
-    assert!(!far.reached && far.hops == 1, "{far:?}");
+    assert!(!far.reached && far.hops == 1, "{:?}", far.primitives);
     assert!(
         far.reason.as_deref().unwrap().contains("--max-hops"),
         "{:?}",
@@ -196,4 +201,37 @@ fn traverse_cli_prints_the_contract_keys_and_fails_on_a_bad_flag() {
         .unwrap();
     assert!(!bad.status.success() && bad.stdout.is_empty());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--tolerance"));
+}
+
+#[test]
+fn a_landing_on_a_wide_pair_is_self_righted_before_the_next_hop() {
+    // α = 30°: the Rhombus's pairs alternate 60° (hop stances) and 120°; the first hop to
+    // rest (measured 10.5 m at 1115 rpm) lands on a wide pair.
+    let s = load(FLAT, &["hopper.spike_angle_deg=30.0"]);
+    let t = run(&s, start_x(&s) + 20.0, 10);
+    assert!(
+        t.reached && t.self_rights >= 1,
+        "{:?} {:?}",
+        t.reason,
+        t.primitives
+    );
+    let p = s.params();
+    let (l, a) = (p.spike_length, p.spike_angle);
+    // One roll off the wide pair onto a hop stance: the centre of mass, over each pair's
+    // middle at rest, moves by the half-chords l sin(90° − α) + l sin α = 0.2295 m. Measured
+    // 0.22883 m (−6.6e-4: the landing's rest is not quite centred); 2e-3 m bounds it.
+    let half_chords = l * ((0.5 * std::f64::consts::PI - a).sin() + a.sin());
+    for r in t
+        .primitives
+        .iter()
+        .filter(|p| p.kind == PrimitiveKind::SelfRight)
+    {
+        let moved = r.x_end_m - r.x_start_m;
+        assert!(
+            (moved - half_chords).abs() < 2e-3,
+            "{moved} vs {half_chords}"
+        );
+        assert!(r.motor_energy_J > 0.0 && r.flywheel_rpm == 0.0);
+    }
+    check_chain(&s, &t);
 }

@@ -130,7 +130,10 @@ pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Er
                     options.max_hops
                 ));
             }
-            run.hop(remaining, TUMBLE_PITCHES * pitch)?;
+            // A self-right after the hop rolls the rover forward by up to l (sin α + cos α)
+            // (off a wide pair); the rest must leave the tumbles' reach after it.
+            let roll = p.spike_length * (p.spike_angle.sin() + p.spike_angle.cos());
+            run.hop(remaining, TUMBLE_PITCHES * pitch - roll)?;
             run.self_right()?;
         } else if remaining < -TUMBLE_PITCHES * pitch {
             break Some(format!(
@@ -253,10 +256,10 @@ impl<'a> Runner<'a> {
     /// engine-based plan aims the ballistic range (`range_flat_m`); the landing's rebounds carry
     /// the rover further, by a travel that jumps with the speed (measured on flat Phobos: 3 m
     /// after a 19 m hop at 1500 rpm, 27 m after a 27 m one at 1800 rpm). The plan's own engine
-    /// run predicts the rest, so an aim whose rest would pass the goal by more than `reach` m
+    /// run predicts the rest, so an aim whose rest would pass the goal by more than `margin` m
     /// is scaled by the distance over that travel (at most [`AIM_SHRINK`]) and planned again,
     /// up to [`AIM_ITERATIONS`] plans; a rest short of the goal is kept (the next hop goes on).
-    fn hop(&mut self, distance: f64, reach: f64) -> Result<(), Error> {
+    fn hop(&mut self, distance: f64, margin: f64) -> Result<(), Error> {
         let here = self.scene_here(|_| {})?;
         let mut aim = distance;
         let mut planned = plan(&here, aim, Model::Engine)?;
@@ -265,7 +268,7 @@ impl<'a> Runner<'a> {
                 break;
             };
             let travel = rest + self.lead;
-            if travel <= distance + reach {
+            if travel <= distance + margin {
                 break;
             }
             aim *= (distance / travel).min(AIM_SHRINK);
