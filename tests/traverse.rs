@@ -206,7 +206,7 @@ fn traverse_cli_prints_the_contract_keys_and_fails_on_a_bad_flag() {
 #[test]
 fn a_landing_on_a_wide_pair_is_self_righted_before_the_next_hop() {
     // α = 30°: the Rhombus's pairs alternate 60° (hop stances) and 120°; the first hop to
-    // rest (measured 10.5 m at 1115 rpm) lands on a wide pair.
+    // rest (measured 15.5 m at 1111 rpm) lands on a wide pair.
     let s = load(FLAT, &["hopper.spike_angle_deg=30.0"]);
     let t = run(&s, start_x(&s) + 20.0, 10);
     assert!(
