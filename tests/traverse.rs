@@ -76,8 +76,9 @@ fn a_traverse_of_two_eq30_ranges_reaches_the_goal_in_few_hops() {
     let tolerance = pitch(&s);
     assert!(t.final_distance_m <= tolerance, "{}", t.final_distance_m);
     assert!((t.final_x_m - goal).abs() == t.final_distance_m);
-    // Measured 3 hops (25.5, 6.5, 3.9 m: the landings' rebounds carry 0–30 m past the
-    // ballistic range, so the first aim is cut short); 6 leaves room for a changed contact.
+    // Measured 3 hops (28.6, 3.5, 3.4 m, ending 0.187 m short: the landings' rebounds carry
+    // 0–30 m past the ballistic range, so the first aim is cut short); 6 leaves room for a
+    // changed contact.
     assert!(t.hops >= 2 && t.hops <= 6, "{} hops", t.hops);
     check_chain(&s, &t);
     // Each hop draws ½ I_f ω_f² to spin up (the brake then dissipates what the hop does not
