@@ -245,10 +245,18 @@ impl<'a> Runner<'a> {
     }
 
     /// The base scene with its stance's centre of mass at the rover's abscissa and `edit`.
+    /// On uneven ground the lead changes with the place: the stance there is made once more,
+    /// shifted by its centre's miss.
     fn scene_here(&self, edit: impl FnOnce(&mut SceneFile)) -> Result<Scene, Error> {
         let mut file = self.base.clone();
-        file.environment.start_x = self.x + self.lead;
         edit(&mut file);
+        file.environment.start_x = self.x + self.lead;
+        let trial = self.scene.revise(file.clone(), "traverse primitive")?;
+        let miss = self.x - Engine::new(&trial)?.state().position.x;
+        if miss == 0.0 {
+            return Ok(trial);
+        }
+        file.environment.start_x += miss;
         Ok(self.scene.revise(file, "traverse primitive")?)
     }
 
@@ -267,7 +275,7 @@ impl<'a> Runner<'a> {
             let Some(rest) = planned.summary.rest_x_m else {
                 break;
             };
-            let travel = rest + self.lead;
+            let travel = rest + here.environment.start_x - self.x;
             if travel <= distance + margin {
                 break;
             }
