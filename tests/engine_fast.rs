@@ -2,7 +2,7 @@
 //! figures: the Kolmogorov distribution's tabulated quantiles, the previous (explicit) engine's
 //! landing distribution at a quarter of its step, and the energy ledger's closure as dt shrinks.
 
-use crate::util::load;
+use crate::util::{largest_damping_giveback, load};
 use hopsim::Summary;
 use hopsim::engine::Engine;
 use hopsim::montecarlo::ks::{kolmogorov_q, median_shift, two_sample};
@@ -223,14 +223,7 @@ fn a_tip_the_ground_stops_pushing_drops_its_stick_anchor_so_the_dampers_never_gi
             "environment.slope_deg=10.484844739500831",
         ],
     );
-    let mut engine = Engine::new(&s).unwrap();
-    let (mut worst, mut before) = (0.0f64, engine.ledger().damping_loss);
-    while engine.summary().rest_time_s.is_none() {
-        engine.step().unwrap();
-        let now = engine.ledger().damping_loss;
-        worst = worst.max(before - now);
-        before = now;
-    }
+    let worst = largest_damping_giveback(&mut Engine::new(&s).unwrap());
     assert!(
         worst < 1e-7,
         "the dampers gave back {worst:e} J in one step"

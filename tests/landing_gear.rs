@@ -1,7 +1,7 @@
 //! Landing gear (issue 9): starts in flight against the free fall's closed form and the
 //! energy ledger, and the whole body's contact against the static and impact closed forms.
 
-use crate::util::{Edit, load};
+use crate::util::{Edit, largest_damping_giveback, load};
 use hopsim::montecarlo::{self as mc, McOptions, Study};
 use hopsim::output::json::summary_json;
 use hopsim::prelude::*;
@@ -395,14 +395,7 @@ fn a_stick_beyond_the_cone_slides_before_it_is_cut_so_a_sliding_tip_never_sinks_
             "environment.start_velocity=(0.5323286923286599, -0.1619050013933322)",
         ],
     );
-    let mut engine = hopsim::engine::Engine::new(&s).unwrap();
-    let (mut worst, mut before) = (0.0f64, 0.0);
-    while engine.summary().rest_time_s.is_none() {
-        engine.step().unwrap();
-        let now = engine.ledger().damping_loss;
-        worst = worst.max(before - now);
-        before = now;
-    }
+    let worst = largest_damping_giveback(&mut hopsim::engine::Engine::new(&s).unwrap());
     assert!(
         worst < 1e-7,
         "the dampers gave back {worst:e} J in one step"

@@ -31,3 +31,16 @@ impl Edit for Scene {
             .expect("the edited scene is valid")
     }
 }
+
+/// J, the most the dampers give back in one step (the largest fall of the ledger's damping
+/// loss) from `engine`'s state until it rests: a passive damper only takes energy.
+pub fn largest_damping_giveback(engine: &mut hopsim::engine::Engine) -> f64 {
+    let (mut worst, mut before) = (0.0f64, engine.ledger().damping_loss);
+    while engine.summary().rest_time_s.is_none() {
+        engine.step().unwrap();
+        let now = engine.ledger().damping_loss;
+        worst = worst.max(before - now);
+        before = now;
+    }
+    worst
+}
