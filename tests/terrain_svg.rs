@@ -4,6 +4,7 @@
 use hopsim::Trajectory;
 use hopsim::output::trajectory_svg::{trajectory_svg, write_trajectory_svg};
 use hopsim::prelude::*;
+use hopsim::scene::Override;
 use rapier2d_f64::math::Vector as DVec2;
 use std::path::{Path, PathBuf};
 
@@ -203,4 +204,42 @@ fn runs_without_a_flight_render() {
         check_svg(&svg);
         assert!(svg.contains("End of the run"));
     }
+}
+
+/// The widest polygon of 40 points or more (a drawn disk of 48, less any repeated pixel) in px.
+fn widest_disk(svg: &str) -> f64 {
+    svg.split("<polygon ")
+        .skip(1)
+        .filter_map(|rest| {
+            let points = &rest[rest.find("points=\"")? + 8..];
+            let xs: Vec<f64> = points[..points.find('"')?]
+                .split_whitespace()
+                .filter_map(|p| p.split(',').next()?.parse().ok())
+                .collect();
+            (xs.len() >= 40).then(|| {
+                let hi = xs.iter().cloned().fold(f64::MIN, f64::max);
+                hi - xs.iter().cloned().fold(f64::MAX, f64::min)
+            })
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The body was once always drawn at the schematic 0.55 l, whatever disk the engine touched
+/// the ground with.
+#[test]
+fn the_body_is_drawn_at_the_scenes_body_radius() {
+    let l = load("landing_flat.ron").hopper.spike_length;
+    let width = |r: f64| {
+        let set = Override::parse(&format!("hopper.body_radius=Some({})", r * l)).unwrap();
+        let scene = Scene::load(Path::new("scenes/landing_flat.ron"), &[set]).unwrap();
+        let traj = ballistic(&scene, 0.32, 44.0);
+        widest_disk(&trajectory_svg(&scene, &traj, &scene.ground(), DVec2::ZERO).unwrap())
+    };
+    let (small, large) = (width(0.3), width(0.6));
+    // Same path, same scale: the diameters go as the radii, to the pixel rounding (1 px of ~40).
+    assert!(small > 5.0, "{small} px");
+    assert!(
+        (large / small - 2.0).abs() < 0.1,
+        "{large} px against {small} px"
+    );
 }

@@ -7,8 +7,9 @@
 //! first return of the centre of mass to within a spike length of the ground; the end of the
 //! run when there is none), where the body is drawn to scale at intervals.
 //!
-//! The body is drawn as a schematic disk of radius 0.55 l with its spikes to scale (length l,
-//! at the scene's layout), rotated by the trajectory's `angle_deg` from the initial attitude,
+//! The body is drawn as a disk, of `hopper.body_radius` when the scene gives one (the disk the
+//! engine's whole-body contact uses) and a schematic 0.55 l otherwise, with its spikes to scale
+//! (length l, at the scene's layout), rotated by the trajectory's `angle_deg` from the initial attitude,
 //! which is read off the first row (the forward stance spike points from the origin, the
 //! forward tip's initial contact point, to the centre of mass).
 
@@ -31,8 +32,8 @@ const MARGIN: u32 = 12;
 const X_LABELS: u32 = 40;
 const Y_LABELS: u32 = 64;
 const CAPTION: u32 = 28;
-/// Disk radius over spike length, for the schematic body.
-const BODY_RADIUS: f64 = 0.55;
+/// Disk radius over spike length, for the schematic body (no `hopper.body_radius`).
+const SCHEMATIC_BODY_RADIUS: f64 = 0.55;
 /// Zoom half-width in spike lengths.
 const ZOOM_HALF_WIDTH: f64 = 4.0;
 
@@ -143,6 +144,10 @@ fn render(
     };
     let body = Body {
         l,
+        radius: scene
+            .hopper
+            .body_radius
+            .unwrap_or(SCHEMATIC_BODY_RADIUS * l),
         spikes,
         attitude0,
     };
@@ -242,6 +247,8 @@ fn render(
 /// The rover's outline in the trajectory frame.
 struct Body {
     l: f64,
+    /// m, the disk's radius.
+    radius: f64,
     /// rad, spike directions from the body's down axis, counterclockwise.
     spikes: Vec<f64>,
     /// rad, the body's attitude at the start.
@@ -434,7 +441,7 @@ fn draw_body(
 ) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
     let psi = body.attitude0 + angle;
     // The disk as a polygon: a Circle's radius is in pixels, not metres.
-    let r = BODY_RADIUS * body.l;
+    let r = body.radius;
     let disk: Vec<(f64, f64)> = (0..48)
         .map(|k| {
             let a = 2.0 * std::f64::consts::PI * k as f64 / 48.0;
