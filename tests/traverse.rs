@@ -236,3 +236,32 @@ fn a_landing_on_a_wide_pair_is_self_righted_before_the_next_hop() {
     }
     check_chain(&s, &t);
 }
+
+#[test]
+fn a_self_right_the_motor_cannot_do_ends_the_traverse_not_reached() {
+    // α = 30°: the first hop rests on a wide pair (above). A motor of 1.5e-3 N·m cannot tip
+    // the body off it: that takes m g × lever, the centre of mass over the pair's middle
+    // l sin(90° − α) from the forward tip, = 1.94e-3 N·m.
+    let s = load(
+        FLAT,
+        &[
+            "hopper.spike_angle_deg=30.0",
+            "maneuver.motor.max_torque=1.5e-3",
+        ],
+    );
+    let t = run(&s, start_x(&s) + 20.0, 10);
+    let reason = t.reason.as_deref().unwrap_or_default();
+    assert!(
+        !t.reached && reason.contains("self-right after hop 1"),
+        "{reason}"
+    );
+    let p = s.params();
+    let needed =
+        p.mass * p.gravity * p.spike_length * (0.5 * std::f64::consts::PI - p.spike_angle).sin();
+    assert!(needed > 1.5e-3, "{needed}");
+    assert!(reason.contains("cannot tip"), "{reason}");
+    // The hop is booked, the failed self-right is not: the rover ends where the hop rested.
+    assert_eq!((t.hops, t.self_rights), (1, 0), "{:?}", t.primitives);
+    assert_eq!(t.final_x_m, t.primitives[0].x_end_m);
+    check_chain(&s, &t);
+}

@@ -4,7 +4,7 @@
 use super::plan::plan;
 use crate::engine::{Engine, HopperState};
 use crate::scene::{Direction, Phase, Scene, SceneError, SceneFile, Stop, radps_to_rpm};
-use crate::{Error, Model, Trajectory};
+use crate::{Error, Model, SimError, Trajectory};
 use rapier2d_f64::math::Vector;
 use serde::Serialize;
 
@@ -109,7 +109,9 @@ pub struct Traverse {
 /// run predicts passes the goal beyond the tumbles' reach, run it to rest, and self-right (`SelfRight` phase) from
 /// the rest pose; nearer, tumble towards the goal until within the tolerance. Not reached: the
 /// goal behind the rover beyond the tumbles' reach (hops go towards +x only), `max_hops` hops
-/// used, or tumbles that no longer bring it nearer (a tolerance under half a pitch).
+/// used, tumbles that no longer bring it nearer (a tolerance under half a pitch), or a
+/// primitive that cannot be done for a physical reason (see [`ended`]); a numerical failure is
+/// an error.
 pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Error> {
     let p = scene.params();
     let pitch = 2.0 * p.spike_length * p.spike_angle.sin();
@@ -133,8 +135,17 @@ pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Er
             // A self-right after the hop rolls the rover forward by up to l (sin α + cos α)
             // (off a wide pair); the rest must leave the tumbles' reach after it.
             let roll = p.spike_length * (p.spike_angle.sin() + p.spike_angle.cos());
-            run.hop(remaining, TUMBLE_PITCHES * pitch - roll)?;
-            run.self_right()?;
+            let hop = run.count(PrimitiveKind::Hop) + 1;
+            if let Some(why) = ended(run.hop(remaining, TUMBLE_PITCHES * pitch - roll), || {
+                format!("hop {hop} from x = {x:.6} m")
+            })? {
+                break Some(why);
+            }
+            if let Some(why) = ended(run.self_right(), || {
+                format!("the self-right after hop {hop} (x = {:.6} m)", run.x)
+            })? {
+                break Some(why);
+            }
         } else if remaining < -TUMBLE_PITCHES * pitch {
             break Some(format!(
                 "the goal is {:.6} m behind the rover (x = {x:.6} m): hops go towards +x only, \
@@ -143,12 +154,16 @@ pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Er
                 TUMBLE_PITCHES * pitch
             ));
         } else {
-            let forward = remaining > 0.0;
-            run.tumble(if forward {
+            let direction = if remaining > 0.0 {
                 Direction::Forward
             } else {
                 Direction::Backward
-            })?;
+            };
+            if let Some(why) = ended(run.tumble(direction), || {
+                format!("a tumble from x = {x:.6} m")
+            })? {
+                break Some(why);
+            }
             if (goal - run.x).abs() >= remaining.abs() {
                 idle += 1;
                 if idle >= MAX_IDLE_TUMBLES {
@@ -164,6 +179,24 @@ pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Er
         }
     };
     Ok(run.finish(goal, tolerance, reason))
+}
+
+/// A primitive's outcome for the traverse: Ok(None) when it was done, Ok(Some(reason)) when
+/// it could not be done for a physical reason, which ends the traverse not reached (the
+/// rover does not hop, the motor cannot tip it on this ground, it did not come to rest by
+/// `simulation.max_time`, no flywheel speed plans the hop), and the error of a numerical
+/// failure (unstable, step size, the engine's limits, a non-finite result) or of a scene.
+fn ended(done: Result<(), Error>, what: impl FnOnce() -> String) -> Result<Option<String>, Error> {
+    match done {
+        Ok(()) => Ok(None),
+        Err(Error::Sim(
+            e @ (SimError::NoHop { .. }
+            | SimError::Maneuver { .. }
+            | SimError::Timeout { .. }
+            | SimError::NotApplicable(_)),
+        )) => Ok(Some(format!("{}: {e}", what()))),
+        Err(e) => Err(e),
+    }
 }
 
 /// The tolerance (m) the options give, or the flag that is out of range.
@@ -388,5 +421,50 @@ impl<'a> Runner<'a> {
             trajectory: self.trajectory,
             origin: self.origin,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numerical_failures_stay_errors_and_physical_ones_end_the_traverse() {
+        let numerical = [
+            SimError::Unstable {
+                time_s: 1.0,
+                reason: "NaN".into(),
+            },
+            SimError::StepSize {
+                time_s: 1.0,
+                step_s: 1e-12,
+            },
+            SimError::Limit {
+                time_s: 1.0,
+                reason: "rows".into(),
+            },
+        ];
+        for e in numerical {
+            assert!(ended(Err(e.into()), String::new).is_err());
+        }
+        let physical = [
+            SimError::NoHop {
+                reason: "Eq 19".into(),
+            },
+            SimError::Maneuver {
+                time_s: 1.0,
+                reason: "weak".into(),
+            },
+            SimError::Timeout {
+                what: "rest".into(),
+                time_s: 1.0,
+            },
+        ];
+        for e in physical {
+            let text = e.to_string();
+            let why = ended(Err(e.into()), || "hop 2".into()).unwrap().unwrap();
+            assert_eq!(why, format!("hop 2: {text}"));
+        }
+        assert_eq!(ended(Ok(()), String::new).unwrap(), None);
     }
 }
