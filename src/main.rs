@@ -1,6 +1,6 @@
 //! The hopsim command line: parse, call the library, print. No physics here.
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use hopsim::montecarlo as mc;
 use hopsim::output;
@@ -72,6 +72,15 @@ enum Command {
         /// The most hops tried.
         #[arg(long, default_value_t = 10)]
         max_hops: usize,
+        /// How each hop is aimed: predicted (the plan's own engine run foresees the rest),
+        /// ballistic (first touchdown at the goal), dispersion (first touchdown short by the
+        /// measured travel after it: --travel-ratio).
+        #[arg(long, value_enum, default_value_t = AimArg::Predicted)]
+        aim: AimArg,
+        /// With --aim dispersion: r, the median travel after first touchdown per metre of
+        /// ballistic range, as a landing Monte Carlo measures it (> −1).
+        #[arg(long, allow_negative_numbers = true)]
+        travel_ratio: Option<f64>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -432,14 +441,28 @@ fn execute(command: Command) -> Result<()> {
             goal,
             tolerance,
             max_hops,
+            aim,
+            travel_ratio,
             json,
             out,
         } => {
+            let aim = match (aim, travel_ratio) {
+                (AimArg::Predicted, None) => study::Aim::Predicted,
+                (AimArg::Ballistic, None) => study::Aim::Ballistic,
+                (AimArg::Dispersion, Some(travel_ratio)) => study::Aim::Dispersion { travel_ratio },
+                (AimArg::Dispersion, None) => {
+                    bail!(
+                        "--aim dispersion needs --travel-ratio R (a landing Monte Carlo's median travel_after_landing_m / range_flat_m)"
+                    )
+                }
+                (_, Some(_)) => bail!("--travel-ratio applies only with --aim dispersion"),
+            };
             let scene = scene.load()?;
             let options = study::TraverseOptions {
                 goal,
                 tolerance,
                 max_hops,
+                aim,
             };
             let traverse = study::traverse(&scene, &options)?;
             if let Some(dir) = &out {
@@ -510,6 +533,14 @@ fn execute(command: Command) -> Result<()> {
             print(&format!("{}: ok\n", path.display()))
         }
     }
+}
+
+/// `traverse --aim`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum AimArg {
+    Predicted,
+    Ballistic,
+    Dispersion,
 }
 
 /// A traverse as a table of its primitives and a verdict.

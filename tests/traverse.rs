@@ -3,7 +3,7 @@
 
 use crate::util::load;
 use hopsim::scene::{Scene, SceneError};
-use hopsim::study::{PrimitiveKind, Traverse, TraverseOptions, traverse};
+use hopsim::study::{Aim, PrimitiveKind, Traverse, TraverseOptions, traverse};
 use hopsim::{Error, analytic};
 use std::process::Command;
 
@@ -30,6 +30,7 @@ fn run_within(s: &Scene, goal: f64, tolerance: Option<f64>, max_hops: usize) -> 
         goal,
         tolerance,
         max_hops,
+        aim: Aim::Predicted,
     };
     traverse(s, &options).expect("traverse")
 }
@@ -151,6 +152,7 @@ fn traverse_flags_out_of_range_name_the_flag() {
             goal,
             tolerance,
             max_hops,
+            aim: Aim::Predicted,
         };
         match traverse(&s, &options) {
             Err(Error::Scene(SceneError::Invalid { fields, .. })) => assert_eq!(fields[0], flag),

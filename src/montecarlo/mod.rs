@@ -12,6 +12,7 @@ mod plots;
 mod run;
 mod stats;
 mod study;
+mod traverse;
 
 pub use dist::{Choices, Dist, Draw, sample_rng};
 pub use merge::merge;
@@ -19,7 +20,10 @@ pub use output::{Manifest, Statistics, TargetStats, finish, table};
 pub use plan::{AimPlan, Candidate, plan_aim};
 pub use run::{JOURNAL, MAX_SAMPLES, SampleRow, run_montecarlo, run_sample, shard_range};
 pub use stats::{KeyStats, key_stats, median_rank, quantile, running_mean, t975, wilson95, z975};
-pub use study::{McPlot, McPlotKind, Study, StudyFile, Target, Vary, top_level_name};
+pub use study::{
+    McPlot, McPlotKind, Study, StudyAim, StudyFile, StudyModel, Target, Vary, top_level_name,
+};
+pub use traverse::{ReachWithin, TRAVERSE_KEYS, TraverseSpec, measure_travel_ratio};
 
 use crate::scene::SceneError;
 use std::path::PathBuf;

@@ -6,8 +6,8 @@ use super::plots::render_plot;
 use super::run::SampleRow;
 use super::stats::{KeyStats, key_stats, wilson95};
 use super::study::{McPlot, Study, Target};
+use super::traverse::{ReachWithin, TraverseSpec, numeric_keys, reach_within};
 use super::{Error, McOutput};
-use crate::Summary;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -35,6 +35,9 @@ pub struct Manifest {
     pub targets: Vec<Target>,
     /// The study's plots.
     pub plots: Vec<McPlot>,
+    /// A traverse study's options as run (absent for the landing models).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub traverse: Option<TraverseSpec>,
 }
 
 impl Manifest {
@@ -56,14 +59,23 @@ impl Manifest {
             vary: study.file.vary.iter().map(|v| v.path.clone()).collect(),
             targets: study.file.targets.clone(),
             plots: study.file.plots.clone(),
+            traverse: study.traverse.clone(),
         }
+    }
+
+    /// The numeric summary keys of a sample.
+    pub fn keys(&self) -> &'static [&'static str] {
+        numeric_keys(self.traverse.is_some())
     }
 
     /// The columns of `samples.csv`.
     pub fn columns(&self) -> Vec<String> {
         let mut cols = vec!["sample".to_string(), "seed".to_string()];
         cols.extend(self.vary.iter().cloned());
-        cols.extend(Summary::CSV_KEYS.iter().map(|k| k.to_string()));
+        cols.extend(self.keys().iter().map(|k| k.to_string()));
+        if self.traverse.is_some() {
+            cols.push("reason".into());
+        }
         cols.push("error".into());
         cols
     }
@@ -98,10 +110,12 @@ pub struct Statistics {
     /// Samples that failed; they count in no statistic.
     pub failed: usize,
     /// Per numeric summary key with a value in some successful sample, in the order of
-    /// [`Summary::CSV_KEYS`].
+    /// [`Manifest::keys`].
     pub keys: Vec<(String, KeyStats)>,
     /// Per target of the study.
     pub targets: Vec<TargetStats>,
+    /// A traverse study's P(reach the goal within N hops), N = 1 … max_hops.
+    pub reach_within_hops: Option<Vec<ReachWithin>>,
 }
 
 impl Serialize for Statistics {
@@ -118,6 +132,9 @@ impl Serialize for Statistics {
         st.serialize_field("failed", &self.failed)?;
         st.serialize_field("keys", &Keys(&self.keys))?;
         st.serialize_field("targets", &self.targets)?;
+        if let Some(r) = &self.reach_within_hops {
+            st.serialize_field("reach_within_hops", r)?;
+        }
         st.end()
     }
 }
@@ -154,7 +171,8 @@ pub fn column_values(manifest: &Manifest, rows: &[SampleRow], name: &str) -> Opt
 /// The statistics of the rows.
 pub fn statistics(manifest: &Manifest, rows: &[SampleRow]) -> Statistics {
     use rayon::prelude::*;
-    let keys = Summary::CSV_KEYS
+    let keys = manifest
+        .keys()
         .par_iter()
         .filter_map(|k| {
             let values = column_values(manifest, rows, k)?;
@@ -185,6 +203,7 @@ pub fn statistics(manifest: &Manifest, rows: &[SampleRow]) -> Statistics {
         failed: rows.iter().filter(|r| r.failed()).count(),
         keys,
         targets,
+        reach_within_hops: reach_within(manifest, rows),
     }
 }
 
@@ -303,6 +322,17 @@ pub fn table(stats: &Statistics) -> String {
             fmt_value(g.to),
             g.hits,
             g.n
+        ));
+    }
+    for r in stats.reach_within_hops.iter().flatten() {
+        let p = r.probability.map(fmt_value).unwrap_or_else(|| "-".into());
+        let ci = r
+            .ci95
+            .map(|[a, b]| format!("[{}, {}]", fmt_value(a), fmt_value(b)))
+            .unwrap_or_default();
+        t.push_str(&format!(
+            "reach within {} hops: {}/{} = {p}, Wilson 95 % {ci}\n",
+            r.hops, r.hits, r.n
         ));
     }
     t

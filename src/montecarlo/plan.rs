@@ -87,10 +87,16 @@ pub fn plan_aim(
     progress: &dyn Fn(usize, usize),
     cancel: &AtomicBool,
 ) -> Result<AimPlan, Error> {
+    let Some(model) = study.file.model.landing() else {
+        return Err(Error::Options(format!(
+            "{}: plan aims one landing's flywheel speed; a traverse study plans its own hops",
+            study.origin
+        )));
+    };
     let key = key
         .map(str::to_string)
         .or_else(|| study.file.targets.first().map(|t| t.key.clone()))
-        .unwrap_or_else(|| match study.file.model {
+        .unwrap_or_else(|| match model {
             Model::Engine => "rest_x_m".into(),
             _ => "range_flat_m".into(),
         });

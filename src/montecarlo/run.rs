@@ -4,6 +4,7 @@
 use super::dist::sample_rng;
 use super::output::{Manifest, finish};
 use super::study::{Study, label_of, override_of, scene_with};
+use super::traverse::TRAVERSE_KEYS;
 use super::{Error, McOptions, McOutput};
 use crate::Summary;
 use serde::{Deserialize, Serialize};
@@ -115,7 +116,12 @@ pub fn run_sample(study: &Study, seed: u64, index: usize) -> SampleRow {
         .iter()
         .map(|v| (v, v.dist.draw(&mut rng)))
         .collect();
-    let width = draws.len() + Summary::CSV_KEYS.len() + 1;
+    // The model's cells: its keys, and a traverse's `reason`.
+    let keys = match &study.traverse {
+        Some(_) => TRAVERSE_KEYS.len() + 1,
+        None => Summary::CSV_KEYS.len(),
+    };
+    let width = draws.len() + keys + 1;
     let mut cells = Vec::with_capacity(width);
     cells.extend(draws.iter().map(|(v, d)| label_of(v, d)));
     let mut numbers = Vec::with_capacity(width);
@@ -126,16 +132,28 @@ pub fn run_sample(study: &Study, seed: u64, index: usize) -> SampleRow {
         .collect::<Result<Vec<_>, _>>()
         .and_then(|o| scene_with(&study.base, &o, &study.origin))
         .map_err(crate::Error::from)
-        .and_then(|scene| crate::study::summary(&scene, study.file.model));
+        .and_then(
+            |scene| match (&study.traverse, study.file.model.landing()) {
+                (Some(spec), _) => crate::study::traverse(&scene, &spec.options())
+                    .map(|t| super::traverse::cells(&t)),
+                (None, Some(model)) => {
+                    crate::study::summary(&scene, model).map(|s| (s.csv_row(), s.csv_numbers()))
+                }
+                (None, None) => Err(crate::SimError::NotApplicable(
+                    "a traverse study without its options".into(),
+                )
+                .into()),
+            },
+        );
     match outcome {
-        Ok(summary) => {
-            cells.extend(summary.csv_row());
-            numbers.extend(summary.csv_numbers());
+        Ok((c, n)) => {
+            cells.extend(c);
+            numbers.extend(n);
             cells.push(String::new());
         }
         Err(e) => {
-            cells.extend(std::iter::repeat_n(String::new(), Summary::CSV_KEYS.len()));
-            numbers.extend(std::iter::repeat_n(None, Summary::CSV_KEYS.len()));
+            cells.extend(std::iter::repeat_n(String::new(), keys));
+            numbers.extend(std::iter::repeat_n(None, keys));
             cells.push(e.to_string());
         }
     }

@@ -4,6 +4,7 @@
 
 use super::Error;
 use super::dist::{Dist, Draw, sample_rng};
+use super::traverse::TraverseSpec;
 use crate::Model;
 use crate::scene::{Override, Scene, SceneError, locate_path};
 use serde::{Deserialize, Serialize};
@@ -19,7 +20,7 @@ pub struct StudyFile {
     /// The base scene file, relative to the study file.
     pub base: String,
     /// The model every sample runs.
-    pub model: Model,
+    pub model: StudyModel,
     /// How many samples.
     pub samples: usize,
     /// The study's seed: sample i draws from (seed, i) only.
@@ -35,6 +36,65 @@ pub struct StudyFile {
     /// SVG plots drawn from the samples.
     #[serde(default)]
     pub plots: Vec<McPlot>,
+}
+
+/// What a sample runs: one of the three models on its scene, or a whole traverse.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum StudyModel {
+    /// [`Model::Analytic`].
+    Analytic,
+    /// [`Model::Reduced`].
+    Reduced,
+    /// [`Model::Engine`].
+    Engine,
+    /// A traverse (`hopsim traverse`) from the sample's start to `goal`.
+    Traverse {
+        /// m, the goal's x for the centre of mass.
+        goal: f64,
+        /// m; None: one spike pitch.
+        tolerance: Option<f64>,
+        /// The most hops tried, 1 … [`crate::study::MAX_HOPS`].
+        max_hops: usize,
+        /// How the hops are aimed; Predicted when left out.
+        #[serde(default)]
+        aim: StudyAim,
+    },
+}
+
+/// A traverse study's aim: [`crate::study::Aim`], with the dispersion's travel measured by
+/// the study itself.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum StudyAim {
+    /// [`crate::study::Aim::Predicted`].
+    #[default]
+    Predicted,
+    /// [`crate::study::Aim::Ballistic`].
+    Ballistic,
+    /// [`crate::study::Aim::Dispersion`], its ratio the median over `landings` engine
+    /// landings of this study (see [`super::traverse::measure_travel_ratio`]).
+    Dispersion {
+        /// Landings measured, ≥ 6 (the median's interval needs them).
+        landings: usize,
+    },
+}
+
+impl StudyModel {
+    /// The landing model, None for a traverse.
+    pub fn landing(self) -> Option<Model> {
+        match self {
+            StudyModel::Analytic => Some(Model::Analytic),
+            StudyModel::Reduced => Some(Model::Reduced),
+            StudyModel::Engine => Some(Model::Engine),
+            StudyModel::Traverse { .. } => None,
+        }
+    }
+
+    /// The name in `manifest.json`.
+    pub fn name(self) -> &'static str {
+        self.landing().map_or("traverse", Model::name)
+    }
 }
 
 /// One varied scene path and its distribution.
@@ -112,6 +172,8 @@ pub struct Study {
     pub origin: String,
     /// SHA-256 (hex) of the study file and of the base scene after overrides.
     pub sha256: String,
+    /// A traverse study's options, its aim measured.
+    pub traverse: Option<TraverseSpec>,
 }
 
 /// The name of a RON file's top-level struct (`Scene`, `MonteCarlo`, ...), skipping comments.
@@ -188,13 +250,15 @@ impl Study {
         hash.update(b"\n");
         hash.update(scene_json.as_bytes());
         let sha256 = hash.finalize().iter().map(|b| format!("{b:02x}")).collect();
-        let study = Study {
+        let mut study = Study {
             file,
             base,
             origin,
             sha256,
+            traverse: None,
         };
         study.validate()?;
+        study.traverse = super::traverse::spec(&study)?;
         Ok(study)
     }
 
@@ -289,7 +353,11 @@ impl Study {
     /// The varied paths and the model's summary keys: the columns a target or plot may name.
     pub fn numeric_columns(&self) -> Vec<String> {
         let mut cols: Vec<String> = self.file.vary.iter().map(|v| v.path.clone()).collect();
-        cols.extend(crate::Summary::CSV_KEYS.iter().map(|k| k.to_string()));
+        cols.extend(
+            super::traverse::numeric_keys(self.file.model.landing().is_none())
+                .iter()
+                .map(|k| k.to_string()),
+        );
         cols
     }
 }

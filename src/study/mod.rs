@@ -11,7 +11,8 @@ pub use sweep::{
     CaseOutput, CaseResult, MAX_CASES, SweepOptions, SweepResults, case_count, expand, run_sweep,
     worker_threads,
 };
-pub use traverse::{MAX_HOPS, Primitive, PrimitiveKind, Traverse, TraverseOptions, traverse};
+pub(crate) use traverse::check_options;
+pub use traverse::{Aim, MAX_HOPS, Primitive, PrimitiveKind, Traverse, TraverseOptions, traverse};
 
 use crate::scene::Scene;
 use crate::{Error, Model, RunOutput, Summary, analytic, engine, reduced};

@@ -6,7 +6,7 @@ use crate::engine::{Engine, HopperState};
 use crate::scene::{Direction, Phase, Scene, SceneError, SceneFile, Stop, radps_to_rpm};
 use crate::{Error, Model, SimError, Trajectory};
 use rapier2d_f64::math::Vector;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// What a traverse is asked for.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,6 +17,40 @@ pub struct TraverseOptions {
     pub tolerance: Option<f64>,
     /// ≥ 1, the most hops tried.
     pub max_hops: usize,
+    /// How each hop is aimed.
+    pub aim: Aim,
+}
+
+/// How a hop towards a goal `d` m ahead is aimed: the ballistic range (`range_flat_m`, Eq 20,
+/// back to launch height: the first touchdown on flat ground) the engine-based plan is asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Aim {
+    /// The range d, then shortened while the plan's own engine run of that very hop rests past
+    /// the goal beyond the tumbles' reach: a deterministic foresight of this scene's landing
+    /// (the behaviour before `--aim`).
+    #[default]
+    Predicted,
+    /// The first touchdown at the goal: the range d (the naive plan).
+    Ballistic,
+    /// The first touchdown short of the goal by the expected travel after it: the range
+    /// d / (1 + r), r the travel after first touchdown per metre of ballistic range measured
+    /// by a landing Monte Carlo (`travel_after_landing_m / range_flat_m`, its median).
+    Dispersion {
+        /// r, > −1.
+        travel_ratio: f64,
+    },
+}
+
+impl Aim {
+    /// Its name on the command line and in the study file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Aim::Predicted => "predicted",
+            Aim::Ballistic => "ballistic",
+            Aim::Dispersion { .. } => "dispersion",
+        }
+    }
 }
 
 /// The most hops a traverse may be asked for.
@@ -136,9 +170,10 @@ pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Er
             // (off a wide pair); the rest must leave the tumbles' reach after it.
             let roll = p.spike_length * (p.spike_angle.sin() + p.spike_angle.cos());
             let hop = run.count(PrimitiveKind::Hop) + 1;
-            if let Some(why) = ended(run.hop(remaining, TUMBLE_PITCHES * pitch - roll), || {
-                format!("hop {hop} from x = {x:.6} m")
-            })? {
+            if let Some(why) = ended(
+                run.hop(remaining, TUMBLE_PITCHES * pitch - roll, options.aim),
+                || format!("hop {hop} from x = {x:.6} m"),
+            )? {
                 break Some(why);
             }
             if let Some(why) = ended(run.self_right(), || {
@@ -200,7 +235,7 @@ fn ended(done: Result<(), Error>, what: impl FnOnce() -> String) -> Result<Optio
 }
 
 /// The tolerance (m) the options give, or the flag that is out of range.
-fn check_options(o: &TraverseOptions, pitch: f64) -> Result<f64, Error> {
+pub(crate) fn check_options(o: &TraverseOptions, pitch: f64) -> Result<f64, Error> {
     let invalid = |field: &str, value: String, allowed: String| -> Error {
         SceneError::Invalid {
             origin: "traverse".into(),
@@ -223,6 +258,15 @@ fn check_options(o: &TraverseOptions, pitch: f64) -> Result<f64, Error> {
             "--tolerance",
             format!("{tolerance:?}"),
             "a finite distance > 0 m".into(),
+        ));
+    }
+    if let Aim::Dispersion { travel_ratio } = o.aim
+        && !(travel_ratio.is_finite() && travel_ratio > -1.0)
+    {
+        return Err(invalid(
+            "--travel-ratio",
+            format!("{travel_ratio:?}"),
+            "a finite ratio > −1 (travel after first touchdown per metre of range)".into(),
         ));
     }
     if !(1..=MAX_HOPS).contains(&o.max_hops) {
@@ -294,17 +338,22 @@ impl<'a> Runner<'a> {
     }
 
     /// A hop towards a goal `distance` m ahead, from a stance here, run to rest. The
-    /// engine-based plan aims the ballistic range (`range_flat_m`); the landing's rebounds carry
-    /// the rover further, by a travel that jumps with the speed (measured on flat Phobos: 3 m
-    /// after a 19 m hop at 1500 rpm, 27 m after a 27 m one at 1800 rpm). The plan's own engine
-    /// run predicts the rest, so an aim whose rest would pass the goal by more than `margin` m
-    /// is scaled by the distance over that travel (at most [`AIM_SHRINK`]) and planned again,
-    /// up to [`AIM_ITERATIONS`] plans; a rest short of the goal is kept (the next hop goes on).
-    fn hop(&mut self, distance: f64, margin: f64) -> Result<(), Error> {
+    /// engine-based plan aims the ballistic range (`range_flat_m`) that `aim` gives; the
+    /// landing's rebounds carry the rover further, by a travel that jumps with the speed
+    /// (measured on flat Phobos: 3 m after a 19 m hop at 1500 rpm, 27 m after a 27 m one at
+    /// 1800 rpm). With [`Aim::Predicted`] the plan's own engine run predicts the rest, so an
+    /// aim whose rest would pass the goal by more than `margin` m is scaled by the distance
+    /// over that travel (at most [`AIM_SHRINK`]) and planned again, up to [`AIM_ITERATIONS`]
+    /// plans; a rest short of the goal is kept (the next hop goes on).
+    fn hop(&mut self, distance: f64, margin: f64, aim: Aim) -> Result<(), Error> {
         let here = self.scene_here(|_| {})?;
-        let mut aim = distance;
+        let (mut aim, iterations) = match aim {
+            Aim::Predicted => (distance, AIM_ITERATIONS),
+            Aim::Ballistic => (distance, 1),
+            Aim::Dispersion { travel_ratio } => (distance / (1.0 + travel_ratio), 1),
+        };
         let mut planned = plan(&here, aim, Model::Engine)?;
-        for _ in 1..AIM_ITERATIONS {
+        for _ in 1..iterations {
             let Some(rest) = planned.summary.rest_x_m else {
                 break;
             };

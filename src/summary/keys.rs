@@ -16,7 +16,7 @@ pub enum KeyKind {
 
 impl KeyKind {
     /// `v` as a CSV cell.
-    pub(super) fn cell(self, v: f64) -> String {
+    pub(crate) fn cell(self, v: f64) -> String {
         match self {
             KeyKind::Number => crate::common::short(v),
             KeyKind::Count => (v as usize).to_string(),
@@ -26,7 +26,7 @@ impl KeyKind {
 
     /// `v` as a number read back from its cell: the same value for a finite number (the cell
     /// is its shortest round-trip form), the whole count, 1/0 for a flag; None if not finite.
-    pub(super) fn number(self, v: f64) -> Option<f64> {
+    pub(crate) fn number(self, v: f64) -> Option<f64> {
         match self {
             KeyKind::Number => Some(v).filter(|v| v.is_finite()),
             KeyKind::Count => Some((v as usize) as f64),
