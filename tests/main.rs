@@ -14,6 +14,7 @@ mod hardening;
 mod landing_gear;
 mod montecarlo_cli;
 mod montecarlo_stats;
+mod montecarlo_traverse;
 mod output_files;
 mod output_folder;
 mod reduced_accuracy;

@@ -72,12 +72,21 @@ pub enum StudyAim {
     Predicted,
     /// [`crate::study::Aim::Ballistic`].
     Ballistic,
-    /// [`crate::study::Aim::Dispersion`], its ratio the median over `landings` engine
+    /// [`crate::study::Aim::Dispersion`], its ratio the `quantile` over `landings` engine
     /// landings of this study (see [`super::traverse::measure_travel_ratio`]).
     Dispersion {
-        /// Landings measured, ≥ 6 (the median's interval needs them).
+        /// Landings measured, ≥ 6.
         landings: usize,
+        /// q in (0, 1) of the travel ratio; 0.5 (the median) when left out. A hop that rests
+        /// past the goal cannot come back (hops go towards +x), so the median's aim passes
+        /// it about half the time; q = 0.9 about one hop in ten.
+        #[serde(default = "median")]
+        quantile: f64,
     },
+}
+
+fn median() -> f64 {
+    0.5
 }
 
 impl StudyModel {

@@ -27,6 +27,8 @@ pub struct TraverseSpec {
     pub aim: Aim,
     /// The engine landings the dispersion aim's ratio was measured from (None otherwise).
     pub landings: Option<usize>,
+    /// The quantile of their travel ratio it takes (None otherwise).
+    pub quantile: Option<f64>,
 }
 
 impl TraverseSpec {
@@ -110,15 +112,20 @@ pub(crate) fn spec(study: &Study) -> Result<Option<TraverseSpec>, Error> {
     let (aim, landings) = match aim {
         StudyAim::Predicted => (Aim::Predicted, None),
         StudyAim::Ballistic => (Aim::Ballistic, None),
-        StudyAim::Dispersion { landings } => {
+        StudyAim::Dispersion { landings, quantile } => {
+            if !(quantile > 0.0 && quantile < 1.0) {
+                return Err(invalid(format!(
+                    "Dispersion(quantile: {quantile}) is out of range: 0 < q < 1"
+                )));
+            }
             if !(MIN_LANDINGS..=super::MAX_SAMPLES).contains(&landings) {
                 return Err(invalid(format!(
                     "Dispersion(landings: {landings}) is out of range: {MIN_LANDINGS} … {}",
                     super::MAX_SAMPLES
                 )));
             }
-            let travel_ratio = measure_travel_ratio(study, landings, goal)?;
-            (Aim::Dispersion { travel_ratio }, Some(landings))
+            let travel_ratio = measure_travel_ratio(study, landings, quantile, goal)?;
+            (Aim::Dispersion { travel_ratio }, Some((landings, quantile)))
         }
     };
     let spec = TraverseSpec {
@@ -126,7 +133,8 @@ pub(crate) fn spec(study: &Study) -> Result<Option<TraverseSpec>, Error> {
         tolerance,
         max_hops,
         aim,
-        landings,
+        landings: landings.map(|l| l.0),
+        quantile: landings.map(|l| l.1),
     };
     let p = study.base.params();
     let pitch = 2.0 * p.spike_length * p.spike_angle.sin();
@@ -141,16 +149,21 @@ const MIN_LANDINGS: usize = 6;
 
 const FLYWHEEL: &str = "maneuver.flywheel_rpm";
 
-/// r of [`Aim::Dispersion`]: the median over `landings` engine landings to rest of
-/// travel_after_landing_m / range_flat_m, the travel after first touchdown per metre of
-/// ballistic range.
+/// r of [`Aim::Dispersion`]: the q-quantile (`quantile`) over `landings` engine landings to
+/// rest of travel_after_landing_m / range_flat_m, the travel after first touchdown per metre
+/// of ballistic range.
 ///
 /// The landings are this study's: its base scene run to rest, its `vary` draws (friction,
 /// start, terrain seed, ...) with the flywheel speed drawn uniformly between the Eq 30 speeds
 /// of a quarter of and of the whole distance to the goal (the hops a traverse makes), seeded
 /// with the study's seed + 1 (draws apart from the traverses' own). A landing that fails counts
 /// in no ratio; fewer than [`MIN_LANDINGS`] left is an error.
-pub fn measure_travel_ratio(study: &Study, landings: usize, goal: f64) -> Result<f64, Error> {
+pub fn measure_travel_ratio(
+    study: &Study,
+    landings: usize,
+    q: f64,
+    goal: f64,
+) -> Result<f64, Error> {
     let invalid = |message: String| Error::Study {
         origin: study.origin.clone(),
         message: format!("model: Dispersion aim: {message}"),
@@ -214,7 +227,7 @@ pub fn measure_travel_ratio(study: &Study, landings: usize, goal: f64) -> Result
         )));
     }
     ratios.sort_by(f64::total_cmp);
-    Ok(quantile(&ratios, 0.5))
+    Ok(quantile(&ratios, q))
 }
 
 /// P(reach the goal within `hops` hops), over the successful samples.
