@@ -18,10 +18,10 @@ fn read(dir: &Path) -> Result<BTreeMap<usize, (String, bool, f64)>, String> {
     let mut r = csv::Reader::from_path(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let header = r.headers().map_err(|e| e.to_string())?.clone();
     let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .ok_or(format!("{}: no column `{name}` (a traverse study?)", path.display()))
+        header.iter().position(|h| h == name).ok_or(format!(
+            "{}: no column `{name}` (a traverse study?)",
+            path.display()
+        ))
     };
     let (sample, seed, reached, hops, error) = (
         col("sample")?,
@@ -43,17 +43,22 @@ fn read(dir: &Path) -> Result<BTreeMap<usize, (String, bool, f64)>, String> {
     Ok(rows)
 }
 
+/// (reached by A, hops of A, reached by B, hops of B).
+type Pair = (bool, f64, bool, f64);
+
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [a, b] = args.as_slice() else {
         return Err("usage: paired_traverse DIR_A DIR_B".into());
     };
     let (ra, rb) = (read(Path::new(a))?, read(Path::new(b))?);
-    let mut pairs = Vec::new();
+    let mut pairs: Vec<Pair> = Vec::new();
     for (i, (seed, reach_a, hops_a)) in &ra {
         if let Some((seed_b, reach_b, hops_b)) = rb.get(i) {
             if seed != seed_b {
-                return Err(format!("sample {i} has seeds {seed} and {seed_b}: not paired"));
+                return Err(format!(
+                    "sample {i} has seeds {seed} and {seed_b}: not paired"
+                ));
             }
             pairs.push((*reach_a, *hops_a, *reach_b, *hops_b));
         }
@@ -62,7 +67,7 @@ fn main() -> Result<(), String> {
     if n < 2 {
         return Err(format!("{n} paired samples: too few"));
     }
-    let count = |f: &dyn Fn(&(bool, f64, bool, f64)) -> bool| pairs.iter().filter(|p| f(p)).count();
+    let count = |f: &dyn Fn(&Pair) -> bool| pairs.iter().filter(|p| f(p)).count();
     let (hits_a, hits_b) = (count(&|p| p.0), count(&|p| p.2));
     let (only_a, only_b) = (count(&|p| p.0 && !p.2), count(&|p| !p.0 && p.2));
     let show = |name: &str, hits: usize| {

@@ -308,31 +308,29 @@ pub fn table(stats: &Statistics) -> String {
             fmt_value(s.p95)
         ));
     }
-    for g in &stats.targets {
-        let p = g.probability.map(fmt_value).unwrap_or_else(|| "-".into());
-        let ci = g
-            .ci95
+    // A proportion's line: hits/n = p, its Wilson interval.
+    let proportion = |hits: usize, n: usize, p: Option<f64>, ci: Option<[f64; 2]>| {
+        let p = p.map(fmt_value).unwrap_or_else(|| "-".into());
+        let ci = ci
             .map(|[a, b]| format!("[{}, {}]", fmt_value(a), fmt_value(b)))
             .unwrap_or_default();
+        format!("{hits}/{n} = {p}, Wilson 95 % {ci}\n")
+    };
+    for g in &stats.targets {
         t.push_str(&format!(
-            "target {} ({} in [{}, {}]): {}/{} = {p}, Wilson 95 % {ci}\n",
+            "target {} ({} in [{}, {}]): {}",
             g.name,
             g.key,
             fmt_value(g.from),
             fmt_value(g.to),
-            g.hits,
-            g.n
+            proportion(g.hits, g.n, g.probability, g.ci95)
         ));
     }
     for r in stats.reach_within_hops.iter().flatten() {
-        let p = r.probability.map(fmt_value).unwrap_or_else(|| "-".into());
-        let ci = r
-            .ci95
-            .map(|[a, b]| format!("[{}, {}]", fmt_value(a), fmt_value(b)))
-            .unwrap_or_default();
         t.push_str(&format!(
-            "reach within {} hops: {}/{} = {p}, Wilson 95 % {ci}\n",
-            r.hops, r.hits, r.n
+            "reach within {} hops: {}",
+            r.hops,
+            proportion(r.hits, r.n, r.probability, r.ci95)
         ));
     }
     t
