@@ -267,3 +267,33 @@ fn a_self_right_the_motor_cannot_do_ends_the_traverse_not_reached() {
     assert_eq!(t.final_x_m, t.primitives[0].x_end_m);
     check_chain(&s, &t);
 }
+
+#[test]
+fn the_dispersion_aim_plans_the_first_touchdown_short_by_the_travel_ratio() {
+    let s = load(FLAT, &[]);
+    let goal = start_x(&s) + 35.0;
+    let first_rpm = |aim: Aim| {
+        let options = TraverseOptions {
+            goal,
+            tolerance: None,
+            max_hops: 1,
+            aim,
+        };
+        let t = traverse(&s, &options).expect("traverse");
+        assert_eq!(t.hops, 1, "{:?}", t.primitives);
+        t.primitives[0].flywheel_rpm
+    };
+    let ballistic = first_rpm(Aim::Ballistic);
+    // R = 0 is the ballistic aim itself.
+    let none = first_rpm(Aim::Dispersion { travel_ratio: 0.0 });
+    assert_eq!(none, ballistic);
+    // R = 1 aims half the distance: ω_f ∝ √d (Eq 30), so 1/√2 of the ballistic aim's speed.
+    // Measured 0.70668, 0.06 % under (the engine's constant-brake launch is not quite Eq 30's);
+    // 1 % leaves room for a changed contact.
+    let half = first_rpm(Aim::Dispersion { travel_ratio: 1.0 });
+    let ratio = half / ballistic;
+    assert!(
+        (ratio - 0.5_f64.sqrt()).abs() < 0.01 * 0.5_f64.sqrt(),
+        "{ratio}"
+    );
+}
