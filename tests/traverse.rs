@@ -3,7 +3,7 @@
 
 use crate::util::load;
 use hopsim::scene::{Scene, SceneError};
-use hopsim::study::{PrimitiveKind, Traverse, TraverseOptions, traverse};
+use hopsim::study::{Aim, PrimitiveKind, Traverse, TraverseOptions, traverse};
 use hopsim::{Error, analytic};
 use std::process::Command;
 
@@ -30,6 +30,7 @@ fn run_within(s: &Scene, goal: f64, tolerance: Option<f64>, max_hops: usize) -> 
         goal,
         tolerance,
         max_hops,
+        aim: Aim::Predicted,
     };
     traverse(s, &options).expect("traverse")
 }
@@ -151,6 +152,7 @@ fn traverse_flags_out_of_range_name_the_flag() {
             goal,
             tolerance,
             max_hops,
+            aim: Aim::Predicted,
         };
         match traverse(&s, &options) {
             Err(Error::Scene(SceneError::Invalid { fields, .. })) => assert_eq!(fields[0], flag),
@@ -235,4 +237,63 @@ fn a_landing_on_a_wide_pair_is_self_righted_before_the_next_hop() {
         assert!(r.motor_energy_J > 0.0 && r.flywheel_rpm == 0.0);
     }
     check_chain(&s, &t);
+}
+
+#[test]
+fn a_self_right_the_motor_cannot_do_ends_the_traverse_not_reached() {
+    // α = 30°: the first hop rests on a wide pair (above). A motor of 1.5e-3 N·m cannot tip
+    // the body off it: that takes m g × lever, the centre of mass over the pair's middle
+    // l sin(90° − α) from the forward tip, = 1.94e-3 N·m.
+    let s = load(
+        FLAT,
+        &[
+            "hopper.spike_angle_deg=30.0",
+            "maneuver.motor.max_torque=1.5e-3",
+        ],
+    );
+    let t = run(&s, start_x(&s) + 20.0, 10);
+    let reason = t.reason.as_deref().unwrap_or_default();
+    assert!(
+        !t.reached && reason.contains("self-right after hop 1"),
+        "{reason}"
+    );
+    let p = s.params();
+    let needed =
+        p.mass * p.gravity * p.spike_length * (0.5 * std::f64::consts::PI - p.spike_angle).sin();
+    assert!(needed > 1.5e-3, "{needed}");
+    assert!(reason.contains("cannot tip"), "{reason}");
+    // The hop is booked, the failed self-right is not: the rover ends where the hop rested.
+    assert_eq!((t.hops, t.self_rights), (1, 0), "{:?}", t.primitives);
+    assert_eq!(t.final_x_m, t.primitives[0].x_end_m);
+    check_chain(&s, &t);
+}
+
+#[test]
+fn the_dispersion_aim_plans_the_first_touchdown_short_by_the_travel_ratio() {
+    let s = load(FLAT, &[]);
+    let goal = start_x(&s) + 35.0;
+    let first_rpm = |aim: Aim| {
+        let options = TraverseOptions {
+            goal,
+            tolerance: None,
+            max_hops: 1,
+            aim,
+        };
+        let t = traverse(&s, &options).expect("traverse");
+        assert_eq!(t.hops, 1, "{:?}", t.primitives);
+        t.primitives[0].flywheel_rpm
+    };
+    let ballistic = first_rpm(Aim::Ballistic);
+    // R = 0 is the ballistic aim itself.
+    let none = first_rpm(Aim::Dispersion { travel_ratio: 0.0 });
+    assert_eq!(none, ballistic);
+    // R = 1 aims half the distance: ω_f ∝ √d (Eq 30), so 1/√2 of the ballistic aim's speed.
+    // Measured 0.70668, 0.06 % under (the engine's constant-brake launch is not quite Eq 30's);
+    // 1 % leaves room for a changed contact.
+    let half = first_rpm(Aim::Dispersion { travel_ratio: 1.0 });
+    let ratio = half / ballistic;
+    assert!(
+        (ratio - 0.5_f64.sqrt()).abs() < 0.01 * 0.5_f64.sqrt(),
+        "{ratio}"
+    );
 }

@@ -4,9 +4,9 @@
 use super::plan::plan;
 use crate::engine::{Engine, HopperState};
 use crate::scene::{Direction, Phase, Scene, SceneError, SceneFile, Stop, radps_to_rpm};
-use crate::{Error, Model, Trajectory};
+use crate::{Error, Model, SimError, Trajectory};
 use rapier2d_f64::math::Vector;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// What a traverse is asked for.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,6 +17,40 @@ pub struct TraverseOptions {
     pub tolerance: Option<f64>,
     /// ≥ 1, the most hops tried.
     pub max_hops: usize,
+    /// How each hop is aimed.
+    pub aim: Aim,
+}
+
+/// How a hop towards a goal `d` m ahead is aimed: the ballistic range (`range_flat_m`, Eq 20,
+/// back to launch height: the first touchdown on flat ground) the engine-based plan is asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Aim {
+    /// The range d, then shortened while the plan's own engine run of that very hop rests past
+    /// the goal beyond the tumbles' reach: a deterministic foresight of this scene's landing
+    /// (the behaviour before `--aim`).
+    #[default]
+    Predicted,
+    /// The first touchdown at the goal: the range d (the naive plan).
+    Ballistic,
+    /// The first touchdown short of the goal by the expected travel after it: the range
+    /// d / (1 + r), r the travel after first touchdown per metre of ballistic range measured
+    /// by a landing Monte Carlo (`travel_after_landing_m / range_flat_m`, its median).
+    Dispersion {
+        /// r, > −1.
+        travel_ratio: f64,
+    },
+}
+
+impl Aim {
+    /// Its name on the command line and in the study file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Aim::Predicted => "predicted",
+            Aim::Ballistic => "ballistic",
+            Aim::Dispersion { .. } => "dispersion",
+        }
+    }
 }
 
 /// The most hops a traverse may be asked for.
@@ -109,7 +143,9 @@ pub struct Traverse {
 /// run predicts passes the goal beyond the tumbles' reach, run it to rest, and self-right (`SelfRight` phase) from
 /// the rest pose; nearer, tumble towards the goal until within the tolerance. Not reached: the
 /// goal behind the rover beyond the tumbles' reach (hops go towards +x only), `max_hops` hops
-/// used, or tumbles that no longer bring it nearer (a tolerance under half a pitch).
+/// used, tumbles that no longer bring it nearer (a tolerance under half a pitch), or a
+/// primitive that cannot be done for a physical reason (see [`ended`]); a numerical failure is
+/// an error.
 pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Error> {
     let p = scene.params();
     let pitch = 2.0 * p.spike_length * p.spike_angle.sin();
@@ -133,8 +169,18 @@ pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Er
             // A self-right after the hop rolls the rover forward by up to l (sin α + cos α)
             // (off a wide pair); the rest must leave the tumbles' reach after it.
             let roll = p.spike_length * (p.spike_angle.sin() + p.spike_angle.cos());
-            run.hop(remaining, TUMBLE_PITCHES * pitch - roll)?;
-            run.self_right()?;
+            let hop = run.count(PrimitiveKind::Hop) + 1;
+            if let Some(why) = ended(
+                run.hop(remaining, TUMBLE_PITCHES * pitch - roll, options.aim),
+                || format!("hop {hop} from x = {x:.6} m"),
+            )? {
+                break Some(why);
+            }
+            if let Some(why) = ended(run.self_right(), || {
+                format!("the self-right after hop {hop} (x = {:.6} m)", run.x)
+            })? {
+                break Some(why);
+            }
         } else if remaining < -TUMBLE_PITCHES * pitch {
             break Some(format!(
                 "the goal is {:.6} m behind the rover (x = {x:.6} m): hops go towards +x only, \
@@ -143,12 +189,16 @@ pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Er
                 TUMBLE_PITCHES * pitch
             ));
         } else {
-            let forward = remaining > 0.0;
-            run.tumble(if forward {
+            let direction = if remaining > 0.0 {
                 Direction::Forward
             } else {
                 Direction::Backward
-            })?;
+            };
+            if let Some(why) = ended(run.tumble(direction), || {
+                format!("a tumble from x = {x:.6} m")
+            })? {
+                break Some(why);
+            }
             if (goal - run.x).abs() >= remaining.abs() {
                 idle += 1;
                 if idle >= MAX_IDLE_TUMBLES {
@@ -166,8 +216,26 @@ pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Er
     Ok(run.finish(goal, tolerance, reason))
 }
 
+/// A primitive's outcome for the traverse: Ok(None) when it was done, Ok(Some(reason)) when
+/// it could not be done for a physical reason, which ends the traverse not reached (the
+/// rover does not hop, the motor cannot tip it on this ground, it did not come to rest by
+/// `simulation.max_time`, no flywheel speed plans the hop), and the error of a numerical
+/// failure (unstable, step size, the engine's limits, a non-finite result) or of a scene.
+fn ended(done: Result<(), Error>, what: impl FnOnce() -> String) -> Result<Option<String>, Error> {
+    match done {
+        Ok(()) => Ok(None),
+        Err(Error::Sim(
+            e @ (SimError::NoHop { .. }
+            | SimError::Maneuver { .. }
+            | SimError::Timeout { .. }
+            | SimError::NotApplicable(_)),
+        )) => Ok(Some(format!("{}: {e}", what()))),
+        Err(e) => Err(e),
+    }
+}
+
 /// The tolerance (m) the options give, or the flag that is out of range.
-fn check_options(o: &TraverseOptions, pitch: f64) -> Result<f64, Error> {
+pub(crate) fn check_options(o: &TraverseOptions, pitch: f64) -> Result<f64, Error> {
     let invalid = |field: &str, value: String, allowed: String| -> Error {
         SceneError::Invalid {
             origin: "traverse".into(),
@@ -190,6 +258,15 @@ fn check_options(o: &TraverseOptions, pitch: f64) -> Result<f64, Error> {
             "--tolerance",
             format!("{tolerance:?}"),
             "a finite distance > 0 m".into(),
+        ));
+    }
+    if let Aim::Dispersion { travel_ratio } = o.aim
+        && !(travel_ratio.is_finite() && travel_ratio > -1.0)
+    {
+        return Err(invalid(
+            "--travel-ratio",
+            format!("{travel_ratio:?}"),
+            "a finite ratio > −1 (travel after first touchdown per metre of range)".into(),
         ));
     }
     if !(1..=MAX_HOPS).contains(&o.max_hops) {
@@ -261,17 +338,22 @@ impl<'a> Runner<'a> {
     }
 
     /// A hop towards a goal `distance` m ahead, from a stance here, run to rest. The
-    /// engine-based plan aims the ballistic range (`range_flat_m`); the landing's rebounds carry
-    /// the rover further, by a travel that jumps with the speed (measured on flat Phobos: 3 m
-    /// after a 19 m hop at 1500 rpm, 27 m after a 27 m one at 1800 rpm). The plan's own engine
-    /// run predicts the rest, so an aim whose rest would pass the goal by more than `margin` m
-    /// is scaled by the distance over that travel (at most [`AIM_SHRINK`]) and planned again,
-    /// up to [`AIM_ITERATIONS`] plans; a rest short of the goal is kept (the next hop goes on).
-    fn hop(&mut self, distance: f64, margin: f64) -> Result<(), Error> {
+    /// engine-based plan aims the ballistic range (`range_flat_m`) that `aim` gives; the
+    /// landing's rebounds carry the rover further, by a travel that jumps with the speed
+    /// (measured on flat Phobos: 3 m after a 19 m hop at 1500 rpm, 27 m after a 27 m one at
+    /// 1800 rpm). With [`Aim::Predicted`] the plan's own engine run predicts the rest, so an
+    /// aim whose rest would pass the goal by more than `margin` m is scaled by the distance
+    /// over that travel (at most [`AIM_SHRINK`]) and planned again, up to [`AIM_ITERATIONS`]
+    /// plans; a rest short of the goal is kept (the next hop goes on).
+    fn hop(&mut self, distance: f64, margin: f64, aim: Aim) -> Result<(), Error> {
         let here = self.scene_here(|_| {})?;
-        let mut aim = distance;
+        let (mut aim, iterations) = match aim {
+            Aim::Predicted => (distance, AIM_ITERATIONS),
+            Aim::Ballistic => (distance, 1),
+            Aim::Dispersion { travel_ratio } => (distance / (1.0 + travel_ratio), 1),
+        };
         let mut planned = plan(&here, aim, Model::Engine)?;
-        for _ in 1..AIM_ITERATIONS {
+        for _ in 1..iterations {
             let Some(rest) = planned.summary.rest_x_m else {
                 break;
             };
@@ -388,5 +470,50 @@ impl<'a> Runner<'a> {
             trajectory: self.trajectory,
             origin: self.origin,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numerical_failures_stay_errors_and_physical_ones_end_the_traverse() {
+        let numerical = [
+            SimError::Unstable {
+                time_s: 1.0,
+                reason: "NaN".into(),
+            },
+            SimError::StepSize {
+                time_s: 1.0,
+                step_s: 1e-12,
+            },
+            SimError::Limit {
+                time_s: 1.0,
+                reason: "rows".into(),
+            },
+        ];
+        for e in numerical {
+            assert!(ended(Err(e.into()), String::new).is_err());
+        }
+        let physical = [
+            SimError::NoHop {
+                reason: "Eq 19".into(),
+            },
+            SimError::Maneuver {
+                time_s: 1.0,
+                reason: "weak".into(),
+            },
+            SimError::Timeout {
+                what: "rest".into(),
+                time_s: 1.0,
+            },
+        ];
+        for e in physical {
+            let text = e.to_string();
+            let why = ended(Err(e.into()), || "hop 2".into()).unwrap().unwrap();
+            assert_eq!(why, format!("hop 2: {text}"));
+        }
+        assert_eq!(ended(Ok(()), String::new).unwrap(), None);
     }
 }
