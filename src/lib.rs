@@ -20,7 +20,7 @@ mod summary;
 pub use error::{Error, SimError};
 pub use summary::{
     BrakeEngagement, ContactPart, ContactsByPart, Event, EventKind, FlywheelStop, KeyKind, Launch,
-    Model, PinLiftoff, RunOutput, SUMMARY_KEYS, Summary, SummaryKey, Touchdown, Trajectory,
+    Model, PinLiftoff, RestPose, RunOutput, SUMMARY_KEYS, Summary, SummaryKey, Touchdown, Trajectory,
     summary_key,
 };
 

@@ -20,6 +20,7 @@ mod reduced_accuracy;
 mod reduced_limits;
 mod robustness;
 mod scene_errors;
+mod self_right;
 mod study_paper_scenes;
 mod study_plan;
 mod study_sweep;

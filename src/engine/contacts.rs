@@ -122,6 +122,8 @@ pub(crate) struct Contacts {
     local: Vec<Vector>,
     /// Whether each point was in the ground at the latest evaluation.
     inside: Vec<bool>,
+    /// Each point's distance to the ground (m) and world position at the latest evaluation.
+    gaps: Vec<(f64, Vector)>,
     body: Option<BodyShape>,
     /// s, the last solved step: a body point's stick spring stretches by its slide over it.
     last_h: f64,
@@ -165,6 +167,7 @@ impl Contacts {
             parts,
             local,
             inside: vec![false; n],
+            gaps: vec![(f64::INFINITY, Vector::ZERO); n],
             body,
             last_h: 0.0,
             forces: vec![TipForce::default(); n],
@@ -247,6 +250,7 @@ impl Contacts {
                 }
             }
             self.inside[i] = distance <= 0.0;
+            self.gaps[i] = (distance, at);
             let v = s.velocity + s.rate * (at - s.position).perp();
             let slid = self.impulses[i];
             let tip = &mut self.tips[i];
@@ -530,6 +534,13 @@ impl Contacts {
     /// The latest evaluation's forces.
     pub fn forces(&self) -> &[TipForce] {
         &self.forces
+    }
+
+    /// Each point's distance to the ground (m; a body part's is at least the prediction when
+    /// beyond it) and its world position (a body part's deepest point), in the order of
+    /// [`Contacts::forces`].
+    pub fn gaps(&self) -> &[(f64, Vector)] {
+        &self.gaps
     }
 
     /// Each point's part, in the order of [`Contacts::forces`].

@@ -14,16 +14,22 @@
 //!   the pivot stays loaded) with gravity's torque fed forward, up to the balance point; the
 //!   body falls onto the next stance pair, and once still the flywheel is slowed at half τ_min
 //!   (Eq 6, so the body stays put) and locked.
+//! - **Self-right** (from rest): tumbles until the rover rests on a hop stance. Off tips alone
+//!   it tumbles forward; off a tip and the body (`hopper.body_radius`) over the tip, forward
+//!   when one is ahead of the centre of mass, else backward; off the body alone it rolls the
+//!   disk forward until a tip touches and goes on over that tip. Each roll over a point first
+//!   checks the motor against statics (`righting::tipping_torque`).
 
 use super::attitude::{pairs, pivot, touchdown};
 use super::brake::BrakePhase;
 use super::hopper::HopperState;
 use super::motor::deliver;
+use super::righting::{Points, tipping_torque};
 use super::terrain::Ground;
 use super::tracker::{REST_DURATION, REST_RATE, REST_SPEED};
 use crate::common::{AttitudeGoal, MotorLimits, Params, ProgramPhase};
 use crate::scene::{Brake, Scene};
-use crate::{Event, EventKind, SimError};
+use crate::{Event, EventKind, RestPose, SimError};
 use rapier2d_f64::math::Vector;
 use std::f64::consts::TAU;
 
@@ -69,6 +75,8 @@ pub(crate) struct ProgramView<'a> {
     /// The tips in world axes (stance pair first).
     pub tips: &'a [Vector],
     pub ground: &'a Ground,
+    /// Every contact point (tips first), with its distance to the ground.
+    pub points: Points<'a>,
     /// J, the motor's work so far.
     pub motor_work: f64,
 }
@@ -78,6 +86,8 @@ pub(crate) struct ProgramView<'a> {
 enum Roll {
     /// Driven about the pivot tip (world point, m) up to the balance point.
     Up(Vector),
+    /// Rolled on the disk until a tip ahead touches, then `Up` over it.
+    Disk,
     /// Free, falling onto the next pair and settling.
     Fall,
     /// The flywheel slowed at the despin torque.
@@ -248,10 +258,9 @@ impl Program {
                 )
             }
             ProgramPhase::SelfRight => {
-                let forward = true;
-                let roll = match self.hop_stance(v) {
-                    true => Roll::Settle,
-                    false => self.roll_up(v, forward)?,
+                let (forward, roll) = match self.hop_stance(v) {
+                    true => (true, Roll::Settle),
+                    false => self.right(v)?,
                 };
                 let righting = Some(0);
                 (
@@ -268,41 +277,64 @@ impl Program {
         Ok(command)
     }
 
-    /// A roll about the stance tip towards `forward`, if the motor can tip the body over it:
-    /// its torque must beat gravity's, m g times the centre of mass's lever about the tip.
+    /// A roll about the stance tip towards `forward`, if the motor can tip the body over it.
     fn roll_up(&self, v: &ProgramView, forward: bool) -> Result<Roll, SimError> {
         let l = self.p.spike_length;
-        let pivot = pivot(v.ground, v.tips, v.state.position, forward, l);
-        let needed = self.p.mass * self.p.gravity * (v.state.position.x - pivot.x).abs();
+        self.over(v, pivot(v.ground, v.tips, v.state.position, forward, l))
+    }
+
+    /// A roll over `pivot` (world, m), if the motor can tip the body over it: its torque must
+    /// beat gravity's, m g times the centre of mass's largest lever about it on the way.
+    fn over(&self, v: &ProgramView, pivot: Vector) -> Result<Roll, SimError> {
+        let needed = tipping_torque(self.p.mass * self.p.gravity, v.state.position, pivot);
         if self.limits.max_torque <= needed {
             return Err(SimError::Maneuver {
                 time_s: v.time,
                 reason: format!(
                     "the motor's {} N·m (maneuver.motor.max_torque) cannot tip the body over its \
-                     stance tip: that takes more than m g × lever = {needed:.6e} N·m",
-                    crate::common::short(self.limits.max_torque)
+                     {} tip: that takes more than m g × lever = {needed:.6e} N·m",
+                    crate::common::short(self.limits.max_torque),
+                    match self.pose(v) {
+                        Some(RestPose::SpikeBody | RestPose::Body) => "resting",
+                        _ => "stance",
+                    }
                 ),
             });
         }
         Ok(Roll::Up(pivot))
     }
 
-    /// Whether the rover rests on two spikes 2α apart (the stance pair or its mirror): a pose
-    /// it can hop from.
-    fn hop_stance(&self, v: &ProgramView) -> bool {
+    /// What the rover rests on now.
+    fn pose(&self, v: &ProgramView) -> Option<RestPose> {
         let l = self.p.spike_length;
-        let down: Vec<f64> = v
-            .tips
-            .iter()
-            .zip(&self.spikes)
-            .filter(|(t, _)| v.ground.query(**t).distance < 1e-3 * l)
-            .map(|(_, &a)| a)
-            .collect();
-        let [a, b] = down[..] else {
-            return false;
-        };
-        let gap = (a - b).rem_euclid(TAU);
-        (gap.min(TAU - gap) - 2.0 * self.p.spike_angle).abs() < 1e-6
+        v.points.rest_pose(&self.spikes, self.p.spike_angle, l)
+    }
+
+    /// Whether the rover rests on two spikes 2α apart (the stance pair or its mirror) and
+    /// nothing else: a pose it can hop from.
+    fn hop_stance(&self, v: &ProgramView) -> bool {
+        self.pose(v) == Some(RestPose::Stance)
+    }
+
+    /// A self-right's next roll from the pose at rest, and whether it goes forward: see the
+    /// module's doc.
+    fn right(&self, v: &ProgramView) -> Result<(bool, Roll), SimError> {
+        let l = self.p.spike_length;
+        let centre = v.state.position;
+        match self.pose(v) {
+            Some(RestPose::Body) => Ok((true, Roll::Disk)),
+            Some(RestPose::SpikeBody) => {
+                let tips: Vec<Vector> = v.points.tips(l).collect();
+                let ahead = tips.iter().copied().max_by(|a, b| a.x.total_cmp(&b.x));
+                let behind = tips.iter().copied().min_by(|a, b| a.x.total_cmp(&b.x));
+                match (ahead, behind) {
+                    (Some(a), _) if a.x > centre.x => Ok((true, self.over(v, a)?)),
+                    (_, Some(b)) => Ok((false, self.over(v, b)?)),
+                    _ => Ok((true, Roll::Disk)),
+                }
+            }
+            _ => Ok((true, self.roll_up(v, true)?)),
+        }
     }
 
     fn end(&mut self, v: &ProgramView, events: &mut Vec<Event>) {
@@ -420,8 +452,8 @@ impl Program {
                 roll,
                 righting,
             } => {
-                let (mut next, command) = self.tumble(v, forward, roll, events);
-                let mut righting = righting;
+                let (mut next, command) = self.tumble(v, forward, roll, events)?;
+                let (mut righting, mut forward) = (righting, forward);
                 // A self-right rolls on until it rests on a hop stance, once per spike at most.
                 if let (None, Some(n)) = (next, righting)
                     && !self.hop_stance(v)
@@ -432,7 +464,8 @@ impl Program {
                             reason: format!("no hop stance after {n} tumbles"),
                         });
                     }
-                    next = Some(self.roll_up(v, forward)?);
+                    let (ahead, roll) = self.right(v)?;
+                    (next, forward) = (Some(roll), ahead);
                     righting = Some(n + 1);
                 }
                 if next != Some(roll) {
@@ -509,26 +542,47 @@ impl Program {
         forward: bool,
         roll: Roll,
         events: &mut Vec<Event>,
-    ) -> (Option<Roll>, Option<Command>) {
+    ) -> Result<(Option<Roll>, Option<Command>), SimError> {
         let s = v.state;
         let p = self.p;
         let sense = if forward { -1.0 } else { 1.0 };
-        match roll {
+        let free = Some(Command::Phase(BrakePhase::Free));
+        let rate = sense * (ROLL_LOAD * p.gravity / p.spike_length).sqrt();
+        Ok(match roll {
             Roll::Up(pivot) => {
                 let r = s.position - pivot;
                 if r.x * sense <= 0.0 {
-                    return (Some(Roll::Fall), Some(Command::Phase(BrakePhase::Free)));
+                    return Ok((Some(Roll::Fall), free));
                 }
                 // About the pivot, (I_p − I_f) θ̈ = −τ + τ_g with τ_g = −m g r_x.
                 let inertia = p.inertia_about_tip() - p.flywheel_inertia;
-                let gravity = -p.mass * p.gravity * r.x;
-                let rate = sense * (ROLL_LOAD * p.gravity / p.spike_length).sqrt();
-                let accel = ROLL_GAIN * (rate - s.rate);
-                let command = gravity - inertia * accel;
+                let command = self.drive(r, inertia, rate - s.rate);
                 (
                     Some(roll),
                     Some(self.motor(command, f64::INFINITY, v, events)),
                 )
+            }
+            Roll::Disk => {
+                let l = p.spike_length;
+                let ahead = v
+                    .points
+                    .tips(l)
+                    .filter(|t| (t.x - s.position.x) * sense < 0.0)
+                    .max_by(|a, b| (-sense * a.x).total_cmp(&(-sense * b.x)));
+                match (ahead, v.points.disk(l)) {
+                    (Some(tip), _) => return self.tumble(v, forward, self.over(v, tip)?, events),
+                    (None, Some(contact)) => {
+                        // About the disk's contact: (I_r − I_f + m r²) θ̈ = −τ + τ_g.
+                        let r = s.position - contact;
+                        let inertia = p.platform_inertia() + p.mass * r.length_squared();
+                        let command = self.drive(r, inertia, rate - s.rate);
+                        (
+                            Some(roll),
+                            Some(self.motor(command, f64::INFINITY, v, events)),
+                        )
+                    }
+                    (None, None) => (Some(Roll::Fall), free),
+                }
             }
             Roll::Fall if self.rested(v) => (Some(Roll::Despin), None),
             Roll::Fall => (Some(roll), None),
@@ -537,13 +591,21 @@ impl Program {
                 let rel = s.flywheel_rate;
                 let decel = torque * (1.0 / p.flywheel_inertia + 1.0 / p.platform_inertia());
                 if rel.abs() <= decel * v.h {
-                    return (Some(Roll::Settle), Some(Command::Phase(BrakePhase::Locked)));
+                    return Ok((Some(Roll::Settle), Some(Command::Phase(BrakePhase::Locked))));
                 }
                 let command = self.motor(-torque.copysign(rel), torque, v, events);
                 (Some(roll), Some(command))
             }
             Roll::Settle if self.rested(v) => (None, None),
             Roll::Settle => (Some(roll), None),
-        }
+        })
+    }
+
+    /// N·m on the flywheel that turns the body about a point at `r` (m, the centre of mass
+    /// from it) with `inertia` (kg·m², about it): gravity's torque τ_g = −m g r_x fed forward,
+    /// and the rate loop's acceleration ROLL_GAIN × `rate_error` (rad/s).
+    fn drive(&self, r: Vector, inertia: f64, rate_error: f64) -> f64 {
+        let gravity = -self.p.mass * self.p.gravity * r.x;
+        gravity - inertia * (ROLL_GAIN * rate_error)
     }
 }

@@ -4,6 +4,7 @@
 use super::brake::BrakePhase;
 use super::control::{Command, ProgramView};
 use super::hopper::HopperState;
+use super::righting::Points;
 use super::run::Engine;
 use crate::SimError;
 use rapier2d_f64::math::Vector;
@@ -30,6 +31,10 @@ impl Engine {
             phase: self.brake.phase,
             tips: &tips,
             ground: &self.ground,
+            points: Points {
+                parts: self.contacts.parts(),
+                gaps: self.contacts.gaps(),
+            },
             motor_work: self.ledger.motor_work,
         };
         match self.program.update(&view, &mut self.events)? {

@@ -90,6 +90,7 @@ pub(crate) fn summary(
         bounces: Some(tracker.bounces),
         rest_time_s: tracker.rest.map(|r| r.0),
         rest_x_m: tracker.rest.map(|r| r.1.x),
+        rest_pose: None,
         max_friction_ratio: Some(tracker.max_friction_ratio),
         stance_slipped: (!in_flight).then_some(tracker.stance_slipped),
         contacts_by_part: Some(tracker.contacts_by_part),
@@ -132,6 +133,17 @@ impl Engine {
     /// then with `hopper.body_radius` the disk and each spike's shaft ([`Engine::contact_parts`]).
     pub fn tip_forces(&self) -> &[TipForce] {
         self.contacts.forces()
+    }
+
+    /// What the rover touches the ground with now, named as a rest pose (None: nothing
+    /// within a thousandth of a spike length).
+    pub fn resting_on(&self) -> Option<crate::RestPose> {
+        let points = super::righting::Points {
+            parts: self.contacts.parts(),
+            gaps: self.contacts.gaps(),
+        };
+        let spikes = self.scene.spike_directions();
+        points.rest_pose(&spikes, self.p.spike_angle, self.p.spike_length)
     }
 
     /// The part of each point of [`Engine::tip_forces`].
@@ -274,7 +286,10 @@ impl Engine {
             landing_error: self.program.landing_error,
         };
         let in_flight = self.scene.environment.start_height.is_some();
-        super::report::summary(&self.p, self.brake.stop, &self.tracker, in_flight, &control)
+        let mut summary =
+            super::report::summary(&self.p, self.brake.stop, &self.tracker, in_flight, &control);
+        summary.rest_pose = self.rest_pose;
+        summary
     }
 
     /// The run's output: summary, trajectory (with a last row at the current time) and events

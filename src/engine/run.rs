@@ -52,6 +52,8 @@ pub struct Engine {
     pub(super) tau_min: f64,
     /// The most steps [`Engine::run_to_stop`] takes.
     pub(super) step_limit: usize,
+    /// What the rover rested on at the tracker's rest.
+    pub(super) rest_pose: Option<crate::RestPose>,
 }
 
 impl Engine {
@@ -176,6 +178,9 @@ impl Engine {
             energy: self.hopper.kinetic_energy(&s1) + self.potential(&s1) + self.ledger.spring,
         };
         self.tracker.update(&view, &mut self.events);
+        if self.tracker.rest.is_some() && self.rest_pose.is_none() {
+            self.rest_pose = self.resting_on();
+        }
         self.program_step(&s1, h)?;
         if kind != StepKind::Flight && self.recorder.due(self.time) {
             self.record(&s1);

@@ -107,6 +107,7 @@ impl Engine {
             origin: stance.front,
             tau_min,
             step_limit: super::MAX_STEPS,
+            rest_pose: None,
             scene: scene.clone(),
         };
         engine

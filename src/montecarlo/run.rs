@@ -3,9 +3,11 @@
 
 use super::dist::sample_rng;
 use super::output::{Manifest, finish};
-use super::study::{Study, label_of, override_of, scene_with};
+use super::dist::Draw;
+use super::study::{Study, Vary, label_of, override_of, scene_with};
 use super::{Error, McOptions, McOutput};
 use crate::Summary;
+use crate::scene::{Scene, SceneError};
 use serde::{Deserialize, Serialize};
 use std::fs::{File, OpenOptions};
 use std::io::Write;
@@ -106,25 +108,41 @@ pub fn shard_range(samples: usize, shard: Option<(usize, usize)>) -> std::ops::R
     }
 }
 
-/// Runs sample `index` of `study` (seeded `seed`): draws, the scene, the model.
-pub fn run_sample(study: &Study, seed: u64, index: usize) -> SampleRow {
+/// Sample `index` of `study` (seeded `seed`): its own seed and each varied path's draw.
+fn draws(study: &Study, seed: u64, index: usize) -> (u64, Vec<(&Vary, Draw)>) {
     let (own, mut rng) = sample_rng(seed, index);
-    let draws: Vec<_> = study
+    let draws = study
         .file
         .vary
         .iter()
         .map(|v| (v, v.dist.draw(&mut rng)))
         .collect();
+    (own, draws)
+}
+
+/// The scene sample `index` of `study` (seeded `seed`) runs: the base with its draws.
+pub fn sample_scene(study: &Study, seed: u64, index: usize) -> Result<Scene, SceneError> {
+    let (_, draws) = draws(study, seed, index);
+    scene_of(study, &draws)
+}
+
+fn scene_of(study: &Study, draws: &[(&Vary, Draw)]) -> Result<Scene, SceneError> {
+    draws
+        .iter()
+        .map(|(v, d)| override_of(v, d))
+        .collect::<Result<Vec<_>, _>>()
+        .and_then(|o| scene_with(&study.base, &o, &study.origin))
+}
+
+/// Runs sample `index` of `study` (seeded `seed`): draws, the scene, the model.
+pub fn run_sample(study: &Study, seed: u64, index: usize) -> SampleRow {
+    let (own, draws) = draws(study, seed, index);
     let width = draws.len() + Summary::CSV_KEYS.len() + 1;
     let mut cells = Vec::with_capacity(width);
     cells.extend(draws.iter().map(|(v, d)| label_of(v, d)));
     let mut numbers = Vec::with_capacity(width);
     numbers.extend(cells.iter().map(|c| super::output::number(c)));
-    let outcome = draws
-        .iter()
-        .map(|(v, d)| override_of(v, d))
-        .collect::<Result<Vec<_>, _>>()
-        .and_then(|o| scene_with(&study.base, &o, &study.origin))
+    let outcome = scene_of(study, &draws)
         .map_err(crate::Error::from)
         .and_then(|scene| crate::study::summary(&scene, study.file.model));
     match outcome {

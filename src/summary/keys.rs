@@ -300,6 +300,15 @@ impl Serialize for Summary {
                     }
                 }
                 ("contacts_by_part.shaft" | "contacts_by_part.body", _) => {}
+                // `rest_pose`, a name, follows the rest's place.
+                ("rest_x_m", _) => {
+                    if let Some(x) = self.rest_x_m {
+                        map.serialize_entry(key.name, &x)?;
+                    }
+                    if let Some(pose) = &self.rest_pose {
+                        map.serialize_entry("rest_pose", pose)?;
+                    }
+                }
                 _ => match ((key.value)(self), key.kind) {
                     (None, _) => {}
                     (Some(v), KeyKind::Number) => map.serialize_entry(key.name, &v)?,

@@ -70,6 +70,38 @@ impl ContactsByPart {
     }
 }
 
+/// What the rover rests on (`rest_pose`): the points within a thousandth of a spike length of
+/// the ground once it is still.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RestPose {
+    /// Two tips 2α apart and nothing else: a hop stance (the stance pair or its mirror).
+    Stance,
+    /// Tips only, not a hop stance (a pair of another width, or more tips).
+    Pair,
+    /// One or more tips and the body's disk or a shaft (`hopper.body_radius`).
+    SpikeBody,
+    /// The disk or a shaft, no tip.
+    Body,
+}
+
+impl RestPose {
+    /// Its name in JSON and text.
+    pub fn name(self) -> &'static str {
+        match self {
+            RestPose::Stance => "stance",
+            RestPose::Pair => "pair",
+            RestPose::SpikeBody => "spike_body",
+            RestPose::Body => "body",
+        }
+    }
+}
+
+impl Serialize for RestPose {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
 /// One touchdown after the launch.
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -125,6 +157,8 @@ pub struct Summary {
     pub rest_time_s: Option<f64>,
     /// m, centre of mass at rest (engine).
     pub rest_x_m: Option<f64>,
+    /// What the rover rested on then (engine; JSON only, not a CSV column).
+    pub rest_pose: Option<RestPose>,
     /// The largest |F_t| / F_n while in contact (engine).
     pub max_friction_ratio: Option<f64>,
     /// Whether the stance tip slipped before liftoff (engine).
@@ -173,6 +207,7 @@ impl Summary {
             bounces: None,
             rest_time_s: None,
             rest_x_m: None,
+            rest_pose: None,
             max_friction_ratio: None,
             stance_slipped: None,
             contacts_by_part: None,
