@@ -20,8 +20,8 @@ mod summary;
 pub use error::{Error, SimError};
 pub use summary::{
     BrakeEngagement, ContactPart, ContactsByPart, Event, EventKind, FlywheelStop, KeyKind, Launch,
-    Model, PinLiftoff, RestPose, RunOutput, SUMMARY_KEYS, Summary, SummaryKey, Touchdown, Trajectory,
-    summary_key,
+    Model, PinLiftoff, RestPose, RunOutput, SUMMARY_KEYS, Summary, SummaryKey, Touchdown,
+    Trajectory, summary_key,
 };
 
 /// What a Rust user needs to build and run a scene.

@@ -86,7 +86,11 @@ pub(crate) struct ProgramView<'a> {
 enum Roll {
     /// Driven about the pivot tip (world point, m) up to the balance point.
     Up(Vector),
-    /// Rolled on the disk until a tip ahead touches, then `Up` over it.
+    /// As `Up`, then `Lower`.
+    Lift(Vector),
+    /// Past the balance point, still driven at the tumble's rate until another point touches.
+    Lower(Vector),
+    /// Rolled on the disk until a tip ahead touches, then `Lift` over it.
     Disk,
     /// Free, falling onto the next pair and settling.
     Fall,
@@ -280,12 +284,17 @@ impl Program {
     /// A roll about the stance tip towards `forward`, if the motor can tip the body over it.
     fn roll_up(&self, v: &ProgramView, forward: bool) -> Result<Roll, SimError> {
         let l = self.p.spike_length;
-        self.over(v, pivot(v.ground, v.tips, v.state.position, forward, l))
+        self.over(
+            v,
+            pivot(v.ground, v.tips, v.state.position, forward, l),
+            false,
+        )
     }
 
     /// A roll over `pivot` (world, m), if the motor can tip the body over it: its torque must
-    /// beat gravity's, m g times the centre of mass's largest lever about it on the way.
-    fn over(&self, v: &ProgramView, pivot: Vector) -> Result<Roll, SimError> {
+    /// beat gravity's, m g times the centre of mass's largest lever about it on the way;
+    /// `lower`: lowered onto the next point under the motor, not let fall.
+    fn over(&self, v: &ProgramView, pivot: Vector, lower: bool) -> Result<Roll, SimError> {
         let needed = tipping_torque(self.p.mass * self.p.gravity, v.state.position, pivot);
         if self.limits.max_torque <= needed {
             return Err(SimError::Maneuver {
@@ -301,7 +310,11 @@ impl Program {
                 ),
             });
         }
-        Ok(Roll::Up(pivot))
+        Ok(if lower {
+            Roll::Lift(pivot)
+        } else {
+            Roll::Up(pivot)
+        })
     }
 
     /// What the rover rests on now.
@@ -328,8 +341,8 @@ impl Program {
                 let ahead = tips.iter().copied().max_by(|a, b| a.x.total_cmp(&b.x));
                 let behind = tips.iter().copied().min_by(|a, b| a.x.total_cmp(&b.x));
                 match (ahead, behind) {
-                    (Some(a), _) if a.x > centre.x => Ok((true, self.over(v, a)?)),
-                    (_, Some(b)) => Ok((false, self.over(v, b)?)),
+                    (Some(a), _) if a.x > centre.x => Ok((true, self.over(v, a, true)?)),
+                    (_, Some(b)) => Ok((false, self.over(v, b, true)?)),
                     _ => Ok((true, Roll::Disk)),
                 }
             }
@@ -549,16 +562,22 @@ impl Program {
         let free = Some(Command::Phase(BrakePhase::Free));
         let rate = sense * (ROLL_LOAD * p.gravity / p.spike_length).sqrt();
         Ok(match roll {
-            Roll::Up(pivot) => {
+            Roll::Up(pivot) | Roll::Lift(pivot) | Roll::Lower(pivot) => {
                 let r = s.position - pivot;
-                if r.x * sense <= 0.0 {
-                    return Ok((Some(Roll::Fall), free));
-                }
+                let over = r.x * sense <= 0.0;
+                let next = match roll {
+                    Roll::Up(_) if over => return Ok((Some(Roll::Fall), free)),
+                    Roll::Lift(_) if over => Roll::Lower(pivot),
+                    Roll::Lower(_) if v.points.beside(pivot, p.spike_length) => {
+                        return Ok((Some(Roll::Fall), free));
+                    }
+                    _ => roll,
+                };
                 // About the pivot, (I_p − I_f) θ̈ = −τ + τ_g with τ_g = −m g r_x.
                 let inertia = p.inertia_about_tip() - p.flywheel_inertia;
                 let command = self.drive(r, inertia, rate - s.rate);
                 (
-                    Some(roll),
+                    Some(next),
                     Some(self.motor(command, f64::INFINITY, v, events)),
                 )
             }
@@ -570,7 +589,9 @@ impl Program {
                     .filter(|t| (t.x - s.position.x) * sense < 0.0)
                     .max_by(|a, b| (-sense * a.x).total_cmp(&(-sense * b.x)));
                 match (ahead, v.points.disk(l)) {
-                    (Some(tip), _) => return self.tumble(v, forward, self.over(v, tip)?, events),
+                    (Some(tip), _) => {
+                        return self.tumble(v, forward, self.over(v, tip, true)?, events);
+                    }
                     (None, Some(contact)) => {
                         // About the disk's contact: (I_r − I_f + m r²) θ̈ = −τ + τ_g.
                         let r = s.position - contact;

@@ -48,6 +48,12 @@ impl Points<'_> {
             .map(|(_, at, _)| at)
     }
 
+    /// Whether a point farther than a tenth of `l` from `pivot` (world, m) touches.
+    pub fn beside(&self, pivot: Vector, l: f64) -> bool {
+        self.touching(l)
+            .any(|(_, at, _)| (at - pivot).length() > 0.1 * l)
+    }
+
     /// The touching disk's lowest point.
     pub fn disk(&self, l: f64) -> Option<Vector> {
         self.touching(l)

@@ -1,9 +1,9 @@
 //! Running a study: the samples of a share in parallel, journalled as they finish, then the
 //! output files rendered from the rows in sample order.
 
+use super::dist::Draw;
 use super::dist::sample_rng;
 use super::output::{Manifest, finish};
-use super::dist::Draw;
 use super::study::{Study, Vary, label_of, override_of, scene_with};
 use super::{Error, McOptions, McOutput};
 use crate::Summary;
