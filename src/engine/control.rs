@@ -14,17 +14,14 @@
 //!   the pivot stays loaded) with gravity's torque fed forward, up to the balance point; the
 //!   body falls onto the next stance pair, and once still the flywheel is slowed at half τ_min
 //!   (Eq 6, so the body stays put) and locked.
-//! - **Self-right** (from rest): tumbles until the rover rests on a hop stance. Off tips alone
-//!   it tumbles forward; off a tip and the body (`hopper.body_radius`) over the tip, forward
-//!   when one is ahead of the centre of mass, else backward; off the body alone it rolls the
-//!   disk forward until a tip touches and goes on over that tip. Each roll over a point first
-//!   checks the motor against statics (`righting::tipping_torque`).
+//! - **Self-right** (from rest): rolls until the rover rests on a hop stance, each roll the
+//!   way `righting::Way` takes off its rest pose, the motor checked against statics first.
 
 use super::attitude::{pairs, pivot, touchdown};
 use super::brake::BrakePhase;
 use super::hopper::HopperState;
 use super::motor::deliver;
-use super::righting::{Points, tipping_torque};
+use super::righting::{Points, Way, motor_can_tip, tipping_torque};
 use super::terrain::Ground;
 use super::tracker::{REST_DURATION, REST_RATE, REST_SPEED};
 use crate::common::{AttitudeGoal, MotorLimits, Params, ProgramPhase};
@@ -296,20 +293,8 @@ impl Program {
     /// `lower`: lowered onto the next point under the motor, not let fall.
     fn over(&self, v: &ProgramView, pivot: Vector, lower: bool) -> Result<Roll, SimError> {
         let needed = tipping_torque(self.p.mass * self.p.gravity, v.state.position, pivot);
-        if self.limits.max_torque <= needed {
-            return Err(SimError::Maneuver {
-                time_s: v.time,
-                reason: format!(
-                    "the motor's {} N·m (maneuver.motor.max_torque) cannot tip the body over its \
-                     {} tip: that takes more than m g × lever = {needed:.6e} N·m",
-                    crate::common::short(self.limits.max_torque),
-                    match self.pose(v) {
-                        Some(RestPose::SpikeBody | RestPose::Body) => "resting",
-                        _ => "stance",
-                    }
-                ),
-            });
-        }
+        let resting = matches!(self.pose(v), Some(RestPose::SpikeBody | RestPose::Body));
+        motor_can_tip(self.limits.max_torque, needed, resting, v.time)?;
         Ok(if lower {
             Roll::Lift(pivot)
         } else {
@@ -329,24 +314,13 @@ impl Program {
         self.pose(v) == Some(RestPose::Stance)
     }
 
-    /// A self-right's next roll from the pose at rest, and whether it goes forward: see the
-    /// module's doc.
+    /// A self-right's next roll from the pose at rest, and whether it goes forward.
     fn right(&self, v: &ProgramView) -> Result<(bool, Roll), SimError> {
         let l = self.p.spike_length;
-        let centre = v.state.position;
-        match self.pose(v) {
-            Some(RestPose::Body) => Ok((true, Roll::Disk)),
-            Some(RestPose::SpikeBody) => {
-                let tips: Vec<Vector> = v.points.tips(l).collect();
-                let ahead = tips.iter().copied().max_by(|a, b| a.x.total_cmp(&b.x));
-                let behind = tips.iter().copied().min_by(|a, b| a.x.total_cmp(&b.x));
-                match (ahead, behind) {
-                    (Some(a), _) if a.x > centre.x => Ok((true, self.over(v, a, true)?)),
-                    (_, Some(b)) => Ok((false, self.over(v, b, true)?)),
-                    _ => Ok((true, Roll::Disk)),
-                }
-            }
-            _ => Ok((true, self.roll_up(v, true)?)),
+        match v.points.way(self.pose(v), v.state.position, l) {
+            Way::Disk => Ok((true, Roll::Disk)),
+            Way::Over { tip, forward } => Ok((forward, self.over(v, tip, true)?)),
+            Way::Tumble => Ok((true, self.roll_up(v, true)?)),
         }
     }
 
@@ -583,12 +557,7 @@ impl Program {
             }
             Roll::Disk => {
                 let l = p.spike_length;
-                let ahead = v
-                    .points
-                    .tips(l)
-                    .filter(|t| (t.x - s.position.x) * sense < 0.0)
-                    .max_by(|a, b| (-sense * a.x).total_cmp(&(-sense * b.x)));
-                match (ahead, v.points.disk(l)) {
+                match (v.points.ahead(s.position, forward, l), v.points.disk(l)) {
                     (Some(tip), _) => {
                         return self.tumble(v, forward, self.over(v, tip, true)?, events);
                     }
@@ -597,10 +566,8 @@ impl Program {
                         let r = s.position - contact;
                         let inertia = p.platform_inertia() + p.mass * r.length_squared();
                         let command = self.drive(r, inertia, rate - s.rate);
-                        (
-                            Some(roll),
-                            Some(self.motor(command, f64::INFINITY, v, events)),
-                        )
+                        let motor = self.motor(command, f64::INFINITY, v, events);
+                        (Some(roll), Some(motor))
                     }
                     (None, None) => (Some(Roll::Fall), free),
                 }

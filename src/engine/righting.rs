@@ -14,7 +14,7 @@
 //! contact) but stops the roll. On a slope the disk rolls down onto a tip; on uneven ground a
 //! shaft or the disk can rest on a boulder beside tips.
 
-use crate::{ContactPart, RestPose};
+use crate::{ContactPart, RestPose, SimError};
 use rapier2d_f64::math::Vector;
 use std::f64::consts::TAU;
 
@@ -86,6 +86,68 @@ impl Points<'_> {
             _ => Some(RestPose::Pair),
         }
     }
+}
+
+/// How a self-right leaves a rest pose.
+pub(super) enum Way {
+    /// Roll the disk forward until a tip touches (the body alone).
+    Disk,
+    /// Over a touching tip (world, m): a tip and the body.
+    Over { tip: Vector, forward: bool },
+    /// Tumble forward over the foremost stance tip (tips alone).
+    Tumble,
+}
+
+impl Points<'_> {
+    /// The way off `pose` with the centre of mass at `centre` (m): off a tip and the body over
+    /// the foremost tip if it is ahead of the centre of mass, else backward over the rearmost.
+    pub fn way(&self, pose: Option<RestPose>, centre: Vector, l: f64) -> Way {
+        let over = |forward| {
+            self.ahead(centre, forward, l)
+                .map(|tip| Way::Over { tip, forward })
+        };
+        match pose {
+            Some(RestPose::Body) => Way::Disk,
+            Some(RestPose::SpikeBody) => over(true).or_else(|| over(false)).unwrap_or(Way::Tumble),
+            _ => Way::Tumble,
+        }
+    }
+
+    /// The touching tip farthest ahead of `centre` (m) towards +x (`forward`) or −x.
+    pub fn ahead(&self, centre: Vector, forward: bool, l: f64) -> Option<Vector> {
+        let key = |t: &Vector| {
+            if forward {
+                t.x - centre.x
+            } else {
+                centre.x - t.x
+            }
+        };
+        self.tips(l)
+            .filter(|t| key(t) > 0.0)
+            .max_by(|a, b| key(a).total_cmp(&key(b)))
+    }
+}
+
+/// An error unless a motor of `max_torque` (N·m) beats the `needed` (N·m) at `time_s`, off a
+/// `resting` tip (one the body rests beside) or a stance tip.
+pub(super) fn motor_can_tip(
+    max_torque: f64,
+    needed: f64,
+    resting: bool,
+    time_s: f64,
+) -> Result<(), SimError> {
+    if max_torque > needed {
+        return Ok(());
+    }
+    Err(SimError::Maneuver {
+        time_s,
+        reason: format!(
+            "the motor's {} N·m (maneuver.motor.max_torque) cannot tip the body over its {} \
+             tip: that takes more than m g × lever = {needed:.6e} N·m",
+            crate::common::short(max_torque),
+            if resting { "resting" } else { "stance" }
+        ),
+    })
 }
 
 /// N·m, the motor torque that turns a body of weight `weight` (N) about `pivot` (world, m)
