@@ -106,11 +106,13 @@ pub fn summary_text(s: &Summary) -> Result<String, crate::Error> {
         );
     }
     if let (Some(t), Some(x)) = (s.rest_time_s, s.rest_x_m) {
+        let on = s.rest_pose.map(|p| format!(", on {}", p.name()));
         let _ = writeln!(
             out,
-            "  rest at t = {} s, x = {} m",
+            "  rest at t = {} s, x = {} m{}",
             fmt_value(t),
-            fmt_value(x)
+            fmt_value(x),
+            on.unwrap_or_default()
         );
     }
     // The flywheel motor's and the maneuver program's keys (engine), where they apply.
