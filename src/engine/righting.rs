@@ -8,9 +8,8 @@
 //! 2α and 180° − 2α: at α = 45° (the Hedgehog) and r = 0.55 l (the paper's disk) there is none
 //! (2 arccos 0.55 = 113°), so it rests on pairs only, all hop stances; at α = 30° the 120° gap
 //! holds the disk: its wide pair (centre of mass at l cos 60° = 0.5 l < r) is gone, and the
-//! rover rests on the disk alone (the disk's lowest point under the centre of mass, a spike
-//! within 3.4° of either side of the gap's middle) or on the disk and one tip (56.6° from the
-//! vertical), which carries nothing in statics (the weight's line passes through the disk's
+//! rover rests on the disk alone (the gap's middle within 3.4° of straight down: every tip
+//! clear) or on the disk and one tip (56.6° from the vertical), which carries nothing in statics (the weight's line passes through the disk's
 //! contact) but stops the roll. On a slope the disk rolls down onto a tip; on uneven ground a
 //! shaft or the disk can rest on a boulder beside tips.
 
