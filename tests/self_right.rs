@@ -89,6 +89,8 @@ fn self_right_from_every_rest_pose_of_random_landings_with_a_body_ends_on_a_hop_
             let rest = to_self_right(&mut engine).unwrap();
             let pose = engine.resting_on();
             engine.run_to_stop().unwrap();
+            // The summary's `rest_pose` is the landing's rest, the one the self-right left.
+            assert_eq!(engine.summary().rest_pose, pose, "sample {i}");
             (
                 i,
                 scene,
@@ -218,6 +220,8 @@ fn self_right_from_the_body_alone_rolls_the_disk_onto_a_tip_and_over_it() {
     engine.run_to_stop().unwrap();
     let end = engine.state();
     assert_on_hop_stance(&end, &p, "off the body");
+    let json = hopsim::output::json::summary_json(&engine.summary()).unwrap();
+    assert!(json.contains("\"rest_pose\": \"body\""), "{json}");
     let expected = rolled + move_off_tip(&p);
     let moved = end.position.x - rest.position.x;
     // Measured 0.226957 m of 0.227072 (−0.11 mm, as off a tip in the test above); 5e-4 m.
