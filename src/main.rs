@@ -1,6 +1,6 @@
 //! The hopsim command line: parse, call the library, print. No physics here.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use hopsim::montecarlo as mc;
 use hopsim::output;
@@ -75,8 +75,8 @@ enum Command {
         /// How each hop is aimed: predicted (the plan's own engine run foresees the rest),
         /// ballistic (first touchdown at the goal), dispersion (first touchdown short by the
         /// measured travel after it: --travel-ratio).
-        #[arg(long, value_enum, default_value_t = AimArg::Predicted)]
-        aim: AimArg,
+        #[arg(long, default_value = "predicted", value_parser = ["predicted", "ballistic", "dispersion"])]
+        aim: String,
         /// With --aim dispersion: r, the median travel after first touchdown per metre of
         /// ballistic range, as a landing Monte Carlo measures it (> −1).
         #[arg(long, allow_negative_numbers = true)]
@@ -446,17 +446,7 @@ fn execute(command: Command) -> Result<()> {
             json,
             out,
         } => {
-            let aim = match (aim, travel_ratio) {
-                (AimArg::Predicted, None) => study::Aim::Predicted,
-                (AimArg::Ballistic, None) => study::Aim::Ballistic,
-                (AimArg::Dispersion, Some(travel_ratio)) => study::Aim::Dispersion { travel_ratio },
-                (AimArg::Dispersion, None) => {
-                    bail!(
-                        "--aim dispersion needs --travel-ratio R (a landing Monte Carlo's median travel_after_landing_m / range_flat_m)"
-                    )
-                }
-                (_, Some(_)) => bail!("--travel-ratio applies only with --aim dispersion"),
-            };
+            let aim = study::Aim::from_name(&aim, travel_ratio)?;
             let scene = scene.load()?;
             let options = study::TraverseOptions {
                 goal,
@@ -533,14 +523,6 @@ fn execute(command: Command) -> Result<()> {
             print(&format!("{}: ok\n", path.display()))
         }
     }
-}
-
-/// `traverse --aim`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum AimArg {
-    Predicted,
-    Ballistic,
-    Dispersion,
 }
 
 /// A traverse as a table of its primitives and a verdict.

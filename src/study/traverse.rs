@@ -43,6 +43,41 @@ pub enum Aim {
 }
 
 impl Aim {
+    /// From its name (`predicted`, `ballistic`, `dispersion`) and the travel ratio, which
+    /// `dispersion` needs and the others refuse: the CLI's `--aim` and `--travel-ratio`.
+    pub fn from_name(name: &str, travel_ratio: Option<f64>) -> Result<Aim, Error> {
+        let invalid = |field: &str, value: String, allowed: &str| -> Error {
+            SceneError::Invalid {
+                origin: "traverse".into(),
+                fields: vec![field.into()],
+                value,
+                allowed: allowed.into(),
+            }
+            .into()
+        };
+        match (name, travel_ratio) {
+            ("predicted", None) => Ok(Aim::Predicted),
+            ("ballistic", None) => Ok(Aim::Ballistic),
+            ("dispersion", Some(travel_ratio)) => Ok(Aim::Dispersion { travel_ratio }),
+            ("dispersion", None) => Err(invalid(
+                "--travel-ratio",
+                "none".into(),
+                "a ratio > −1 with --aim dispersion (a landing Monte Carlo's median \
+                 travel_after_landing_m / range_flat_m)",
+            )),
+            ("predicted" | "ballistic", Some(r)) => Err(invalid(
+                "--travel-ratio",
+                format!("{r:?}"),
+                "none: it applies only with --aim dispersion",
+            )),
+            (other, _) => Err(invalid(
+                "--aim",
+                format!("{other:?}"),
+                "predicted, ballistic or dispersion",
+            )),
+        }
+    }
+
     /// Its name on the command line and in the study file.
     pub fn name(self) -> &'static str {
         match self {
