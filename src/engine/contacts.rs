@@ -17,10 +17,10 @@
 use super::body::BodyShape;
 use super::contact::{ContactModel, TipContact, TipForce};
 use super::hopper::HopperBody;
-use super::suspension::{Row, Suspension};
+use super::suspension::{Friction, Laws, Row, Suspension};
 use super::terrain::Ground;
 use crate::{ContactPart, ContactsByPart};
-use glam::{DMat3, DVec3};
+use glam::{DMat2, DMat3, DVec2, DVec3};
 use rapier2d_f64::math::Vector;
 
 /// What one evaluation found, over all tips.
@@ -325,13 +325,25 @@ impl Contacts {
             s.begin();
         }
         let suspension = &mut self.suspension;
-        let normal_row = |i: usize, f: &TipForce, s: &Option<Suspension>| match s {
-            Some(s) if i < suspended => s.row(i, f, &spikes[i]),
-            _ => (k * f.depth, f.damping),
+        let d_t = k_t * h + c_t;
+        // A tip's laws along (n, t) under `friction`: a suspended one's series rows
+        // (suspension.rs), a rigid one's own, its sliding friction at the state's normal force:
+        // tied to the implicit normal impulse, a turn that presses the tip in (the Painlevé
+        // case) could flip the solve's sign and cut a tip deep in the ground.
+        let laws = |i: usize, f: &TipForce, friction: Friction, s: &Option<Suspension>| {
+            let ground = |f_t: f64, d: f64| Laws {
+                e: DVec2::new(k * f.depth, f_t),
+                d: DMat2::from_diagonal(DVec2::new(f.damping, d)),
+            };
+            match (s, friction) {
+                (Some(s), _) if i < suspended => s.laws(i, f, &spikes[i], friction),
+                (_, Friction::Stick(e_t, d)) => ground(e_t, d),
+                (_, Friction::Slide(sm)) => ground(sm * f.normal, 0.0),
+                (_, Friction::Given(f_t)) => ground(f_t, 0.0),
+            }
         };
         let (inv_m, inv_i) = (1.0 / motion.mass, 1.0 / motion.inertia);
         let free = DVec3::new(motion.velocity.x, motion.velocity.y, motion.rate);
-        let d_t = k_t * h + c_t;
         // Each touching tip's rows (J_n, J_t on (v_x, v_y, ω)) and its status: sticking,
         // sliding with the sign of its friction, or cut (the normal law would pull).
         let rows = |f: &TipForce, r: Vector| {
@@ -362,14 +374,14 @@ impl Contacts {
                     // A rigid tip's law at the state; a suspended one's series row at v*.
                     let (j_n, _) = rows(f, levers[i]);
                     let p_n = |s: &Option<Suspension>| {
-                        let (e, d) = normal_row(i, f, s);
-                        h * (e - d * j_n.dot(free)).max(0.0)
+                        let l = laws(i, f, Friction::Given(f_t), s);
+                        h * (l.e.x - l.d.x_axis.x * j_n.dot(free)).max(0.0)
                     };
                     let mut p = h * f.normal;
                     if i < suspended {
                         p = p_n(suspension);
                         if let Some(s) = suspension.as_mut()
-                            && s.update(i, f, &spikes[i], p, j_n.dot(free))
+                            && s.update(i, f, &spikes[i], DVec2::new(p, h * f_t))
                         {
                             p = p_n(suspension);
                         }
@@ -402,20 +414,18 @@ impl Contacts {
             };
             for (i, f) in self.forces.iter().enumerate() {
                 let (j_n, j_t) = rows(f, levers[i]);
-                let (e, d) = normal_row(i, f, suspension);
-                match status[i] {
-                    Status::Stick => {
-                        add(j_n, j_n, e, d);
-                        add(j_t, j_t, -k_t * f.stretch, d_t);
-                    }
-                    // The sliding friction at the state's normal force: tied to the implicit
-                    // normal impulse, a turn that presses the tip in (the Painlevé case) could
-                    // flip the solve's sign and cut a tip deep in the ground.
-                    Status::Slip(sign) => {
-                        add(j_n, j_n, e, d);
-                        add(j_t, j_t, sign * m.friction * f.normal, 0.0);
-                    }
-                    Status::Cut => {}
+                let friction = match status[i] {
+                    Status::Stick => Friction::Stick(-k_t * f.stretch, d_t),
+                    Status::Slip(sign) => Friction::Slide(sign * m.friction),
+                    Status::Cut => continue,
+                };
+                let l = laws(i, f, friction, suspension);
+                add(j_n, j_n, l.e.x, l.d.x_axis.x);
+                add(j_t, j_t, l.e.y, l.d.y_axis.y);
+                if i < suspended {
+                    // The spike couples them: its travel moves the tip along both.
+                    add(j_n, j_t, 0.0, l.d.y_axis.x);
+                    add(j_t, j_n, 0.0, l.d.x_axis.y);
                 }
             }
             u = a.inverse() * rhs;
@@ -423,9 +433,20 @@ impl Contacts {
             let mut changed = false;
             for (i, f) in self.forces.iter().enumerate() {
                 let (j_n, j_t) = rows(f, levers[i]);
-                let (e, d) = normal_row(i, f, suspension);
-                let p_n = h * (e - d * j_n.dot(v));
-                let stick = h * (-k_t * f.stretch - d_t * j_t.dot(v));
+                let friction = match status[i] {
+                    Status::Slip(sign) => Friction::Slide(sign * m.friction),
+                    _ => Friction::Stick(-k_t * f.stretch, d_t),
+                };
+                let l = laws(i, f, friction, suspension);
+                let (v_n, v_t) = (j_n.dot(v), j_t.dot(v));
+                let (mut p_n, mut stick) = (
+                    h * (l.e.x - l.d.x_axis.x * v_n),
+                    h * (l.e.y - l.d.y_axis.y * v_t),
+                );
+                if i < suspended {
+                    p_n -= h * l.d.y_axis.x * v_t;
+                    stick -= h * l.d.x_axis.y * v_n;
+                }
                 let (p_n, p_t) = match status[i] {
                     Status::Cut => (0.0, 0.0),
                     // A stick beyond the cone slides first: held by the stick, a tip sliding
@@ -442,11 +463,13 @@ impl Contacts {
                         (0.0, 0.0)
                     }
                     Status::Stick => (p_n, stick),
+                    // A suspended tip's friction is tied to its normal impulse (suspension.rs).
+                    Status::Slip(_) if i < suspended => (p_n, stick),
                     Status::Slip(sign) => (p_n, sign * m.friction * f.normal * h),
                 };
                 impulse[i] = (p_n, p_t);
                 if let Some(s) = suspension.as_mut().filter(|_| i < suspended) {
-                    changed |= s.update(i, f, &spikes[i], p_n, j_n.dot(v));
+                    changed |= s.update(i, f, &spikes[i], DVec2::new(p_n, p_t));
                 }
             }
             if !changed {
@@ -464,7 +487,7 @@ impl Contacts {
             let (j_n, _) = rows(f, levers[i]);
             let (relative, suspension_loss) = match suspension.as_mut() {
                 Some(s) if i < suspended => {
-                    let moved = s.finish(i, f, &spikes[i], p_n, j_n.dot(v));
+                    let moved = s.finish(i, f, &spikes[i], DVec2::new(p_n, p_t), j_n.dot(v));
                     self.local[i] = s.point(i);
                     moved
                 }

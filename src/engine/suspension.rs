@@ -1,24 +1,27 @@
 //! Retractable damped spikes (`hopper.spike_suspension`, issue 9): each spike a massless
 //! spring–damper along its own axis in series with its tip's ground contact.
 //!
-//! The tip sits x behind its full extension (0 ≤ x ≤ stroke) along the spike's outward axis u;
-//! massless, it carries the axial force P + k x + c ẋ (P the preload) equal to the ground's
-//! normal force's axial part F_n a, a = −u·n. The ground's law reads the tip's own velocity,
-//! the body point's v_b (along n) plus a ẋ: F_n = K δ − C (v_b + a ẋ). Over a step of h both
-//! springs are taken implicitly (x⁺ = x + h ẋ, δ⁺ = δ − h (v_b + a ẋ), v_b at the step's
-//! end as the contact solve takes it: the tip has no inertia to bound an explicit step, and a
-//! soft spike spring against a stiff ground would otherwise pull the tip out of the ground in
-//! a step); read at the step's middle ([`THETA`]), with C' = C + θ K h and c' = c + θ k h
-//! the two laws give
-//! ẋ = (a (K δ − C' v_b) − P − k x) / D, D = c' + a² C', and
-//! F_n = e − d v_b, e = (c' K δ + C' a (P + k x)) / D, d = c' C' / D:
-//! the solve's normal row with e and d in place of the rigid K δ and C. At full extension
-//! (F_n a ≤ P) and at the stop (F_n a ≥ P + k stroke) the spike is rigid at that x (an active
-//! set, as the cut and the slip). The friction's axial part is not fed to the spring (the
-//! spike's guide carries it): exact for a drop along the spike, the ledger's error otherwise.
+//! The tip sits x behind its full extension (0 ≤ x ≤ stroke) along the spike's outward axis u,
+//! on a frictionless guide: massless, it carries in its spring the axial part of the whole
+//! ground force, P + k x + c ẋ = −(F_n n + F_t t)·u = a F_n + b F_t (P the preload,
+//! w = (a, b) = (−u·n, −u·t)), and it moves with the body point's velocity v_b plus −ẋ u, so
+//! the ground's normal law and its friction both read v_b + w ẋ. Over a step of h the solve
+//! takes the tip's ground laws as it takes a rigid tip's, F = E − G (v_b + w ẋ) along (n, t)
+//! with E = (K δ, −k_t s) and G = diag(C', k_t h + c_t) in stick, or E_t the sliding friction
+//! and G_t = 0 in slip; C' = C + θ K h and c' = c + θ k h read the ground spring and the
+//! spike's at the step's middle ([`THETA`]; the tip has no inertia to bound an explicit step,
+//! and a soft spike spring against a stiff ground would otherwise pull the tip out of the
+//! ground in a step). The balance then gives ẋ = (w·E − P − k x) / D, D = c' + w·G w, and
+//! F = e − d v_b with e = E − G w (w·E − P − k x) / D and d = G − (G w)(G w)ᵀ / D, symmetric:
+//! the solve's normal and tangential rows, coupled, in place of a rigid tip's. At full
+//! extension (a F_n + b F_t ≤ P) and at the stop (≥ P + k stroke) the spike is rigid at that x
+//! (an active set, as the cut and the slip). The closed form was chosen over an outer loop on
+//! x: the laws are linear in v_b, so the block is exact within the step and the 3 × 3 solve
+//! stays symmetric positive definite.
 
 use super::contact::TipForce;
 use crate::scene::SpikeSuspension;
+use glam::{DMat2, DVec2};
 use rapier2d_f64::math::Vector;
 
 /// Where in the step both springs are read, x + θ h ẋ and δ − θ h v_n: θ = ½, the implicit
@@ -31,8 +34,7 @@ const THETA: f64 = 0.5;
 enum Travel {
     /// Between its ends, the series law.
     Free,
-    /// Held rigid at this x (m): full extension, the stop, or a spike the ground pushes
-    /// outward (a ≤ 0).
+    /// Held rigid at this x (m): full extension or the stop.
     Held(f64),
 }
 
@@ -46,12 +48,32 @@ pub(crate) struct Suspension {
     status: Vec<Travel>,
 }
 
-/// A suspended tip's row in the solve: the ground's K, its normal (world), the spike's outward
-/// axis (world) and the step.
+/// A suspended tip's row in the solve: the ground's K, the spike's outward axis (world) and
+/// the step.
 pub(crate) struct Row {
     pub stiffness: f64,
     pub axis: Vector,
     pub h: f64,
+}
+
+/// A tip's laws along its ground's (normal, tangent), F = e − d v with v the velocity there
+/// (N, N·s/m; d's column j the rates' j-th): a rigid tip's ground laws at its own velocity,
+/// or a suspended tip's series rows at the body point's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Laws {
+    pub e: DVec2,
+    pub d: DMat2,
+}
+
+/// The friction a tip's solve takes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Friction {
+    /// The stick spring's F_t = e − d v_t (N, N·s/m).
+    Stick(f64, f64),
+    /// Sliding, σ μ: F_t = σ μ F_n, Coulomb's tied to the normal force.
+    Slide(f64),
+    /// A given force (N): the explicit law's.
+    Given(f64),
 }
 
 impl Suspension {
@@ -88,8 +110,7 @@ impl Suspension {
 
     /// J, the springs' energy above full extension: P x + ½ k x².
     pub fn energy(&self) -> f64 {
-        let (p, k) = (self.law.preload, self.law.stiffness);
-        self.travel.iter().map(|x| p * x + 0.5 * k * x * x).sum()
+        self.travel.iter().map(|&x| self.energy_of(x)).sum()
     }
 
     /// Before a step's solve: a tip at an end starts held there.
@@ -104,88 +125,111 @@ impl Suspension {
         }
     }
 
-    fn factor(f: &TipForce, row: &Row) -> f64 {
-        -row.axis.dot(f.direction)
+    /// w = (a, b): the axial force per unit normal and tangential force, −u·n and −u·t.
+    fn factors(f: &TipForce, row: &Row) -> DVec2 {
+        let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
+        DVec2::new(-row.axis.dot(n), -row.axis.dot(t))
     }
 
-    /// Tip `i`'s normal row (e, d): F_n = e − d v_b (see the module notes).
-    pub fn row(&self, i: usize, f: &TipForce, row: &Row) -> (f64, f64) {
-        let (k_g, c_g, h) = (row.stiffness, f.damping, row.h);
-        let (k, c, p) = (self.law.stiffness, self.law.damping, self.law.preload);
-        let (a, x) = (Self::factor(f, row), self.travel[i]);
+    /// N, the spring's force at the step's start, P + k x.
+    fn spring(&self, i: usize) -> f64 {
+        self.law.preload + self.law.stiffness * self.travel[i]
+    }
+
+    /// N·s/m, the damper with the spring's midpoint, c' = c + θ k h.
+    fn damper(&self, h: f64) -> f64 {
+        self.law.damping + THETA * self.law.stiffness * h
+    }
+
+    /// Tip `i`'s rows in the solve under `friction` (see the module notes): F = E − G v_tip
+    /// at the tip, with v_tip = v_b + w ẋ and the balance P + k x + c' ẋ = w·F, is
+    /// F = e − d v_b with e = E − G w (w·E − P − k x) / D, d = G − (G w)(Gᵀ w)ᵀ / D and
+    /// D = c' + w·G w; in slip G's tangential row is σ μ its normal one (D = c' + a a' C',
+    /// a' = a + σ μ b), and D is floored at c' where the friction's pull outward beats the
+    /// normal's push in (a a' < 0: the tip only extends; the balance still gives its travel).
+    pub fn laws(&self, i: usize, f: &TipForce, row: &Row, friction: Friction) -> Laws {
+        let w = Self::factors(f, row);
+        let k_g = row.stiffness;
+        let c_g = f.damping + THETA * k_g * row.h;
+        let normal = k_g * f.depth;
+        let (e, g) = match friction {
+            Friction::Stick(e_t, g_t) => (
+                DVec2::new(normal, e_t),
+                DMat2::from_diagonal(DVec2::new(c_g, g_t)),
+            ),
+            Friction::Slide(sm) => (
+                DVec2::new(normal, sm * normal),
+                DMat2::from_cols(DVec2::new(c_g, sm * c_g), DVec2::ZERO),
+            ),
+            Friction::Given(f_t) => (
+                DVec2::new(normal, f_t),
+                DMat2::from_diagonal(DVec2::new(c_g, 0.0)),
+            ),
+        };
+        let gw = g * w;
         match self.status[i] {
-            Travel::Free if a > 0.0 => {
-                let (c_g, c) = (c_g + THETA * k_g * h, c + THETA * k * h);
-                let d_all = c + a * a * c_g;
-                let e = (c * k_g * f.depth + c_g * a * (p + k * x)) / d_all;
-                (e, c * c_g / d_all)
+            Travel::Free => {
+                let c = self.damper(row.h);
+                let d_all = (c + w.dot(gw)).max(c);
+                let gtw = g.transpose() * w;
+                Laws {
+                    e: e - gw * ((w.dot(e) - self.spring(i)) / d_all),
+                    d: g - DMat2::from_cols(gw * gtw.x, gw * gtw.y) * (1.0 / d_all),
+                }
             }
-            Travel::Free => (k_g * f.depth, c_g + THETA * k_g * h),
-            Travel::Held(target) => {
-                let y = target - x;
-                (
-                    k_g * (f.depth - THETA * a * y) - c_g * a * y / h,
-                    c_g + THETA * k_g * h,
-                )
-            }
+            Travel::Held(target) => Laws {
+                e: e - gw * ((target - self.travel[i]) / row.h),
+                d: g,
+            },
         }
     }
 
-    /// ẋ (m/s) over the step of tip `i` under the normal impulse `p_n` (N·s) and the body
-    /// point's normal velocity `v_b` (m/s) at the step's end.
-    fn rate(&self, i: usize, f: &TipForce, row: &Row, p_n: f64, v_b: f64) -> f64 {
-        let (k_g, c_g, h) = (row.stiffness, f.damping, row.h);
-        let (k, c, p) = (self.law.stiffness, self.law.damping, self.law.preload);
-        let (a, x) = (Self::factor(f, row), self.travel[i]);
-        let (c_g, c) = (c_g + THETA * k_g * h, c + THETA * k * h);
+    /// ẋ (m/s) over the step of tip `i` under the impulses `p` (N·s, normal and tangential)
+    /// and the body point's normal velocity `v_b` (m/s) at the step's end.
+    fn rate(&self, i: usize, f: &TipForce, row: &Row, p: DVec2, v_b: f64) -> f64 {
+        let (k_g, h) = (row.stiffness, row.h);
+        let c = self.damper(h);
         match self.status[i] {
             // Unloaded, it extends, but not past the ground: δ⁺ ≤ 0 (δ the signed depth).
-            _ if p_n <= 0.0 => {
-                let relax = -(p + k * x) / c;
+            _ if p.x <= 0.0 => {
+                let relax = -self.spring(i) / c;
                 let depth = if f.depth > 0.0 {
                     f.depth
                 } else {
                     f.raw_normal / k_g
                 };
+                let a = Self::factors(f, row).x;
                 if a > 0.0 {
                     relax.max(((depth / h - v_b) / a).min(0.0))
                 } else {
                     relax
                 }
             }
-            Travel::Free if a > 0.0 => {
-                let d_all = c + a * a * c_g;
-                (a * (k_g * f.depth - c_g * v_b) - p - k * x) / d_all
-            }
-            Travel::Free => 0.0,
-            Travel::Held(target) => (target - x) / h,
+            // The balance P + k x + c' ẋ = a F_n + b F_t.
+            Travel::Free => (Self::factors(f, row).dot(p) / h - self.spring(i)) / c,
+            Travel::Held(target) => (target - self.travel[i]) / h,
         }
     }
 
-    /// After a pass of the solve: frees a held tip the axial force moves off its end, holds a
-    /// free one that would pass an end. Whether any changed.
-    pub fn update(&mut self, i: usize, f: &TipForce, row: &Row, p_n: f64, v_b: f64) -> bool {
-        if p_n <= 0.0 {
+    /// After a pass of the solve under the impulses `p` (N·s, normal and tangential): frees a
+    /// held tip the axial force moves off its end, holds a free one that would pass an end.
+    /// Whether any changed.
+    pub fn update(&mut self, i: usize, f: &TipForce, row: &Row, p: DVec2) -> bool {
+        if p.x <= 0.0 {
             return false;
         }
-        let (k, c, p, stroke) = (
-            self.law.stiffness,
-            self.law.damping,
-            self.law.preload,
-            self.law.stroke,
-        );
+        let stroke = self.law.stroke;
         let x = self.travel[i];
         let next = match self.status[i] {
             Travel::Free => {
-                let x1 = x + row.h * self.rate(i, f, row, p_n, v_b);
+                let x1 = x + row.h * self.rate(i, f, row, p, 0.0);
                 (x1 < 0.0 || x1 > stroke).then(|| Travel::Held(x1.clamp(0.0, stroke)))
             }
             Travel::Held(target) => {
-                let a = Self::factor(f, row);
-                let axial = a * p_n / row.h;
-                let spring = p + k * (x + THETA * (target - x)) + c * (target - x) / row.h;
+                let axial = Self::factors(f, row).dot(p) / row.h;
+                let spring = self.spring(i) + self.damper(row.h) * (target - x) / row.h;
                 let off = (target <= 0.0 && axial > spring) || (target >= stroke && axial < spring);
-                (a > 0.0 && off).then_some(Travel::Free)
+                off.then_some(Travel::Free)
             }
         };
         match next {
@@ -197,24 +241,25 @@ impl Suspension {
         }
     }
 
-    /// Moves tip `i` over the step; returns its velocity relative to the body (world, m/s) and
-    /// the suspension's loss (J): the work of the axial force on the travel less the springs'
-    /// gain (the damper's, the stop's and backward Euler's ½ k h² ẋ²).
+    /// Moves tip `i` over the step under the impulses `p` (N·s, normal and tangential) and
+    /// the body point's normal velocity `v_b` (m/s, the step's end); returns its velocity
+    /// relative to the body (world, m/s) and the suspension's loss (J): the work of the axial
+    /// force a F_n + b F_t on the travel less the springs' gain (the damper's and the stop's).
     pub fn finish(
         &mut self,
         i: usize,
         f: &TipForce,
         row: &Row,
-        p_n: f64,
+        p: DVec2,
         v_b: f64,
     ) -> (Vector, f64) {
-        let before = self.energy_of(self.travel[i]);
-        let rate = self.rate(i, f, row, p_n, v_b);
         let x = self.travel[i];
+        let before = self.energy_of(x);
+        let rate = self.rate(i, f, row, p, v_b);
         let x1 = (x + row.h * rate).clamp(0.0, self.law.stroke);
         let rate = (x1 - x) / row.h;
         self.travel[i] = x1;
-        let work = Self::factor(f, row) * p_n.max(0.0) * rate;
+        let work = Self::factors(f, row).dot(p) * rate;
         (-rate * row.axis, work - (self.energy_of(x1) - before))
     }
 
