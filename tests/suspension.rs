@@ -1,6 +1,6 @@
 //! Damped retractable spikes (issue 9, `hopper.spike_suspension`): a drop on one spike against
-//! a separately written RK4 integration of the series system, the stop, the ledger, and the
-//! fields' validation.
+//! a separately written RK4 integration of the series system, a tilted drop in stick against
+//! one of the pinned spike, the stop, the ledger, and the fields' validation.
 
 use crate::util::{Edit, load};
 use hopsim::engine::Engine;
@@ -8,10 +8,13 @@ use hopsim::scene::{Scene, SpikeSuspension};
 
 const DROP: &str = "scenes/drop_suspension.ron";
 
-/// One step's record: s, the centre's height (m), the largest spike travel (m).
+/// One step's record: s, the centre's height and x (m), the body's angle (rad), the largest
+/// spike travel (m).
 struct Sample {
     time: f64,
     height: f64,
+    x: f64,
+    angle: f64,
     travel: f64,
 }
 
@@ -26,6 +29,8 @@ fn run(scene: &Scene, until: f64) -> (Vec<Sample>, f64) {
         samples.push(Sample {
             time: engine.time(),
             height: engine.state().position.y,
+            x: engine.state().position.x,
+            angle: engine.state().angle,
             travel: engine.spike_travel().iter().cloned().fold(0.0, f64::max),
         });
         drift = drift.max((engine.ledger().total() - start).abs());
@@ -203,4 +208,116 @@ fn a_bad_suspension_is_refused_naming_its_field() {
     file.environment.start_height = None;
     let e = scene.revise(file, "test").unwrap_err().to_string();
     assert!(e.contains("environment.start_height"), "{e}");
+}
+
+/// β, the down spike's tilt from the vertical in the tilted drops.
+const TILT_DEG: f64 = 20.0;
+/// m/s, their approach speed along the spike.
+const APPROACH: f64 = 0.2;
+
+/// The drop turned so that its down spike leans β from the vertical (its tip ahead, +x),
+/// released 1 mm above the ground moving at `APPROACH` along the spike, not turning, with
+/// `sets` on it. Its tip holds by friction (tan β = 0.36 < μ = 1), and the ground's force has
+/// a tangential part, b F_t = F sin² β along the spike: 12 % of its load.
+fn tilted_drop(sets: &[&str]) -> Scene {
+    let beta = TILT_DEG.to_radians();
+    let l = load(DROP, &[]).hopper.spike_length;
+    let mut all = vec![
+        format!("environment.start_angle_deg={}", 45.0 + TILT_DEG),
+        format!("environment.start_height=Some({})", l * beta.cos() + 1e-3),
+        format!("environment.start_velocity.0={}", APPROACH * beta.sin()),
+        format!("environment.start_velocity.1={}", -APPROACH * beta.cos()),
+    ];
+    all.extend(sets.iter().map(|s| s.to_string()));
+    load(DROP, &all.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
+#[test]
+fn a_tilted_suspended_spike_with_friction_does_not_gain_energy() {
+    let (samples, drift) = run(&tilted_drop(&[]), 1.0);
+    let most = samples.iter().map(|s| s.travel).fold(0.0, f64::max);
+    assert!(most > 5e-3, "the spike compressed only {most} m");
+    let energy = 0.5 * load(DROP, &[]).hopper.mass * APPROACH * APPROACH;
+    // With friction's axial part carried by the spike's guide (the code before this test) the
+    // ledger drifted 5.3e-3 J of the 0.046 J: the friction's work on the travel, sin² β of
+    // the spring's. Measured now: 1.3e-6 J; bound 1e-4 of the energy (margin ×3.5).
+    assert!(
+        drift < 1e-4 * energy,
+        "ledger drift {drift} J of {energy} J"
+    );
+}
+
+/// The tilted drop's pin written out on its own: the body (m, I) on its spike, a massless
+/// strut from the tip, pinned where it touched, to the centre at distance ρ = l − x, at angle
+/// θ from the +x axis; the body turns with the strut. Lagrange's equations with the spring
+/// P + k x + c ẋ pushing the centre out and gravity: m (ρ̈ − ρ θ̇²) = P + k x + c ẋ −
+/// m g sin θ, d/dt((m ρ² + I) θ̇) = −m g ρ cos θ. The state (ρ, ρ̇, θ, θ̇) and its rate.
+fn pinned_rate(scene: &Scene, [r, dr, th, dth]: [f64; 4]) -> [f64; 4] {
+    let (h, g) = (&scene.hopper, scene.environment.gravity);
+    let law = h.spike_suspension.unwrap();
+    let (x, dx) = (h.spike_length - r, -dr);
+    let spring = law.preload + law.stiffness * x + law.damping * dx;
+    let ddr = r * dth * dth + spring / h.mass - g * th.sin();
+    let ddth =
+        (-h.mass * g * r * th.cos() - 2.0 * h.mass * r * dr * dth) / (h.mass * r * r + h.inertia);
+    [dr, ddr, dth, ddth]
+}
+
+#[test]
+fn a_tilted_drop_in_stick_follows_the_pinned_spikes_integration() {
+    // A ground stiff enough (K = 1e6 N/m: 3e-6 m under the spike's peak load) for the tip to be
+    // a pin, at a step that resolves it.
+    let scene = tilted_drop(&["environment.contact.stiffness=1.0e6", "simulation.dt=1e-5"]);
+    let (h, e, g) = (&scene.hopper, &scene.environment, scene.environment.gravity);
+    let beta = TILT_DEG.to_radians();
+    let l = h.spike_length;
+    // The flight to the touchdown: the tip l cos β below the centre reaches the ground.
+    let (y0, (vx, vy)) = (e.start_height.unwrap(), e.start_velocity);
+    let fall = y0 - l * beta.cos();
+    let t0 = (vy + (vy * vy + 2.0 * g * fall).sqrt()) / g;
+    let (centre, velocity) = ((vx * t0, l * beta.cos()), (vx, vy - g * t0));
+    let pin = (centre.0 + l * beta.sin(), 0.0);
+    let th0 = std::f64::consts::FRAC_PI_2 + beta;
+    let radial = velocity.0 * th0.cos() + velocity.1 * th0.sin();
+    let mut state = [l, radial, th0, 0.0];
+    let (samples, _) = run(&scene, t0 + 0.4);
+    let angle0 = samples[0].angle;
+    let (mut t, mut most) = (t0, 0.0_f64);
+    let (mut dx, mut dp, mut da) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for s in samples.iter().filter(|s| s.time > t0) {
+        let n = ((s.time - t) / 1e-6).ceil().max(1.0) as usize;
+        let dt = (s.time - t) / n as f64;
+        for _ in 0..n {
+            let f = |s: [f64; 4]| pinned_rate(&scene, s);
+            let add = |s: [f64; 4], d: [f64; 4], a: f64| std::array::from_fn(|i| s[i] + a * d[i]);
+            let k1 = f(state);
+            let k2 = f(add(state, k1, 0.5 * dt));
+            let k3 = f(add(state, k2, 0.5 * dt));
+            let k4 = f(add(state, k3, dt));
+            state = std::array::from_fn(|i| {
+                state[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+        }
+        t = s.time;
+        let [r, dr, th, _] = state;
+        let law = h.spike_suspension.unwrap();
+        // The pin holds while the spring pushes: compare up to its release.
+        if law.preload + law.stiffness * (l - r) - law.damping * dr <= 0.0 {
+            break;
+        }
+        most = most.max(l - r);
+        dx = dx.max((s.travel - (l - r)).abs());
+        let (px, py) = (pin.0 + r * th.cos(), pin.1 + r * th.sin());
+        dp = dp.max((s.x - px).hypot(s.height - py));
+        da = da.max((s.angle - angle0 - (th - th0)).abs());
+    }
+    assert!(most > 5e-3, "travel {most} m");
+    // Measured over the 0.29 s on the spike: the travel within 3.4e-5 m of its 15.3 mm peak,
+    // the centre within 3.1e-5 m, the angle within 1.9e-5 rad (the contact's O(h) step and
+    // the ground's K and stick spring against the pin). With friction's axial part carried by
+    // the guide (the code before) they were off by 3.1e-3 m, 3.2e-3 m and 1.6e-2 rad.
+    // Bounds 1e-4 m, 1e-4 m and 1e-4 rad (margins ×3, ×3, ×5).
+    assert!(dx < 1e-4, "travel off by {dx} m of {most} m");
+    assert!(dp < 1e-4, "centre off by {dp} m");
+    assert!(da < 1e-4, "angle off by {da} rad");
 }
