@@ -321,3 +321,30 @@ fn a_tilted_drop_in_stick_follows_the_pinned_spikes_integration() {
     assert!(dp < 1e-4, "centre off by {dp} m");
     assert!(da < 1e-4, "angle off by {da} rad");
 }
+
+/// Random landings (attitude, spin, 0.1–1 m/s) on damped spikes, the study's first 20 draws:
+/// with friction's axial part carried by the spike's guide, 71 of the 200 stopped as
+/// unstable (the ledger grew 2 %), 7 expected in these 20; now each comes to rest.
+#[test]
+fn random_landings_on_damped_spikes_come_to_rest_with_the_ledger_closed() {
+    use hopsim::montecarlo::{self as mc, McOptions, Study};
+    let path = std::path::Path::new("scenes/studies/landing_drop_flat_damped.ron");
+    let set = [hopsim::scene::Override::number(
+        "hopper.spike_suspension.damping",
+        10.0,
+    )];
+    let study = Study::load(path, &set).unwrap();
+    let opts = McOptions {
+        samples: Some(20),
+        ..Default::default()
+    };
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let out = mc::run_montecarlo(&study, &opts, None, &|_, _| {}, &cancel).unwrap();
+    let failed: Vec<_> = out.rows.iter().filter(|r| r.failed()).collect();
+    assert!(
+        failed.is_empty(),
+        "{} of 20 failed: {:?}",
+        failed.len(),
+        failed[0].cells.last()
+    );
+}
