@@ -1,8 +1,10 @@
 //! The spike damping that minimizes the median travel after the first touchdown (issue 9): the
 //! damped landing studies run at each damping c of a log-spaced grid with the study's seed, so
 //! every c lands the same draws (common random numbers), against the rigid spikes' study.
-//! Prints each c's median travel with its 95 % interval and writes `damping.svg` (the medians
-//! and their intervals against c, both terrains, the rigid medians as dashed lines).
+//! Prints each c's median travel with its 95 % interval, and the paired (same draw) median
+//! difference with its interval against the rigid spikes and against the best c, and writes
+//! `damping.svg` (the medians and their intervals against c, both terrains, the rigid medians
+//! as dashed lines).
 //!
 //! `cargo run --release --example suspension_damping [-- OUT_DIR]` (default
 //! `out/suspension_damping`; about 10 minutes on 2 cores)
@@ -17,23 +19,56 @@ use std::sync::atomic::AtomicBool;
 const GRID: [f64; 9] = [0.5, 1.18, 2.78, 6.55, 15.4, 36.4, 85.8, 200.0, 1000.0];
 const KEY: &str = "travel_after_landing_m";
 
-/// A study's median travel after the first touchdown with its 95 % interval, and its failures.
+/// A study's median travel after the first touchdown with its 95 % interval, its failures,
+/// and each draw's travel (None where it failed).
 struct Point {
     median: f64,
     ci: [f64; 2],
     failed: usize,
+    travel: Vec<Option<f64>>,
+}
+
+/// The median of the draws' differences b − a (m), its 95 % interval, and in how many of the
+/// draws b travels less.
+fn paired(a: &Point, b: &Point) -> String {
+    let d: Vec<f64> = a
+        .travel
+        .iter()
+        .zip(&b.travel)
+        .filter_map(|(a, b)| Some((*b)? - (*a)?))
+        .collect();
+    let less = d.iter().filter(|d| **d < 0.0).count();
+    match mc::key_stats(&d) {
+        Some(s) => {
+            let ci = s.p50_ci95.unwrap_or([f64::NAN; 2]);
+            format!(
+                "{:+.2} [{:+.2}, {:+.2}] ({less}/{})",
+                s.p50,
+                ci[0],
+                ci[1],
+                d.len()
+            )
+        }
+        None => "–".into(),
+    }
 }
 
 fn median_travel(path: &str, sets: &[Override]) -> Result<Point, mc::Error> {
     let study = Study::load(Path::new(path), sets)?;
     let opts = McOptions::default();
     let out = run_montecarlo(&study, &opts, None, &|_, _| {}, &AtomicBool::new(false))?;
+    let at = mc::cell_index(&out.manifest, KEY);
     let stats = out.statistics;
     let travel = stats.keys.iter().find(|(k, _)| k == KEY).map(|(_, s)| s);
     Ok(Point {
         median: travel.map_or(f64::NAN, |s| s.p50),
         ci: travel.and_then(|s| s.p50_ci95).unwrap_or([f64::NAN; 2]),
         failed: stats.failed,
+        travel: out
+            .rows
+            .iter()
+            .map(|r| at.and_then(|i| r.number(i)))
+            .collect(),
     })
 }
 
@@ -63,17 +98,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let study = |s: &str| format!("scenes/studies/{s}.ron");
         let rigid = median_travel(&study(rigid), &[])?;
         println!("{name}: rigid spikes, median travel {} m", interval(&rigid));
-        println!("  c [N·s/m]  failed  median travel after first touchdown [m] (95 % CI)");
         let mut points = Vec::new();
         for c in GRID {
             let set = [Override::number("hopper.spike_suspension.damping", c)];
-            let p = median_travel(&study(damped), &set)?;
-            println!("  {c:>9}  {:>6}  {}", p.failed, interval(&p));
-            points.push(p);
+            points.push(median_travel(&study(damped), &set)?);
         }
         let best = (0..GRID.len())
             .min_by(|&a, &b| points[a].median.total_cmp(&points[b].median))
             .unwrap_or(0);
+        println!(
+            "  c [N·s/m]  failed  median travel after first touchdown [m] (95 % CI)  \
+             paired: − rigid (draws shorter)  − c = {} (draws shorter)",
+            GRID[best]
+        );
+        for (c, p) in GRID.iter().zip(&points) {
+            println!(
+                "  {c:>9}  {:>6}  {:<48}  {:<30}  {}",
+                p.failed,
+                interval(p),
+                paired(&rigid, p),
+                paired(&points[best], p)
+            );
+        }
         // The grid values the best one's interval does not set apart: their intervals overlap.
         let alike: Vec<f64> = (0..GRID.len())
             .filter(|&i| points[i].ci[0] <= points[best].ci[1])

@@ -174,8 +174,8 @@ fn an_undamped_spike_conserves_the_energy_through_the_impact() {
     let (before, after, lost) = undamped_bounce();
     // Measured: 1.27 % of the drop's energy left it through the impact, the implicit step's
     // own loss (the springs move with the step's end velocity, the body with its mean),
-    // within the ledger's 2 % instability tolerance; the ledger booked it to 4.3e-5 of the
-    // energy. Bounds 2 % and 1e-4 (margin ×2.3 on the ledger).
+    // within the ledger's 2 % instability tolerance; the ledger booked it to 4.8e-5 of the
+    // energy. Bounds 2 % and 1e-4 (margin ×2.1 on the ledger).
     assert!((after / before - 1.0).abs() < 0.02, "{before} → {after} J");
     assert!(
         ((after + lost) / before - 1.0).abs() < 1e-4,

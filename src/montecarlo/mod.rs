@@ -15,7 +15,7 @@ mod study;
 
 pub use dist::{Choices, Dist, Draw, sample_rng};
 pub use merge::merge;
-pub use output::{Manifest, Statistics, TargetStats, finish, table};
+pub use output::{Manifest, Statistics, TargetStats, cell_index, finish, table};
 pub use plan::{AimPlan, Candidate, plan_aim};
 pub use run::{JOURNAL, MAX_SAMPLES, SampleRow, run_montecarlo, run_sample, shard_range};
 pub use stats::{KeyStats, key_stats, median_rank, quantile, running_mean, t975, wilson95, z975};
