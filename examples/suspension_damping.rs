@@ -7,7 +7,7 @@
 //! as dashed lines).
 //!
 //! `cargo run --release --example suspension_damping [-- OUT_DIR]` (default
-//! `out/suspension_damping`; about 10 minutes on 2 cores)
+//! `out/suspension_damping`; about 11 minutes on 2 cores)
 
 use hopsim::montecarlo::{self as mc, McOptions, Study, run_montecarlo};
 use hopsim::prelude::*;
