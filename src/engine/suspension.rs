@@ -7,17 +7,20 @@
 //! w = (a, b) = (−u·n, −u·t)), and it moves with the body point's velocity v_b plus −ẋ u, so
 //! the ground's normal law and its friction both read v_b + w ẋ. Over a step of h the solve
 //! takes the tip's ground laws as it takes a rigid tip's, F = E − G (v_b + w ẋ) along (n, t)
-//! with E = (K δ, −k_t s) and G = diag(C', k_t h + c_t) in stick, or E_t the sliding friction
-//! and G_t = 0 in slip; C' = C + θ K h and c' = c + θ k h read the ground spring and the
+//! with E = (K δ, −k_t s) and G = diag(C', k_t h + c_t) in stick, and in slip Coulomb's
+//! F_t = σ μ F_n tied to the tip's own normal force (G's tangential row σ μ its normal one; a
+//! friction fixed at the state's normal force would push the tip along its spike after the
+//! normal force has gone); C' = C + θ K h and c' = c + θ k h read the ground spring and the
 //! spike's at the step's middle ([`THETA`]; the tip has no inertia to bound an explicit step,
 //! and a soft spike spring against a stiff ground would otherwise pull the tip out of the
-//! ground in a step). The balance then gives ẋ = (w·E − P − k x) / D, D = c' + w·G w, and
-//! F = e − d v_b with e = E − G w (w·E − P − k x) / D and d = G − (G w)(G w)ᵀ / D, symmetric:
-//! the solve's normal and tangential rows, coupled, in place of a rigid tip's. At full
-//! extension (a F_n + b F_t ≤ P) and at the stop (≥ P + k stroke) the spike is rigid at that x
-//! (an active set, as the cut and the slip). The closed form was chosen over an outer loop on
-//! x: the laws are linear in v_b, so the block is exact within the step and the 3 × 3 solve
-//! stays symmetric positive definite.
+//! ground in a step). The balance then gives ẋ = (w·(E − G v_b) − P − k x) / D with
+//! D = c' + w·G w, and F = e − d v_b with e = E − G w (w·E − P − k x) / D and
+//! d = G − (G w)(Gᵀ w)ᵀ / D (symmetric in stick): the solve's normal and tangential rows,
+//! coupled, in place of a rigid tip's. At full extension (a F_n + b F_t ≤ P) and at the stop
+//! (≥ P + k stroke) the spike is rigid at that x (an active set, as the cut and the slip). The closed form was chosen over an outer loop on
+//! x: the laws are linear in v_b, so the block is exact within the step, in the same 3 × 3
+//! solve. The travel over the step follows the balance of the impulses the solve applies, so
+//! the ledger books the axial force's work on it exactly, whatever the active set's last pass.
 
 use super::contact::TipForce;
 use crate::scene::SpikeSuspension;
