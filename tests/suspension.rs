@@ -1,6 +1,7 @@
 //! Damped retractable spikes (issue 9, `hopper.spike_suspension`): a drop on one spike against
 //! a separately written RK4 integration of the series system, a tilted drop in stick against
-//! one of the pinned spike, the stop, the ledger, and the fields' validation.
+//! one of the pinned spike, the stop, the ledger (in random landings too), and the fields'
+//! validation.
 
 use crate::util::{Edit, load};
 use hopsim::engine::Engine;
