@@ -16,7 +16,7 @@ mod traverse;
 
 pub use dist::{Choices, Dist, Draw, sample_rng};
 pub use merge::merge;
-pub use output::{Manifest, Statistics, TargetStats, finish, table};
+pub use output::{Manifest, Statistics, TargetStats, cell_index, finish, table};
 pub use plan::{AimPlan, Candidate, plan_aim};
 pub use run::{
     JOURNAL, MAX_SAMPLES, SampleRow, run_montecarlo, run_sample, sample_scene, shard_range,
