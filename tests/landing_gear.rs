@@ -401,3 +401,33 @@ fn a_stick_beyond_the_cone_slides_before_it_is_cut_so_a_sliding_tip_never_sinks_
         "the dampers gave back {worst:e} J in one step"
     );
 }
+
+/// A shaft pressed just below a boulder field's polyline took parry's answer whole: a point
+/// below a curve with no inside got a neighbouring segment's sideways normal, and the landing
+/// grew 16 mJ (3.9 %) in a step at t = 1.0 s, at any dt (one of the 12 in 30 such landings
+/// that stopped as unstable). The depth and normal are now the ground's exact query at parry's
+/// deepest point when parry's normal points into the ground.
+#[test]
+fn a_shaft_below_a_boulder_fields_polyline_is_pushed_along_the_grounds_outward_normal() {
+    let scene = load(
+        "scenes/drop_boulders.ron",
+        &[
+            "environment.terrain.seed=12038457528104678720",
+            "environment.start_x=38.736144896319715",
+            "environment.start_velocity=(0.399574059635785,-0.43980832376543216)",
+            "environment.start_angle_deg=-17.397762805532523",
+            "environment.start_rate_radps=-0.3207252315267375",
+            "hopper.body_radius=Some(0.0924)",
+        ],
+    );
+    let mut engine = hopsim::engine::Engine::new(&scene).unwrap();
+    let start = engine.ledger().total();
+    let mut drift = 0.0_f64;
+    while engine.time() < 5.0 {
+        engine.step().unwrap();
+        drift = drift.max((engine.ledger().total() - start).abs());
+    }
+    // Measured 4.3e-4 J of the 0.41 J at the start (0.1 %, the contact's step error over the
+    // impacts); bound 2e-3 J (×4.6).
+    assert!(drift < 2e-3, "ledger drift {drift} J of {start} J");
+}

@@ -231,7 +231,18 @@ impl Contacts {
                     match body.contact(i - first_tip, &pose) {
                         Some(c) => {
                             self.local[i] = pose.inverse_transform_point(c.body_point);
-                            (c.distance, c.ground_point, c.normal, c.body_point)
+                            // Parry's polyline is a curve with two sides: a part that has
+                            // passed under a segment may get its underside's normal (downward
+                            // in the terrain frame, which no outward normal of a graph is) or a
+                            // neighbour's. A deepest point inside the ground takes the
+                            // ground's exact query there, as a tip; parry's answer stays where
+                            // the point is outside, a terrain vertex piercing the shaft.
+                            let q = ground.query(c.body_point);
+                            if q.distance > 0.0 && ground.to_terrain(c.normal).y > 0.0 {
+                                (c.distance, c.ground_point, c.normal, c.body_point)
+                            } else {
+                                (q.distance, q.point, q.normal, c.body_point)
+                            }
                         }
                         None => (body.prediction, s.position, Vector::Y, s.position),
                     }
