@@ -40,6 +40,16 @@ pub enum ProgramPhase {
     },
     /// Forward rolls until the rover rests on a hop stance.
     SelfRight,
+    /// The spikes' lengths driven toward `length` (m) at up to `speed` (m/s), each spike's
+    /// motor force at most `force` (N).
+    Extend {
+        /// m.
+        length: f64,
+        /// m/s.
+        speed: f64,
+        /// N, per spike.
+        force: f64,
+    },
 }
 
 /// The attitude an attitude hold aims at.
@@ -62,6 +72,7 @@ impl ProgramPhase {
             ProgramPhase::Tumble { forward: true } => "tumble_forward",
             ProgramPhase::Tumble { forward: false } => "tumble_backward",
             ProgramPhase::SelfRight => "self_right",
+            ProgramPhase::Extend { .. } => "extend",
         }
     }
 }

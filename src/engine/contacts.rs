@@ -77,7 +77,8 @@ pub(crate) struct TipImpulse {
     /// Whether the anchor slides after the step (an implicit slip; the explicit law slides it
     /// before).
     pub reanchor: bool,
-    /// m/s, a suspended tip's velocity relative to the body (along its spike) over the step.
+    /// m/s, a suspended or extending tip's velocity relative to the body (along its spike)
+    /// over the step.
     pub relative: Vector,
     /// J, its suspension's loss over the step.
     pub suspension_loss: f64,
@@ -137,6 +138,8 @@ pub(crate) struct Contacts {
     summary: ContactSummary,
     /// The spikes' suspension (`hopper.spike_suspension`), over the tips.
     suspension: Option<Suspension>,
+    /// m/s, every rigid tip's rate l̇ along its spike (`spike_drive.rs`) over the step.
+    extension: f64,
 }
 
 impl Contacts {
@@ -188,7 +191,37 @@ impl Contacts {
                 entries: ContactsByPart::default(),
             },
             suspension,
+            extension: 0.0,
         }
+    }
+
+    /// The rigid tips at `tips` (body frame) and moving along their spikes at `rate` m/s over
+    /// the next step (`spike_drive.rs`).
+    pub fn set_tips(&mut self, tips: &[Vector], rate: f64) {
+        self.local[..tips.len()].copy_from_slice(tips);
+        self.extension = rate;
+    }
+
+    /// m/s, tip `i`'s velocity along its spike (world) from a commanded extension.
+    fn extending(&self, hopper: &HopperBody, i: usize) -> Vector {
+        if self.extension == 0.0 || self.parts[i] != ContactPart::Tip {
+            return Vector::ZERO;
+        }
+        let axis = self.local[i].normalize();
+        self.extension * (hopper.world_point(axis) - hopper.world_point(Vector::ZERO))
+    }
+
+    /// N, the largest axial load −F·u on a rigid tip's spike (u its unit axis, F the ground's
+    /// force at the latest evaluation): what a spike's length motor holds.
+    pub fn axial_load(&self, hopper: &HopperBody) -> f64 {
+        (0..self.parts.len())
+            .filter(|&i| self.parts[i] == ContactPart::Tip)
+            .map(|i| {
+                let axis = hopper.world_point(self.local[i].normalize())
+                    - hopper.world_point(Vector::ZERO);
+                -self.forces[i].force.dot(axis)
+            })
+            .fold(0.0, f64::max)
     }
 
     /// Forgets every point's contact (anchors, impact damping).
@@ -262,7 +295,10 @@ impl Contacts {
             }
             self.inside[i] = distance <= 0.0;
             self.gaps[i] = (distance, at);
-            let v = s.velocity + s.rate * (at - s.position).perp();
+            let mut v = s.velocity + s.rate * (at - s.position).perp();
+            if self.extension != 0.0 {
+                v += self.extending(hopper, i);
+            }
             let slid = self.impulses[i];
             let tip = &mut self.tips[i];
             if slid.reanchor {
@@ -336,6 +372,9 @@ impl Contacts {
             h,
         };
         let spikes: Vec<Row> = (0..suspended).map(spike).collect();
+        let extension: Vec<Vector> = (0..self.forces.len())
+            .map(|i| self.extending(hopper, i))
+            .collect();
         if let Some(s) = &mut self.suspension {
             s.begin();
         }
@@ -345,9 +384,13 @@ impl Contacts {
         // (suspension.rs), a rigid one's own, its sliding friction at the state's normal force:
         // tied to the implicit normal impulse, a turn that presses the tip in (the Painlevé
         // case) could flip the solve's sign and cut a tip deep in the ground.
+        // An extending tip's rate along its spike, u l̇, moves it against the ground at a given
+        // body velocity: its laws' e take −d (u l̇)·(n, t).
         let laws = |i: usize, f: &TipForce, friction: Friction, s: &Option<Suspension>| {
+            let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
+            let (u_n, u_t) = (extension[i].dot(n), extension[i].dot(t));
             let ground = |f_t: f64, d: f64| Laws {
-                e: DVec2::new(k * f.depth, f_t),
+                e: DVec2::new(k * f.depth - f.damping * u_n, f_t - d * u_t),
                 d: DMat2::from_diagonal(DVec2::new(f.damping, d)),
             };
             match (s, friction) {
@@ -506,7 +549,7 @@ impl Contacts {
                     self.local[i] = s.point(i);
                     moved
                 }
-                _ => (Vector::ZERO, 0.0),
+                _ => (extension[i], 0.0),
             };
             // A suspended tip's ground spring over the step, K (δ + δ⁺) / 2 with
             // δ⁺ = δ − h v_n (suspension.rs): its energy's change exactly, so that the ledger
@@ -539,7 +582,7 @@ impl Contacts {
             let r = levers[i];
             let change = (applied.force - self.impulses[i].force).length();
             let w = inv_m + inv_i * r.length_squared();
-            let speed = tip_velocity(r, dv, dw).length();
+            let speed = (tip_velocity(r, dv, dw) + extension[i]).length();
             ratio = ratio.max(0.5 * h * change * w / (atol + rtol * speed));
             self.impulses[i] = applied;
         }

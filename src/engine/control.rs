@@ -16,12 +16,16 @@
 //!   (Eq 6, so the body stays put) and locked.
 //! - **Self-right** (from rest): rolls until the rover rests on a hop stance, each roll the
 //!   way `righting::Way` takes off its rest pose, the motor checked against statics first.
+//! - **Extend** (anywhere): the spikes' length drive's command (`spike_drive.rs`) until the
+//!   length is reached or the drive stalls; the flywheel joint as it was. The phases after it
+//!   take the spikes at their new length.
 
 use super::attitude::{pairs, pivot, touchdown};
 use super::brake::BrakePhase;
 use super::hopper::HopperState;
 use super::motor::deliver;
 use super::righting::{Points, Way, motor_can_tip, tipping_torque};
+use super::spike_drive::Extension;
 use super::terrain::Ground;
 use super::tracker::{REST_DURATION, REST_RATE, REST_SPEED};
 use crate::common::{AttitudeGoal, MotorLimits, Params, ProgramPhase};
@@ -76,6 +80,9 @@ pub(crate) struct ProgramView<'a> {
     pub points: Points<'a>,
     /// J, the motor's work so far.
     pub motor_work: f64,
+    /// m, every spike's length now, and whether its drive has stalled.
+    pub spike_length: f64,
+    pub spike_stalled: bool,
 }
 
 /// The tumble's stages.
@@ -112,6 +119,7 @@ enum Active {
         aim: Option<f64>,
     },
     WaitRest,
+    Extend(Extension),
     /// `righting`: a self-right, with the tumbles it has made.
     Tumble {
         forward: bool,
@@ -174,6 +182,14 @@ impl Program {
         self.next >= self.phases.len() && self.current.is_none()
     }
 
+    /// The spikes' length command while an `Extend` runs.
+    pub fn extension(&self) -> Option<Extension> {
+        match self.current {
+            Some((_, Active::Extend(e))) => Some(e),
+            _ => None,
+        }
+    }
+
     /// Whether an attitude hold runs or is the next phase (flight steps then capped at
     /// [`CONTROL_DT`]).
     pub fn controlling(&self) -> bool {
@@ -198,6 +214,8 @@ impl Program {
         {
             *s += v.h;
         }
+        // The stance geometry, tumble rate and touchdown predictions take the spikes as they are.
+        self.p.spike_length = v.spike_length;
         if self.current.is_none() {
             let ready = self.started || v.phase == BrakePhase::Locked;
             if self.next >= self.phases.len() || !ready {
@@ -246,6 +264,18 @@ impl Program {
                 None,
             ),
             ProgramPhase::WaitRest => (Active::WaitRest, None),
+            ProgramPhase::Extend {
+                length,
+                speed,
+                force,
+            } => (
+                Active::Extend(Extension {
+                    length,
+                    speed,
+                    force,
+                }),
+                None,
+            ),
             ProgramPhase::Tumble { forward } => {
                 let roll = self.roll_up(v, forward)?;
                 let righting = None;
@@ -430,6 +460,12 @@ impl Program {
             }
             Active::WaitRest => {
                 if self.rested(v) {
+                    self.end(v, events);
+                }
+                Ok(None)
+            }
+            Active::Extend(e) => {
+                if v.spike_length == e.length || v.spike_stalled {
                     self.end(v, events);
                 }
                 Ok(None)

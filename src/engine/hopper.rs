@@ -50,6 +50,8 @@ pub struct HopperBody {
     joint: MultibodyJointHandle,
     /// Spike tips in the body frame (m), the stance pair first: forward (+α), then rear (−α).
     tips: Vec<Vector>,
+    /// rad, their directions from the body's down axis.
+    angles: Vec<f64>,
     angle: f64,
     /// kg, kg·m²: total mass, platform inertia, flywheel inertia.
     mass: f64,
@@ -74,10 +76,8 @@ impl HopperBody {
     pub fn new(scene: &Scene, position: Vector, angle: f64, dt: f64) -> HopperBody {
         let p = scene.params();
         let l = p.spike_length;
-        let tips: Vec<Vector> = spike_angles(scene)
-            .into_iter()
-            .map(|a| spike_vector(l, a))
-            .collect();
+        let angles = spike_angles(scene);
+        let tips: Vec<Vector> = angles.iter().map(|&a| spike_vector(l, a)).collect();
         let m_f = FLYWHEEL_MASS_FRACTION * p.mass;
         let platform_inertia = p.inertia - p.flywheel_inertia;
         let mut bodies = RigidBodySet::new();
@@ -118,6 +118,7 @@ impl HopperBody {
             flywheel,
             joint,
             tips,
+            angles,
             angle: 0.0,
             mass: p.mass,
             platform_inertia,
@@ -139,6 +140,13 @@ impl HopperBody {
     /// Spike tips in the body frame (m), the stance pair first (forward, rear).
     pub fn tips(&self) -> &[Vector] {
         &self.tips
+    }
+
+    /// Every spike `l` m long (a commanded extension; the spikes are massless).
+    pub fn set_spike_length(&mut self, l: f64) {
+        for (tip, &a) in self.tips.iter_mut().zip(&self.angles) {
+            *tip = spike_vector(l, a);
+        }
     }
 
     /// kg, total.

@@ -26,6 +26,9 @@ pub struct Ledger {
     pub brake_loss: f64,
     /// Done by the spin-up motor.
     pub motor_work: f64,
+    /// Done by the spikes' length motors (`Extend`, `spike_drive.rs`): each rigid tip's axial
+    /// load −F·u times its rate l̇ along the spike.
+    pub spike_work: f64,
 }
 
 impl Ledger {
@@ -38,6 +41,7 @@ impl Ledger {
             + self.friction_loss
             + self.brake_loss
             - self.motor_work
+            - self.spike_work
     }
 }
 
@@ -117,6 +121,10 @@ impl EnergyCheck {
                 -h * (f.normal * n - f.elastic).dot(v_tip)
             };
             let tangential_loss = -h * (f.force - f.normal * n).dot(v_tip) - stick;
+            if !f.suspended {
+                // A rigid tip's motion along its spike is the length motor's: −F·u l̇ h.
+                ledger.spike_work -= h * f.force.dot(f.relative);
+            }
             ledger.damping_loss += normal_loss + f.suspension_loss;
             if f.slipping {
                 ledger.friction_loss += tangential_loss;
@@ -149,7 +157,10 @@ impl EnergyCheck {
                 reason: "the state is not finite (NaN or infinity)".into(),
             });
         }
-        let scale = self.scale.max(ledger.motor_work.abs());
+        let scale = self
+            .scale
+            .max(ledger.motor_work.abs())
+            .max(ledger.spike_work.abs());
         if self.damping_generated > ENERGY_TOLERANCE * scale {
             return Err(SimError::Unstable {
                 time_s: time,

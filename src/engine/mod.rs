@@ -16,6 +16,7 @@
 //! | `control.rs` | program (optional) | `maneuver.program`'s phases after the brake; the attitude law, the tumble |
 //! | `maneuver.rs` | (program) | the program's view of a step and its command on the flywheel joint |
 //! | `motor.rs` | (motor) | a torque cut to `maneuver.motor`'s limits |
+//! | `spike_drive.rs` | (program) | the spikes' commanded length (`Extend`): its rate, stall, work |
 //! | `righting.rs` | (program) | the rest pose, a self-right's tipping torque from statics |
 //! | `ks.rs` | (checks) | two-sample Kolmogorov–Smirnov test and median shift of outcomes |
 //! | `report.rs` | report | accessors, the run loop, the summary and the run's output |
@@ -77,6 +78,7 @@ mod report;
 mod righting;
 mod run;
 mod setup;
+mod spike_drive;
 mod spin_up;
 mod stance;
 mod stepper;

@@ -6,12 +6,13 @@ use super::control::{CONTROL_DT, Program};
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger, StepWork};
 use super::recorder::{MAX_ROWS, Pace, Recorder};
+use super::spike_drive::SpikeDrive;
 use super::spin_up::SpinUp;
 use super::stepper::{Settling, StepKind, Stepper};
 use super::terrain::Ground;
 use super::tracker::{StepView, Tracker};
 use crate::scene::{Params, Scene, Stop};
-use crate::{Event, SimError};
+use crate::{Event, EventKind, SimError};
 use rapier2d_f64::math::Vector;
 
 /// The engine model of one scene: a rapier multibody on the engine's ground and contact law.
@@ -35,6 +36,8 @@ pub struct Engine {
     pub(super) brake: BrakeController,
     pub(super) spin_up: Option<SpinUp>,
     pub(super) program: Program,
+    /// The spikes' commanded length (`Extend`).
+    pub(super) drive: SpikeDrive,
     pub(super) stepper: Stepper,
     /// Each tip's lever arm at the current step's start (m).
     pub(super) levers: Vec<Vector>,
@@ -84,10 +87,15 @@ impl Engine {
         let controlled = self.controlled_flight();
         let flight = (self.brake.torque_free() || controlled) && !before.in_contact;
         let settling = self.brake.torque_free() && self.tracker.launch.is_some();
+        // An extension moves the tips along their spikes: a flight step bounds the spikes at
+        // their longest, the lowest tip nearer by the whole travel, and ends where it arrives.
+        let extension = self.program.extension();
+        let (longest, travel) = self.drive.reach(extension);
+        let arrival = self.drive.arrival(self.time, extension);
         let (mut h, kind) = self.stepper.next(
-            (self.time, [Some(0.0), self.stop_time()]),
+            (self.time, [Some(0.0), self.stop_time(), arrival]),
             (
-                flight.then_some((&s, before.lowest)),
+                flight.then_some((&s, before.lowest - travel)),
                 settling.then_some(Settling {
                     state: &s,
                     lowest_free: before.lowest_free,
@@ -95,10 +103,24 @@ impl Engine {
                 }),
             ),
             &self.ground,
-            (g, self.p.spike_length),
+            (g, longest),
         );
         if controlled {
             h = h.min(CONTROL_DT);
+        }
+        let load = self.contacts.axial_load(&self.hopper);
+        if let Some(load) = self.drive.begin(extension, h, load) {
+            self.events.push(Event {
+                time_s: self.time,
+                kind: EventKind::SpikeStalled {
+                    length: self.drive.length,
+                    load,
+                    force: extension.map_or(0.0, |e| e.force),
+                },
+            });
+        }
+        if extension.is_some() {
+            self.contacts.set_tips(self.hopper.tips(), self.drive.rate);
         }
         let motor = self.brake.motor_torque();
         self.hopper.reset_forces();
@@ -132,6 +154,10 @@ impl Engine {
             self.hopper.add_motor_torque(motor);
         }
         let s1 = self.stepper.advance(&mut self.hopper, &s, (h, g), settling);
+        if self.drive.finish(extension, h) {
+            self.hopper.set_spike_length(self.drive.length);
+            self.contacts.set_tips(self.hopper.tips(), self.drive.rate);
+        }
         let start = self.time;
         self.time += h;
         // The implicit law's dampers read the velocity that moved the tips (the explicit one,

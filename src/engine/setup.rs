@@ -10,6 +10,7 @@ use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger};
 use super::recorder::Recorder;
 use super::run::Engine;
+use super::spike_drive::SpikeDrive;
 use super::spin_up::SpinUp;
 use super::stance::Stance;
 use super::stepper::Stepper;
@@ -101,6 +102,7 @@ impl Engine {
             brake,
             spin_up: spin_up.map(|(s, _)| s),
             program: Program::from_scene(scene, &p),
+            drive: SpikeDrive::new(p.spike_length),
             events,
             time,
             start_height: stance.centre.y,

@@ -112,10 +112,10 @@ impl Stepper {
     /// The next step from `time` (s): its length and kind. A flight step only in `flight`
     /// (free of contact and torque), an adaptive one only in `settling` (in contact, torque
     /// free, after the launch); every step lands exactly on the `marks` (s) it would cross: the
-    /// brake's engagement and a `Time` stop.
+    /// brake's engagement, a `Time` stop and a spike extension's arrival.
     pub fn next(
         &mut self,
-        (time, marks): (f64, [Option<f64>; 2]),
+        (time, marks): (f64, [Option<f64>; 3]),
         (flight, settling): (Option<(&HopperState, f64)>, Option<Settling>),
         ground: &Ground,
         gravity_length: (f64, f64),

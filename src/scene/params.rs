@@ -104,6 +104,15 @@ impl Scene {
             },
             Phase::WaitRest => ProgramPhase::WaitRest,
             Phase::SelfRight => ProgramPhase::SelfRight,
+            Phase::Extend {
+                length,
+                speed,
+                force,
+            } => ProgramPhase::Extend {
+                length,
+                speed,
+                force,
+            },
             Phase::Tumble { direction } => ProgramPhase::Tumble {
                 forward: direction == Direction::Forward,
             },

@@ -259,6 +259,19 @@ pub enum Phase {
     /// the stance pair or its mirror), none if it already does; an error naming the torque
     /// when the motor cannot tip the body; ends at rest.
     SelfRight,
+    /// Drives every spike's length from the centre of mass toward `length` m at up to `speed`
+    /// m/s, each spike's motor pushing along it with at most `force` N (engine model, rigid
+    /// spikes, no body shape); ends at the length, or on the ground once a spike's axial load
+    /// exceeds `force` (a `spike_stalled` event): the drive is self-locking, so the spikes then
+    /// hold the length reached. The analytic and reduced models keep `hopper.spike_length`.
+    Extend {
+        /// m, in (0, 2 × `hopper.spike_length`).
+        length: f64,
+        /// m/s, > 0.
+        speed: f64,
+        /// N, > 0, per spike.
+        force: f64,
+    },
 }
 
 /// The attitude an [`Phase::AttitudeHold`] lands in.

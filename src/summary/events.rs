@@ -91,6 +91,16 @@ pub enum EventKind {
         /// Which: `torque`, `speed` or `power`.
         limit: &'static str,
     },
+    /// An `Extend` phase's spike motor stalls: a spike's axial load exceeds its force limit
+    /// (engine); the spikes hold the length reached.
+    SpikeStalled {
+        /// m, every spike's length then.
+        length: f64,
+        /// N, the largest spike's axial load, the force the motor would need.
+        load: f64,
+        /// N, the phase's force limit.
+        force: f64,
+    },
     /// The run's stop condition is met.
     Stop(crate::scene::Stop),
 }
@@ -156,6 +166,7 @@ impl EventKind {
             EventKind::PhaseStart { .. } => "phase_start",
             EventKind::PhaseEnd { .. } => "phase_end",
             EventKind::MotorSaturated { .. } => "motor_saturated",
+            EventKind::SpikeStalled { .. } => "spike_stalled",
             EventKind::Stop(_) => "stop",
         }
     }
@@ -228,6 +239,15 @@ impl EventKind {
                 format!("{phase}; motor work {motor_work:.6} J")
             }
             EventKind::MotorSaturated { limit } => format!("at its {limit} limit"),
+            EventKind::SpikeStalled {
+                length,
+                load,
+                force,
+            } => format!(
+                "spikes held at {length:.6} m: an axial load of {load:.6} N needs more than the \
+                 motor's {} N",
+                short(*force)
+            ),
             EventKind::Stop(stop) => format!("{stop:?}"),
             EventKind::Liftoff(None) | EventKind::Rest => String::new(),
         }

@@ -4,8 +4,12 @@ use super::{Checker, MAX_FLYWHEEL_RPM};
 use crate::common::short as show;
 use crate::scene::{AttitudeTarget, Brake, Direction, Phase, Scene, SceneError};
 
+/// The longest commanded spike, in spike lengths (`hopper.spike_length`).
+const MAX_EXTENSION: f64 = 2.0;
+
 /// `maneuver.motor`'s limits (positive; the hop's spin-up within them) and each phase of
-/// `maneuver.program` (positive torques and speeds; a spin-up below τ_min, Eq 6).
+/// `maneuver.program` (positive torques and speeds; a spin-up below τ_min, Eq 6; an extension
+/// within (0, `MAX_EXTENSION` l) on rigid spikes without a body shape).
 pub(super) fn validate_motor_and_program(ch: &Checker, scene: &Scene) -> Result<(), SceneError> {
     let m = &scene.maneuver;
     let motor = &m.motor;
@@ -81,6 +85,39 @@ pub(super) fn validate_motor_and_program(ch: &Checker, scene: &Scene) -> Result<
                              its pivot tip): a weaker motor cannot tip the body over it"
                         ),
                     ));
+                }
+            }
+            Phase::Extend {
+                length,
+                speed,
+                force,
+            } => {
+                let l = scene.hopper.spike_length;
+                ch.range(
+                    &field("length"),
+                    length,
+                    0.0,
+                    false,
+                    Some(MAX_EXTENSION * l),
+                )?;
+                ch.positive(&field("speed"), speed)?;
+                ch.positive(&field("force"), force)?;
+                // The suspension's spring base and the shafts' colliders are built at the
+                // scene's length: a commanded length needs rigid spikes and tips-only contact.
+                for (other, set) in [
+                    (
+                        "hopper.spike_suspension",
+                        scene.hopper.spike_suspension.is_some(),
+                    ),
+                    ("hopper.body_radius", scene.hopper.body_radius.is_some()),
+                ] {
+                    if set {
+                        return Err(ch.fail(
+                            &[&field("length"), other],
+                            "Some(..)".to_string(),
+                            &format!("None: {other} is not supported with an Extend phase"),
+                        ));
+                    }
                 }
             }
             Phase::Brake(Brake::Impulsive) | Phase::WaitRest | Phase::SelfRight => {}
