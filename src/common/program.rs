@@ -33,6 +33,8 @@ pub enum ProgramPhase {
     },
     /// Until rest.
     WaitRest,
+    /// Until every tip is clear of the ground.
+    WaitFlight,
     /// A roll over the forward (`true`) or rear stance tip.
     Tumble {
         /// Over the forward tip.
@@ -69,6 +71,7 @@ impl ProgramPhase {
             ProgramPhase::Brake(_) => "brake",
             ProgramPhase::AttitudeHold { .. } => "attitude_hold",
             ProgramPhase::WaitRest => "wait_rest",
+            ProgramPhase::WaitFlight => "wait_flight",
             ProgramPhase::Tumble { forward: true } => "tumble_forward",
             ProgramPhase::Tumble { forward: false } => "tumble_backward",
             ProgramPhase::SelfRight => "self_right",

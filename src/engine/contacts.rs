@@ -195,10 +195,13 @@ impl Contacts {
         }
     }
 
-    /// The rigid tips at `tips` (body frame) and moving along their spikes at `rate` m/s over
-    /// the next step (`spike_drive.rs`).
-    pub fn set_tips(&mut self, tips: &[Vector], rate: f64) {
+    /// The rigid tips at `tips` (body frame, `spike_drive.rs`).
+    pub fn set_tips(&mut self, tips: &[Vector]) {
         self.local[..tips.len()].copy_from_slice(tips);
+    }
+
+    /// The rigid tips moving along their spikes at `rate` m/s over the next step.
+    pub fn set_extension(&mut self, rate: f64) {
         self.extension = rate;
     }
 

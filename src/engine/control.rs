@@ -16,6 +16,7 @@
 //!   (Eq 6, so the body stays put) and locked.
 //! - **Self-right** (from rest): rolls until the rover rests on a hop stance, each roll the
 //!   way `righting::Way` takes off its rest pose, the motor checked against statics first.
+//! - **Wait flight**: until every tip is clear of the ground by the attitude hold's clearance.
 //! - **Extend** (anywhere): the spikes' length drive's command (`spike_drive.rs`) until the
 //!   length is reached or the drive stalls; the flywheel joint as it was. The phases after it
 //!   take the spikes at their new length.
@@ -119,6 +120,7 @@ enum Active {
         aim: Option<f64>,
     },
     WaitRest,
+    WaitFlight,
     Extend(Extension),
     /// `righting`: a self-right, with the tumbles it has made.
     Tumble {
@@ -264,6 +266,7 @@ impl Program {
                 None,
             ),
             ProgramPhase::WaitRest => (Active::WaitRest, None),
+            ProgramPhase::WaitFlight => (Active::WaitFlight, None),
             ProgramPhase::Extend {
                 length,
                 speed,
@@ -460,6 +463,12 @@ impl Program {
             }
             Active::WaitRest => {
                 if self.rested(v) {
+                    self.end(v, events);
+                }
+                Ok(None)
+            }
+            Active::WaitFlight => {
+                if !v.in_contact && v.lowest >= CONTROL_CLEARANCE * self.p.spike_length {
                     self.end(v, events);
                 }
                 Ok(None)

@@ -119,9 +119,7 @@ impl Engine {
                 },
             });
         }
-        if extension.is_some() {
-            self.contacts.set_tips(self.hopper.tips(), self.drive.rate);
-        }
+        self.contacts.set_extension(self.drive.rate);
         let motor = self.brake.motor_torque();
         self.hopper.reset_forces();
         let motion = Motion {
@@ -156,7 +154,7 @@ impl Engine {
         let s1 = self.stepper.advance(&mut self.hopper, &s, (h, g), settling);
         if self.drive.finish(extension, h) {
             self.hopper.set_spike_length(self.drive.length);
-            self.contacts.set_tips(self.hopper.tips(), self.drive.rate);
+            self.contacts.set_tips(self.hopper.tips());
         }
         let start = self.time;
         self.time += h;

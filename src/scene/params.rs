@@ -103,6 +103,7 @@ impl Scene {
                 max_torque,
             },
             Phase::WaitRest => ProgramPhase::WaitRest,
+            Phase::WaitFlight => ProgramPhase::WaitFlight,
             Phase::SelfRight => ProgramPhase::SelfRight,
             Phase::Extend {
                 length,

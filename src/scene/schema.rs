@@ -248,6 +248,9 @@ pub enum Phase {
     },
     /// Ends once the rover is at rest (the rest test of the landing).
     WaitRest,
+    /// Ends once the rover is in flight, every tip half a spike length clear of the ground
+    /// (where an attitude hold starts to act): e.g. before an `Extend` meant for the flight.
+    WaitFlight,
     /// Rolls the rover over its forward (or rear) stance tip onto the next stance pair: the
     /// motor's reaction tips it up to the balance point, it falls onto the next pair, then the
     /// flywheel is slowed below τ_min (Eq 6) and locked; ends at rest.

@@ -120,7 +120,10 @@ pub(super) fn validate_motor_and_program(ch: &Checker, scene: &Scene) -> Result<
                     }
                 }
             }
-            Phase::Brake(Brake::Impulsive) | Phase::WaitRest | Phase::SelfRight => {}
+            Phase::Brake(Brake::Impulsive)
+            | Phase::WaitRest
+            | Phase::WaitFlight
+            | Phase::SelfRight => {}
         }
     }
     Ok(())
