@@ -22,6 +22,7 @@ mod reduced_limits;
 mod robustness;
 mod scene_errors;
 mod self_right;
+mod spike_extend;
 mod study_paper_scenes;
 mod study_plan;
 mod study_sweep;

@@ -1,0 +1,321 @@
+//! The spikes' commanded length (`Extend`, issue 9) against closed forms: in flight the
+//! change is kinematic (its duration |Δl| / v, the centre of mass on its ballistic parabola);
+//! a hop that lengthens its spikes in flight touches down when a long tip meets the ground on
+//! the ballistic arc; on the ground the motor's work lifts the body by Δl cos α against
+//! gravity and the tips' sliding friction, and a motor weaker than the load stalls.
+
+use crate::util::load;
+use hopsim::engine::{Engine, HopperState};
+use hopsim::scene::Scene;
+use hopsim::{Event, EventKind};
+use rapier2d_f64::math::Vector;
+
+/// The Hedgehog on flat ground with `program`, stopped by the program's end.
+fn programmed(program: &str, sets: &[&str]) -> Scene {
+    let program = format!("maneuver.program=Some([{program}])");
+    let mut all = vec!["simulation.stop=Rest", program.as_str()];
+    all.extend_from_slice(sets);
+    load("scenes/landing_flat.ron", &all)
+}
+
+/// s, the time of the first event `is` picks.
+fn when(events: &[Event], is: impl Fn(&EventKind) -> bool) -> Option<f64> {
+    events.iter().find(|e| is(&e.kind)).map(|e| e.time_s)
+}
+
+fn extend_start(k: &EventKind) -> bool {
+    *k == EventKind::PhaseStart { phase: "extend" }
+}
+
+fn extend_end(k: &EventKind) -> bool {
+    matches!(
+        k,
+        EventKind::PhaseEnd {
+            phase: "extend",
+            ..
+        }
+    )
+}
+
+#[test]
+fn an_extension_in_flight_takes_its_travel_over_the_speed_and_leaves_the_parabola() {
+    let (l1, speed) = (0.25, 0.01);
+    let s = programmed(
+        &format!("Extend(length: {l1}, speed: {speed}, force: 1.0)"),
+        &["maneuver.flywheel_rpm=0.0"],
+    );
+    let p = s.params();
+    let mut engine = Engine::new(&s).unwrap();
+    let start = HopperState {
+        position: Vector::new(0.0, 3.0),
+        angle: 0.2,
+        velocity: Vector::new(0.02, 0.03),
+        rate: 0.1,
+        flywheel_rate: 0.0,
+    };
+    engine.set_state(start);
+    let t0 = engine.time();
+    let mut worst: f64 = 0.0;
+    while when(engine.events(), extend_end).is_none() {
+        engine.step().unwrap();
+        let (s1, t) = (engine.state(), engine.time() - t0);
+        let parabola =
+            start.position + start.velocity * t + Vector::new(0.0, -0.5 * p.gravity) * t * t;
+        worst = worst
+            .max((s1.position - parabola).length())
+            .max((s1.angle - (start.angle + start.rate * t)).abs() * p.spike_length);
+        assert!(t < 100.0, "the extension never ended");
+    }
+    // The gravity half kicks make a ballistic step exact: measured 2e-15 m over the 8.2 s;
+    // 1e-12 m leaves three orders for the steps' rounding.
+    assert!(worst < 1e-12, "off the parabola by {worst} m");
+    let events = engine.events();
+    let took = when(events, extend_end).unwrap() - when(events, extend_start).unwrap();
+    let closed = (l1 - p.spike_length) / speed;
+    // The step lands on the arrival: the duration to round-off (measured 7e-15 s).
+    assert!(
+        { (took - closed).abs() < 1e-9 },
+        "took {took} s, |Δl| / v = {closed} s"
+    );
+    for tip in engine.hopper().tips() {
+        assert!(
+            (tip.length() - l1).abs() < 1e-12,
+            "tip at {} m",
+            tip.length()
+        );
+    }
+    // Massless spikes: no energy in the ledger moved (no contact, no work).
+    assert_eq!(engine.ledger().spike_work, 0.0);
+}
+
+/// s after `t0`, the first time a tip `l` m long at `angles` (rad from the body's down axis)
+/// of a body on the ballistic arc from `s` (rotating at its rate) reaches the plane y = 0:
+/// tip y = y_c(τ) − l cos(a + θ + ω τ); scanned at 1 ms, then bisected.
+fn ballistic_touchdown(s: &HopperState, g: f64, l: f64, angles: &[f64]) -> f64 {
+    let lowest = |tau: f64| {
+        let y = s.position.y + s.velocity.y * tau - 0.5 * g * tau * tau;
+        angles
+            .iter()
+            .map(|a| y - l * (a + s.angle + s.rate * tau).cos())
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut tau = 0.0;
+    while lowest(tau + 1e-3) > 0.0 {
+        tau += 1e-3;
+    }
+    let (mut lo, mut hi) = (tau, tau + 1e-3);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if lowest(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+#[test]
+fn a_hop_that_lengthens_its_spikes_in_flight_lands_on_the_long_tips() {
+    let l1 = 0.25;
+    let s = programmed(
+        &format!("WaitFlight, Extend(length: {l1}, speed: 0.05, force: 1.0), WaitRest"),
+        &[],
+    );
+    let p = s.params();
+    let angles = s.spike_directions();
+    let mut engine = Engine::new(&s).unwrap();
+    let total0 = engine.ledger().total();
+    let mut at_end = None;
+    let landed = |e: &[Event]| when(e, |k| matches!(k, EventKind::Landing { .. }));
+    while landed(engine.events()).is_none() {
+        engine.step().unwrap();
+        if at_end.is_none() && when(engine.events(), extend_end).is_some() {
+            at_end = Some((engine.state(), engine.time()));
+        }
+        assert!(engine.time() < 1000.0, "no landing");
+    }
+    let (s_end, t_end) = at_end.expect("the extension ended before the landing");
+    let landing = landed(engine.events()).unwrap();
+    let long = t_end + ballistic_touchdown(&s_end, p.gravity, l1, &angles);
+    let short = t_end + ballistic_touchdown(&s_end, p.gravity, p.spike_length, &angles);
+    // The touchdown is interpolated within its contact step: measured 4e-10 s off the closed
+    // form, bounded at 1e-6 s; the long and the short spikes' touchdowns are 0.154 s apart.
+    assert!(
+        (landing - long).abs() < 1e-6,
+        "landed at {landing} s, closed form {long} s"
+    );
+    assert!(short - long > 0.1, "long {long} s, short {short} s");
+    engine.run_to_stop().unwrap();
+    let s1 = engine.state();
+    // At rest on the long stance pair: the centre of mass l₁ cos α up, less the springs' sag
+    // (m g / 2 K = 7e-7 m at Phobos gravity; measured 7e-7 m below).
+    let ledger = engine.ledger();
+    let drift = (ledger.total() - total0).abs();
+    let scale = ledger.brake_loss;
+    // The brake's 11.5 J are the run's energy; measured drift 9.6e-5 J (8e-6 of it, the
+    // contact springs' step error through the bounces), bounded at 1e-4 of it.
+    assert!(drift < 1e-4 * scale, "ledger drift {drift} J of {scale} J");
+    assert!(
+        (s1.position.y - l1 * p.spike_angle.cos()).abs() < 1e-5,
+        "at rest at y = {} m, not on the long spikes",
+        s1.position.y
+    );
+}
+
+/// The Hedgehog dropped onto its stance pair at `gravity` with friction `mu`, then at rest an
+/// `Extend` to `l1` m at `speed` m/s and `force` N; the engine after its run, the state at the
+/// extension's start and the ledger's sum after the drop's start.
+fn extended_at_rest(
+    l1: f64,
+    (speed, force): (f64, f64),
+    mu: f64,
+) -> (Engine, HopperState, f64, Scene) {
+    let s = programmed(
+        &format!("WaitRest, Extend(length: {l1}, speed: {speed}, force: {force}), WaitRest"),
+        &[
+            "maneuver.flywheel_rpm=0.0",
+            "environment.gravity=1.0",
+            &format!("environment.contact.friction={mu}"),
+        ],
+    );
+    let p = s.params();
+    let mut engine = Engine::new(&s).unwrap();
+    engine.set_state(HopperState {
+        position: Vector::new(0.0, p.spike_length * p.spike_angle.cos() + 1e-3),
+        angle: 0.0,
+        velocity: Vector::ZERO,
+        rate: 0.0,
+        flywheel_rate: 0.0,
+    });
+    let total0 = engine.ledger().total();
+    while when(engine.events(), extend_start).is_none() {
+        engine.step().unwrap();
+        assert!(engine.time() < 1000.0, "no rest");
+    }
+    let before = engine.state();
+    engine.run_to_stop().unwrap();
+    (engine, before, total0, s)
+}
+
+#[test]
+fn extending_at_rest_lifts_the_body_and_the_motor_does_the_work_of_lift_and_slide() {
+    let (l1, mu) = (0.25, 0.3);
+    let (engine, before, total0, s) = extended_at_rest(l1, (0.01, 10.0), mu);
+    let p = s.params();
+    let dl = l1 - p.spike_length;
+    let after = engine.state();
+    let (sin, cos) = p.spike_angle.sin_cos();
+    // Both stance tips lengthen by Δl along ±α: the body rises Δl cos α and stays centred
+    // (the springs' sag is the same at both rests). Measured 3e-15 m off.
+    let rise = after.position.y - before.position.y;
+    assert!(
+        (rise - dl * cos).abs() < 1e-9,
+        "rose {rise} m, Δl cos α = {}",
+        dl * cos
+    );
+    assert!((after.position.x - before.position.x).abs() < 1e-6);
+    // The tips slide outward by Δl sin α each under the friction μ m g / 2: the motor's work
+    // m g Δl (cos α + μ sin α). Measured 0.09 % above it (the stick springs' loading before
+    // the tips slide, the dampers at the start and stop); 1 % leaves a margin.
+    let work = engine.ledger().spike_work;
+    let closed = p.mass * p.gravity * dl * (cos + mu * sin);
+    assert!(
+        (work / closed - 1.0).abs() < 0.01,
+        "work {work} J, closed form {closed} J"
+    );
+    let ledger = engine.ledger();
+    let drift = (ledger.total() - total0).abs();
+    // The ledger from the drop's start: measured 7e-6 J of the 0.17 J of work.
+    assert!(drift < 1e-3 * work, "ledger drift {drift} J");
+}
+
+#[test]
+fn a_length_motor_weaker_than_the_load_stalls_and_the_spikes_hold() {
+    let s_load = {
+        let s = load("scenes/landing_flat.ron", &["environment.gravity=1.0"]);
+        let p = s.params();
+        // Each stance spike carries m g / 2 along the normal and none along the ground at a
+        // symmetric rest: its axial load m g cos α / 2.
+        0.5 * p.mass * p.gravity * p.spike_angle.cos()
+    };
+    let force = 0.5 * s_load;
+    let (engine, before, _, s) = extended_at_rest(0.25, (0.01, force), 0.3);
+    let p = s.params();
+    let stall = engine
+        .events()
+        .iter()
+        .find_map(|e| match e.kind {
+            EventKind::SpikeStalled {
+                length,
+                load,
+                force: f,
+            } => Some((length, load, f)),
+            _ => None,
+        })
+        .expect("a stall");
+    assert_eq!(stall.0, p.spike_length);
+    assert_eq!(stall.2, force);
+    // Measured equal to round-off (1e-16 relative): the drop came to rest symmetric, with no
+    // stick friction left; 1e-9 leaves room for the settling's rounding.
+    assert!(
+        (stall.1 / s_load - 1.0).abs() < 1e-9,
+        "load {} N, m g cos α / 2 = {s_load} N",
+        stall.1
+    );
+    assert_eq!(engine.ledger().spike_work, 0.0);
+    for tip in engine.hopper().tips() {
+        assert!((tip.length() - p.spike_length).abs() < 1e-12);
+    }
+    assert!((engine.state().position.y - before.position.y).abs() < 1e-6);
+}
+
+#[test]
+fn an_extension_is_refused_out_of_range_and_with_a_suspension() {
+    let base = "scenes/landing_flat.ron";
+    let check = |program: &str, extra: &[&str], field: &str| {
+        let program = format!("maneuver.program=Some([{program}])");
+        let mut sets = vec![program.as_str()];
+        sets.extend_from_slice(extra);
+        let overrides: Vec<_> = sets
+            .iter()
+            .map(|s| hopsim::scene::Override::parse(s).unwrap())
+            .collect();
+        let e = Scene::load(std::path::Path::new(base), &overrides)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(field), "{e}");
+    };
+    check(
+        "Extend(length: 0.4, speed: 0.01, force: 1.0)",
+        &[],
+        "maneuver.program[0].length",
+    );
+    check(
+        "Extend(length: 0.0, speed: 0.01, force: 1.0)",
+        &[],
+        "maneuver.program[0].length",
+    );
+    check(
+        "Extend(length: 0.2, speed: 0.0, force: 1.0)",
+        &[],
+        "maneuver.program[0].speed",
+    );
+    check(
+        "Extend(length: 0.2, speed: 0.01, force: -1.0)",
+        &[],
+        "maneuver.program[0].force",
+    );
+    check(
+        "Extend(length: 0.2, speed: 0.01, force: 1.0)",
+        &[
+            "hopper.spike_suspension=Some((stiffness: 100.0, damping: 1.0, stroke: 0.02, preload: 0.0))",
+        ],
+        "hopper.spike_suspension",
+    );
+    check(
+        "Extend(length: 0.2, speed: 0.01, force: 1.0)",
+        &["hopper.body_radius=Some(0.05)"],
+        "hopper.body_radius",
+    );
+}
