@@ -214,15 +214,19 @@ impl Contacts {
         self.extension * (hopper.world_point(axis) - hopper.world_point(Vector::ZERO))
     }
 
-    /// N, the largest axial load −F·u on a rigid tip's spike (u its unit axis, F the ground's
-    /// force at the latest evaluation): what a spike's length motor holds.
+    /// N, the largest axial load −F·u on a rigid tip's spike (u its unit axis) from its
+    /// contact springs at the latest evaluation, F = K δ n − k_t s t: what a spike's length
+    /// motor must hold (the dampers' part, a rate's, is left out).
     pub fn axial_load(&self, hopper: &HopperBody) -> f64 {
+        let (k, k_t) = (self.model.stiffness, self.model.tangential_stiffness);
         (0..self.parts.len())
             .filter(|&i| self.parts[i] == ContactPart::Tip)
             .map(|i| {
-                let axis = hopper.world_point(self.local[i].normalize())
-                    - hopper.world_point(Vector::ZERO);
-                -self.forces[i].force.dot(axis)
+                let f = &self.forces[i];
+                let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
+                let spring = k * f.depth * n - k_t * f.stretch * t;
+                let axis = self.local[i].normalize();
+                -spring.dot(hopper.world_point(axis) - hopper.world_point(Vector::ZERO))
             })
             .fold(0.0, f64::max)
     }
