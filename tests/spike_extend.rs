@@ -256,10 +256,11 @@ fn a_length_motor_weaker_than_the_load_stalls_and_the_spikes_hold() {
         .expect("a stall");
     assert_eq!(stall.0, p.spike_length);
     assert_eq!(stall.2, force);
-    // Measured equal to round-off (1e-16 relative): the drop came to rest symmetric, with no
-    // stick friction left; 1e-9 leaves room for the settling's rounding.
+    // The stall reads the contact springs' load (the dampers' part left out): measured 0.16 %
+    // below m g cos α / 2, the dampers' share of the weight in the rest's last slow motion;
+    // 1 % bounds it.
     assert!(
-        (stall.1 / s_load - 1.0).abs() < 1e-9,
+        (stall.1 / s_load - 1.0).abs() < 1e-2,
         "load {} N, m g cos α / 2 = {s_load} N",
         stall.1
     );
