@@ -15,4 +15,4 @@ pub mod terrain;
 pub use format::{fmt_value, short};
 pub use model::Model;
 pub use params::{Params, radps_to_rpm, rpm_to_radps};
-pub use program::{AttitudeGoal, MotorLimits, ProgramPhase};
+pub use program::{AttitudeGoal, Extension, MotorLimits, ProgramPhase};

@@ -42,16 +42,8 @@ pub enum ProgramPhase {
     },
     /// Forward rolls until the rover rests on a hop stance.
     SelfRight,
-    /// The spikes' lengths driven toward `length` (m) at up to `speed` (m/s), each spike's
-    /// motor force at most `force` (N).
-    Extend {
-        /// m.
-        length: f64,
-        /// m/s.
-        speed: f64,
-        /// N, per spike.
-        force: f64,
-    },
+    /// The spikes' lengths driven toward a length at a speed and force limit.
+    Extend(Extension),
 }
 
 /// The attitude an attitude hold aims at.
@@ -75,7 +67,18 @@ impl ProgramPhase {
             ProgramPhase::Tumble { forward: true } => "tumble_forward",
             ProgramPhase::Tumble { forward: false } => "tumble_backward",
             ProgramPhase::SelfRight => "self_right",
-            ProgramPhase::Extend { .. } => "extend",
+            ProgramPhase::Extend(_) => "extend",
         }
     }
+}
+
+/// An `Extend` phase's command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extension {
+    /// m, the length to reach.
+    pub length: f64,
+    /// m/s, the motor's speed limit along the spike.
+    pub speed: f64,
+    /// N, each spike's motor force limit.
+    pub force: f64,
 }

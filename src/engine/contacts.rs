@@ -214,23 +214,6 @@ impl Contacts {
         self.extension * (hopper.world_point(axis) - hopper.world_point(Vector::ZERO))
     }
 
-    /// N, the largest axial load −F·u on a rigid tip's spike (u its unit axis) from its
-    /// contact springs at the latest evaluation, F = K δ n − k_t s t: what a spike's length
-    /// motor must hold (the dampers' part, a rate's, is left out).
-    pub fn axial_load(&self, hopper: &HopperBody) -> f64 {
-        let (k, k_t) = (self.model.stiffness, self.model.tangential_stiffness);
-        (0..self.parts.len())
-            .filter(|&i| self.parts[i] == ContactPart::Tip)
-            .map(|i| {
-                let f = &self.forces[i];
-                let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
-                let spring = k * f.depth * n - k_t * f.stretch * t;
-                let axis = self.local[i].normalize();
-                -spring.dot(hopper.world_point(axis) - hopper.world_point(Vector::ZERO))
-            })
-            .fold(0.0, f64::max)
-    }
-
     /// Forgets every point's contact (anchors, impact damping).
     pub fn clear(&mut self) {
         for tip in &mut self.tips {

@@ -17,17 +17,15 @@
 //! - **Self-right** (from rest): rolls until the rover rests on a hop stance, each roll the
 //!   way `righting::Way` takes off its rest pose, the motor checked against statics first.
 //! - **Wait flight**: until every tip is clear of the ground by the attitude hold's clearance.
-//! - **Extend** (anywhere): the spikes' length drive's command (`spike_drive.rs`) until the
-//!   length is reached or the drive stalls; the flywheel joint as it was. The phases after it
-//!   take the spikes at their new length.
+//! - **Extend** (anywhere): the spike drive's command (`spike_drive.rs`) until the length is
+//!   reached or the drive stalls; the flywheel joint as it was.
 
 use super::attitude::{pairs, pivot, touchdown};
 use super::brake::BrakePhase;
-use super::hopper::HopperState;
+use super::maneuver::{Command, ProgramView};
 use super::motor::deliver;
-use super::righting::{Points, Way, motor_can_tip, tipping_torque};
+use super::righting::{Way, motor_can_tip, tipping_torque};
 use super::spike_drive::Extension;
-use super::terrain::Ground;
 use super::tracker::{REST_DURATION, REST_RATE, REST_SPEED};
 use crate::common::{AttitudeGoal, MotorLimits, Params, ProgramPhase};
 use crate::scene::{Brake, Scene};
@@ -54,37 +52,6 @@ const DESPIN_SHARE: f64 = 0.5;
 /// Control starts once every tip is this many spike lengths above the ground (the tracker's
 /// launch clearance): a body turned at once after liftoff would strike the ground with a tip.
 const CONTROL_CLEARANCE: f64 = 0.5;
-
-/// What the engine does to the flywheel joint for the program.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Command {
-    /// Set the joint's phase (a motor torque, free, locked).
-    Phase(BrakePhase),
-    /// Engage this brake.
-    Engage(Brake),
-}
-
-/// One step as the program sees it.
-pub(crate) struct ProgramView<'a> {
-    /// s, the step's end and its length.
-    pub time: f64,
-    pub h: f64,
-    pub state: &'a HopperState,
-    /// Whether a tip is in the ground, and the lowest tip's height above it (m).
-    pub in_contact: bool,
-    pub lowest: f64,
-    pub phase: BrakePhase,
-    /// The tips in world axes (stance pair first).
-    pub tips: &'a [Vector],
-    pub ground: &'a Ground,
-    /// Every contact point (tips first), with its distance to the ground.
-    pub points: Points<'a>,
-    /// J, the motor's work so far.
-    pub motor_work: f64,
-    /// m, every spike's length now, and whether its drive has stalled.
-    pub spike_length: f64,
-    pub spike_stalled: bool,
-}
 
 /// The tumble's stages.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -267,18 +234,7 @@ impl Program {
             ),
             ProgramPhase::WaitRest => (Active::WaitRest, None),
             ProgramPhase::WaitFlight => (Active::WaitFlight, None),
-            ProgramPhase::Extend {
-                length,
-                speed,
-                force,
-            } => (
-                Active::Extend(Extension {
-                    length,
-                    speed,
-                    force,
-                }),
-                None,
-            ),
+            ProgramPhase::Extend(e) => (Active::Extend(e), None),
             ProgramPhase::Tumble { forward } => {
                 let roll = self.roll_up(v, forward)?;
                 let righting = None;

@@ -6,7 +6,7 @@ use super::control::{CONTROL_DT, Program};
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger, StepWork};
 use super::recorder::{MAX_ROWS, Pace, Recorder};
-use super::spike_drive::SpikeDrive;
+use super::spike_drive::{SpikeDrive, axial_load};
 use super::spin_up::SpinUp;
 use super::stepper::{Settling, StepKind, Stepper};
 use super::terrain::Ground;
@@ -108,7 +108,7 @@ impl Engine {
         if controlled {
             h = h.min(CONTROL_DT);
         }
-        let load = self.contacts.axial_load(&self.hopper);
+        let load = axial_load(&self.contacts, &self.hopper);
         if let Some(load) = self.drive.begin(extension, h, load) {
             self.events.push(Event {
                 time_s: self.time,

@@ -7,19 +7,13 @@
 //! ledger's `spike_work`. The drive is self-locking: stopped or stalled, a spike holds its
 //! length whatever the load.
 
+use super::contacts::Contacts;
+use super::hopper::HopperBody;
+pub(crate) use crate::common::Extension;
+use rapier2d_f64::math::Vector;
+
 /// The share of the commanded length within which a step reaches it.
 const ARRIVAL_SLACK: f64 = 1e-9;
-
-/// An `Extend` phase's command.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Extension {
-    /// m, the length to reach.
-    pub length: f64,
-    /// m/s, the motor's speed limit along the spike.
-    pub speed: f64,
-    /// N, each spike's motor force limit.
-    pub force: f64,
-}
 
 /// The spikes' common length and its rate over the step being taken.
 pub(crate) struct SpikeDrive {
@@ -99,4 +93,25 @@ impl SpikeDrive {
             _ => (self.length, 0.0),
         }
     }
+}
+
+/// N, the largest axial load −F·u on a rigid tip's spike (u its unit axis) from its contact
+/// springs at the latest evaluation, F = K δ n − k_t s t: what a spike's length motor must
+/// hold (the dampers' part, a rate's, is left out).
+pub(crate) fn axial_load(contacts: &Contacts, hopper: &HopperBody) -> f64 {
+    let (k, k_t) = (
+        contacts.model.stiffness,
+        contacts.model.tangential_stiffness,
+    );
+    let centre = hopper.world_point(Vector::ZERO);
+    hopper
+        .tips()
+        .iter()
+        .zip(contacts.forces())
+        .map(|(tip, f)| {
+            let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
+            let spring = k * f.depth * n - k_t * f.stretch * t;
+            -spring.dot(hopper.world_point(tip.normalize()) - centre)
+        })
+        .fold(0.0, f64::max)
 }

@@ -3,7 +3,7 @@
 
 use super::{AttitudeTarget, Brake, Direction, Hopper, Phase, Scene, SpikeLayout};
 use crate::common::terrain::Ground;
-use crate::common::{AttitudeGoal, MotorLimits, Params, ProgramPhase, rpm_to_radps};
+use crate::common::{AttitudeGoal, Extension, MotorLimits, Params, ProgramPhase, rpm_to_radps};
 use glam::DVec2;
 
 /// A start in flight (`environment.start_height` and the other `start_*` fields), in SI.
@@ -109,11 +109,11 @@ impl Scene {
                 length,
                 speed,
                 force,
-            } => ProgramPhase::Extend {
+            } => ProgramPhase::Extend(Extension {
                 length,
                 speed,
                 force,
-            },
+            }),
             Phase::Tumble { direction } => ProgramPhase::Tumble {
                 forward: direction == Direction::Forward,
             },
