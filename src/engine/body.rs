@@ -2,8 +2,13 @@
 //! segment from the disk's rim to the tip) against the terrain as a parry shape, built once:
 //! a `HalfSpace` for a plane, a `Polyline` through the ground's vertices (tilted by β, flat
 //! beyond the ends as the ground is) for any other terrain. Each part gives at most one
-//! contact, parry's deepest (`query::contact`); a shaft's contact at either end of its
+//! contact at parry's deepest point (`query::contact`); a shaft's contact at either end of its
 //! segment is left to the tip's exact query or to the disk, which hold that point already.
+//! Parry's polyline is a curve with two sides: a part that has passed under a segment may get
+//! its underside's normal (downward in the terrain frame, which no outward normal of a graph
+//! is) or a neighbour's. A deepest point inside the ground therefore takes the ground's exact
+//! query there, as a tip does; parry's answer stays where that point is outside (a terrain
+//! vertex piercing a shaft).
 
 use super::terrain::Ground;
 use rapier2d_f64::math::{Pose, Vector};
@@ -77,9 +82,9 @@ impl BodyShape {
         1 + self.shafts.len()
     }
 
-    /// The contact of part `i` with the body at `pose`, None when farther than the prediction
-    /// or, for a shaft, at an end of it.
-    pub fn contact(&self, i: usize, pose: &Pose) -> Option<PartContact> {
+    /// The contact of part `i` with the body at `pose` on `ground`, None when farther than the
+    /// prediction or, for a shaft, at an end of it.
+    pub fn contact(&self, i: usize, pose: &Pose, ground: &Ground) -> Option<PartContact> {
         let terrain: &dyn Shape = match &self.terrain {
             TerrainShape::Plane(h) => h,
             TerrainShape::Line(l) => l,
@@ -99,11 +104,23 @@ impl BodyShape {
                 return None;
             }
         }
-        Some(PartContact {
-            distance: c.dist,
-            body_point: c.point2,
-            ground_point: c.point1,
-            normal: c.normal1,
-        })
+        let q = ground.query(c.point2);
+        Some(
+            if q.distance > 0.0 && ground.to_terrain(c.normal1).y > 0.0 {
+                PartContact {
+                    distance: c.dist,
+                    body_point: c.point2,
+                    ground_point: c.point1,
+                    normal: c.normal1,
+                }
+            } else {
+                PartContact {
+                    distance: q.distance,
+                    body_point: c.point2,
+                    ground_point: q.point,
+                    normal: q.normal,
+                }
+            },
+        )
     }
 }

@@ -17,6 +17,7 @@
 
 pub use crate::common::restitution::{damping_ratio_for_restitution, unilateral_restitution};
 use crate::scene::{ContactLaw, Scene};
+use crate::{ContactPart, ContactsByPart};
 use rapier2d_f64::math::Vector;
 
 /// κ = k_t dt² / m_eff of the stick spring (see the module notes).
@@ -221,4 +222,42 @@ impl TipContact {
             self.anchor = Some(point + tangential / model.tangential_stiffness * tangent);
         }
     }
+}
+
+/// What one evaluation found, over all tips.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ContactSummary {
+    /// m, the smallest tip distance to the ground (negative inside).
+    pub lowest: f64,
+    /// N, the largest uncut normal force (> 0 in contact): its zero crossing is the liftoff.
+    pub measure: f64,
+    /// Whether the ground pushes on any tip (the stride ends when this falls to zero, as in
+    /// the reduced model; a tip inside the ground whose force is cut at zero is leaving it).
+    pub in_contact: bool,
+    /// m, the smallest distance of a tip out of the ground (∞ if every tip is in).
+    pub lowest_free: f64,
+    /// Tips in the ground, and whether more than at the evaluation before.
+    pub inside: usize,
+    pub entered: bool,
+    /// The largest |F_t| / F_n of the tips the ground pushes (0 if none).
+    pub friction_ratio: f64,
+    /// Whether any tip slides.
+    pub slipping: bool,
+    /// The part at `lowest`.
+    pub lowest_part: ContactPart,
+    /// Points of each part that entered the ground since the evaluation before.
+    pub entries: ContactsByPart,
+}
+
+/// The summed forces a trajectory row shows.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct RowForces {
+    /// N, summed normal force.
+    pub normal: f64,
+    /// N, summed tangential force.
+    pub tangential: f64,
+    /// Whether any tip slides.
+    pub slipping: bool,
+    /// Tips the ground pushes.
+    pub touching: usize,
 }

@@ -15,51 +15,13 @@
 //! as sliding (friction ±μ F_n at the state's normal force), and solves again.
 
 use super::body::BodyShape;
-use super::contact::{ContactModel, TipContact, TipForce};
+use super::contact::{ContactModel, ContactSummary, RowForces, TipContact, TipForce};
 use super::hopper::HopperBody;
 use super::suspension::{Friction, Laws, Row, Suspension};
 use super::terrain::Ground;
 use crate::{ContactPart, ContactsByPart};
 use glam::{DMat2, DMat3, DVec2, DVec3};
 use rapier2d_f64::math::Vector;
-
-/// What one evaluation found, over all tips.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct ContactSummary {
-    /// m, the smallest tip distance to the ground (negative inside).
-    pub lowest: f64,
-    /// N, the largest uncut normal force (> 0 in contact): its zero crossing is the liftoff.
-    pub measure: f64,
-    /// Whether the ground pushes on any tip (the stride ends when this falls to zero, as in
-    /// the reduced model; a tip inside the ground whose force is cut at zero is leaving it).
-    pub in_contact: bool,
-    /// m, the smallest distance of a tip out of the ground (∞ if every tip is in).
-    pub lowest_free: f64,
-    /// Tips in the ground, and whether more than at the evaluation before.
-    pub inside: usize,
-    pub entered: bool,
-    /// The largest |F_t| / F_n of the tips the ground pushes (0 if none).
-    pub friction_ratio: f64,
-    /// Whether any tip slides.
-    pub slipping: bool,
-    /// The part at `lowest`.
-    pub lowest_part: ContactPart,
-    /// Points of each part that entered the ground since the evaluation before.
-    pub entries: ContactsByPart,
-}
-
-/// The summed forces a trajectory row shows.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub(crate) struct RowForces {
-    /// N, summed normal force.
-    pub normal: f64,
-    /// N, summed tangential force.
-    pub tangential: f64,
-    /// Whether any tip slides.
-    pub slipping: bool,
-    /// Tips the ground pushes.
-    pub touching: usize,
-}
 
 /// One tip's share of a step: the force applied over it (N, world axes) and its spring part.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -228,21 +190,10 @@ impl Contacts {
                 }
                 (_, Some(body)) => {
                     let first_tip = self.parts.len() - body.parts();
-                    match body.contact(i - first_tip, &pose) {
+                    match body.contact(i - first_tip, &pose, ground) {
                         Some(c) => {
                             self.local[i] = pose.inverse_transform_point(c.body_point);
-                            // Parry's polyline is a curve with two sides: a part that has
-                            // passed under a segment may get its underside's normal (downward
-                            // in the terrain frame, which no outward normal of a graph is) or a
-                            // neighbour's. A deepest point inside the ground takes the
-                            // ground's exact query there, as a tip; parry's answer stays where
-                            // the point is outside, a terrain vertex piercing the shaft.
-                            let q = ground.query(c.body_point);
-                            if q.distance > 0.0 && ground.to_terrain(c.normal).y > 0.0 {
-                                (c.distance, c.ground_point, c.normal, c.body_point)
-                            } else {
-                                (q.distance, q.point, q.normal, c.body_point)
-                            }
+                            (c.distance, c.ground_point, c.normal, c.body_point)
                         }
                         None => (body.prediction, s.position, Vector::Y, s.position),
                     }

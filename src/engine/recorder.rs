@@ -1,7 +1,7 @@
 //! Recorder: trajectory rows from values (time, state, ledger, forces) it is handed, never
 //! from the engine itself, at a spacing that follows the phase of the run.
 
-use super::contacts::RowForces;
+use super::contact::RowForces;
 use super::hopper::HopperState;
 use super::ledger::Ledger;
 use crate::Trajectory;

@@ -13,7 +13,7 @@
 //! body standing still on its springs reads a step-end speed of g dt / 8 (the gravity half
 //! kicks around rapier's substeps, measured), above 1e-4 m/s at g ≳ 8 m/s² for dt = 1e-4 s.
 
-use super::contacts::ContactSummary;
+use super::contact::ContactSummary;
 use super::hopper::HopperState;
 use crate::{ContactPart, ContactsByPart, Event, EventKind};
 use rapier2d_f64::math::Vector;
