@@ -36,6 +36,7 @@ __all__ = [
     "load_scene",
     "run",
     "plan",
+    "traverse",
     "sweep",
     "montecarlo",
     "merge",
@@ -223,6 +224,30 @@ def plan(scene: Scene, distance: float, model: str = "analytic") -> Plan:
     """
     summary = json.loads(_hopsim.plan(scene, float(distance), model))
     return Plan(flywheel_rpm=summary["flywheel_rpm"], summary=summary)
+
+
+def traverse(
+    scene: Scene,
+    goal: float,
+    tolerance: float | None = None,
+    max_hops: int = 10,
+    aim: str = "predicted",
+    travel_ratio: float | None = None,
+    out: PathLike | None = None,
+) -> dict:
+    """Hop, self-right and tumble in the engine from the scene's start towards ``goal`` (m, the
+    centre of mass's x), as ``hopsim traverse --json``: the dict with ``reached``, ``hops``,
+    ``tumbles``, ``self_rights``, ``time_s``, ``motor_energy_J``, ``final_x_m``,
+    ``final_distance_m`` and ``primitives``. ``aim``: ``"predicted"``, ``"ballistic"`` or
+    ``"dispersion"`` (with ``travel_ratio``). With ``out``, also writes the CLI's files there.
+    Raises ``SceneError`` for bad options, ``SimulationError`` for a numerical failure.
+    """
+    return json.loads(
+        _hopsim.traverse(
+            scene, float(goal), tolerance, int(max_hops), aim, travel_ratio,
+            None if out is None else os.fspath(out),
+        )
+    )
 
 
 def sweep(path: PathLike, jobs: int | None = None, out: PathLike | None = None) -> Any:

@@ -48,6 +48,15 @@ def run(
     scene: Scene, model: str
 ) -> tuple[str, list[str], bytes, list[tuple[float, str, str]]]: ...
 def plan(scene: Scene, distance: float, model: str) -> str: ...
+def traverse(
+    scene: Scene,
+    goal: float,
+    tolerance: float | None = None,
+    max_hops: int = 10,
+    aim: str = "predicted",
+    travel_ratio: float | None = None,
+    out: str | None = None,
+) -> str: ...
 def sweep(path: str, jobs: int | None = None, out: str | None = None) -> bytes: ...
 def montecarlo(
     path: str,

@@ -283,6 +283,37 @@ fn plan(py: Python<'_>, scene: &PyScene, distance: f64, model: &str) -> PyResult
     output::json::plan_json(&plan).map_err(to_py)
 }
 
+/// A traverse to `goal` (`study::traverse`), as the CLI's `traverse --json`; with `out`, also
+/// its files (`summary.json`, `trajectory.csv`, `trajectory.svg`), as `traverse --out`.
+#[pyfunction]
+#[pyo3(signature = (scene, goal, tolerance=None, max_hops=10, aim="predicted", travel_ratio=None, out=None))]
+#[allow(clippy::too_many_arguments)]
+fn traverse(
+    py: Python<'_>,
+    scene: &PyScene,
+    goal: f64,
+    tolerance: Option<f64>,
+    max_hops: usize,
+    aim: &str,
+    travel_ratio: Option<f64>,
+    out: Option<PathBuf>,
+) -> PyResult<String> {
+    let options = study::TraverseOptions {
+        goal,
+        tolerance,
+        max_hops,
+        aim: study::Aim::from_name(aim, travel_ratio).map_err(to_py)?,
+    };
+    let never = AtomicBool::new(false);
+    let t =
+        interruptible(py, &never, || study::traverse(&scene.scene, &options))?.map_err(to_py)?;
+    if let Some(dir) = &out {
+        let files = output::traverse_files(&scene.scene, &t).map_err(to_py)?;
+        output::write_folder(dir, &files).map_err(to_py)?;
+    }
+    output::json::traverse_json(&t).map_err(to_py)
+}
+
 /// Runs a sweep file (`study::run_sweep`) and returns its `results.csv`; with `out`, also
 /// writes `results.csv` and the sweep's plots there, as `hopsim sweep --out`.
 #[pyfunction]
@@ -388,6 +419,7 @@ fn _hopsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scene_from_ron, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(traverse, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::merge, m)?)?;

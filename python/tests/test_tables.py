@@ -4,6 +4,7 @@ the trajectory's columns are the contract's; the numbers a scene gives follow th
 from __future__ import annotations
 
 import csv
+import json
 import math
 
 import numpy as np
@@ -144,3 +145,28 @@ def test_numpy_tables_without_pandas(monkeypatch):
     assert list(columns) == list(table.columns)
     np.testing.assert_array_equal(columns["flywheel_rpm"], table["flywheel_rpm"].to_numpy())
     assert columns["model"].tolist() == table["model"].tolist()
+
+
+def test_traverse_tumbles_one_pitch_and_equals_the_cli(cli, tmp_path):
+    """A goal one spike pitch ahead is reached by one tumble, which moves the centre of mass
+    by 2 l sin α; the dict is the CLI's ``traverse --json``, and ``out`` writes its files."""
+    path = ROOT / "scenes" / "landing_flat.ron"
+    scene = hopsim.load_scene(path)
+    params = json.loads(scene._to_json())["hopper"]
+    length, alpha = params["spike_length"], math.radians(params["spike_angle_deg"])
+    pitch, lead = 2 * length * math.sin(alpha), length * math.sin(alpha)
+    goal = pitch - lead
+    result = hopsim.traverse(scene, goal, tolerance=0.05, max_hops=2, out=tmp_path)
+    assert result["reached"] and (result["hops"], result["tumbles"]) == (0, 1)
+    moved = result["final_x_m"] - result["primitives"][0]["x_start_m"]
+    # The tumble lands on the next pair within the contact's compliance: measured 1e-4 m off.
+    assert abs(moved - pitch) < 1e-3, (moved, pitch)
+    proc = cli("traverse", str(path), "--goal", repr(goal), "--tolerance", "0.05",
+               "--max-hops", "2", "--json")
+    assert proc.returncode == 0, proc.stderr
+    assert result == json.loads(proc.stdout)
+    # Beside the folder's own marker (``.hopsim-run``), as ``traverse --out`` writes.
+    assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith(".")) == [
+        "summary.json", "trajectory.csv", "trajectory.svg"]
+    with pytest.raises(hopsim.SceneError):
+        hopsim.traverse(scene, goal, aim="dispersion")
