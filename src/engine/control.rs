@@ -22,11 +22,11 @@
 
 use super::attitude::{pairs, pivot, touchdown};
 use super::brake::BrakePhase;
-use super::maneuver::{Command, ProgramView};
 use super::motor::deliver;
 use super::righting::{Way, motor_can_tip, tipping_torque};
 use super::spike_drive::Extension;
 use super::tracker::{REST_DURATION, REST_RATE, REST_SPEED};
+use super::view::{Command, ProgramView};
 use crate::common::{AttitudeGoal, MotorLimits, Params, ProgramPhase};
 use crate::scene::{Brake, Scene};
 use crate::{Event, EventKind, RestPose, SimError};
