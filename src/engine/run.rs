@@ -87,7 +87,7 @@ impl Engine {
         let controlled = self.controlled_flight();
         let flight = (self.brake.torque_free() || controlled) && !before.in_contact;
         let settling = self.brake.torque_free() && self.tracker.launch.is_some();
-        // An extension moves the tips along their spikes: a flight step bounds the spikes at
+        // An extension moves the tips along their spikes: a step bounds the spikes at
         // their longest, the lowest tip nearer by the whole travel, and ends where it arrives.
         let extension = self.program.extension();
         let (longest, travel) = self.drive.reach(extension);
@@ -98,7 +98,7 @@ impl Engine {
                 flight.then_some((&s, before.lowest - travel)),
                 settling.then_some(Settling {
                     state: &s,
-                    lowest_free: before.lowest_free,
+                    lowest_free: before.lowest_free - travel,
                     entered: before.entered,
                 }),
             ),
