@@ -402,24 +402,12 @@ fn a_stick_beyond_the_cone_slides_before_it_is_cut_so_a_sliding_tip_never_sinks_
     );
 }
 
-/// A shaft pressed just below a boulder field's polyline took parry's answer whole: a point
-/// below a curve with no inside got a neighbouring segment's sideways normal, and the landing
-/// grew 16 mJ (3.9 %) in a step at t = 1.0 s, at any dt (one of the 12 in 30 such landings
-/// that stopped as unstable). The depth and normal are now the ground's exact query at parry's
-/// deepest point when parry's normal points into the ground.
-#[test]
-fn a_shaft_below_a_boulder_fields_polyline_is_pushed_along_the_grounds_outward_normal() {
-    let scene = load(
-        "scenes/drop_boulders.ron",
-        &[
-            "environment.terrain.seed=12038457528104678720",
-            "environment.start_x=38.736144896319715",
-            "environment.start_velocity=(0.399574059635785,-0.43980832376543216)",
-            "environment.start_angle_deg=-17.397762805532523",
-            "environment.start_rate_radps=-0.3207252315267375",
-            "hopper.body_radius=Some(0.0924)",
-        ],
-    );
+/// The ledger's largest drift (J) over the first 5 s of the boulder drop with a body at these
+/// settings, and its energy at the start.
+fn boulder_drop_drift(sets: &[&str]) -> (f64, f64) {
+    let mut all = vec!["hopper.body_radius=Some(0.0924)"];
+    all.extend_from_slice(sets);
+    let scene = load("scenes/drop_boulders.ron", &all);
     let mut engine = hopsim::engine::Engine::new(&scene).unwrap();
     let start = engine.ledger().total();
     let mut drift = 0.0_f64;
@@ -427,7 +415,40 @@ fn a_shaft_below_a_boulder_fields_polyline_is_pushed_along_the_grounds_outward_n
         engine.step().unwrap();
         drift = drift.max((engine.ledger().total() - start).abs());
     }
+    (drift, start)
+}
+
+/// A shaft pressed just below a boulder field's polyline took parry's answer whole: a point
+/// below a curve with no inside got a neighbouring segment's sideways normal, and the landing
+/// grew 16 mJ (3.9 %) in a step at t = 1.0 s, at any dt (one of the 12 in 30 such landings
+/// that stopped as unstable). A shaft's contact is now a terrain vertex piercing it.
+#[test]
+fn a_shaft_below_a_boulder_fields_polyline_is_pushed_along_the_grounds_outward_normal() {
+    let (drift, start) = boulder_drop_drift(&[
+        "environment.terrain.seed=12038457528104678720",
+        "environment.start_x=38.736144896319715",
+        "environment.start_velocity=(0.399574059635785,-0.43980832376543216)",
+        "environment.start_angle_deg=-17.397762805532523",
+        "environment.start_rate_radps=-0.3207252315267375",
+    ]);
     // Measured 4.3e-4 J of the 0.41 J at the start (0.1 %, the contact's step error over the
     // impacts); bound 2e-3 J (×4.6).
+    assert!(drift < 2e-3, "ledger drift {drift} J of {start} J");
+}
+
+/// A vertex over the stretch of shaft an embedded tip holds in the ground with it was a
+/// second contact beside the tip's, entering at the tip's end 2.4 mm deep: 29 mJ (5.8 %) in
+/// one step at t = 0.90 s (13 of 200 such landings stopped as unstable). Those vertices are
+/// the tip's now, handed to the shaft where it comes out of the ground.
+#[test]
+fn a_vertex_over_an_embedded_tips_stretch_is_the_tips_not_a_second_contact() {
+    let (drift, start) = boulder_drop_drift(&[
+        "environment.terrain.seed=14493817061722124338",
+        "environment.start_x=32.21634552111047",
+        "environment.start_velocity=(0.3796189744093143,-0.5276207179690212)",
+        "environment.start_angle_deg=-5.785220906446632",
+        "environment.start_rate_radps=0.20861833126854035",
+    ]);
+    // Measured 4.4e-4 J of the 0.49 J at the start; bound 2e-3 J (×4.5).
     assert!(drift < 2e-3, "ledger drift {drift} J of {start} J");
 }

@@ -1,14 +1,14 @@
 //! Whole-body contact (`hopper.body_radius`): the body's disk and each spike's shaft (the
-//! segment from the disk's rim to the tip) against the terrain as a parry shape, built once:
+//! segment from the disk's rim to the tip) against the terrain, built once as a parry shape:
 //! a `HalfSpace` for a plane, a `Polyline` through the ground's vertices (tilted by β, flat
 //! beyond the ends as the ground is) for any other terrain. Each part gives at most one
-//! contact at parry's deepest point (`query::contact`); a shaft's contact at either end of its
-//! segment is left to the tip's exact query or to the disk, which hold that point already.
-//! Parry's polyline is a curve with two sides: a part that has passed under a segment may get
-//! its underside's normal (downward in the terrain frame, which no outward normal of a graph
-//! is) or a neighbour's. A deepest point inside the ground therefore takes the ground's exact
-//! query there, as a tip does; parry's answer stays where that point is outside (a terrain
-//! vertex piercing a shaft).
+//! contact. The disk: parry's deepest point (`query::contact`); parry's polyline is a curve
+//! with two sides, so a deepest point inside the ground takes the ground's exact query there,
+//! as a tip does (a part that has passed under a segment gets its underside's normal from
+//! parry, downward in the terrain frame, which no outward normal of a graph is). A shaft: on
+//! the plane parry's (always at an end, so none); on a profile the vertex that pierces it
+//! deepest (`shaft_on_vertices`). A shaft's contact at either end of its segment is left to
+//! the tip's exact query or to the disk, which hold that point already.
 
 use super::terrain::Ground;
 use rapier2d_f64::math::{Pose, Vector};
@@ -85,6 +85,11 @@ impl BodyShape {
     /// The contact of part `i` with the body at `pose` on `ground`, None when farther than the
     /// prediction or, for a shaft, at an end of it.
     pub fn contact(&self, i: usize, pose: &Pose, ground: &Ground) -> Option<PartContact> {
+        if i > 0
+            && let TerrainShape::Line(line) = &self.terrain
+        {
+            return self.shaft_on_vertices(&self.shafts[i - 1], pose, ground, line);
+        }
         let terrain: &dyn Shape = match &self.terrain {
             TerrainShape::Plane(h) => h,
             TerrainShape::Line(l) => l,
@@ -122,5 +127,65 @@ impl BodyShape {
                 }
             },
         )
+    }
+
+    /// A shaft against a profile's vertices: a graph's terrain pierces a segment's interior only
+    /// at a vertex above it (between two vertices the ground is a line, nearest the shaft at an
+    /// end, which the tip or the disk holds), so the contact is the vertex over the shaft that
+    /// lies farthest across its line, at the foot of its perpendicular. A tip inside the ground
+    /// holds the stretch of shaft that is in the ground with it: the vertices over that stretch
+    /// (from the tip to the first vertex under the shaft) are the tip's, which hands them over
+    /// at zero depth, where the shaft comes out of the ground.
+    fn shaft_on_vertices(
+        &self,
+        s: &Segment,
+        pose: &Pose,
+        ground: &Ground,
+        line: &Polyline,
+    ) -> Option<PartContact> {
+        let (a, b) = (pose * s.a, pose * s.b);
+        let (ta, tb) = (ground.to_terrain(a), ground.to_terrain(b));
+        if (tb.x - ta.x).abs() <= f64::EPSILON * (ta.x.abs() + tb.x.abs()) {
+            return None;
+        }
+        let ab = tb - ta;
+        // Down the line's normal, in the terrain frame.
+        let mut n = Vector::new(-ab.y, ab.x).normalize();
+        if n.y > 0.0 {
+            n = -n;
+        }
+        let vertices = line.vertices();
+        let (lo, hi) = (ta.x.min(tb.x), ta.x.max(tb.x));
+        let first = vertices.partition_point(|v| ground.to_terrain(*v).x <= lo);
+        let last = vertices.partition_point(|v| ground.to_terrain(*v).x < hi);
+        let over = vertices[first..last.max(first)]
+            .iter()
+            .map(|v| ground.to_terrain(*v))
+            .filter(|v| {
+                (END_FRACTION..=1.0 - END_FRACTION)
+                    .contains(&((*v - ta).dot(ab) / ab.length_squared()))
+            })
+            .map(|v| ((v - ta).dot(n), v));
+        // From the tip towards the rim.
+        let from_tip: Box<dyn Iterator<Item = (f64, Vector)>> = if tb.x > ta.x {
+            Box::new(over.rev())
+        } else {
+            Box::new(over)
+        };
+        let mut tips_stretch = ground.query(b).distance < 0.0;
+        let mut best: Option<(f64, Vector)> = None;
+        for (distance, v) in from_tip {
+            tips_stretch &= distance < 0.0;
+            if !tips_stretch && best.is_none_or(|(d, _)| distance < d) {
+                best = Some((distance, v));
+            }
+        }
+        let (distance, v) = best.filter(|&(d, _)| d < self.prediction)?;
+        Some(PartContact {
+            distance,
+            body_point: ground.to_world(v - distance * n),
+            ground_point: ground.to_world(v),
+            normal: ground.to_world(-n),
+        })
     }
 }
