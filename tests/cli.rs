@@ -1,14 +1,8 @@
 //! The command line as a user meets it: exit codes, stdout/stderr, nothing written on error.
 
+use crate::util::hopsim;
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn hopsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hopsim"))
-        .args(args)
-        .output()
-        .expect("hopsim runs")
-}
+use std::process::Output;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("hopsim-cli-{}-{name}", std::process::id()));

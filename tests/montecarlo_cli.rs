@@ -1,18 +1,12 @@
 //! Monte Carlo runs as separate processes: shards merged into the unsharded bytes, a killed
 //! run resumed into the uninterrupted bytes, and the errors a user meets.
 
+use crate::util::hopsim;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 const STUDY: &str = "scenes/studies/reduced_stride.ron";
-
-fn hopsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hopsim"))
-        .args(args)
-        .output()
-        .expect("hopsim runs")
-}
 
 fn ok(args: &[&str]) -> Output {
     let out = hopsim(args);

@@ -2,16 +2,8 @@
 //! processes, its keys against the spike pitch 2 l sin α, P(reach within N hops) recounted
 //! from samples.csv, and the study errors of the model's options.
 
-use crate::util::load;
+use crate::util::{hopsim, load};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn hopsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hopsim"))
-        .args(args)
-        .output()
-        .expect("hopsim runs")
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")

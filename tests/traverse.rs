@@ -1,11 +1,10 @@
 //! Multi-hop traverses (issue 10): hops, self-rights and tumbles chained to a goal, against
 //! the Eq 30 range, the spike pitch 2 l sin α and the bookkeeping of the primitives.
 
-use crate::util::load;
+use crate::util::{hopsim, load};
 use hopsim::scene::{Scene, SceneError};
 use hopsim::study::{Aim, PrimitiveKind, Traverse, TraverseOptions, traverse};
 use hopsim::{Error, analytic};
-use std::process::Command;
 
 const FLAT: &str = "scenes/landing_flat.ron";
 
@@ -163,11 +162,7 @@ fn traverse_flags_out_of_range_name_the_flag() {
 
 #[test]
 fn traverse_cli_prints_the_contract_keys_and_fails_on_a_bad_flag() {
-    let bin = env!("CARGO_BIN_EXE_hopsim");
-    let out = Command::new(bin)
-        .args(["traverse", FLAT, "--goal", "0.2", "--json"])
-        .output()
-        .unwrap();
+    let out = hopsim(&["traverse", FLAT, "--goal", "0.2", "--json"]);
     assert!(
         out.status.success(),
         "{}",
@@ -198,10 +193,7 @@ fn traverse_cli_prints_the_contract_keys_and_fails_on_a_bad_flag() {
     ] {
         assert!(p.get(key).is_some(), "{key}");
     }
-    let bad = Command::new(bin)
-        .args(["traverse", FLAT, "--goal", "1", "--tolerance", "-1"])
-        .output()
-        .unwrap();
+    let bad = hopsim(&["traverse", FLAT, "--goal", "1", "--tolerance", "-1"]);
     assert!(!bad.status.success() && bad.stdout.is_empty());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--tolerance"));
 }

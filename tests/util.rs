@@ -1,7 +1,17 @@
-//! Helpers shared by the test modules: scene paths, loading, and editing a validated scene.
+//! Helpers shared by the test modules: scene paths, loading, editing a validated scene, and
+//! the CLI as a process.
 
 use hopsim::scene::{Override, Scene, SceneFile};
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The CLI built from this checkout, run with `args` from the crate's root.
+pub fn hopsim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hopsim"))
+        .args(args)
+        .output()
+        .expect("hopsim runs")
+}
 
 /// The shipped scenes' folder.
 pub fn scenes_dir() -> PathBuf {

@@ -166,19 +166,19 @@ impl BodyShape {
                     .contains(&((*v - ta).dot(ab) / ab.length_squared()))
             })
             .map(|v| ((v - ta).dot(n), v));
-        // From the tip towards the rim.
-        let from_tip: Box<dyn Iterator<Item = (f64, Vector)>> = if tb.x > ta.x {
-            Box::new(over.rev())
-        } else {
-            Box::new(over)
-        };
         let mut tips_stretch = ground.query(b).distance < 0.0;
         let mut best: Option<(f64, Vector)> = None;
-        for (distance, v) in from_tip {
+        let mut visit = |(distance, v): (f64, Vector)| {
             tips_stretch &= distance < 0.0;
             if !tips_stretch && best.is_none_or(|(d, _)| distance < d) {
                 best = Some((distance, v));
             }
+        };
+        // From the tip towards the rim.
+        if tb.x > ta.x {
+            over.rev().for_each(&mut visit);
+        } else {
+            over.for_each(&mut visit);
         }
         let (distance, v) = best.filter(|&(d, _)| d < self.prediction)?;
         Some(PartContact {
