@@ -231,7 +231,7 @@ fn extending_at_rest_lifts_the_body_and_the_motor_does_the_work_of_lift_and_slid
 }
 
 #[test]
-fn a_length_motor_weaker_than_the_load_stalls_and_the_spikes_hold() {
+fn a_length_motor_weaker_than_the_load_holds_its_spike_and_stalls() {
     let s_load = {
         let s = load("scenes/landing_flat.ron", &["environment.gravity=1.0"]);
         let p = s.params();
@@ -239,8 +239,8 @@ fn a_length_motor_weaker_than_the_load_stalls_and_the_spikes_hold() {
         // symmetric rest: its axial load m g cos α / 2.
         0.5 * p.mass * p.gravity * p.spike_angle.cos()
     };
-    let force = 0.5 * s_load;
-    let (engine, before, _, s) = extended_at_rest(0.25, (0.01, force), 0.3);
+    let (l1, force) = (0.25, 0.5 * s_load);
+    let (engine, before, _, s) = extended_at_rest(l1, (0.01, force), 0.3);
     let p = s.params();
     let stall = engine
         .events()
@@ -256,25 +256,30 @@ fn a_length_motor_weaker_than_the_load_stalls_and_the_spikes_hold() {
         .expect("a stall");
     assert_eq!(stall.0, p.spike_length);
     assert_eq!(stall.2, force);
-    // The stall reads the contact springs' load (the dampers' part left out): measured 0.16 %
-    // below m g cos α / 2, the dampers' share of the weight in the rest's last slow motion;
-    // 1 % bounds it.
+    // The held spike's load from the step's solve: measured 0.16 % below m g cos α / 2, the
+    // dampers' share of the weight in the rest's last slow motion; 1 % bounds it.
     assert!(
         (stall.1 / s_load - 1.0).abs() < 1e-2,
         "load {} N, m g cos α / 2 = {s_load} N",
         stall.1
     );
+    // Self-locking: the loaded stance pair never moves (no work), the two spikes in the air
+    // run free to the length (massless: no work either), and the body stays where it was.
     assert_eq!(engine.ledger().spike_work, 0.0);
-    for tip in engine.hopper().tips() {
+    let tips = engine.hopper().tips();
+    for tip in &tips[..2] {
         assert!((tip.length() - p.spike_length).abs() < 1e-12);
+    }
+    for tip in &tips[2..] {
+        assert!((tip.length() - l1).abs() < 1e-12, "{}", tip.length());
     }
     assert!((engine.state().position.y - before.position.y).abs() < 1e-6);
 }
 
 #[test]
-fn an_extension_is_refused_out_of_range_and_with_a_suspension() {
+fn an_extension_is_refused_out_of_range_and_inside_the_body_or_the_stroke() {
     let base = "scenes/landing_flat.ron";
-    let check = |program: &str, extra: &[&str], field: &str| {
+    let check = |program: &str, extra: &[&str], field: Option<&str>| {
         let program = format!("maneuver.program=Some([{program}])");
         let mut sets = vec![program.as_str()];
         sets.extend_from_slice(extra);
@@ -282,41 +287,57 @@ fn an_extension_is_refused_out_of_range_and_with_a_suspension() {
             .iter()
             .map(|s| hopsim::scene::Override::parse(s).unwrap())
             .collect();
-        let e = Scene::load(std::path::Path::new(base), &overrides)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains(field), "{e}");
+        let loaded = Scene::load(std::path::Path::new(base), &overrides);
+        match field {
+            Some(field) => {
+                let e = loaded.unwrap_err().to_string();
+                assert!(e.contains(field), "{e}");
+            }
+            None => assert!(loaded.is_ok(), "{:?}", loaded.err()),
+        }
     };
     check(
         "Extend(length: 0.4, speed: 0.01, force: 1.0)",
         &[],
-        "maneuver.program[0].length",
+        Some("maneuver.program[0].length"),
     );
     check(
         "Extend(length: 0.0, speed: 0.01, force: 1.0)",
         &[],
-        "maneuver.program[0].length",
+        Some("maneuver.program[0].length"),
     );
     check(
         "Extend(length: 0.2, speed: 0.0, force: 1.0)",
         &[],
-        "maneuver.program[0].speed",
+        Some("maneuver.program[0].speed"),
     );
     check(
         "Extend(length: 0.2, speed: 0.01, force: -1.0)",
         &[],
-        "maneuver.program[0].force",
+        Some("maneuver.program[0].force"),
     );
+    let suspension = "hopper.spike_suspension=Some((stiffness: 100.0, damping: 1.0, stroke: \
+                      0.02, preload: 0.0))";
+    let flight = "environment.start_height=Some(0.5)";
+    let rpm = "maneuver.flywheel_rpm=0.0";
     check(
         "Extend(length: 0.2, speed: 0.01, force: 1.0)",
-        &[
-            "hopper.spike_suspension=Some((stiffness: 100.0, damping: 1.0, stroke: 0.02, preload: 0.0))",
-        ],
-        "hopper.spike_suspension",
+        &[suspension, flight, rpm],
+        None,
+    );
+    check(
+        "Extend(length: 0.015, speed: 0.01, force: 1.0)",
+        &[suspension, flight, rpm],
+        Some("hopper.spike_suspension.stroke"),
     );
     check(
         "Extend(length: 0.2, speed: 0.01, force: 1.0)",
         &["hopper.body_radius=Some(0.05)"],
-        "hopper.body_radius",
+        None,
+    );
+    check(
+        "Extend(length: 0.04, speed: 0.01, force: 1.0)",
+        &["hopper.body_radius=Some(0.05)"],
+        Some("hopper.body_radius"),
     );
 }

@@ -77,6 +77,14 @@ impl BodyShape {
         }
     }
 
+    /// The shafts from the disk's rim to the `tips` (body frame): a commanded spike length.
+    pub fn set_tips(&mut self, tips: &[Vector]) {
+        let radius = self.disk.radius;
+        for (shaft, &tip) in self.shafts.iter_mut().zip(tips) {
+            *shaft = Segment::new(tip.normalize() * radius, tip);
+        }
+    }
+
     /// Parts: the disk (0), then each shaft (1 + k).
     pub fn parts(&self) -> usize {
         1 + self.shafts.len()

@@ -17,7 +17,8 @@
 use super::body::BodyShape;
 use super::contact::{ContactModel, ContactSummary, RowForces, TipContact, TipForce};
 use super::hopper::HopperBody;
-use super::suspension::{Friction, Laws, Row, Suspension};
+use super::spike_drive::MotorStep;
+use super::suspension::{Friction, Laws, Row, Suspension, factors, ground_rows, series};
 use super::terrain::Ground;
 use crate::{ContactPart, ContactsByPart};
 use glam::{DMat2, DMat3, DVec2, DVec3};
@@ -44,8 +45,11 @@ pub(crate) struct TipImpulse {
     pub relative: Vector,
     /// J, its suspension's loss over the step.
     pub suspension_loss: f64,
-    /// Whether the tip is on a suspension, loaded over the step.
+    /// Whether the tip is loaded in series over the step: on a suspension, or its length
+    /// motor at its force limit (`spike_drive.rs`).
     pub suspended: bool,
+    /// m/s, the tip's velocity along its spike from its length motor, u l̇ (world).
+    pub driven: Vector,
 }
 
 /// The hopper's motion at a step's start as the impulse solve reads it.
@@ -71,6 +75,15 @@ enum Status {
     Slip(f64),
     /// The normal law would pull: no impulse.
     Cut,
+}
+
+/// A driven spike's motor in the step's solve (`spike_drive.rs`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Drive {
+    /// At this rate (m/s): its bound, or 0 locked.
+    Run(f64),
+    /// Pushing with its force limit (N), its rate from the tip's series balance.
+    Limit(f64),
 }
 
 /// The contact points' state (stick anchors, impact damping), their latest forces and the
@@ -100,8 +113,13 @@ pub(crate) struct Contacts {
     summary: ContactSummary,
     /// The spikes' suspension (`hopper.spike_suspension`), over the tips.
     suspension: Option<Suspension>,
-    /// m/s, every rigid tip's rate l̇ along its spike (`spike_drive.rs`) over the step.
-    extension: f64,
+    /// Each spike's length motor over the step (`spike_drive.rs`).
+    motors: Vec<MotorStep>,
+    /// m/s and N, each spike's l̇ over the last step and its axial load.
+    rates: Vec<f64>,
+    loads: Vec<f64>,
+    /// Each motor's state at the last step's end (None: not driven), where the next starts.
+    motor_state: Vec<Option<Drive>>,
 }
 
 impl Contacts {
@@ -153,27 +171,52 @@ impl Contacts {
                 entries: ContactsByPart::default(),
             },
             suspension,
-            extension: 0.0,
+            motors: vec![MotorStep::default(); tip_points.len()],
+            rates: vec![0.0; tip_points.len()],
+            loads: vec![0.0; tip_points.len()],
+            motor_state: vec![None; tip_points.len()],
         }
     }
 
-    /// The rigid tips at `tips` (body frame, `spike_drive.rs`).
+    /// The spikes at full extension at `tips` (body frame, `spike_drive.rs`): a rigid tip
+    /// there, a suspended one's spring base, the shafts to them.
     pub fn set_tips(&mut self, tips: &[Vector]) {
-        self.local[..tips.len()].copy_from_slice(tips);
-    }
-
-    /// The rigid tips moving along their spikes at `rate` m/s over the next step.
-    pub fn set_extension(&mut self, rate: f64) {
-        self.extension = rate;
-    }
-
-    /// m/s, tip `i`'s velocity along its spike (world) from a commanded extension.
-    fn extending(&self, hopper: &HopperBody, i: usize) -> Vector {
-        if self.extension == 0.0 || self.parts[i] != ContactPart::Tip {
-            return Vector::ZERO;
+        match &mut self.suspension {
+            Some(s) => {
+                s.set_rest(tips);
+                for (i, local) in self.local[..tips.len()].iter_mut().enumerate() {
+                    *local = s.point(i);
+                }
+            }
+            None => self.local[..tips.len()].copy_from_slice(tips),
         }
-        let axis = self.local[i].normalize();
-        self.extension * (hopper.world_point(axis) - hopper.world_point(Vector::ZERO))
+        if let Some(body) = &mut self.body {
+            body.set_tips(tips);
+        }
+    }
+
+    /// The spikes' length motors over the next step.
+    pub fn set_drive(&mut self, motors: &[MotorStep]) {
+        self.motors.copy_from_slice(motors);
+    }
+
+    /// m/s and N, each spike's l̇ over the last step and its axial load (`spike_drive.rs`).
+    pub fn drive(&self) -> (&[f64], &[f64]) {
+        (&self.rates, &self.loads)
+    }
+
+    /// Tip `i`'s spike's outward unit axis (world).
+    fn spike_axis(&self, hopper: &HopperBody, i: usize) -> Vector {
+        hopper.world_point(self.local[i].normalize()) - hopper.world_point(Vector::ZERO)
+    }
+
+    /// m/s, tip `i`'s velocity along its spike (world) from its length motor over the last
+    /// step.
+    fn extending(&self, hopper: &HopperBody, i: usize) -> Vector {
+        match self.rates.get(i) {
+            Some(&rate) if rate != 0.0 => rate * self.spike_axis(hopper, i),
+            _ => Vector::ZERO,
+        }
     }
 
     /// Forgets every point's contact (anchors, impact damping).
@@ -237,7 +280,7 @@ impl Contacts {
             self.inside[i] = distance <= 0.0;
             self.gaps[i] = (distance, at);
             let mut v = s.velocity + s.rate * (at - s.position).perp();
-            if self.extension != 0.0 {
+            if self.rates.get(i).is_some_and(|&r| r != 0.0) {
                 v += self.extending(hopper, i);
             }
             let slid = self.impulses[i];
@@ -313,8 +356,39 @@ impl Contacts {
             h,
         };
         let spikes: Vec<Row> = (0..suspended).map(spike).collect();
-        let extension: Vec<Vector> = (0..self.forces.len())
-            .map(|i| self.extending(hopper, i))
+        // Each driven spike's axis (world), its row and its motor's state (spike_drive.rs).
+        let motors = &self.motors;
+        let axes: Vec<Vector> = (0..self.forces.len())
+            .map(|i| match motors.get(i) {
+                Some(m) if m.bound != 0.0 => self.spike_axis(hopper, i),
+                _ => Vector::ZERO,
+            })
+            .collect();
+        let drive_rows: Vec<Row> = axes
+            .iter()
+            .map(|&axis| Row {
+                stiffness: k,
+                axis,
+                h,
+            })
+            .collect();
+        // A motor starts the step as it ended the last (a lock would otherwise be broken by
+        // a pass at its bound, one that slides its tip), a newly loaded one at its limit.
+        let motor_state = &self.motor_state;
+        let mut drive: Vec<Drive> = (0..self.forces.len())
+            .map(|i| match motors.get(i) {
+                Some(&MotorStep {
+                    bound,
+                    force: Some(force),
+                }) => match motor_state[i] {
+                    Some(Drive::Run(0.0)) => Drive::Run(0.0),
+                    Some(Drive::Run(_)) => Drive::Run(bound),
+                    Some(Drive::Limit(_)) => Drive::Limit(force),
+                    None if self.forces[i].depth > 0.0 => Drive::Limit(force),
+                    None => Drive::Run(bound),
+                },
+                m => Drive::Run(m.map_or(0.0, |m| m.bound)),
+            })
             .collect();
         if let Some(s) = &mut self.suspension {
             s.begin();
@@ -326,19 +400,38 @@ impl Contacts {
         // tied to the implicit normal impulse, a turn that presses the tip in (the Painlevé
         // case) could flip the solve's sign and cut a tip deep in the ground.
         // An extending tip's rate along its spike, u l̇, moves it against the ground at a given
-        // body velocity: its laws' e take −d (u l̇)·(n, t).
-        let laws = |i: usize, f: &TipForce, friction: Friction, s: &Option<Suspension>| {
+        // body velocity: its laws' e take −d (u l̇)·(n, t). A motor at its force limit is the
+        // series block with the constant force in place of the spring, undamped.
+        let laws = |i: usize, f: &TipForce, friction: Friction, s: &Option<Suspension>, d: Drive| {
             let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
-            let (u_n, u_t) = (extension[i].dot(n), extension[i].dot(t));
+            let ext = match d {
+                Drive::Run(r) if r != 0.0 => r * axes[i],
+                _ => Vector::ZERO,
+            };
+            let (u_n, u_t) = (ext.dot(n), ext.dot(t));
             let ground = |f_t: f64, d: f64| Laws {
                 e: DVec2::new(k * f.depth - f.damping * u_n, f_t - d * u_t),
                 d: DMat2::from_diagonal(DVec2::new(f.damping, d)),
             };
-            match (s, friction) {
-                (Some(s), _) if i < suspended => s.laws(i, f, &spikes[i], friction),
-                (_, Friction::Stick(e_t, d)) => ground(e_t, d),
-                (_, Friction::Slide(sm)) => ground(sm * f.normal, 0.0),
-                (_, Friction::Given(f_t)) => ground(f_t, 0.0),
+            match (s, friction, d) {
+                (_, _, Drive::Limit(force)) => {
+                    let row = &drive_rows[i];
+                    series(ground_rows(f, row, friction), factors(f, row), force, 0.0)
+                }
+                (Some(s), _, _) if i < suspended => {
+                    let l = s.laws(i, f, &spikes[i], friction);
+                    if ext == Vector::ZERO {
+                        l
+                    } else {
+                        Laws {
+                            e: l.e - l.d * DVec2::new(u_n, u_t),
+                            d: l.d,
+                        }
+                    }
+                }
+                (_, Friction::Stick(e_t, d), _) => ground(e_t, d),
+                (_, Friction::Slide(sm), _) => ground(sm * f.normal, 0.0),
+                (_, Friction::Given(f_t), _) => ground(f_t, 0.0),
             }
         };
         let (inv_m, inv_i) = (1.0 / motion.mass, 1.0 / motion.inertia);
@@ -351,6 +444,21 @@ impl Contacts {
                 DVec3::new(n.x, n.y, r.perp_dot(n)),
                 DVec3::new(t.x, t.y, r.perp_dot(t)),
             )
+        };
+        // A motor at its limit: l̇ = −ẋ from the tip's balance w·F = force with F = E − G (v_b
+        // + w ẋ) at the body's velocities `v` (infinite where the ground gives no axial load:
+        // the motor runs at its bound).
+        let limited_rate = |i: usize, f: &TipForce, friction: Friction, force: f64, v: DVec3| {
+            let row = &drive_rows[i];
+            let ((e, g), w) = (ground_rows(f, row, friction), factors(f, row));
+            let (j_n, j_t) = rows(f, levers[i]);
+            let v_b = DVec2::new(j_n.dot(v), j_t.dot(v));
+            let d_all = w.dot(g * w);
+            if d_all > 0.0 {
+                (w.dot(e - g * v_b) - force) / -d_all
+            } else {
+                f64::INFINITY
+            }
         };
         let status = &mut self.status;
         status.clear();
@@ -373,7 +481,7 @@ impl Contacts {
                     // A rigid tip's law at the state; a suspended one's series row at v*.
                     let (j_n, _) = rows(f, levers[i]);
                     let p_n = |s: &Option<Suspension>| {
-                        let l = laws(i, f, Friction::Given(f_t), s);
+                        let l = laws(i, f, Friction::Given(f_t), s, drive[i]);
                         h * (l.e.x - l.d.x_axis.x * j_n.dot(free)).max(0.0)
                     };
                     let mut p = h * f.normal;
@@ -398,7 +506,8 @@ impl Contacts {
             }
         }
         let passes = if implicit {
-            2 * self.forces.len() + 2 * suspended + 1
+            let driven = motors.iter().filter(|m| m.force.is_some()).count();
+            2 * self.forces.len() + 2 * suspended + 2 * driven + 1
         } else {
             0
         };
@@ -418,10 +527,10 @@ impl Contacts {
                     Status::Slip(sign) => Friction::Slide(sign * m.friction),
                     Status::Cut => continue,
                 };
-                let l = laws(i, f, friction, suspension);
+                let l = laws(i, f, friction, suspension, drive[i]);
                 add(j_n, j_n, l.e.x, l.d.x_axis.x);
                 add(j_t, j_t, l.e.y, l.d.y_axis.y);
-                if i < suspended {
+                if i < suspended || matches!(drive[i], Drive::Limit(_)) {
                     // The spike couples them: its travel moves the tip along both.
                     add(j_n, j_t, 0.0, l.d.y_axis.x);
                     add(j_t, j_n, 0.0, l.d.x_axis.y);
@@ -436,16 +545,19 @@ impl Contacts {
                     Status::Slip(sign) => Friction::Slide(sign * m.friction),
                     _ => Friction::Stick(-k_t * f.stretch, d_t),
                 };
-                let l = laws(i, f, friction, suspension);
+                let l = laws(i, f, friction, suspension, drive[i]);
                 let (v_n, v_t) = (j_n.dot(v), j_t.dot(v));
                 let (mut p_n, mut stick) = (
                     h * (l.e.x - l.d.x_axis.x * v_n),
                     h * (l.e.y - l.d.y_axis.y * v_t),
                 );
-                if i < suspended {
+                let limited = matches!(drive[i], Drive::Limit(_));
+                let coupled = i < suspended || limited;
+                if coupled {
                     p_n -= h * l.d.y_axis.x * v_t;
                     stick -= h * l.d.x_axis.y * v_n;
                 }
+                let was = status[i];
                 let (p_n, p_t) = match status[i] {
                     Status::Cut => (0.0, 0.0),
                     // A stick beyond the cone slides first: held by the stick, a tip sliding
@@ -462,13 +574,47 @@ impl Contacts {
                         (0.0, 0.0)
                     }
                     Status::Stick => (p_n, stick),
-                    // A suspended tip's friction is tied to its normal impulse (suspension.rs).
-                    Status::Slip(_) if i < suspended => (p_n, stick),
+                    // A series tip's friction is tied to its normal impulse (suspension.rs).
+                    Status::Slip(_) if coupled => (p_n, stick),
                     Status::Slip(sign) => (p_n, sign * m.friction * f.normal * h),
                 };
                 impulse[i] = (p_n, p_t);
-                if let Some(s) = suspension.as_mut().filter(|_| i < suspended) {
+                // A suspension at its motor's limit holds its travel (spike_drive.rs).
+                if let Some(s) = suspension.as_mut().filter(|_| i < suspended && !limited) {
                     changed |= s.update(i, f, &spikes[i], DVec2::new(p_n, p_t));
+                }
+                // The motor's active set, once the tip's friction holds: at its bound while the
+                // axial load is under the force limit, at the limit while its rate is within
+                // [0, bound], else locked at 0.
+                if let Some((bound, force)) = motors.get(i).and_then(|m| Some((m.bound, m.force?)))
+                    && status[i] == was
+                {
+                    let axial = factors(f, &drive_rows[i]).dot(DVec2::new(p_n, p_t)) / h;
+                    let next = match drive[i] {
+                        _ if p_n <= 0.0 => Drive::Run(bound),
+                        Drive::Run(r) if (r == bound) == (axial > force) => Drive::Limit(force),
+                        Drive::Run(r) => Drive::Run(r),
+                        Drive::Limit(_) => {
+                            let rate = limited_rate(i, f, friction, force, v);
+                            if rate > bound {
+                                Drive::Run(bound)
+                            } else if rate < 0.0 {
+                                Drive::Run(0.0)
+                            } else {
+                                Drive::Limit(force)
+                            }
+                        }
+                    };
+                    // The tip's friction decided under the other state is decided again.
+                    if next != drive[i] {
+                        changed = true;
+                        status[i] = if f.depth > 0.0 {
+                            Status::Stick
+                        } else {
+                            Status::Cut
+                        };
+                    }
+                    drive[i] = next;
                 }
             }
             if !changed {
@@ -484,18 +630,51 @@ impl Contacts {
             let (p_n, p_t) = impulse[i];
             let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
             let (j_n, _) = rows(f, levers[i]);
-            let (relative, suspension_loss) = match suspension.as_mut() {
-                Some(s) if i < suspended => {
-                    let moved = s.finish(i, f, &spikes[i], DVec2::new(p_n, p_t), j_n.dot(v));
-                    self.local[i] = s.point(i);
-                    moved
+            let limited = matches!(drive[i], Drive::Limit(_));
+            let rate = match (drive[i], status[i]) {
+                (Drive::Limit(force), Status::Stick | Status::Slip(_)) if p_n > 0.0 => {
+                    let friction = match status[i] {
+                        Status::Slip(sign) => Friction::Slide(sign * m.friction),
+                        _ => Friction::Stick(-k_t * f.stretch, d_t),
+                    };
+                    let bound = motors[i].bound;
+                    limited_rate(i, f, friction, force, v).clamp(0.0, bound)
                 }
-                _ => (extension[i], 0.0),
+                (Drive::Limit(_), _) => motors[i].bound,
+                (Drive::Run(r), _) => r,
+            };
+            let driven = if rate != 0.0 {
+                rate * axes[i]
+            } else {
+                Vector::ZERO
+            };
+            if let Some(m) = motors.get(i) {
+                self.motor_state[i] = (m.bound != 0.0).then_some(drive[i]);
+                self.rates[i] = rate;
+                self.loads[i] = if m.bound != 0.0 {
+                    factors(f, &drive_rows[i]).dot(DVec2::new(p_n, p_t)) / h
+                } else {
+                    0.0
+                };
+            }
+            let (relative, suspension_loss) = match suspension.as_mut() {
+                Some(s) if i < suspended && !limited => {
+                    let v_b = if rate != 0.0 {
+                        j_n.dot(v) + driven.dot(n)
+                    } else {
+                        j_n.dot(v)
+                    };
+                    let (moved, loss) = s.finish(i, f, &spikes[i], DVec2::new(p_n, p_t), v_b);
+                    self.local[i] = s.point(i);
+                    (if rate != 0.0 { moved + driven } else { moved }, loss)
+                }
+                _ => (driven, 0.0),
             };
             // A suspended tip's ground spring over the step, K (δ + δ⁺) / 2 with
             // δ⁺ = δ − h v_n (suspension.rs): its energy's change exactly, so that the ledger
             // books backward Euler's loss ½ K (h v_n)² with the damper's.
-            let depth = if i < suspended && p_n > 0.0 {
+            let series = (i < suspended || limited) && p_n > 0.0;
+            let depth = if series {
                 f.depth - 0.5 * h * (j_n.dot(v) + relative.dot(n))
             } else {
                 f.depth
@@ -505,13 +684,14 @@ impl Contacts {
                 elastic: k * depth.max(0.0) * n,
                 relative,
                 suspension_loss,
-                suspended: i < suspended && p_n > 0.0,
+                suspended: series,
+                driven,
                 tangential: p_t / h,
                 normal: p_n / h,
-                slipping: matches!(self.status[i], Status::Slip(_)),
+                slipping: matches!(status[i], Status::Slip(_)),
                 // A tip the ground no longer pushes holds no friction: its anchor follows it.
                 reanchor: implicit
-                    && match self.status[i] {
+                    && match status[i] {
                         Status::Slip(_) => true,
                         Status::Cut => f.depth > 0.0,
                         Status::Stick => false,
@@ -523,7 +703,7 @@ impl Contacts {
             let r = levers[i];
             let change = (applied.force - self.impulses[i].force).length();
             let w = inv_m + inv_i * r.length_squared();
-            let speed = (tip_velocity(r, dv, dw) + extension[i]).length();
+            let speed = (tip_velocity(r, dv, dw) + driven).length();
             ratio = ratio.max(0.5 * h * change * w / (atol + rtol * speed));
             self.impulses[i] = applied;
         }

@@ -429,8 +429,8 @@ impl Program {
                 }
                 Ok(None)
             }
-            Active::Extend(e) => {
-                if v.spike_length == e.length || v.spike_stalled {
+            Active::Extend(_) => {
+                if v.extended || v.spike_stalled {
                     self.end(v, events);
                 }
                 Ok(None)

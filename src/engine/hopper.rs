@@ -142,9 +142,9 @@ impl HopperBody {
         &self.tips
     }
 
-    /// Every spike `l` m long (a commanded extension; the spikes are massless).
-    pub fn set_spike_length(&mut self, l: f64) {
-        for (tip, &a) in self.tips.iter_mut().zip(&self.angles) {
+    /// Each spike `lengths` m long (a commanded extension; the spikes are massless).
+    pub fn set_spike_lengths(&mut self, lengths: &[f64]) {
+        for ((tip, &a), &l) in self.tips.iter_mut().zip(&self.angles).zip(lengths) {
             *tip = spike_vector(l, a);
         }
     }

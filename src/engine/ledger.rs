@@ -26,8 +26,8 @@ pub struct Ledger {
     pub brake_loss: f64,
     /// Done by the spin-up motor.
     pub motor_work: f64,
-    /// Done by the spikes' length motors (`Extend`, `spike_drive.rs`): each rigid tip's axial
-    /// load −F·u times its rate l̇ along the spike.
+    /// Done by the spikes' length motors (`Extend`, `spike_drive.rs`): each tip's axial load
+    /// −F·u times its spike's rate l̇.
     pub spike_work: f64,
 }
 
@@ -121,9 +121,9 @@ impl EnergyCheck {
                 -h * (f.normal * n - f.elastic).dot(v_tip)
             };
             let tangential_loss = -h * (f.force - f.normal * n).dot(v_tip) - stick;
-            if !f.suspended {
-                // A rigid tip's motion along its spike is the length motor's: −F·u l̇ h.
-                ledger.spike_work -= h * f.force.dot(f.relative);
+            // A tip's motion along its spike from its length motor: the motor's work −F·u l̇ h.
+            if f.driven != Vector::ZERO {
+                ledger.spike_work -= h * f.force.dot(f.driven);
             }
             ledger.damping_loss += normal_loss + f.suspension_loss;
             if f.slipping {

@@ -36,7 +36,8 @@ impl Engine {
                 gaps: self.contacts.gaps(),
             },
             motor_work: self.ledger.motor_work,
-            spike_length: self.drive.length,
+            spike_length: self.drive.mean(),
+            extended: self.drive.reached(self.program.extension()),
             spike_stalled: self.drive.stalled.is_some(),
         };
         match self.program.update(&view, &mut self.events)? {

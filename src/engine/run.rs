@@ -6,7 +6,7 @@ use super::control::{CONTROL_DT, Program};
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger, StepWork};
 use super::recorder::{MAX_ROWS, Pace, Recorder};
-use super::spike_drive::{SpikeDrive, axial_load};
+use super::spike_drive::SpikeDrive;
 use super::spin_up::SpinUp;
 use super::stepper::{Settling, StepKind, Stepper};
 use super::terrain::Ground;
@@ -108,18 +108,10 @@ impl Engine {
         if controlled {
             h = h.min(CONTROL_DT);
         }
-        let load = axial_load(&self.contacts, &self.hopper);
-        if let Some(load) = self.drive.begin(extension, h, load) {
-            self.events.push(Event {
-                time_s: self.time,
-                kind: EventKind::SpikeStalled {
-                    length: self.drive.length,
-                    load,
-                    force: extension.map_or(0.0, |e| e.force),
-                },
-            });
-        }
-        self.contacts.set_extension(self.drive.rate);
+        self.drive.begin(extension, h);
+        self.contacts.set_drive(&self.drive.motors);
+        // A driven motor's force limit is an active set of the implicit contact step.
+        let implicit = settling || self.drive.driven();
         let motor = self.brake.motor_torque();
         self.hopper.reset_forces();
         let motion = Motion {
@@ -140,7 +132,7 @@ impl Engine {
             &motion,
             (&mut self.hopper, &mut self.levers),
             tolerance,
-            settling,
+            implicit,
         );
         if settling && !flight {
             self.stepper.adapt(estimate);
@@ -152,15 +144,26 @@ impl Engine {
             self.hopper.add_motor_torque(motor);
         }
         let s1 = self.stepper.advance(&mut self.hopper, &s, (h, g), settling);
-        if self.drive.finish(extension, h) {
-            self.hopper.set_spike_length(self.drive.length);
+        let (changed, stall) = self.drive.finish(extension, h, self.contacts.drive());
+        if changed {
+            self.hopper.set_spike_lengths(&self.drive.lengths);
             self.contacts.set_tips(self.hopper.tips());
+        }
+        if let Some((length, load)) = stall {
+            self.events.push(Event {
+                time_s: self.time,
+                kind: EventKind::SpikeStalled {
+                    length,
+                    load,
+                    force: extension.map_or(0.0, |e| e.force),
+                },
+            });
         }
         let start = self.time;
         self.time += h;
         // The implicit law's dampers read the velocity that moved the tips (the explicit one,
         // the stride's, the state's as it always did).
-        let kick = Vector::new(0.0, if settling { -0.5 * g * h } else { 0.0 });
+        let kick = Vector::new(0.0, if implicit { -0.5 * g * h } else { 0.0 });
         let now = self.contacts.evaluate(&self.hopper, &self.ground, kick);
         let work = StepWork {
             before: s,
@@ -168,7 +171,7 @@ impl Engine {
             h,
             motor,
             levers: &self.levers,
-            implicit: settling,
+            implicit,
         };
         let i_f = self.hopper.flywheel_inertia();
         let (impulses, stick) = (self.contacts.impulses(), self.contacts.stick_change());

@@ -60,6 +60,7 @@ impl Engine {
             .spike_suspension
             .map(|law| Suspension::new(law, hopper.tips()));
         let contacts = Contacts::new(model, hopper.tips(), (body, suspension), anchors);
+        let hopper_tips = hopper.tips().len();
         let omega_f = p.flywheel_speed;
         // A drop's energy: its kinetic energy and its fall to the ground under it.
         let drop = flight.map_or(0.0, |f| {
@@ -102,7 +103,7 @@ impl Engine {
             brake,
             spin_up: spin_up.map(|(s, _)| s),
             program: Program::from_scene(scene, &p),
-            drive: SpikeDrive::new(p.spike_length),
+            drive: SpikeDrive::new(p.spike_length, hopper_tips),
             events,
             time,
             start_height: stance.centre.y,

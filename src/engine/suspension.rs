@@ -128,12 +128,6 @@ impl Suspension {
         }
     }
 
-    /// w = (a, b): the axial force per unit normal and tangential force, −u·n and −u·t.
-    fn factors(f: &TipForce, row: &Row) -> DVec2 {
-        let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
-        DVec2::new(-row.axis.dot(n), -row.axis.dot(t))
-    }
-
     /// N, the spring's force at the step's start, P + k x.
     fn spring(&self, i: usize) -> f64 {
         self.law.preload + self.law.stiffness * self.travel[i]
@@ -146,45 +140,24 @@ impl Suspension {
 
     /// Tip `i`'s rows in the solve under `friction` (see the module notes): F = E − G v_tip
     /// at the tip, with v_tip = v_b + w ẋ and the balance P + k x + c' ẋ = w·F, is
-    /// F = e − d v_b with e = E − G w (w·E − P − k x) / D, d = G − (G w)(Gᵀ w)ᵀ / D and
-    /// D = c' + w·G w; in slip G's tangential row is σ μ its normal one (D = c' + a a' C',
-    /// a' = a + σ μ b), and D is floored at c' where the friction's pull outward beats the
-    /// normal's push in (a a' < 0: the tip only extends; the balance still gives its travel).
+    /// F = e − d v_b ([`series`]); held, the tip moves with the body and its travel's rate.
     pub fn laws(&self, i: usize, f: &TipForce, row: &Row, friction: Friction) -> Laws {
-        let w = Self::factors(f, row);
-        let k_g = row.stiffness;
-        let c_g = f.damping + THETA * k_g * row.h;
-        let normal = k_g * f.depth;
-        let (e, g) = match friction {
-            Friction::Stick(e_t, g_t) => (
-                DVec2::new(normal, e_t),
-                DMat2::from_diagonal(DVec2::new(c_g, g_t)),
-            ),
-            Friction::Slide(sm) => (
-                DVec2::new(normal, sm * normal),
-                DMat2::from_cols(DVec2::new(c_g, sm * c_g), DVec2::ZERO),
-            ),
-            Friction::Given(f_t) => (
-                DVec2::new(normal, f_t),
-                DMat2::from_diagonal(DVec2::new(c_g, 0.0)),
-            ),
-        };
-        let gw = g * w;
+        let w = factors(f, row);
+        let (e, g) = ground_rows(f, row, friction);
         match self.status[i] {
-            Travel::Free => {
-                let c = self.damper(row.h);
-                let d_all = (c + w.dot(gw)).max(c);
-                let gtw = g.transpose() * w;
-                Laws {
-                    e: e - gw * ((w.dot(e) - self.spring(i)) / d_all),
-                    d: g - DMat2::from_cols(gw * gtw.x, gw * gtw.y) * (1.0 / d_all),
-                }
-            }
+            Travel::Free => series((e, g), w, self.spring(i), self.damper(row.h)),
             Travel::Held(target) => Laws {
-                e: e - gw * ((target - self.travel[i]) / row.h),
+                e: e - (g * w) * ((target - self.travel[i]) / row.h),
                 d: g,
             },
         }
+    }
+
+    /// Each tip's rest point (full extension) at `tips` (body frame): the spring's base moved
+    /// with its spike's length (`spike_drive.rs`).
+    pub fn set_rest(&mut self, tips: &[Vector]) {
+        let n = self.rest.len();
+        self.rest.copy_from_slice(&tips[..n]);
     }
 
     /// ẋ (m/s) over the step of tip `i` under the impulses `p` (N·s, normal and tangential)
@@ -201,7 +174,7 @@ impl Suspension {
                 } else {
                     f.raw_normal / k_g
                 };
-                let a = Self::factors(f, row).x;
+                let a = factors(f, row).x;
                 if a > 0.0 {
                     relax.max(((depth / h - v_b) / a).min(0.0))
                 } else {
@@ -209,7 +182,7 @@ impl Suspension {
                 }
             }
             // The balance P + k x + c' ẋ = a F_n + b F_t.
-            Travel::Free => (Self::factors(f, row).dot(p) / h - self.spring(i)) / c,
+            Travel::Free => (factors(f, row).dot(p) / h - self.spring(i)) / c,
             Travel::Held(target) => (target - self.travel[i]) / h,
         }
     }
@@ -229,7 +202,7 @@ impl Suspension {
                 (x1 < 0.0 || x1 > stroke).then(|| Travel::Held(x1.clamp(0.0, stroke)))
             }
             Travel::Held(target) => {
-                let axial = Self::factors(f, row).dot(p) / row.h;
+                let axial = factors(f, row).dot(p) / row.h;
                 let spring = self.spring(i) + self.damper(row.h) * (target - x) / row.h;
                 let off = (target <= 0.0 && axial > spring) || (target >= stroke && axial < spring);
                 off.then_some(Travel::Free)
@@ -262,11 +235,54 @@ impl Suspension {
         let x1 = (x + row.h * rate).clamp(0.0, self.law.stroke);
         let rate = (x1 - x) / row.h;
         self.travel[i] = x1;
-        let work = Self::factors(f, row).dot(p) * rate;
+        let work = factors(f, row).dot(p) * rate;
         (-rate * row.axis, work - (self.energy_of(x1) - before))
     }
 
     fn energy_of(&self, x: f64) -> f64 {
         self.law.preload * x + 0.5 * self.law.stiffness * x * x
+    }
+}
+
+/// w = (a, b): the axial force per unit normal and tangential force, −u·n and −u·t.
+pub(crate) fn factors(f: &TipForce, row: &Row) -> DVec2 {
+    let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
+    DVec2::new(-row.axis.dot(n), -row.axis.dot(t))
+}
+
+/// A massless tip's ground laws F = E − G v_tip along (n, t) under `friction`, the ground
+/// spring read at the step's middle: E = (K δ, −k_t s) and G = diag(C', k_t h + c_t) in
+/// stick, G's tangential row σ μ its normal one in slip (see the module notes).
+pub(crate) fn ground_rows(f: &TipForce, row: &Row, friction: Friction) -> (DVec2, DMat2) {
+    let c_g = f.damping + THETA * row.stiffness * row.h;
+    let normal = row.stiffness * f.depth;
+    match friction {
+        Friction::Stick(e_t, g_t) => (
+            DVec2::new(normal, e_t),
+            DMat2::from_diagonal(DVec2::new(c_g, g_t)),
+        ),
+        Friction::Slide(sm) => (
+            DVec2::new(normal, sm * normal),
+            DMat2::from_cols(DVec2::new(c_g, sm * c_g), DVec2::ZERO),
+        ),
+        Friction::Given(f_t) => (
+            DVec2::new(normal, f_t),
+            DMat2::from_diagonal(DVec2::new(c_g, 0.0)),
+        ),
+    }
+}
+
+/// The series block of a massless tip on the ground laws (E, G) whose axial force w·F is
+/// `spring` + `damper` ẋ: F = e − d v_b with e = E − G w (w·E − spring) / D,
+/// d = G − (G w)(Gᵀ w)ᵀ / D and D = damper + w·G w; in slip D = damper + a a' C'
+/// (a' = a + σ μ b), floored at the damper where the friction's pull outward beats the
+/// normal's push in (a a' < 0: the tip only extends; the balance still gives its travel).
+pub(crate) fn series((e, g): (DVec2, DMat2), w: DVec2, spring: f64, damper: f64) -> Laws {
+    let gw = g * w;
+    let d_all = (damper + w.dot(gw)).max(damper);
+    let gtw = g.transpose() * w;
+    Laws {
+        e: e - gw * ((w.dot(e) - spring) / d_all),
+        d: g - DMat2::from_cols(gw * gtw.x, gw * gtw.y) * (1.0 / d_all),
     }
 }

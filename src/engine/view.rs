@@ -34,7 +34,9 @@ pub(crate) struct ProgramView<'a> {
     pub points: Points<'a>,
     /// J, the motor's work so far.
     pub motor_work: f64,
-    /// m, every spike's length now, and whether its drive has stalled.
+    /// m, the spikes' mean length now; whether every spike is at an `Extend`'s length, and
+    /// whether its drive has stalled.
     pub spike_length: f64,
+    pub extended: bool,
     pub spike_stalled: bool,
 }

@@ -91,12 +91,12 @@ pub enum EventKind {
         /// Which: `torque`, `speed` or `power`.
         limit: &'static str,
     },
-    /// An `Extend` phase's spike motor stalls: a spike's axial load exceeds its force limit
-    /// (engine); the spikes hold the length reached.
+    /// An `Extend` phase's spike motors stall: no spike moves, one held still at its force
+    /// limit by an axial load beyond it (engine); the spikes hold the lengths reached.
     SpikeStalled {
-        /// m, every spike's length then.
+        /// m, the most loaded held spike's length then.
         length: f64,
-        /// N, the largest spike's axial load, the force the motor would need.
+        /// N, its axial load, the force its motor would need.
         load: f64,
         /// N, the phase's force limit.
         force: f64,
@@ -244,7 +244,7 @@ impl EventKind {
                 load,
                 force,
             } => format!(
-                "spikes held at {length:.6} m: an axial load of {load:.6} N needs more than the \
+                "a spike held at {length:.6} m: an axial load of {load:.6} N needs more than the \
                  motor's {} N",
                 short(*force)
             ),

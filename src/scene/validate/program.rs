@@ -9,7 +9,7 @@ const MAX_EXTENSION: f64 = 2.0;
 
 /// `maneuver.motor`'s limits (positive; the hop's spin-up within them) and each phase of
 /// `maneuver.program` (positive torques and speeds; a spin-up below τ_min, Eq 6; an extension
-/// within (0, `MAX_EXTENSION` l) on rigid spikes without a body shape).
+/// within (0, `MAX_EXTENSION` l), beyond the body's radius and the suspension's stroke).
 pub(super) fn validate_motor_and_program(ch: &Checker, scene: &Scene) -> Result<(), SceneError> {
     let m = &scene.maneuver;
     let motor = &m.motor;
@@ -102,20 +102,21 @@ pub(super) fn validate_motor_and_program(ch: &Checker, scene: &Scene) -> Result<
                 )?;
                 ch.positive(&field("speed"), speed)?;
                 ch.positive(&field("force"), force)?;
-                // The suspension's spring base and the shafts' colliders are built at the
-                // scene's length: a commanded length needs rigid spikes and tips-only contact.
-                for (other, set) in [
+                // The shafts run from the disk's rim, a suspended tip sits up to the stroke
+                // behind its spring's base: the spike must reach beyond both.
+                let h = &scene.hopper;
+                for (other, inner) in [
+                    ("hopper.body_radius", h.body_radius),
                     (
-                        "hopper.spike_suspension",
-                        scene.hopper.spike_suspension.is_some(),
+                        "hopper.spike_suspension.stroke",
+                        h.spike_suspension.map(|s| s.stroke),
                     ),
-                    ("hopper.body_radius", scene.hopper.body_radius.is_some()),
                 ] {
-                    if set {
+                    if let Some(inner) = inner.filter(|&r| length <= r) {
                         return Err(ch.fail(
                             &[&field("length"), other],
-                            "Some(..)".to_string(),
-                            &format!("None: {other} is not supported with an Extend phase"),
+                            format!("{} m", show(length)),
+                            &format!("> {other} = {} m", show(inner)),
                         ));
                     }
                 }
