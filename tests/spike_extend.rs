@@ -163,10 +163,10 @@ fn a_hop_that_lengthens_its_spikes_in_flight_lands_on_the_long_tips() {
     );
 }
 
-/// The Hedgehog dropped onto its stance pair at `gravity` with friction `mu`, then at rest an
-/// `Extend` to `l1` m at `speed` m/s and `force` N; the engine after its run, the state at the
-/// extension's start and the ledger's sum after the drop's start.
-fn extended_at_rest(
+/// The Hedgehog dropped onto its stance pair at g = 1 m/s² with friction `mu`, then at rest an
+/// `Extend` to `l1` m at `speed` m/s and `force` N; the engine at the extension's start, the
+/// state then and the ledger's sum after the drop's start.
+fn at_rest_extending(
     l1: f64,
     (speed, force): (f64, f64),
     mu: f64,
@@ -194,6 +194,16 @@ fn extended_at_rest(
         assert!(engine.time() < 1000.0, "no rest");
     }
     let before = engine.state();
+    (engine, before, total0, s)
+}
+
+/// [`at_rest_extending`] run to its program's end.
+fn extended_at_rest(
+    l1: f64,
+    (speed, force): (f64, f64),
+    mu: f64,
+) -> (Engine, HopperState, f64, Scene) {
+    let (mut engine, before, total0, s) = at_rest_extending(l1, (speed, force), mu);
     engine.run_to_stop().unwrap();
     (engine, before, total0, s)
 }
@@ -340,4 +350,195 @@ fn an_extension_is_refused_out_of_range_and_inside_the_body_or_the_stroke() {
         &["hopper.body_radius=Some(0.05)"],
         Some("hopper.body_radius"),
     );
+}
+
+/// N, a stance spike's axial load at a symmetric frictionless rest at g = 1 m/s²: each tip
+/// carries m g / 2 along the normal, m g cos α / 2 along its spike.
+fn static_axial_load() -> f64 {
+    let s = load("scenes/landing_flat.ron", &["environment.gravity=1.0"]);
+    let p = s.params();
+    0.5 * p.mass * p.gravity * p.spike_angle.cos()
+}
+
+#[test]
+fn a_force_limited_motor_lifts_the_body_at_its_limit_then_runs_at_its_speed() {
+    // Frictionless, the motor at its limit F on each stance spike: the ground's normal force
+    // F / cos α at each tip, m ÿ = 2 F / cos α − m g = m g (F / S − 1) with S the static axial
+    // load; ẏ = l̇ cos α, so the rise follows ½ a t² until l̇ reaches v, at t* = v cos α / a,
+    // then runs at v: the extension takes Δl / v + t* / 2, and the motors' work is the lift
+    // and the kinetic energy the body is given, m g Δl cos α + ½ m (v cos α)².
+    let (l1, speed, ratio) = (0.25, 0.05, 1.1);
+    let force = ratio * static_axial_load();
+    let (mut engine, before, _, s) = at_rest_extending(l1, (speed, force), 0.0);
+    let total0 = engine.ledger().total();
+    let p = s.params();
+    let (g, cos) = (p.gravity, p.spike_angle.cos());
+    let a = g * (ratio - 1.0);
+    let t_star = speed * cos / a;
+    let t0 = engine.time();
+    let mut worst: f64 = 0.0;
+    while engine.time() - t0 < 0.9 * t_star {
+        engine.step().unwrap();
+        let t = engine.time() - t0;
+        let rise = engine.state().position.y - before.position.y;
+        worst = worst.max((rise - 0.5 * a * t * t).abs());
+    }
+    let scale = 0.5 * a * (0.9 * t_star).powi(2);
+    // The ground springs' sag grows by (F / cos α − m g / 2) / K = 1e-5 m as the load comes
+    // on, over the springs' time √(m / 2K): measured 4.0e-7 m off the 5.1e-3 m rise (8e-5 of
+    // it); bounded at 1e-3 of it.
+    assert!(
+        worst < 1e-3 * scale,
+        "rise off ½ a t² by {worst} m of {scale} m"
+    );
+    engine.run_to_stop().unwrap();
+    let events = engine.events();
+    let took = when(events, extend_end).unwrap() - when(events, extend_start).unwrap();
+    let dl = l1 - p.spike_length;
+    let closed = dl / speed + 0.5 * t_star;
+    // Measured 3.6e-4 s short of the 1.82 s (the springs' sag at the start); bounded at 1e-3 s.
+    assert!(
+        (took - closed).abs() < 1e-3,
+        "took {took} s, Δl / v + t* / 2 = {closed} s"
+    );
+    assert!(
+        !events
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::SpikeStalled { .. })),
+        "a stall"
+    );
+    let work = engine.ledger().spike_work;
+    let w_closed = p.mass * g * dl * cos + 0.5 * p.mass * (speed * cos).powi(2);
+    // Measured 2.2e-5 above it (the dampers at the start and at the change to the speed
+    // limit); bounded at 1e-4.
+    assert!(
+        (work / w_closed - 1.0).abs() < 1e-4,
+        "work {work} J, closed form {w_closed} J"
+    );
+    let drift = (engine.ledger().total() - total0).abs();
+    // From the extension's start: measured 1.1e-5 J of the 0.13 J of work (8e-5), through the
+    // hop off the arrival and its landing; bounded at 3e-4 of it.
+    assert!(drift < 3e-4 * work, "ledger drift {drift} J of {work} J");
+    for tip in engine.hopper().tips() {
+        assert!((tip.length() - l1).abs() < 1e-12, "tip at {}", tip.length());
+    }
+}
+
+#[test]
+fn a_motor_below_the_static_load_holds_the_body_and_the_ledger_closes() {
+    let (l1, ratio) = (0.25, 0.9);
+    let force = ratio * static_axial_load();
+    let (mut engine, before, _, s) = at_rest_extending(l1, (0.05, force), 0.0);
+    let total0 = engine.ledger().total();
+    engine.run_to_stop().unwrap();
+    let p = s.params();
+    assert!(
+        engine
+            .events()
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::SpikeStalled { .. })),
+        "no stall"
+    );
+    // Self-locking: the stance pair keeps its length and the body its height (measured 0 m).
+    for tip in &engine.hopper().tips()[..2] {
+        assert!((tip.length() - p.spike_length).abs() < 1e-12);
+    }
+    let sink = (engine.state().position.y - before.position.y).abs();
+    assert!(sink < 1e-9, "moved {sink} m");
+    assert_eq!(engine.ledger().spike_work, 0.0);
+    let drift = (engine.ledger().total() - total0).abs();
+    // From the extension's start: measured 1.8e-7 J; bounded at 1e-6 J.
+    assert!(drift < 1e-6, "ledger drift {drift} J");
+}
+
+#[test]
+fn an_extension_in_flight_on_suspended_spikes_lands_on_the_long_tips() {
+    // The spring's base moves with the length: a drop that extends before it lands touches
+    // down where a tip at the new full extension meets the ground on the ballistic arc, and
+    // rests on the long spikes (the preload 0.1 N beats the 6.7e-3 N a spike carries at rest,
+    // so the travel stays 0).
+    let l1 = 0.25;
+    let s = load(
+        "scenes/landing_flat.ron",
+        &[
+            "maneuver.flywheel_rpm=0.0",
+            "environment.start_height=Some(1.0)",
+            "hopper.spike_suspension=Some((stiffness: 200.0, damping: 10.0, stroke: 0.04, \
+             preload: 0.1))",
+            &format!(
+                "maneuver.program=Some([Extend(length: {l1}, speed: 0.05, force: 1.0), WaitRest])"
+            ),
+        ],
+    );
+    let p = s.params();
+    let angles = s.spike_directions();
+    let mut engine = Engine::new(&s).unwrap();
+    let total0 = engine.ledger().total();
+    let mut at_end = None;
+    let landed = |e: &[Event]| when(e, |k| matches!(k, EventKind::Landing { .. }));
+    while landed(engine.events()).is_none() {
+        engine.step().unwrap();
+        if at_end.is_none() && when(engine.events(), extend_end).is_some() {
+            at_end = Some((engine.state(), engine.time()));
+        }
+        assert!(engine.time() < 100.0, "no landing");
+    }
+    let (s_end, t_end) = at_end.expect("the extension ended before the landing");
+    let landing = landed(engine.events()).unwrap();
+    let long = t_end + ballistic_touchdown(&s_end, p.gravity, l1, &angles);
+    let short = t_end + ballistic_touchdown(&s_end, p.gravity, p.spike_length, &angles);
+    // Measured 2e-15 s off (the touchdown interpolated within its step); bounded at 1e-6 s,
+    // the short spikes' touchdown 0.58 s later.
+    assert!(
+        (landing - long).abs() < 1e-6,
+        "landed at {landing} s, closed form {long} s"
+    );
+    assert!(short - long > 0.3, "long {long} s, short {short} s");
+    engine.run_to_stop().unwrap();
+    let y = engine.state().position.y;
+    // At rest l₁ cos α up less the ground springs' sag (m g / 2 K = 7e-7 m; measured 7e-7 m).
+    assert!(
+        (y - l1 * p.spike_angle.cos()).abs() < 1e-5,
+        "at rest at y = {y} m"
+    );
+    for x in engine.spike_travel() {
+        assert_eq!(*x, 0.0);
+    }
+    let drift = (engine.ledger().total() - total0).abs();
+    let scale = p.mass * p.gravity * (1.0 - l1 * p.spike_angle.cos());
+    // The fall's 0.011 J: measured drift 7.4e-6 J (6.8e-4 of it), bounded at 2e-3 of it.
+    assert!(drift < 2e-3 * scale, "ledger drift {drift} J of {scale} J");
+}
+
+#[test]
+fn an_extended_shaft_touches_a_peak_only_the_long_spike_reaches() {
+    // Upright with a body of radius 0.0924 m, 0.23 m up over a peak 0.05 m tall at x = 0.15 m:
+    // the 0.168 m forward shaft ends at x = 0.119 m, short of it; extended to 0.25 m (from
+    // t = 1 s, the program's start in flight, to 2.64 s) it passes 0.15 m below the centre at
+    // x = 0.15 m, so it meets the peak once the centre has fallen 0.03 m, at √(2 × 0.03 / g),
+    // its tip still 0.023 m above the ground.
+    let l1 = 0.25;
+    let scene = |sets: &[&str]| {
+        let mut all = vec![
+            "environment.terrain=Polyline([(-1, 0), (0.145, 0), (0.15, 0.05), (0.155, 0), \
+             (1, 0)])",
+            "environment.start_height=Some(0.23)",
+        ];
+        all.extend_from_slice(sets);
+        load("scenes/drop_body_boulder.ron", &all)
+    };
+    let program =
+        format!("maneuver.program=Some([Extend(length: {l1}, speed: 0.05, force: 1.0), WaitRest])");
+    let s = scene(&["simulation.stop=Time(3.3)", &program]);
+    let g = s.params().gravity;
+    let out = hopsim::engine::simulate(&s).unwrap();
+    let td = &out.summary.touchdowns.as_ref().expect("a touchdown")[0];
+    assert_eq!(td.part, hopsim::ContactPart::Shaft);
+    let t = (2.0 * 0.03 / g).sqrt();
+    // Interpolated within the contact step: measured 4.4e-11 s off; bound 1e-9 s.
+    assert!((td.time_s - t).abs() < 1e-9, "{} vs {t} s", td.time_s);
+    // Without the extension nothing but the short tips reaches the ground.
+    let out = hopsim::engine::simulate(&scene(&["simulation.stop=FirstTouchdown"])).unwrap();
+    let td = &out.summary.touchdowns.as_ref().expect("a touchdown")[0];
+    assert_eq!(td.part, hopsim::ContactPart::Tip);
 }

@@ -402,38 +402,39 @@ impl Contacts {
         // An extending tip's rate along its spike, u l̇, moves it against the ground at a given
         // body velocity: its laws' e take −d (u l̇)·(n, t). A motor at its force limit is the
         // series block with the constant force in place of the spring, undamped.
-        let laws = |i: usize, f: &TipForce, friction: Friction, s: &Option<Suspension>, d: Drive| {
-            let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
-            let ext = match d {
-                Drive::Run(r) if r != 0.0 => r * axes[i],
-                _ => Vector::ZERO,
-            };
-            let (u_n, u_t) = (ext.dot(n), ext.dot(t));
-            let ground = |f_t: f64, d: f64| Laws {
-                e: DVec2::new(k * f.depth - f.damping * u_n, f_t - d * u_t),
-                d: DMat2::from_diagonal(DVec2::new(f.damping, d)),
-            };
-            match (s, friction, d) {
-                (_, _, Drive::Limit(force)) => {
-                    let row = &drive_rows[i];
-                    series(ground_rows(f, row, friction), factors(f, row), force, 0.0)
-                }
-                (Some(s), _, _) if i < suspended => {
-                    let l = s.laws(i, f, &spikes[i], friction);
-                    if ext == Vector::ZERO {
-                        l
-                    } else {
-                        Laws {
-                            e: l.e - l.d * DVec2::new(u_n, u_t),
-                            d: l.d,
+        let laws =
+            |i: usize, f: &TipForce, friction: Friction, s: &Option<Suspension>, d: Drive| {
+                let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
+                let ext = match d {
+                    Drive::Run(r) if r != 0.0 => r * axes[i],
+                    _ => Vector::ZERO,
+                };
+                let (u_n, u_t) = (ext.dot(n), ext.dot(t));
+                let ground = |f_t: f64, d: f64| Laws {
+                    e: DVec2::new(k * f.depth - f.damping * u_n, f_t - d * u_t),
+                    d: DMat2::from_diagonal(DVec2::new(f.damping, d)),
+                };
+                match (s, friction, d) {
+                    (_, _, Drive::Limit(force)) => {
+                        let row = &drive_rows[i];
+                        series(ground_rows(f, row, friction), factors(f, row), force, 0.0)
+                    }
+                    (Some(s), _, _) if i < suspended => {
+                        let l = s.laws(i, f, &spikes[i], friction);
+                        if ext == Vector::ZERO {
+                            l
+                        } else {
+                            Laws {
+                                e: l.e - l.d * DVec2::new(u_n, u_t),
+                                d: l.d,
+                            }
                         }
                     }
+                    (_, Friction::Stick(e_t, d), _) => ground(e_t, d),
+                    (_, Friction::Slide(sm), _) => ground(sm * f.normal, 0.0),
+                    (_, Friction::Given(f_t), _) => ground(f_t, 0.0),
                 }
-                (_, Friction::Stick(e_t, d), _) => ground(e_t, d),
-                (_, Friction::Slide(sm), _) => ground(sm * f.normal, 0.0),
-                (_, Friction::Given(f_t), _) => ground(f_t, 0.0),
-            }
-        };
+            };
         let (inv_m, inv_i) = (1.0 / motion.mass, 1.0 / motion.inertia);
         let free = DVec3::new(motion.velocity.x, motion.velocity.y, motion.rate);
         // Each touching tip's rows (J_n, J_t on (v_x, v_y, ω)) and its status: sticking,

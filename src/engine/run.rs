@@ -148,6 +148,13 @@ impl Engine {
         if changed {
             self.hopper.set_spike_lengths(&self.drive.lengths);
             self.contacts.set_tips(self.hopper.tips());
+            // The contact step's cap follows the longest spike's tip (its effective mass).
+            let p = Params {
+                spike_length: self.drive.reach(None).0,
+                ..self.p
+            };
+            let cap = Stepper::contact_cap(self.contacts.model.stiffness, p.tip_effective_mass());
+            self.stepper.set_cap(cap);
         }
         if let Some((length, load)) = stall {
             self.events.push(Event {

@@ -71,7 +71,11 @@ impl SpikeDrive {
         if self.stalled.is_some() {
             return;
         }
-        for ((m, arriving), &l) in self.motors.iter_mut().zip(&mut self.arriving).zip(&self.lengths)
+        for ((m, arriving), &l) in self
+            .motors
+            .iter_mut()
+            .zip(&mut self.arriving)
+            .zip(&self.lengths)
         {
             let gap = c.length - l;
             if gap == 0.0 {

@@ -75,6 +75,15 @@ impl Stepper {
         }
     }
 
+    /// The adaptive contact step capped at `cap` (s) from now on, with its tolerance (a
+    /// commanded spike length changes the tips' effective mass).
+    pub fn set_cap(&mut self, cap: f64) {
+        let built = Stepper::new(self.dt, self.flight_dt, cap);
+        self.cap = built.cap;
+        self.tolerance = built.tolerance;
+        self.contact = self.contact.min(self.cap);
+    }
+
     /// s, the adaptive contact step's cap: 1 / ω with ω = √(K / m_eff), the fastest tip's
     /// spring (m_eff: the tip's smallest effective mass, kg; K in N/m), half the bound ω h < 2
     /// of its semi-implicit Euler step (the implicit dampers add no bound).
