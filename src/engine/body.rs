@@ -65,10 +65,7 @@ impl BodyShape {
         } else {
             TerrainShape::Line(Polyline::new(ground.outline(-REACH, REACH), None))
         };
-        let shafts = tips
-            .iter()
-            .map(|&tip| Segment::new(tip.normalize() * radius, tip))
-            .collect();
+        let shafts = tips.iter().map(|&tip| shaft(radius, tip)).collect();
         BodyShape {
             terrain,
             disk: Ball::new(radius),
@@ -80,8 +77,8 @@ impl BodyShape {
     /// The shafts from the disk's rim to the `tips` (body frame): a commanded spike length.
     pub fn set_tips(&mut self, tips: &[Vector]) {
         let radius = self.disk.radius;
-        for (shaft, &tip) in self.shafts.iter_mut().zip(tips) {
-            *shaft = Segment::new(tip.normalize() * radius, tip);
+        for (s, &tip) in self.shafts.iter_mut().zip(tips) {
+            *s = shaft(radius, tip);
         }
     }
 
@@ -196,4 +193,9 @@ impl BodyShape {
             normal: ground.to_world(-n),
         })
     }
+}
+
+/// The shaft from the rim of a disk of `radius` (m) to `tip` (body frame).
+fn shaft(radius: f64, tip: Vector) -> Segment {
+    Segment::new(tip.normalize() * radius, tip)
 }

@@ -14,11 +14,13 @@
 //! set marks a tip whose normal law would pull as cut and one whose friction leaves the cone
 //! as sliding (friction ±μ F_n at the state's normal force), and solves again.
 
+mod access;
+
 use super::body::BodyShape;
-use super::contact::{ContactModel, ContactSummary, RowForces, TipContact, TipForce};
+use super::contact::{ContactModel, ContactSummary, TipContact, TipForce};
 use super::hopper::HopperBody;
-use super::spike_drive::MotorStep;
-use super::suspension::{Friction, Laws, Row, Suspension, factors, ground_rows, series};
+use super::spike_drive::{Drive, MotorSolve, MotorStep};
+use super::suspension::{Friction, Laws, Row, Suspension};
 use super::terrain::Ground;
 use crate::{ContactPart, ContactsByPart};
 use glam::{DMat2, DMat3, DVec2, DVec3};
@@ -75,15 +77,6 @@ enum Status {
     Slip(f64),
     /// The normal law would pull: no impulse.
     Cut,
-}
-
-/// A driven spike's motor in the step's solve (`spike_drive.rs`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Drive {
-    /// At this rate (m/s): its bound, or 0 locked.
-    Run(f64),
-    /// Pushing with its force limit (N), its rate from the tip's series balance.
-    Limit(f64),
 }
 
 /// The contact points' state (stick anchors, impact damping), their latest forces and the
@@ -175,47 +168,6 @@ impl Contacts {
             rates: vec![0.0; tip_points.len()],
             loads: vec![0.0; tip_points.len()],
             motor_state: vec![None; tip_points.len()],
-        }
-    }
-
-    /// The spikes at full extension at `tips` (body frame, `spike_drive.rs`): a rigid tip
-    /// there, a suspended one's spring base, the shafts to them.
-    pub fn set_tips(&mut self, tips: &[Vector]) {
-        match &mut self.suspension {
-            Some(s) => {
-                s.set_rest(tips);
-                for (i, local) in self.local[..tips.len()].iter_mut().enumerate() {
-                    *local = s.point(i);
-                }
-            }
-            None => self.local[..tips.len()].copy_from_slice(tips),
-        }
-        if let Some(body) = &mut self.body {
-            body.set_tips(tips);
-        }
-    }
-
-    /// The spikes' length motors over the next step.
-    pub fn set_drive(&mut self, motors: &[MotorStep]) {
-        self.motors.copy_from_slice(motors);
-    }
-
-    /// m/s and N, each spike's l̇ over the last step and its axial load (`spike_drive.rs`).
-    pub fn drive(&self) -> (&[f64], &[f64]) {
-        (&self.rates, &self.loads)
-    }
-
-    /// Tip `i`'s spike's outward unit axis (world).
-    fn spike_axis(&self, hopper: &HopperBody, i: usize) -> Vector {
-        hopper.world_point(self.local[i].normalize()) - hopper.world_point(Vector::ZERO)
-    }
-
-    /// m/s, tip `i`'s velocity along its spike (world) from its length motor over the last
-    /// step.
-    fn extending(&self, hopper: &HopperBody, i: usize) -> Vector {
-        match self.rates.get(i) {
-            Some(&rate) if rate != 0.0 => rate * self.spike_axis(hopper, i),
-            _ => Vector::ZERO,
         }
     }
 
@@ -356,40 +308,15 @@ impl Contacts {
             h,
         };
         let spikes: Vec<Row> = (0..suspended).map(spike).collect();
-        // Each driven spike's axis (world), its row and its motor's state (spike_drive.rs).
-        let motors = &self.motors;
-        let axes: Vec<Vector> = (0..self.forces.len())
-            .map(|i| match motors.get(i) {
-                Some(m) if m.bound != 0.0 => self.spike_axis(hopper, i),
-                _ => Vector::ZERO,
-            })
-            .collect();
-        let drive_rows: Vec<Row> = axes
-            .iter()
-            .map(|&axis| Row {
-                stiffness: k,
-                axis,
-                h,
-            })
-            .collect();
-        // A motor starts the step as it ended the last (a lock would otherwise be broken by
-        // a pass at its bound, one that slides its tip), a newly loaded one at its limit.
-        let motor_state = &self.motor_state;
-        let mut drive: Vec<Drive> = (0..self.forces.len())
-            .map(|i| match motors.get(i) {
-                Some(&MotorStep {
-                    bound,
-                    force: Some(force),
-                }) => match motor_state[i] {
-                    Some(Drive::Run(0.0)) => Drive::Run(0.0),
-                    Some(Drive::Run(_)) => Drive::Run(bound),
-                    Some(Drive::Limit(_)) => Drive::Limit(force),
-                    None if self.forces[i].depth > 0.0 => Drive::Limit(force),
-                    None => Drive::Run(bound),
-                },
-                m => Drive::Run(m.map_or(0.0, |m| m.bound)),
-            })
-            .collect();
+        // Each spike's length motor in the solve (spike_drive.rs).
+        let forces = &self.forces;
+        let mut drive = MotorSolve::new(
+            &self.motors,
+            &self.motor_state,
+            (forces.len(), &|i| forces[i].depth > 0.0),
+            &|i| self.spike_axis(hopper, i),
+            (k, h),
+        );
         if let Some(s) = &mut self.suspension {
             s.begin();
         }
@@ -403,23 +330,19 @@ impl Contacts {
         // body velocity: its laws' e take −d (u l̇)·(n, t). A motor at its force limit is the
         // series block with the constant force in place of the spring, undamped.
         let laws =
-            |i: usize, f: &TipForce, friction: Friction, s: &Option<Suspension>, d: Drive| {
+            |i: usize, f: &TipForce, friction: Friction, s: &Option<Suspension>, d: &MotorSolve| {
                 let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
-                let ext = match d {
-                    Drive::Run(r) if r != 0.0 => r * axes[i],
-                    _ => Vector::ZERO,
-                };
+                let ext = d.running(i);
                 let (u_n, u_t) = (ext.dot(n), ext.dot(t));
                 let ground = |f_t: f64, d: f64| Laws {
                     e: DVec2::new(k * f.depth - f.damping * u_n, f_t - d * u_t),
                     d: DMat2::from_diagonal(DVec2::new(f.damping, d)),
                 };
-                match (s, friction, d) {
-                    (_, _, Drive::Limit(force)) => {
-                        let row = &drive_rows[i];
-                        series(ground_rows(f, row, friction), factors(f, row), force, 0.0)
-                    }
-                    (Some(s), _, _) if i < suspended => {
+                if let Some(l) = d.laws(i, f, friction) {
+                    return l;
+                }
+                match (s, friction) {
+                    (Some(s), _) if i < suspended => {
                         let l = s.laws(i, f, &spikes[i], friction);
                         if ext == Vector::ZERO {
                             l
@@ -430,9 +353,9 @@ impl Contacts {
                             }
                         }
                     }
-                    (_, Friction::Stick(e_t, d), _) => ground(e_t, d),
-                    (_, Friction::Slide(sm), _) => ground(sm * f.normal, 0.0),
-                    (_, Friction::Given(f_t), _) => ground(f_t, 0.0),
+                    (_, Friction::Stick(e_t, d)) => ground(e_t, d),
+                    (_, Friction::Slide(sm)) => ground(sm * f.normal, 0.0),
+                    (_, Friction::Given(f_t)) => ground(f_t, 0.0),
                 }
             };
         let (inv_m, inv_i) = (1.0 / motion.mass, 1.0 / motion.inertia);
@@ -445,21 +368,6 @@ impl Contacts {
                 DVec3::new(n.x, n.y, r.perp_dot(n)),
                 DVec3::new(t.x, t.y, r.perp_dot(t)),
             )
-        };
-        // A motor at its limit: l̇ = −ẋ from the tip's balance w·F = force with F = E − G (v_b
-        // + w ẋ) at the body's velocities `v` (infinite where the ground gives no axial load:
-        // the motor runs at its bound).
-        let limited_rate = |i: usize, f: &TipForce, friction: Friction, force: f64, v: DVec3| {
-            let row = &drive_rows[i];
-            let ((e, g), w) = (ground_rows(f, row, friction), factors(f, row));
-            let (j_n, j_t) = rows(f, levers[i]);
-            let v_b = DVec2::new(j_n.dot(v), j_t.dot(v));
-            let d_all = w.dot(g * w);
-            if d_all > 0.0 {
-                (w.dot(e - g * v_b) - force) / -d_all
-            } else {
-                f64::INFINITY
-            }
         };
         let status = &mut self.status;
         status.clear();
@@ -482,7 +390,7 @@ impl Contacts {
                     // A rigid tip's law at the state; a suspended one's series row at v*.
                     let (j_n, _) = rows(f, levers[i]);
                     let p_n = |s: &Option<Suspension>| {
-                        let l = laws(i, f, Friction::Given(f_t), s, drive[i]);
+                        let l = laws(i, f, Friction::Given(f_t), s, &drive);
                         h * (l.e.x - l.d.x_axis.x * j_n.dot(free)).max(0.0)
                     };
                     let mut p = h * f.normal;
@@ -507,8 +415,7 @@ impl Contacts {
             }
         }
         let passes = if implicit {
-            let driven = motors.iter().filter(|m| m.force.is_some()).count();
-            2 * self.forces.len() + 2 * suspended + 2 * driven + 1
+            2 * self.forces.len() + 2 * suspended + drive.passes() + 1
         } else {
             0
         };
@@ -528,10 +435,10 @@ impl Contacts {
                     Status::Slip(sign) => Friction::Slide(sign * m.friction),
                     Status::Cut => continue,
                 };
-                let l = laws(i, f, friction, suspension, drive[i]);
+                let l = laws(i, f, friction, suspension, &drive);
                 add(j_n, j_n, l.e.x, l.d.x_axis.x);
                 add(j_t, j_t, l.e.y, l.d.y_axis.y);
-                if i < suspended || matches!(drive[i], Drive::Limit(_)) {
+                if i < suspended || drive.limited(i) {
                     // The spike couples them: its travel moves the tip along both.
                     add(j_n, j_t, 0.0, l.d.y_axis.x);
                     add(j_t, j_n, 0.0, l.d.x_axis.y);
@@ -546,13 +453,13 @@ impl Contacts {
                     Status::Slip(sign) => Friction::Slide(sign * m.friction),
                     _ => Friction::Stick(-k_t * f.stretch, d_t),
                 };
-                let l = laws(i, f, friction, suspension, drive[i]);
+                let l = laws(i, f, friction, suspension, &drive);
                 let (v_n, v_t) = (j_n.dot(v), j_t.dot(v));
                 let (mut p_n, mut stick) = (
                     h * (l.e.x - l.d.x_axis.x * v_n),
                     h * (l.e.y - l.d.y_axis.y * v_t),
                 );
-                let limited = matches!(drive[i], Drive::Limit(_));
+                let limited = drive.limited(i);
                 let coupled = i < suspended || limited;
                 if coupled {
                     p_n -= h * l.d.y_axis.x * v_t;
@@ -584,38 +491,17 @@ impl Contacts {
                 if let Some(s) = suspension.as_mut().filter(|_| i < suspended && !limited) {
                     changed |= s.update(i, f, &spikes[i], DVec2::new(p_n, p_t));
                 }
-                // The motor's active set, once the tip's friction holds: at its bound while the
-                // axial load is under the force limit, at the limit while its rate is within
-                // [0, bound], else locked at 0.
-                if let Some((bound, force)) = motors.get(i).and_then(|m| Some((m.bound, m.force?)))
-                    && status[i] == was
+                // The motor's active set once the tip's friction holds; a change decides the
+                // friction again.
+                if status[i] == was
+                    && drive.update(i, f, friction, (DVec2::new(p_n, p_t), DVec2::new(v_n, v_t)))
                 {
-                    let axial = factors(f, &drive_rows[i]).dot(DVec2::new(p_n, p_t)) / h;
-                    let next = match drive[i] {
-                        _ if p_n <= 0.0 => Drive::Run(bound),
-                        Drive::Run(r) if (r == bound) == (axial > force) => Drive::Limit(force),
-                        Drive::Run(r) => Drive::Run(r),
-                        Drive::Limit(_) => {
-                            let rate = limited_rate(i, f, friction, force, v);
-                            if rate > bound {
-                                Drive::Run(bound)
-                            } else if rate < 0.0 {
-                                Drive::Run(0.0)
-                            } else {
-                                Drive::Limit(force)
-                            }
-                        }
+                    changed = true;
+                    status[i] = if f.depth > 0.0 {
+                        Status::Stick
+                    } else {
+                        Status::Cut
                     };
-                    // The tip's friction decided under the other state is decided again.
-                    if next != drive[i] {
-                        changed = true;
-                        status[i] = if f.depth > 0.0 {
-                            Status::Stick
-                        } else {
-                            Status::Cut
-                        };
-                    }
-                    drive[i] = next;
                 }
             }
             if !changed {
@@ -631,33 +517,24 @@ impl Contacts {
             let (p_n, p_t) = impulse[i];
             let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
             let (j_n, _) = rows(f, levers[i]);
-            let limited = matches!(drive[i], Drive::Limit(_));
-            let rate = match (drive[i], status[i]) {
-                (Drive::Limit(force), Status::Stick | Status::Slip(_)) if p_n > 0.0 => {
-                    let friction = match status[i] {
-                        Status::Slip(sign) => Friction::Slide(sign * m.friction),
-                        _ => Friction::Stick(-k_t * f.stretch, d_t),
-                    };
-                    let bound = motors[i].bound;
-                    limited_rate(i, f, friction, force, v).clamp(0.0, bound)
-                }
-                (Drive::Limit(_), _) => motors[i].bound,
-                (Drive::Run(r), _) => r,
-            };
+            let limited = drive.limited(i);
+            let mut rate = 0.0;
+            if i < self.motors.len() {
+                let friction = match status[i] {
+                    Status::Slip(sign) => Some(Friction::Slide(sign * m.friction)),
+                    Status::Stick => Some(Friction::Stick(-k_t * f.stretch, d_t)),
+                    Status::Cut => None,
+                };
+                let v_b = DVec2::new(j_n.dot(v), rows(f, levers[i]).1.dot(v));
+                let (p, load) = (DVec2::new(p_n, p_t), &mut self.loads[i]);
+                (rate, *load, self.motor_state[i]) = drive.finish(i, f, friction, (p, v_b));
+                self.rates[i] = rate;
+            }
             let driven = if rate != 0.0 {
-                rate * axes[i]
+                rate * drive.axis(i)
             } else {
                 Vector::ZERO
             };
-            if let Some(m) = motors.get(i) {
-                self.motor_state[i] = (m.bound != 0.0).then_some(drive[i]);
-                self.rates[i] = rate;
-                self.loads[i] = if m.bound != 0.0 {
-                    factors(f, &drive_rows[i]).dot(DVec2::new(p_n, p_t)) / h
-                } else {
-                    0.0
-                };
-            }
             let (relative, suspension_loss) = match suspension.as_mut() {
                 Some(s) if i < suspended && !limited => {
                     let v_b = if rate != 0.0 {
@@ -709,72 +586,5 @@ impl Contacts {
             self.impulses[i] = applied;
         }
         ratio
-    }
-
-    /// The last step's impulses (as forces).
-    pub fn impulses(&self) -> &[TipImpulse] {
-        &self.impulses
-    }
-
-    /// J, each tip's change of stick-spring energy over the last step (from before its solve
-    /// to the latest evaluation).
-    pub fn stick_change(&self) -> impl Iterator<Item = f64> + '_ {
-        self.forces
-            .iter()
-            .zip(&self.stick_before)
-            .map(|(f, before)| f.stick_energy - before)
-    }
-
-    /// The latest evaluation's summary.
-    pub fn summary(&self) -> ContactSummary {
-        self.summary
-    }
-
-    /// The latest evaluation's forces.
-    pub fn forces(&self) -> &[TipForce] {
-        &self.forces
-    }
-
-    /// Each point's distance to the ground (m; a body part's is at least the prediction when
-    /// beyond it) and its world position (a body part's deepest point), in the order of
-    /// [`Contacts::forces`].
-    pub fn gaps(&self) -> &[(f64, Vector)] {
-        &self.gaps
-    }
-
-    /// Each point's part, in the order of [`Contacts::forces`].
-    pub fn parts(&self) -> &[ContactPart] {
-        &self.parts
-    }
-
-    /// The forces a trajectory row shows.
-    pub fn row_forces(&self) -> RowForces {
-        RowForces {
-            normal: self.forces.iter().map(|f| f.normal).sum(),
-            tangential: self.forces.iter().map(|f| f.tangential).sum(),
-            slipping: self.summary.slipping,
-            touching: self.forces.iter().filter(|f| f.normal > 0.0).count(),
-        }
-    }
-
-    /// J, the contact springs' energy and the spikes' suspension springs'.
-    pub fn spring_energy(&self) -> f64 {
-        let suspension = self.suspension.as_ref().map_or(0.0, Suspension::energy);
-        self.forces.iter().map(|f| f.spring_energy).sum::<f64>() + suspension
-    }
-
-    /// m, each suspended tip's travel x from full extension (empty with rigid spikes).
-    pub fn spike_travel(&self) -> &[f64] {
-        self.suspension.as_ref().map_or(&[], Suspension::travel)
-    }
-
-    /// Whether every tip holds (none slides, each below 0.99 μ F_n): the body can stay at
-    /// rest under the spin-up motor's reaction.
-    pub fn holding(&self) -> bool {
-        self.forces.iter().all(|f| !f.slipping)
-            && self
-                .forces
-                .iter()
-                .all(|f| f.tangential.abs() <= 0.99 * self.model.friction * f.normal)
     }
 }

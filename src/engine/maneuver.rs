@@ -5,8 +5,11 @@ use super::brake::BrakePhase;
 use super::hopper::HopperState;
 use super::righting::Points;
 use super::run::Engine;
+use super::spike_drive::Extension;
+use super::stepper::Stepper;
 use super::view::{Command, ProgramView};
-use crate::SimError;
+use crate::scene::Params;
+use crate::{Event, EventKind, SimError};
 use rapier2d_f64::math::Vector;
 
 impl Engine {
@@ -54,6 +57,34 @@ impl Engine {
             None => {}
         }
         Ok(())
+    }
+
+    /// After the contact solve of a step of `h` s under the length `command`: the spikes'
+    /// lengths moved by their rates (the tips, the springs' bases, the shafts and the contact
+    /// step's cap with them) and a stall's event.
+    pub(super) fn finish_drive(&mut self, command: Option<Extension>, h: f64) {
+        let (changed, stall) = self.drive.finish(command, h, self.contacts.drive());
+        if changed {
+            self.hopper.set_spike_lengths(&self.drive.lengths);
+            self.contacts.set_tips(self.hopper.tips());
+            // The contact step's cap follows the longest spike's tip (its effective mass).
+            let p = Params {
+                spike_length: self.drive.reach(None).0,
+                ..self.p
+            };
+            let cap = Stepper::contact_cap(self.contacts.model.stiffness, p.tip_effective_mass());
+            self.stepper.set_cap(cap);
+        }
+        if let Some((length, load)) = stall {
+            self.events.push(Event {
+                time_s: self.time,
+                kind: EventKind::SpikeStalled {
+                    length,
+                    load,
+                    force: command.map_or(0.0, |e| e.force),
+                },
+            });
+        }
     }
 
     /// Whether the program's attitude controller acts: flight steps then at most its period.

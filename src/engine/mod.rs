@@ -17,7 +17,7 @@
 //! | `maneuver.rs` | (program) | the program's view of a step built, its command applied to the flywheel joint |
 //! | `view.rs` | (program) | the program's view of a step and its command (`ProgramView`, `Command`) |
 //! | `motor.rs` | (motor) | a torque cut to `maneuver.motor`'s limits |
-//! | `spike_drive.rs` | (program) | the spikes' commanded length (`Extend`): its rate, stall, work |
+//! | `spike_drive.rs` | (program) | the spikes' commanded lengths (`Extend`): each motor's bounds, stall, work |
 //! | `righting.rs` | (program) | the rest pose, a self-right's tipping torque from statics |
 //! | `ks.rs` | (checks) | two-sample Kolmogorov–Smirnov test and median shift of outcomes |
 //! | `report.rs` | report | accessors, the run loop, the summary and the run's output |

@@ -12,7 +12,7 @@ use super::stepper::{Settling, StepKind, Stepper};
 use super::terrain::Ground;
 use super::tracker::{StepView, Tracker};
 use crate::scene::{Params, Scene, Stop};
-use crate::{Event, EventKind, SimError};
+use crate::{Event, SimError};
 use rapier2d_f64::math::Vector;
 
 /// The engine model of one scene: a rapier multibody on the engine's ground and contact law.
@@ -144,28 +144,7 @@ impl Engine {
             self.hopper.add_motor_torque(motor);
         }
         let s1 = self.stepper.advance(&mut self.hopper, &s, (h, g), settling);
-        let (changed, stall) = self.drive.finish(extension, h, self.contacts.drive());
-        if changed {
-            self.hopper.set_spike_lengths(&self.drive.lengths);
-            self.contacts.set_tips(self.hopper.tips());
-            // The contact step's cap follows the longest spike's tip (its effective mass).
-            let p = Params {
-                spike_length: self.drive.reach(None).0,
-                ..self.p
-            };
-            let cap = Stepper::contact_cap(self.contacts.model.stiffness, p.tip_effective_mass());
-            self.stepper.set_cap(cap);
-        }
-        if let Some((length, load)) = stall {
-            self.events.push(Event {
-                time_s: self.time,
-                kind: EventKind::SpikeStalled {
-                    length,
-                    load,
-                    force: extension.map_or(0.0, |e| e.force),
-                },
-            });
-        }
+        self.finish_drive(extension, h);
         let start = self.time;
         self.time += h;
         // The implicit law's dampers read the velocity that moved the tips (the explicit one,

@@ -22,7 +22,11 @@
 //! F). The motor's work, the axial load −F·u (F the ground's force on the tip, u the spike's
 //! unit axis) times l̇, is the ledger's `spike_work`.
 
+use super::contact::TipForce;
+use super::suspension::{Friction, Laws, Row, factors, ground_rows, series};
 pub(crate) use crate::common::Extension;
+use glam::DVec2;
+use rapier2d_f64::math::Vector;
 
 /// The share of the commanded length within which a step reaches it.
 const ARRIVAL_SLACK: f64 = 1e-9;
@@ -171,5 +175,182 @@ impl SpikeDrive {
             }
             _ => (longest, 0.0),
         }
+    }
+}
+
+/// A spike's motor in a step's contact solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Drive {
+    /// At this rate (m/s): its bound, or 0 locked.
+    Run(f64),
+    /// Pushing with its force limit (N), its rate from the tip's series balance.
+    Limit(f64),
+}
+
+/// The motors over one contact solve: each point's motor state and its spike's row (the
+/// world axis; a body part's and an idle motor's unused).
+pub(crate) struct MotorSolve<'a> {
+    motors: &'a [MotorStep],
+    state: Vec<Drive>,
+    rows: Vec<Row>,
+}
+
+impl<'a> MotorSolve<'a> {
+    /// The `motors` over a step of `h` s on ground springs `k` (N/m) for `points` contact
+    /// points, tip i's spike along `axis(i)` (world) and loaded if `loaded(i)`: a motor starts
+    /// as it ended the last step (`last`; a lock would otherwise be broken by a pass at its
+    /// bound, one that slides its tip), a newly loaded one at its limit.
+    pub fn new(
+        motors: &'a [MotorStep],
+        last: &[Option<Drive>],
+        (points, loaded): (usize, &dyn Fn(usize) -> bool),
+        axis: &dyn Fn(usize) -> Vector,
+        (k, h): (f64, f64),
+    ) -> MotorSolve<'a> {
+        let state = (0..points)
+            .map(|i| match motors.get(i) {
+                Some(&MotorStep {
+                    bound,
+                    force: Some(force),
+                }) => match last[i] {
+                    Some(Drive::Run(r)) if r == 0.0 => Drive::Run(0.0),
+                    Some(Drive::Run(_)) => Drive::Run(bound),
+                    Some(Drive::Limit(_)) => Drive::Limit(force),
+                    None if loaded(i) => Drive::Limit(force),
+                    None => Drive::Run(bound),
+                },
+                m => Drive::Run(m.map_or(0.0, |m| m.bound)),
+            })
+            .collect();
+        let rows = (0..points)
+            .map(|i| Row {
+                stiffness: k,
+                axis: match motors.get(i) {
+                    Some(m) if m.bound != 0.0 => axis(i),
+                    _ => Vector::ZERO,
+                },
+                h,
+            })
+            .collect();
+        MotorSolve {
+            motors,
+            state,
+            rows,
+        }
+    }
+
+    /// The solve's extra passes the force limits may take.
+    pub fn passes(&self) -> usize {
+        2 * self.motors.iter().filter(|m| m.force.is_some()).count()
+    }
+
+    /// m/s, point `i`'s velocity along its spike (world) while its motor runs.
+    pub fn running(&self, i: usize) -> Vector {
+        match self.state[i] {
+            Drive::Run(r) if r != 0.0 => r * self.rows[i].axis,
+            _ => Vector::ZERO,
+        }
+    }
+
+    /// Point `i`'s driven spike's outward unit axis (world; zero if idle).
+    pub fn axis(&self, i: usize) -> Vector {
+        self.rows[i].axis
+    }
+
+    /// Whether point `i`'s motor is at its force limit.
+    pub fn limited(&self, i: usize) -> bool {
+        matches!(self.state[i], Drive::Limit(_))
+    }
+
+    /// At its force limit, tip `i`'s laws under `friction`: the series block with the constant
+    /// force in place of the spring, undamped.
+    pub fn laws(&self, i: usize, f: &TipForce, friction: Friction) -> Option<Laws> {
+        let Drive::Limit(force) = self.state[i] else {
+            return None;
+        };
+        let row = &self.rows[i];
+        Some(series(
+            ground_rows(f, row, friction),
+            factors(f, row),
+            force,
+            0.0,
+        ))
+    }
+
+    /// m/s, l̇ = −ẋ at the limit from the tip's balance w·F = force with F = E − G (v_b + w ẋ),
+    /// `v_b` the body point's velocity along (n, t) (infinite where the ground gives no axial
+    /// load: the motor runs at its bound).
+    fn rate_at_limit(&self, i: usize, f: &TipForce, friction: Friction, v_b: DVec2) -> f64 {
+        let Drive::Limit(force) = self.state[i] else {
+            return 0.0;
+        };
+        let row = &self.rows[i];
+        let ((e, g), w) = (ground_rows(f, row, friction), factors(f, row));
+        let d_all = w.dot(g * w);
+        if d_all > 0.0 {
+            (w.dot(e - g * v_b) - force) / -d_all
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// N, tip `i`'s axial load under the impulses `p` (N·s, normal and tangential).
+    fn load(&self, i: usize, f: &TipForce, p: DVec2) -> f64 {
+        factors(f, &self.rows[i]).dot(p) / self.rows[i].h
+    }
+
+    /// After a pass (its friction settled) under the impulses `p` and the body point's
+    /// velocity `v_b`: tip `i`'s motor at its bound while the axial load is under the force
+    /// limit, at the limit while its rate is within [0, bound], else locked at 0. Whether it
+    /// changed.
+    pub fn update(
+        &mut self,
+        i: usize,
+        f: &TipForce,
+        friction: Friction,
+        (p, v_b): (DVec2, DVec2),
+    ) -> bool {
+        let Some((bound, force)) = self.motors.get(i).and_then(|m| Some((m.bound, m.force?)))
+        else {
+            return false;
+        };
+        let axial = self.load(i, f, p);
+        let next = match self.state[i] {
+            _ if p.x <= 0.0 => Drive::Run(bound),
+            Drive::Run(r) if (r == bound) == (axial > force) => Drive::Limit(force),
+            Drive::Run(r) => Drive::Run(r),
+            Drive::Limit(_) => match self.rate_at_limit(i, f, friction, v_b) {
+                rate if rate > bound => Drive::Run(bound),
+                rate if rate < 0.0 => Drive::Run(0.0),
+                _ => Drive::Limit(force),
+            },
+        };
+        let changed = next != self.state[i];
+        self.state[i] = next;
+        changed
+    }
+
+    /// Tip `i`'s motor over the step, `friction` its final law (None: cut) under the impulses
+    /// `p` and `v_b`: its rate l̇ (m/s), its axial load (N) and its state to start the next
+    /// step from (None: idle).
+    pub fn finish(
+        &self,
+        i: usize,
+        f: &TipForce,
+        friction: Option<Friction>,
+        (p, v_b): (DVec2, DVec2),
+    ) -> (f64, f64, Option<Drive>) {
+        let m = self.motors[i];
+        let rate = match (self.state[i], friction) {
+            (Drive::Limit(_), Some(friction)) if p.x > 0.0 => {
+                self.rate_at_limit(i, f, friction, v_b).clamp(0.0, m.bound)
+            }
+            (Drive::Limit(_), _) => m.bound,
+            (Drive::Run(r), _) => r,
+        };
+        if m.bound == 0.0 {
+            return (rate, 0.0, None);
+        }
+        (rate, self.load(i, f, p), Some(self.state[i]))
     }
 }

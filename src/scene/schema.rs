@@ -262,13 +262,16 @@ pub enum Phase {
     /// the stance pair or its mirror), none if it already does; an error naming the torque
     /// when the motor cannot tip the body; ends at rest.
     SelfRight,
-    /// Drives every spike's length from the centre of mass toward `length` m at up to `speed`
-    /// m/s, each spike's motor pushing along it with at most `force` N (engine model, rigid
-    /// spikes, no body shape); ends at the length, or on the ground once a spike's axial load
-    /// exceeds `force` (a `spike_stalled` event): the drive is self-locking, so the spikes then
-    /// hold the length reached. The analytic and reduced models keep `hopper.spike_length`.
+    /// Drives every spike's length from the centre of mass toward `length` m, each spike's
+    /// motor running at `speed` m/s while its axial load is below `force` N and pushing with
+    /// `force` as fast as the load lets it at the limit (engine model; a suspension's spring
+    /// base and a body's shafts move with it). Self-locking: a load never drives a spike back,
+    /// and a spike holds its length wherever it stops. Ends once every spike is at the length,
+    /// or when no spike can move, one held at its limit (a `spike_stalled` event). The analytic
+    /// and reduced models keep `hopper.spike_length`.
     Extend {
-        /// m, in (0, 2 × `hopper.spike_length`).
+        /// m, in (0, 2 × `hopper.spike_length`), beyond `hopper.body_radius` and the
+        /// suspension's stroke.
         length: f64,
         /// m/s, > 0.
         speed: f64,
