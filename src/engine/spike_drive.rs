@@ -213,7 +213,7 @@ impl<'a> MotorSolve<'a> {
                     bound,
                     force: Some(force),
                 }) => match last[i] {
-                    Some(Drive::Run(r)) if r == 0.0 => Drive::Run(0.0),
+                    Some(Drive::Run(0.0)) => Drive::Run(0.0),
                     Some(Drive::Run(_)) => Drive::Run(bound),
                     Some(Drive::Limit(_)) => Drive::Limit(force),
                     None if loaded(i) => Drive::Limit(force),
