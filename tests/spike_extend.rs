@@ -153,7 +153,7 @@ fn a_hop_that_lengthens_its_spikes_in_flight_lands_on_the_long_tips() {
     let ledger = engine.ledger();
     let drift = (ledger.total() - total0).abs();
     let scale = ledger.brake_loss;
-    // The brake's 11.5 J are the run's energy; measured drift 9.6e-5 J (8e-6 of it, the
+    // The brake's 11.5 J are the run's energy; measured drift 1.0e-4 J (8.8e-6 of it, the
     // contact springs' step error through the bounces), bounded at 1e-4 of it.
     assert!(drift < 1e-4 * scale, "ledger drift {drift} J of {scale} J");
     assert!(
@@ -236,7 +236,7 @@ fn extending_at_rest_lifts_the_body_and_the_motor_does_the_work_of_lift_and_slid
     );
     let ledger = engine.ledger();
     let drift = (ledger.total() - total0).abs();
-    // The ledger from the drop's start: measured 7e-6 J of the 0.17 J of work.
+    // The ledger from the drop's start: measured 5.8e-6 J of the 0.17 J of work.
     assert!(drift < 1e-3 * work, "ledger drift {drift} J");
 }
 
@@ -266,10 +266,10 @@ fn a_length_motor_weaker_than_the_load_holds_its_spike_and_stalls() {
         .expect("a stall");
     assert_eq!(stall.0, p.spike_length);
     assert_eq!(stall.2, force);
-    // The held spike's load from the step's solve: measured 0.16 % below m g cos α / 2, the
-    // dampers' share of the weight in the rest's last slow motion; 1 % bounds it.
+    // The held spike's load from the step's solve, at rest: measured 6e-12 below
+    // m g cos α / 2; bounded at 1e-9.
     assert!(
-        (stall.1 / s_load - 1.0).abs() < 1e-2,
+        (stall.1 / s_load - 1.0).abs() < 1e-9,
         "load {} N, m g cos α / 2 = {s_load} N",
         stall.1
     );

@@ -14,7 +14,7 @@
 //! | `recorder.rs` | recorder | trajectory rows from the values it is handed; [`TRAJECTORY_COLUMNS`] |
 //! | `attitude.rs` | (program) | a pose's touchdown on the ballistic arc, spike pairs, the tumble's pivot |
 //! | `control.rs` | program (optional) | `maneuver.program`'s phases after the brake; the attitude law, the tumble |
-//! | `maneuver.rs` | (program) | the program's view of a step built, its command applied to the flywheel joint |
+//! | `maneuver.rs` | (program) | the program's view of a step built, its command applied to the flywheel joint, the spikes' lengths moved |
 //! | `view.rs` | (program) | the program's view of a step and its command (`ProgramView`, `Command`) |
 //! | `motor.rs` | (motor) | a torque cut to `maneuver.motor`'s limits |
 //! | `spike_drive.rs` | (program) | the spikes' commanded lengths (`Extend`): each motor's bounds, stall, work |
