@@ -405,17 +405,63 @@ fn a_stick_beyond_the_cone_slides_before_it_is_cut_so_a_sliding_tip_never_sinks_
 /// The ledger's largest drift (J) over the first 5 s of the boulder drop with a body at these
 /// settings, and its energy at the start.
 fn boulder_drop_drift(sets: &[&str]) -> (f64, f64) {
+    boulder_drop_drift_until(sets, 5.0)
+}
+
+/// The ledger's largest drift (J) over the first `until` s of the boulder drop with a body at
+/// these settings, and its energy at the start.
+fn boulder_drop_drift_until(sets: &[&str], until: f64) -> (f64, f64) {
     let mut all = vec!["hopper.body_radius=Some(0.0924)"];
     all.extend_from_slice(sets);
     let scene = load("scenes/drop_boulders.ron", &all);
     let mut engine = hopsim::engine::Engine::new(&scene).unwrap();
     let start = engine.ledger().total();
     let mut drift = 0.0_f64;
-    while engine.time() < 5.0 {
+    while engine.time() < until {
         engine.step().unwrap();
         drift = drift.max((engine.ledger().total() - start).abs());
     }
     (drift, start)
+}
+
+/// A tip leaving the ground on a boulder's flank while the shaft behind it still lay on the
+/// crest, 1.3 mm in: the crest vertex had been the tip's, unpushed, and became the shaft's
+/// contact at once, ½ K δ² = 8.4 mJ (2.3 %) in one step at t = 1.22 s (the last of 200 such
+/// landings that stopped as unstable). The stretch is one contact at its deepest point now.
+#[test]
+fn a_tip_leaving_a_boulders_flank_hands_the_crest_behind_it_over_without_a_jump() {
+    let (drift, start) = boulder_drop_drift(&[
+        "environment.terrain.seed=9271419083178892817",
+        "environment.start_x=46.471210437175216",
+        "environment.start_velocity=(0.3637892147132478,-0.36643908696781335)",
+        "environment.start_angle_deg=-17.710351294588865",
+        "environment.start_rate_radps=0.42771933524559136",
+    ]);
+    // Measured 2.8e-4 J of the 0.31 J at the start (the engine stopped this landing as
+    // unstable before); bound 2e-3 J (×7), as the two tests below.
+    assert!(drift < 2e-3, "ledger drift {drift} J of {start} J");
+}
+
+/// The disk in a hollow between a boulder and the ground took parry's deepest point and the
+/// ground's depth at that point: the depth rose while the law read the disk leaving, so it sank
+/// 20 µm with no force and the landing grew 1.3 mJ (2.0 %) over 1 s to t = 58.4 s (3 of 1000
+/// such landings stopped as unstable). The disk's contact is the ground's closest point to its
+/// centre now, whose depth is a potential's.
+#[test]
+fn a_disk_in_a_hollow_is_pushed_as_it_sinks_not_left_unpushed() {
+    let (drift, start) = boulder_drop_drift_until(
+        &[
+            "environment.terrain.seed=58145908545957288",
+            "environment.start_x=40.89702253004188",
+            "environment.start_velocity=(0.07355803511266978,-0.19898674234920644)",
+            "environment.start_angle_deg=27.210279794566006",
+            "environment.start_rate_radps=-0.33410507582528515",
+        ],
+        60.0,
+    );
+    // Measured 1.1e-4 J of the 0.052 J at the start; bound 5e-4 J (×4.7), below the 1.3 mJ the
+    // disk gained before.
+    assert!(drift < 5e-4, "ledger drift {drift} J of {start} J");
 }
 
 /// A shaft pressed just below a boulder field's polyline took parry's answer whole: a point

@@ -1,19 +1,18 @@
 //! Whole-body contact (`hopper.body_radius`): the body's disk and each spike's shaft (the
-//! segment from the disk's rim to the tip) against the terrain, built once as a parry shape:
-//! a `HalfSpace` for a plane, a `Polyline` through the ground's vertices (tilted by β, flat
-//! beyond the ends as the ground is) for any other terrain. Each part gives at most one
-//! contact. The disk: parry's deepest point (`query::contact`); parry's polyline is a curve
-//! with two sides, so a deepest point inside the ground takes the ground's exact query there,
-//! as a tip does (a part that has passed under a segment gets its underside's normal from
-//! parry, downward in the terrain frame, which no outward normal of a graph is). A shaft: on
-//! the plane parry's (always at an end, so none); on a profile the vertex that pierces it
-//! deepest (`shaft_on_vertices`). A shaft's contact at either end of its segment is left to
-//! the tip's exact query or to the disk, which hold that point already.
+//! segment from the disk's rim to the tip, a parry `Segment`) against the terrain, a parry
+//! `Polyline` through the ground's vertices for a profile (tilted by β, flat beyond the ends
+//! as the ground is). Each part gives at most one contact, at its deepest point. The disk: the
+//! ground's exact closest point to its centre (`disk_on_ground`; parry's deepest point, read
+//! against the ground's inside, was not a potential's). A shaft: on a plane none (a straight
+//! shaft's deepest point is an end); on a profile the vertex that pierces it deepest beyond
+//! the stretch in the ground with its tip (`vertices_on_shaft`); that stretch is the tip's,
+//! one contact at the deeper of the tip's exact query and its deepest vertex. A shaft's
+//! contact at either end of its segment is left to the tip's exact query or to the disk,
+//! which hold that point already.
 
 use super::terrain::Ground;
 use rapier2d_f64::math::{Pose, Vector};
-use rapier2d_f64::parry::query;
-use rapier2d_f64::parry::shape::{Ball, HalfSpace, Polyline, Segment, Shape};
+use rapier2d_f64::parry::shape::{Polyline, Segment};
 
 /// m, how far beyond the far end of any terrain the flat polyline reaches (the ground's
 /// profile is flat beyond its ends).
@@ -34,16 +33,45 @@ pub(crate) struct PartContact {
     pub normal: Vector,
 }
 
-/// The terrain as a parry shape.
+/// Tip `k` at `tip` (world): the ground's exact query there, or, with a `body` on a profile,
+/// the deepest vertex over its shaft's stretch in the ground with it where that is deeper
+/// (true: the contact is on the shaft).
+pub(crate) fn tip_contact(
+    body: Option<&BodyShape>,
+    k: usize,
+    pose: &Pose,
+    ground: &Ground,
+    tip: Vector,
+) -> (PartContact, bool) {
+    let q = ground.query(tip);
+    match body
+        .and_then(|b| b.tip_stretch(k, pose, ground))
+        .filter(|c| c.distance < q.distance)
+    {
+        Some(c) => (c, true),
+        None => (
+            PartContact {
+                distance: q.distance,
+                body_point: tip,
+                ground_point: q.point,
+                normal: q.normal,
+            },
+            false,
+        ),
+    }
+}
+
+/// The terrain as a parry shape: a profile's polyline; a plane needs none.
 enum TerrainShape {
-    Plane(HalfSpace),
+    Plane,
     Line(Polyline),
 }
 
 /// The disk, the shafts (body frame) and the terrain shape.
 pub(crate) struct BodyShape {
     terrain: TerrainShape,
-    disk: Ball,
+    /// m, the disk's radius.
+    radius: f64,
     shafts: Vec<Segment>,
     /// m, parts farther than this from the terrain report no contact (their distance is at
     /// least this).
@@ -61,7 +89,7 @@ impl BodyShape {
         prediction: f64,
     ) -> BodyShape {
         let terrain = if plane {
-            TerrainShape::Plane(HalfSpace::new(ground.to_world(Vector::Y)))
+            TerrainShape::Plane
         } else {
             TerrainShape::Line(Polyline::new(ground.outline(-REACH, REACH), None))
         };
@@ -71,7 +99,7 @@ impl BodyShape {
             .collect();
         BodyShape {
             terrain,
-            disk: Ball::new(radius),
+            radius,
             shafts,
             prediction,
         }
@@ -85,68 +113,69 @@ impl BodyShape {
     /// The contact of part `i` with the body at `pose` on `ground`, None when farther than the
     /// prediction or, for a shaft, at an end of it.
     pub fn contact(&self, i: usize, pose: &Pose, ground: &Ground) -> Option<PartContact> {
-        if i > 0
-            && let TerrainShape::Line(line) = &self.terrain
-        {
-            return self.shaft_on_vertices(&self.shafts[i - 1], pose, ground, line);
-        }
-        let terrain: &dyn Shape = match &self.terrain {
-            TerrainShape::Plane(h) => h,
-            TerrainShape::Line(l) => l,
-        };
-        let part: &dyn Shape = match i {
-            0 => &self.disk,
-            k => &self.shafts[k - 1],
-        };
-        // The terrain first: parry 0.31's support-map–half-space contact reads the half-space
-        // first's relative pose whichever order it is given in.
-        let c = query::contact(&Pose::IDENTITY, terrain, pose, part, self.prediction).ok()??;
-        if i > 0 {
-            let s = &self.shafts[i - 1];
-            let along = (pose.inverse_transform_point(c.point2) - s.a).dot(s.b - s.a)
-                / (s.b - s.a).length_squared();
-            if !(END_FRACTION..=1.0 - END_FRACTION).contains(&along) {
-                return None;
+        match (i, &self.terrain) {
+            (0, _) => self.disk_on_ground(pose, ground),
+            (k, TerrainShape::Line(line)) => {
+                self.vertices_on_shaft(&self.shafts[k - 1], pose, ground, line)
+                    .1
             }
+            // A straight shaft's deepest point below a plane is an end of it: the tip, or the
+            // rim inside the disk.
+            (_, TerrainShape::Plane) => None,
         }
-        let q = ground.query(c.point2);
-        Some(
-            if q.distance > 0.0 && ground.to_terrain(c.normal1).y > 0.0 {
-                PartContact {
-                    distance: c.dist,
-                    body_point: c.point2,
-                    ground_point: c.point1,
-                    normal: c.normal1,
-                }
-            } else {
-                PartContact {
-                    distance: q.distance,
-                    body_point: c.point2,
-                    ground_point: q.point,
-                    normal: q.normal,
-                }
-            },
-        )
+    }
+
+    /// The disk: the ground's exact closest point to its centre c at distance d gives the
+    /// deepest point c − r n at depth r − d, along n, on a plane and on a profile alike. Its
+    /// depth is a potential's, ½ K (r − d)²: the force K (r − d) n is its gradient, whichever
+    /// of two faces of a hollow is nearer. Parry's deepest point against the polyline, with the
+    /// ground's depth read at that point, was not: in a hollow between a boulder and the
+    /// ground its depth rose while its law read the disk leaving, and the disk sank 20 µm
+    /// unpushed, 2 % of a landing's energy over 1 s.
+    fn disk_on_ground(&self, pose: &Pose, ground: &Ground) -> Option<PartContact> {
+        let centre = pose * Vector::ZERO;
+        let q = ground.query(centre);
+        let distance = q.distance - self.radius;
+        (distance < self.prediction).then(|| PartContact {
+            distance,
+            body_point: centre - self.radius * q.normal,
+            ground_point: q.point,
+            normal: q.normal,
+        })
+    }
+
+    /// The contact of tip `k`'s spike on the stretch of its shaft in the ground with the tip,
+    /// on a profile: the vertex over that stretch that pierces the shaft deepest (None on a
+    /// plane, or with the tip out of the ground). The tip's contact is the deeper of this and
+    /// its own exact query, so that the stretch is one contact at its deepest point: when the
+    /// tip leaves the ground on a boulder's flank while the shaft still lies on the crest
+    /// behind it, the crest holds the force it held, and no contact enters deep.
+    pub fn tip_stretch(&self, k: usize, pose: &Pose, ground: &Ground) -> Option<PartContact> {
+        let TerrainShape::Line(line) = &self.terrain else {
+            return None;
+        };
+        self.vertices_on_shaft(&self.shafts[k], pose, ground, line)
+            .0
     }
 
     /// A shaft against a profile's vertices: a graph's terrain pierces a segment's interior only
     /// at a vertex above it (between two vertices the ground is a line, nearest the shaft at an
-    /// end, which the tip or the disk holds), so the contact is the vertex over the shaft that
+    /// end, which the tip or the disk holds), so a contact is the vertex over the shaft that
     /// lies farthest across its line, at the foot of its perpendicular. A tip inside the ground
-    /// holds the stretch of shaft that is in the ground with it: the vertices over that stretch
-    /// (from the tip to the first vertex under the shaft) are the tip's, which hands them over
-    /// at zero depth, where the shaft comes out of the ground.
-    fn shaft_on_vertices(
+    /// holds the stretch of shaft that is in the ground with it (from the tip to the first
+    /// vertex under the shaft): its deepest vertex first (the tip's, [`BodyShape::tip_stretch`]),
+    /// then the deepest beyond it (the shaft's, within the prediction).
+    fn vertices_on_shaft(
         &self,
         s: &Segment,
         pose: &Pose,
         ground: &Ground,
         line: &Polyline,
-    ) -> Option<PartContact> {
+    ) -> (Option<PartContact>, Option<PartContact>) {
         let (a, b) = (pose * s.a, pose * s.b);
         let (ta, tb) = (ground.to_terrain(a), ground.to_terrain(b));
         if (tb.x - ta.x).abs() <= f64::EPSILON * (ta.x.abs() + tb.x.abs()) {
-            return None;
+            return (None, None);
         }
         let ab = tb - ta;
         // Down the line's normal, in the terrain frame.
@@ -167,11 +196,18 @@ impl BodyShape {
             })
             .map(|v| ((v - ta).dot(n), v));
         let mut tips_stretch = ground.query(b).distance < 0.0;
-        let mut best: Option<(f64, Vector)> = None;
+        // The deepest (distance, vertex) on the tip's stretch and beyond it.
+        let mut stretch: Option<(f64, Vector)> = None;
+        let mut beyond: Option<(f64, Vector)> = None;
         let mut visit = |(distance, v): (f64, Vector)| {
             tips_stretch &= distance < 0.0;
-            if !tips_stretch && best.is_none_or(|(d, _)| distance < d) {
-                best = Some((distance, v));
+            let best = if tips_stretch {
+                &mut stretch
+            } else {
+                &mut beyond
+            };
+            if best.is_none_or(|(d, _)| distance < d) {
+                *best = Some((distance, v));
             }
         };
         // From the tip towards the rim.
@@ -180,12 +216,15 @@ impl BodyShape {
         } else {
             over.for_each(&mut visit);
         }
-        let (distance, v) = best.filter(|&(d, _)| d < self.prediction)?;
-        Some(PartContact {
+        let contact = |(distance, v): (f64, Vector)| PartContact {
             distance,
             body_point: ground.to_world(v - distance * n),
             ground_point: ground.to_world(v),
             normal: ground.to_world(-n),
-        })
+        };
+        (
+            stretch.map(contact),
+            beyond.filter(|&(d, _)| d < self.prediction).map(contact),
+        )
     }
 }

@@ -14,13 +14,15 @@
 //! set marks a tip whose normal law would pull as cut and one whose friction leaves the cone
 //! as sliding (friction ±μ F_n at the state's normal force), and solves again.
 
-use super::body::BodyShape;
-use super::contact::{ContactModel, ContactSummary, RowForces, TipContact, TipForce};
+use super::body::{BodyShape, tip_contact};
+use super::contact::{ContactModel, ContactSummary, TipContact, TipForce};
 use super::hopper::HopperBody;
 use super::suspension::{Friction, Laws, Row, Suspension};
 use super::terrain::Ground;
 use crate::{ContactPart, ContactsByPart};
 use glam::{DMat2, DMat3, DVec2, DVec3};
+
+mod readout;
 use rapier2d_f64::math::Vector;
 
 /// One tip's share of a step: the force applied over it (N, world axes) and its spring part.
@@ -83,6 +85,11 @@ pub(crate) struct Contacts {
     /// fixed; the disk's and a shaft's is their deepest point then).
     parts: Vec<ContactPart>,
     local: Vec<Vector>,
+    /// The tips' body-frame points (a tip's contact is there, or with a body shape at the
+    /// deepest point of the shaft's stretch in the ground with it: `BodyShape::tip_stretch`).
+    tip_points: Vec<Vector>,
+    /// Whether each point was a tip's on its shaft's stretch at the latest evaluation.
+    on_stretch: Vec<bool>,
     /// Whether each point was in the ground at the latest evaluation.
     inside: Vec<bool>,
     /// Each point's distance to the ground (m) and world position at the latest evaluation.
@@ -131,6 +138,8 @@ impl Contacts {
             tips: state,
             parts,
             local,
+            tip_points: tip_points.to_vec(),
+            on_stretch: vec![false; n],
             inside: vec![false; n],
             gaps: vec![(f64::INFINITY, Vector::ZERO); n],
             body,
@@ -159,7 +168,7 @@ impl Contacts {
 
     /// The rigid tips at `tips` (body frame, `spike_drive.rs`).
     pub fn set_tips(&mut self, tips: &[Vector]) {
-        self.local[..tips.len()].copy_from_slice(tips);
+        self.tip_points.copy_from_slice(tips);
     }
 
     /// The rigid tips moving along their spikes at `rate` m/s over the next step.
@@ -172,7 +181,7 @@ impl Contacts {
         if self.extension == 0.0 || self.parts[i] != ContactPart::Tip {
             return Vector::ZERO;
         }
-        let axis = self.local[i].normalize();
+        let axis = self.tip_points[i].normalize();
         self.extension * (hopper.world_point(axis) - hopper.world_point(Vector::ZERO))
     }
 
@@ -203,23 +212,35 @@ impl Contacts {
         let mut lowest_part = ContactPart::Tip;
         let mut entries = ContactsByPart::default();
         for i in 0..self.tips.len() {
-            // A tip: the ground's exact query; the disk and a shaft: parry's contact, or no
-            // contact within its prediction (a lower bound of its distance).
-            let (distance, point, normal, at) = match (self.parts[i], &self.body) {
-                (ContactPart::Tip, _) | (_, None) => {
-                    let p = hopper.world_point(self.local[i]);
-                    let q = ground.query(p);
-                    (q.distance, q.point, q.normal, p)
+            // A tip: the ground's exact query, or the deepest vertex over its shaft's stretch in
+            // the ground with it (body.rs); the disk and a shaft: parry's contact or a vertex's,
+            // or no contact within its prediction (a lower bound of its distance).
+            let part = self.parts[i] != ContactPart::Tip;
+            let (contact, on_stretch) = match self.body.as_ref().filter(|_| part) {
+                None => {
+                    let tip = hopper.world_point(self.tip_points[i]);
+                    let (c, on) = tip_contact(self.body.as_ref(), i, &pose, ground, tip);
+                    (Some(c), on)
                 }
-                (_, Some(body)) => {
+                Some(body) => {
                     let first_tip = self.parts.len() - body.parts();
-                    match body.contact(i - first_tip, &pose, ground) {
-                        Some(c) => {
-                            self.local[i] = pose.inverse_transform_point(c.body_point);
-                            (c.distance, c.ground_point, c.normal, c.body_point)
-                        }
-                        None => (body.prediction, s.position, Vector::Y, s.position),
-                    }
+                    (body.contact(i - first_tip, &pose, ground), false)
+                }
+            };
+            let rolling = part || on_stretch || self.on_stretch[i];
+            self.on_stretch[i] = on_stretch;
+            let (distance, point, normal, at) = match contact {
+                Some(c) => {
+                    self.local[i] = if part || on_stretch {
+                        pose.inverse_transform_point(c.body_point)
+                    } else {
+                        self.tip_points[i]
+                    };
+                    (c.distance, c.ground_point, c.normal, c.body_point)
+                }
+                None => {
+                    let beyond = self.body.as_ref().map_or(f64::INFINITY, |b| b.prediction);
+                    (beyond, s.position, Vector::Y, s.position)
                 }
             };
             if distance < lowest {
@@ -244,12 +265,11 @@ impl Contacts {
             let tip = &mut self.tips[i];
             if slid.reanchor {
                 tip.slide(&self.model, point, normal, slid.tangential);
-            } else if self.parts[i] != ContactPart::Tip
-                && let Some(anchor) = tip.anchor
-            {
+            } else if rolling && let Some(anchor) = tip.anchor {
                 // The disk's and a shaft's contact point moves over the body as it rolls: its
                 // stick spring stretches by the body's slide there, not by the point's travel
-                // (from the stretch after the last step's solve, which an explicit slip moved).
+                // (from the stretch after the last step's solve, which an explicit slip moved);
+                // so does a tip's whose contact is on its shaft's stretch, or moves there or back.
                 let before = &self.forces[i];
                 let was = Vector::new(before.direction.y, -before.direction.x);
                 let tangent = Vector::new(normal.y, -normal.x);
@@ -487,7 +507,7 @@ impl Contacts {
             let (relative, suspension_loss) = match suspension.as_mut() {
                 Some(s) if i < suspended => {
                     let moved = s.finish(i, f, &spikes[i], DVec2::new(p_n, p_t), j_n.dot(v));
-                    self.local[i] = s.point(i);
+                    self.tip_points[i] = s.point(i);
                     moved
                 }
                 _ => (extension[i], 0.0),
@@ -528,72 +548,5 @@ impl Contacts {
             self.impulses[i] = applied;
         }
         ratio
-    }
-
-    /// The last step's impulses (as forces).
-    pub fn impulses(&self) -> &[TipImpulse] {
-        &self.impulses
-    }
-
-    /// J, each tip's change of stick-spring energy over the last step (from before its solve
-    /// to the latest evaluation).
-    pub fn stick_change(&self) -> impl Iterator<Item = f64> + '_ {
-        self.forces
-            .iter()
-            .zip(&self.stick_before)
-            .map(|(f, before)| f.stick_energy - before)
-    }
-
-    /// The latest evaluation's summary.
-    pub fn summary(&self) -> ContactSummary {
-        self.summary
-    }
-
-    /// The latest evaluation's forces.
-    pub fn forces(&self) -> &[TipForce] {
-        &self.forces
-    }
-
-    /// Each point's distance to the ground (m; a body part's is at least the prediction when
-    /// beyond it) and its world position (a body part's deepest point), in the order of
-    /// [`Contacts::forces`].
-    pub fn gaps(&self) -> &[(f64, Vector)] {
-        &self.gaps
-    }
-
-    /// Each point's part, in the order of [`Contacts::forces`].
-    pub fn parts(&self) -> &[ContactPart] {
-        &self.parts
-    }
-
-    /// The forces a trajectory row shows.
-    pub fn row_forces(&self) -> RowForces {
-        RowForces {
-            normal: self.forces.iter().map(|f| f.normal).sum(),
-            tangential: self.forces.iter().map(|f| f.tangential).sum(),
-            slipping: self.summary.slipping,
-            touching: self.forces.iter().filter(|f| f.normal > 0.0).count(),
-        }
-    }
-
-    /// J, the contact springs' energy and the spikes' suspension springs'.
-    pub fn spring_energy(&self) -> f64 {
-        let suspension = self.suspension.as_ref().map_or(0.0, Suspension::energy);
-        self.forces.iter().map(|f| f.spring_energy).sum::<f64>() + suspension
-    }
-
-    /// m, each suspended tip's travel x from full extension (empty with rigid spikes).
-    pub fn spike_travel(&self) -> &[f64] {
-        self.suspension.as_ref().map_or(&[], Suspension::travel)
-    }
-
-    /// Whether every tip holds (none slides, each below 0.99 μ F_n): the body can stay at
-    /// rest under the spin-up motor's reaction.
-    pub fn holding(&self) -> bool {
-        self.forces.iter().all(|f| !f.slipping)
-            && self
-                .forces
-                .iter()
-                .all(|f| f.tangential.abs() <= 0.99 * self.model.friction * f.normal)
     }
 }

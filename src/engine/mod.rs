@@ -8,7 +8,8 @@
 //! | `brake.rs` | brake controller | [`BrakePhase`]: hold → brake → locked; the stop time |
 //! | `stepper.rs` | stepper | step-size policy, gravity half kicks, the rapier step; [`StepKind`] |
 //! | `contacts.rs` | contacts | per-point contact state and forces; the per-step contact summary |
-//! | `body.rs` | (geometry) | the disk and the shafts against the terrain as a parry shape |
+//! | `contacts/readout.rs` | (contacts) | what the other stages read of them: impulses, forces, gaps, energy |
+//! | `body.rs` | (geometry) | the disk, the shafts and a tip's shaft stretch against the terrain |
 //! | `ledger.rs` | ledger | [`Ledger`] and the stability check with its own baseline |
 //! | `tracker.rs` | tracker | liftoff, skips, launch, landing, touchdowns, bounces, rest |
 //! | `recorder.rs` | recorder | trajectory rows from the values it is handed; [`TRAJECTORY_COLUMNS`] |
