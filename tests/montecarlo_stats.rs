@@ -30,6 +30,23 @@ fn wilson_interval_matches_newcombes_table() {
     }
 }
 
+/// At no hits the score interval's lower end is 0 (its centre and half-width are both
+/// z² / (2 (n + z²))) and the upper z² / (n + z²); at all hits the mirror. Round-off had put
+/// the lower end at 6.9e-18 for 0 of 30.
+#[test]
+fn wilson_interval_at_no_hits_starts_at_exactly_zero() {
+    let z2 = mc::z975().powi(2);
+    for n in [1, 20, 30, 200, 1000] {
+        let [a, b] = wilson95(0, n).unwrap();
+        let upper = z2 / (n as f64 + z2);
+        assert_eq!(a, 0.0, "0/{n}");
+        assert!((b - upper).abs() < 1e-15, "0/{n}: {b} vs {upper}");
+        let [a, b] = wilson95(n, n).unwrap();
+        assert_eq!(b, 1.0, "{n}/{n}");
+        assert!((a - (1.0 - upper)).abs() < 1e-15, "{n}/{n}: {a}");
+    }
+}
+
 #[test]
 fn median_ranks_match_the_binomial_tables() {
     // n = 10: P(B ≤ 1) = 11/1024 ≤ 0.025 < P(B ≤ 2) = 56/1024, so [x(2), x(9)];
@@ -263,4 +280,42 @@ fn a_sample_count_past_the_limit_is_refused_before_any_sample_runs() {
     .expect_err("too many samples");
     assert!(err.to_string().contains("1000001 is out of range"), "{err}");
     assert_eq!(progress.get(), 0, "no sample ran");
+}
+
+/// An engine study's `rest_pose` column holds each sample's own run's pose, and
+/// `rest_poses` counts them with their Wilson intervals.
+#[test]
+fn an_engine_studys_rest_poses_are_its_samples_own_runs_poses() {
+    let sets = [
+        "hopper.body_radius=Some(0.0924)",
+        "hopper.spike_angle_deg=30.0",
+    ]
+    .map(|s| hopsim::scene::Override::parse(s).unwrap());
+    let study = Study::load(Path::new("scenes/studies/landing_drop_flat.ron"), &sets).unwrap();
+    let opts = McOptions {
+        samples: Some(6),
+        jobs: Some(2),
+        ..Default::default()
+    };
+    let out = run_in_memory(&study, &opts);
+    let header: Vec<&str> = out.samples_csv.lines().next().unwrap().split(',').collect();
+    let at = header.iter().position(|c| *c == "rest_pose").unwrap() - 2;
+    let mut counts = std::collections::BTreeMap::new();
+    for row in &out.rows {
+        let scene = mc::sample_scene(&study, study.file.seed, row.sample).unwrap();
+        let own = hopsim::study::summary(&scene, hopsim::Model::Engine).unwrap();
+        let pose = own.rest_pose.map_or("", hopsim::RestPose::name);
+        assert_eq!(row.cells[at], pose, "sample {}", row.sample);
+        *counts.entry(pose).or_insert(0) += 1;
+    }
+    let stats: serde_json::Value = serde_json::from_str(&out.statistics_json).unwrap();
+    let shares = stats["rest_poses"].as_array().unwrap();
+    assert_eq!(shares.len(), 4);
+    for s in shares {
+        let (pose, hits) = (s["pose"].as_str().unwrap(), s["hits"].as_u64().unwrap());
+        assert_eq!(hits, counts.get(pose).copied().unwrap_or(0), "{pose}");
+        assert_eq!(s["n"].as_u64().unwrap(), 6);
+        let ci = wilson95(hits as usize, 6).unwrap();
+        assert_eq!(s["ci95"][0].as_f64().unwrap(), ci[0]);
+    }
 }

@@ -68,6 +68,11 @@ impl Manifest {
         numeric_keys(self.traverse.is_some())
     }
 
+    /// Whether `samples.csv` has a `rest_pose` column: an engine landing study's.
+    pub fn rest_pose(&self) -> bool {
+        self.traverse.is_none() && self.model == crate::Model::Engine.name()
+    }
+
     /// The columns of `samples.csv`.
     pub fn columns(&self) -> Vec<String> {
         let mut cols = vec!["sample".to_string(), "seed".to_string()];
@@ -75,6 +80,9 @@ impl Manifest {
         cols.extend(self.keys().iter().map(|k| k.to_string()));
         if self.traverse.is_some() {
             cols.push("reason".into());
+        }
+        if self.rest_pose() {
+            cols.push("rest_pose".into());
         }
         cols.push("error".into());
         cols
@@ -116,6 +124,23 @@ pub struct Statistics {
     pub targets: Vec<TargetStats>,
     /// A traverse study's P(reach the goal within N hops), N = 1 … max_hops.
     pub reach_within_hops: Option<Vec<ReachWithin>>,
+    /// An engine landing study's share of each rest pose among its rests.
+    pub rest_poses: Option<Vec<PoseShare>>,
+}
+
+/// One rest pose's share (`statistics.json` `rest_poses`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PoseShare {
+    /// Its name (`rest_pose`).
+    pub pose: &'static str,
+    /// Successful samples that came to rest.
+    pub n: usize,
+    /// Of those, how many rest on this pose.
+    pub hits: usize,
+    /// hits / n (None when n = 0).
+    pub probability: Option<f64>,
+    /// The Wilson score 95 % interval.
+    pub ci95: Option<[f64; 2]>,
 }
 
 impl Serialize for Statistics {
@@ -134,6 +159,9 @@ impl Serialize for Statistics {
         st.serialize_field("targets", &self.targets)?;
         if let Some(r) = &self.reach_within_hops {
             st.serialize_field("reach_within_hops", r)?;
+        }
+        if let Some(r) = &self.rest_poses {
+            st.serialize_field("rest_poses", r)?;
         }
         st.end()
     }
@@ -204,7 +232,35 @@ pub fn statistics(manifest: &Manifest, rows: &[SampleRow]) -> Statistics {
         keys,
         targets,
         reach_within_hops: reach_within(manifest, rows),
+        rest_poses: rest_poses(manifest, rows),
     }
+}
+
+/// Each rest pose's share of the successful samples that name one, with its Wilson interval.
+fn rest_poses(manifest: &Manifest, rows: &[SampleRow]) -> Option<Vec<PoseShare>> {
+    let at = cell_index(manifest, "rest_pose").filter(|_| manifest.rest_pose())?;
+    let poses: Vec<&str> = rows
+        .iter()
+        .filter(|r| !r.failed())
+        .map(|r| r.cells[at].as_str())
+        .filter(|c| !c.is_empty())
+        .collect();
+    let n = poses.len();
+    Some(
+        crate::RestPose::ALL
+            .iter()
+            .map(|p| {
+                let hits = poses.iter().filter(|&&c| c == p.name()).count();
+                PoseShare {
+                    pose: p.name(),
+                    n,
+                    hits,
+                    probability: (n > 0).then(|| hits as f64 / n as f64),
+                    ci95: wilson95(hits, n),
+                }
+            })
+            .collect(),
+    )
 }
 
 fn render_error(file: &str, e: impl std::fmt::Display) -> Error {
@@ -324,6 +380,13 @@ pub fn table(stats: &Statistics) -> String {
             fmt_value(g.from),
             fmt_value(g.to),
             proportion(g.hits, g.n, g.probability, g.ci95)
+        ));
+    }
+    for r in stats.rest_poses.iter().flatten() {
+        t.push_str(&format!(
+            "rest pose {}: {}",
+            r.pose,
+            proportion(r.hits, r.n, r.probability, r.ci95)
         ));
     }
     for r in stats.reach_within_hops.iter().flatten() {

@@ -138,10 +138,11 @@ fn scene_of(study: &Study, draws: &[(&Vary, Draw)]) -> Result<Scene, SceneError>
 /// Runs sample `index` of `study` (seeded `seed`): draws, the scene, the model.
 pub fn run_sample(study: &Study, seed: u64, index: usize) -> SampleRow {
     let (own, draws) = draws(study, seed, index);
-    // The model's cells: its keys, and a traverse's `reason`.
+    // The model's cells: its keys, and a traverse's `reason` or the engine's `rest_pose`.
+    let rest_pose = study.file.model.landing() == Some(crate::Model::Engine);
     let keys = match &study.traverse {
         Some(_) => TRAVERSE_KEYS.len() + 1,
-        None => Summary::CSV_KEYS.len(),
+        None => Summary::CSV_KEYS.len() + usize::from(rest_pose),
     };
     let width = draws.len() + keys + 1;
     let mut cells = Vec::with_capacity(width);
@@ -154,9 +155,14 @@ pub fn run_sample(study: &Study, seed: u64, index: usize) -> SampleRow {
             |scene| match (&study.traverse, study.file.model.landing()) {
                 (Some(spec), _) => crate::study::traverse(&scene, &spec.options())
                     .map(|t| super::traverse::cells(&t)),
-                (None, Some(model)) => {
-                    crate::study::summary(&scene, model).map(|s| (s.csv_row(), s.csv_numbers()))
-                }
+                (None, Some(model)) => crate::study::summary(&scene, model).map(|s| {
+                    let (mut cells, mut numbers) = (s.csv_row(), s.csv_numbers());
+                    if rest_pose {
+                        cells.push(s.rest_pose.map_or("", crate::RestPose::name).to_string());
+                        numbers.push(None);
+                    }
+                    (cells, numbers)
+                }),
                 (None, None) => Err(crate::SimError::NotApplicable(
                     "a traverse study without its options".into(),
                 )

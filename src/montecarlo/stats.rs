@@ -120,7 +120,11 @@ pub fn wilson95(hits: usize, n: usize) -> Option<[f64; 2]> {
     let denom = 1.0 + z * z / n;
     let centre = (p + z * z / (2.0 * n)) / denom;
     let half = z / denom * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt();
-    Some([(centre - half).max(0.0), (centre + half).min(1.0)])
+    // At no hits (all hits) the bound is 0 (1) exactly: centre and half cancel but for
+    // round-off.
+    let lower = if hits == 0 { 0.0 } else { centre - half };
+    let upper = if p == 1.0 { 1.0 } else { centre + half };
+    Some([lower.max(0.0), upper.min(1.0)])
 }
 
 /// Running mean and its Student-t 95 % band after n values, in the values' order, at about

@@ -85,6 +85,14 @@ pub enum RestPose {
 }
 
 impl RestPose {
+    /// Every pose, in the order `statistics.json`'s `rest_poses` lists them.
+    pub const ALL: [RestPose; 4] = [
+        RestPose::Stance,
+        RestPose::Pair,
+        RestPose::SpikeBody,
+        RestPose::Body,
+    ];
+
     /// Its name in JSON and text.
     pub fn name(self) -> &'static str {
         match self {
