@@ -88,7 +88,7 @@ pub fn summarize(scene: &Scene) -> Result<Summary, SimError> {
     let p = scene.params();
     let tau_min = tipping_torque(&p);
     let l = p.spike_length;
-    let mut notes = Vec::new();
+    let mut notes: Vec<String> = scene.rigid_spikes_note("analytic").into_iter().collect();
     let (theta_h, rate, stride) = match p.brake_torque {
         None => {
             let (theta, rate) = impulsive_hop(&p);

@@ -116,6 +116,11 @@ impl Contacts {
     ) -> Contacts {
         let mut parts = vec![ContactPart::Tip; tip_points.len()];
         let mut local = tip_points.to_vec();
+        if let Some(s) = &suspension {
+            for (i, point) in local.iter_mut().enumerate().take(s.tips()) {
+                *point = s.point(i);
+            }
+        }
         if let Some(b) = &body {
             parts.push(ContactPart::Body);
             parts.extend(std::iter::repeat_n(ContactPart::Shaft, b.parts() - 1));

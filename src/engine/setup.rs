@@ -58,7 +58,7 @@ impl Engine {
         let suspension = scene
             .hopper
             .spike_suspension
-            .map(|law| Suspension::new(law, hopper.tips()));
+            .map(|law| Suspension::new(law, hopper.tips()).compressed(&stance.travel));
         let contacts = Contacts::new(model, hopper.tips(), (body, suspension), anchors);
         let omega_f = p.flywheel_speed;
         // A drop's energy: its kinetic energy and its fall to the ground under it.

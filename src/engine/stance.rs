@@ -1,9 +1,11 @@
 //! Stance: the initial pose, both stance tips on the ground in linear static equilibrium on
-//! their springs, the forward one at `environment.start_x`; or a start in flight above it.
+//! their springs (and, with `hopper.spike_suspension`, on the spikes' springs in series), the
+//! forward one at `environment.start_x`; or a start in flight above it.
 
 use super::terrain::Ground;
 use crate::common::roots::{self, Tolerance};
-use crate::scene::{FlightStart, Params, Scene};
+use crate::scene::{FlightStart, Params, Scene, SpikeSuspension};
+use glam::{DMat3, DVec3};
 use rapier2d_f64::math::Vector;
 use std::convert::Infallible;
 
@@ -18,6 +20,9 @@ pub(crate) struct Stance {
     /// trajectory's origin).
     pub front: Vector,
     pub rear: Vector,
+    /// m, the forward and the rear stance spike's static compression x behind full extension
+    /// (zero on rigid spikes and in flight).
+    pub travel: [f64; 2],
 }
 
 impl Stance {
@@ -41,13 +46,121 @@ impl Stance {
         };
         let phi = b * g_t / (2.0 * k * a * a);
         let u_t = -g_t / (2.0 * k) - phi * b;
-        Stance {
+        let rigid = Stance {
             centre: front - a * chord + b * normal + u_t * chord + u_n * normal,
             angle: psi + phi,
             front,
             rear,
+            travel: [0.0; 2],
+        };
+        match scene.hopper.spike_suspension {
+            Some(law) => rigid.suspended(scene, p, ground, k, &law),
+            None => rigid,
         }
     }
+
+    /// The equilibrium on spikes that compress: each stance tip's axial load −F·u (F the
+    /// ground's force on it, u the spike's outward axis) sets x = clamp((load − P) / k_s, 0,
+    /// stroke), the tips then at (l − x) along their axes; the loads of the linear equilibrium
+    /// on those tips set x again, to a fixed point (the loads move with the geometry only
+    /// through the lever arms: a few passes). Every x zero: the rigid equilibrium as it is.
+    fn suspended(
+        self,
+        scene: &Scene,
+        p: &Params,
+        ground: &Ground,
+        k: f64,
+        law: &SpikeSuspension,
+    ) -> Stance {
+        let (l, alpha) = (p.spike_length, p.spike_angle);
+        let outward = [
+            Vector::new(alpha.sin(), -alpha.cos()),
+            Vector::new(-alpha.sin(), -alpha.cos()),
+        ];
+        let mut stance = self;
+        let mut travel = [0.0; 2];
+        for _ in 0..MAX_PASSES {
+            let tips = [0, 1].map(|i| (l - travel[i]) * outward[i]);
+            let span = tips[0] - tips[1];
+            let chi = span.y.atan2(span.x);
+            let start_x = scene.environment.start_x;
+            let (front, _) = ground.surface_at(start_x);
+            let rear = rear_contact(ground, start_x, front, span.length());
+            let chord = (front - rear).normalize();
+            let psi = chord.y.atan2(chord.x);
+            let pen = scene.simulation.initial_penetration;
+            let ((u_t, u_n, phi), loads) = linear_equilibrium(p, psi - chi, &tips, k, pen);
+            let body = Vector::from_angle(psi - chi);
+            let turn = Vector::from_angle(psi - chi + phi);
+            stance = Stance {
+                centre: front - body.rotate(tips[0]) + u_t * chord + u_n * chord.perp(),
+                angle: psi - chi + phi,
+                front,
+                rear,
+                travel,
+            };
+            let next = [0, 1].map(|i| {
+                let load = -loads[i].dot(turn.rotate(outward[i]));
+                ((load - law.preload) / law.stiffness).clamp(0.0, law.stroke)
+            });
+            if next == [0.0; 2] {
+                return self;
+            }
+            let change = (next[0] - travel[0]).abs().max((next[1] - travel[1]).abs());
+            travel = next;
+            if change <= TRAVEL_TOLERANCE * law.stroke {
+                break;
+            }
+        }
+        stance.travel = travel;
+        stance
+    }
+}
+
+/// The fixed point's passes at most, and its tolerance on x (a fraction of the stroke).
+const MAX_PASSES: usize = 64;
+const TRAVEL_TOLERANCE: f64 = 1e-14;
+
+/// The linear static equilibrium of the body at angle `angle` (rad) on the stance tips at
+/// `tips` (body frame, from the centre), each on springs of stiffness `k` (N/m) along the
+/// chord's normal and tangent: the centre's slide u_t and sink u_n along the chord and the
+/// tilt φ that balance gravity's force and torque (the tip at r, chord frame, moves by
+/// (u_t − φ r_n, u_n + φ r_t) and carries −k times that), or the sink `pen` where given. Returns
+/// them and each tip's force from the ground (world axes, N).
+fn linear_equilibrium(
+    p: &Params,
+    angle: f64,
+    tips: &[Vector; 2],
+    k: f64,
+    pen: Option<f64>,
+) -> ((f64, f64, f64), [Vector; 2]) {
+    let turn = Vector::from_angle(angle);
+    let chord_angle = angle + (tips[0] - tips[1]).to_angle();
+    let to_chord = Vector::from_angle(-chord_angle);
+    let r = tips.map(|t| to_chord.rotate(turn.rotate(t)));
+    let mg = p.mass * p.gravity;
+    let (g_t, g_n) = (mg * chord_angle.sin(), mg * chord_angle.cos());
+    let (sx, sy) = (r[0].x + r[1].x, r[0].y + r[1].y);
+    let s2 = r.iter().map(|r| r.length_squared()).sum::<f64>();
+    // Rows: Σ F_t = g_t, Σ F_n = g_n (or u_n = −pen), Σ r × F = 0, over (u_t, u_n, φ).
+    let normal_row = match pen {
+        Some(_) => DVec3::new(0.0, 1.0, 0.0),
+        None => DVec3::new(0.0, -2.0 * k, -k * sx),
+    };
+    let rows = DMat3::from_cols(
+        DVec3::new(-2.0 * k, normal_row.x, k * sy),
+        DVec3::new(0.0, normal_row.y, -k * sx),
+        DVec3::new(k * sy, normal_row.z, -k * s2),
+    );
+    let rhs = DVec3::new(g_t, pen.map_or(g_n, |d| -d), 0.0);
+    let u = rows.inverse() * rhs;
+    let chord = Vector::from_angle(chord_angle);
+    let loads = r.map(|r| {
+        let f_t = -k * (u.x - u.z * r.y);
+        let f_n = -k * (u.y + u.z * r.x);
+        f_t * chord + f_n * chord.perp()
+    });
+    ((u.x, u.y, u.z), loads)
 }
 
 impl Stance {
@@ -61,6 +174,7 @@ impl Stance {
             angle: start.angle,
             front: origin,
             rear: origin,
+            travel: [0.0; 2],
         }
     }
 }

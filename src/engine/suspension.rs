@@ -91,6 +91,13 @@ impl Suspension {
         }
     }
 
+    /// The first tips (the stance pair) compressed by `travel` (m), a stance start's
+    /// static compression.
+    pub fn compressed(mut self, travel: &[f64]) -> Suspension {
+        self.travel[..travel.len()].copy_from_slice(travel);
+        self
+    }
+
     /// Tips with a suspension (the first points of the contacts).
     pub fn tips(&self) -> usize {
         self.rest.len()

@@ -354,6 +354,7 @@ pub fn critical_torque(scene: &Scene) -> Result<f64, SimError> {
 /// The reduced model's summary of a stride `st`, with the notes the run has gathered so far.
 fn summary_of(scene: &Scene, setup: &Setup, st: &Stride, mut notes: Vec<String>) -> Summary {
     let p = setup.p;
+    notes.extend(scene.rigid_spikes_note("reduced"));
     if !matches!(scene.environment.terrain, Terrain::Plane) {
         notes.push(
             "the reduced model sees only the plane tilted by environment.slope_deg, not the \

@@ -76,6 +76,17 @@ impl Scene {
         ))
     }
 
+    /// The note of a model whose spikes are rigid (the analytic and reduced models) on a
+    /// scene with `hopper.spike_suspension`, which only the engine simulates.
+    pub fn rigid_spikes_note(&self, model: &str) -> Option<String> {
+        self.hopper.spike_suspension.map(|_| {
+            format!(
+                "the {model} model's spikes are rigid: hopper.spike_suspension is simulated \
+                 by the engine only (--model engine)"
+            )
+        })
+    }
+
     /// The flywheel motor's limits in SI units (infinite where the scene sets none).
     pub fn motor_limits(&self) -> MotorLimits {
         let m = &self.maneuver.motor;

@@ -1,6 +1,6 @@
 //! The three models side by side on one scene, with the assumption behind each difference.
 
-use crate::common::fmt_value;
+use crate::common::{fmt_value, short};
 use crate::scene::{Brake, Formulation, Scene};
 use crate::{Error, Model, RunOutput, Summary};
 
@@ -93,6 +93,18 @@ fn differences(
             .map(fmt_value)
             .unwrap_or_else(|| "-".into())
     );
+    if let Some(s) = &scene.hopper.spike_suspension
+        && model.model != Model::Engine
+    {
+        out.push(format!(
+            "rigid spikes vs suspension: the spikes are rigid; the engine's compress on \
+             k = {} N/m, c = {} N·s/m, stroke {} m, preload {} N (hopper.spike_suspension)",
+            short(s.stiffness),
+            short(s.damping),
+            short(s.stroke),
+            short(s.preload)
+        ));
+    }
     match model.model {
         Model::Analytic => {
             out.push(
@@ -121,7 +133,7 @@ fn differences(
             if let Some(d) = scene.simulation.initial_penetration {
                 out.push(format!(
                     "initial penetration: {} m preset; the engine starts at static equilibrium",
-                    crate::common::short(d)
+                    short(d)
                 ));
             }
             if scene.maneuver.brake == Brake::Impulsive {

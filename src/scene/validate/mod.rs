@@ -209,13 +209,6 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
             Some(h.spike_length),
         )?;
         ch.non_negative("hopper.spike_suspension.preload", s.preload)?;
-        if scene.environment.start_height.is_none() {
-            return Err(ch.fail(
-                &["hopper.spike_suspension", "environment.start_height"],
-                "a stance start".into(),
-                "a start in flight (Some(h)): the stance's equilibrium and stride are rigid spikes'",
-            ));
-        }
     }
 
     let e = &scene.environment;
