@@ -27,6 +27,7 @@ mod study_paper_scenes;
 mod study_plan;
 mod study_sweep;
 mod suspension;
+mod suspension_stance;
 mod terrain_gen;
 mod terrain_query;
 mod terrain_scenes;
