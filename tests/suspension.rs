@@ -205,10 +205,10 @@ fn a_bad_suspension_is_refused_naming_its_field() {
         let e = scene.revise(file, "test").unwrap_err().to_string();
         assert!(e.contains(field), "{field}: {e}");
     }
+    // A stance start on a suspension is a scene of its own now (suspension_stance.rs).
     let mut file = scene.file().clone();
     file.environment.start_height = None;
-    let e = scene.revise(file, "test").unwrap_err().to_string();
-    assert!(e.contains("environment.start_height"), "{e}");
+    assert!(scene.revise(file, "test").is_ok());
 }
 
 /// β, the down spike's tilt from the vertical in the tilted drops.

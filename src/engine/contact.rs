@@ -118,6 +118,8 @@ pub struct TipForce {
     pub point: Vector,
     /// m/s, the tip's velocity along the tangent.
     pub slide_rate: f64,
+    /// m/s, the tip's velocity along the outward normal (what the explicit law's damper reads).
+    pub normal_rate: f64,
 }
 
 /// Contact state of one spike tip: its anchor on the ground while it touches.
@@ -191,6 +193,7 @@ impl TipContact {
             direction: normal,
             point,
             slide_rate: velocity.dot(tangent),
+            normal_rate: -rate,
         }
     }
 

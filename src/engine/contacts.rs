@@ -375,11 +375,12 @@ impl Contacts {
             for (i, (tip, f)) in self.tips.iter_mut().zip(&self.forces).enumerate() {
                 if f.depth > 0.0 {
                     let (f_t, slip) = tip.explicit_friction(m, f);
-                    // A rigid tip's law at the state; a suspended one's series row at v*.
-                    let (j_n, _) = rows(f, levers[i]);
+                    // A rigid tip's law at the state; a suspended one's series row there too
+                    // (read at v*, the free motion with the brake's kick, its damper lagged
+                    // the rigid law by O(C h / m): 7.8° of the Table 1 hop at dt = 1e-4 s).
                     let p_n = |s: &Option<Suspension>| {
                         let l = laws(i, f, Friction::Given(f_t), s);
-                        h * (l.e.x - l.d.x_axis.x * j_n.dot(free)).max(0.0)
+                        h * (l.e.x - l.d.x_axis.x * f.normal_rate).max(0.0)
                     };
                     let mut p = h * f.normal;
                     if i < suspended {
