@@ -33,4 +33,5 @@ mod terrain_query;
 mod terrain_scenes;
 mod terrain_svg;
 mod traverse;
+mod two_mass;
 mod util;
