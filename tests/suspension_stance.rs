@@ -43,15 +43,14 @@ fn a_stance_on_springs_sags_by_the_closed_form_and_holds_still() {
     let base = Engine::new(&rigid).unwrap().state();
     let start = engine.state();
     for (i, travel) in engine.spike_travel()[..2].iter().enumerate() {
-        // Measured: equal to 1e-17 m (round-off); bound 1e-12 m.
+        // Measured: 1.7e-18 m off (round-off); bound 1e-12 m.
         assert!(
             (travel - x).abs() < 1e-12,
             "tip {i}: {travel} m, closed form {x} m"
         );
     }
-    // The centre sits x cos α lower than on rigid spikes, level, above the same point (the
-    // ground's sag m g / 2K is the same under each tip either way). Measured: 1e-17 m,
-    // 0 rad; bounds 1e-12.
+    // The centre sits x cos α lower than on rigid spikes, level (the ground's sag m g / 2K is
+    // the same under each tip either way). Measured: 1.2e-17 m off, 0 rad; bounds 1e-12.
     let sag = base.position.y - start.position.y;
     assert!((sag - x * alpha.cos()).abs() < 1e-12, "sag {sag} m");
     assert!(start.angle.abs() < 1e-12, "tilt {} rad", start.angle);
