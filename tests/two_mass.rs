@@ -276,13 +276,25 @@ fn the_massless_spike_is_the_two_mass_systems_light_tip_limit() {
     for (i, name) in names.iter().enumerate() {
         assert!(last[i] < bounds[i], "{name}: {} off the engine", last[i]);
     }
-    // A real tip's mass, printed, not asserted (README: the massless model's error); the
-    // ground's force at impact jumps to C v₀ whatever m_t, for m_t / (C + c).
-    for tip in [5e-3, 2e-2] {
+    // A real tip's mass, printed, not asserted (README: the massless model's error). What the
+    // massless tip cannot show: the ground's force at impact jumps to C v₀ whatever m_t (for
+    // m_t / (C + c)); measured within 3.2e-4 of it at each mass, bound 1e-3 (margin ×3).
+    let c_v0 = scene.environment.contact.damping * touchdown(&scene).1.abs();
+    for tip in [1e-4, 5e-3, 2e-2] {
         let f = two_mass(&scene, tip);
         println!(
             "m_t = {tip} kg: {f:?}, {:?} off the engine",
             apart(f, limit)
         );
+        let jump = f.impact / c_v0 - 1.0;
+        assert!(
+            jump.abs() < 1e-3,
+            "m_t = {tip} kg: impact {} N, C v₀ = {c_v0} N",
+            f.impact
+        );
     }
+    println!(
+        "the engine's ground force over the impact's window: {} N",
+        limit.impact
+    );
 }
