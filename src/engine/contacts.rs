@@ -116,11 +116,6 @@ impl Contacts {
     ) -> Contacts {
         let mut parts = vec![ContactPart::Tip; tip_points.len()];
         let mut local = tip_points.to_vec();
-        if let Some(s) = &suspension {
-            for (i, point) in local.iter_mut().enumerate().take(s.tips()) {
-                *point = s.point(i);
-            }
-        }
         if let Some(b) = &body {
             parts.push(ContactPart::Body);
             parts.extend(std::iter::repeat_n(ContactPart::Shaft, b.parts() - 1));
@@ -375,9 +370,8 @@ impl Contacts {
             for (i, (tip, f)) in self.tips.iter_mut().zip(&self.forces).enumerate() {
                 if f.depth > 0.0 {
                     let (f_t, slip) = tip.explicit_friction(m, f);
-                    // A rigid tip's law at the state; a suspended one's series row there too
-                    // (read at v*, the free motion with the brake's kick, its damper lagged
-                    // the rigid law by O(C h / m): 7.8° of the Table 1 hop at dt = 1e-4 s).
+                    // A rigid tip's law at the state, a suspended one's series row too (read at
+                    // v*, with the brake's kick, it lagged 7.8° of the Table 1 hop at 1e-4 s).
                     let p_n = |s: &Option<Suspension>| {
                         let l = laws(i, f, Friction::Given(f_t), s);
                         h * (l.e.x - l.d.x_axis.x * f.normal_rate).max(0.0)

@@ -59,7 +59,11 @@ impl Engine {
             .hopper
             .spike_suspension
             .map(|law| Suspension::new(law, hopper.tips()).compressed(&stance.travel));
-        let contacts = Contacts::new(model, hopper.tips(), (body, suspension), anchors);
+        // A stance start's compressed tips where the suspension holds them.
+        let tips = suspension
+            .as_ref()
+            .map_or_else(|| hopper.tips().to_vec(), Suspension::points);
+        let contacts = Contacts::new(model, &tips, (body, suspension), anchors);
         let omega_f = p.flywheel_speed;
         // A drop's energy: its kinetic energy and its fall to the ground under it.
         let drop = flight.map_or(0.0, |f| {

@@ -77,18 +77,18 @@ impl Stance {
             Vector::new(alpha.sin(), -alpha.cos()),
             Vector::new(-alpha.sin(), -alpha.cos()),
         ];
+        let start_x = scene.environment.start_x;
+        let (front, _) = ground.surface_at(start_x);
+        let pen = scene.simulation.initial_penetration;
         let mut stance = self;
         let mut travel = [0.0; 2];
         for _ in 0..MAX_PASSES {
             let tips = [0, 1].map(|i| (l - travel[i]) * outward[i]);
             let span = tips[0] - tips[1];
             let chi = span.y.atan2(span.x);
-            let start_x = scene.environment.start_x;
-            let (front, _) = ground.surface_at(start_x);
             let rear = rear_contact(ground, start_x, front, span.length());
             let chord = (front - rear).normalize();
             let psi = chord.y.atan2(chord.x);
-            let pen = scene.simulation.initial_penetration;
             let ((u_t, u_n, phi), loads) = linear_equilibrium(p, psi - chi, &tips, k, pen);
             let body = Vector::from_angle(psi - chi);
             let turn = Vector::from_angle(psi - chi + phi);

@@ -98,6 +98,11 @@ impl Suspension {
         self
     }
 
+    /// Every tip's point in the body frame now.
+    pub fn points(&self) -> Vec<Vector> {
+        (0..self.tips()).map(|i| self.point(i)).collect()
+    }
+
     /// Tips with a suspension (the first points of the contacts).
     pub fn tips(&self) -> usize {
         self.rest.len()
