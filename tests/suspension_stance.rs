@@ -173,3 +173,45 @@ fn a_hop_from_a_sagging_stance_keeps_its_ledger_to_the_step_error() {
         "drift {coarse} J, then {fine} J at 0.3 the step"
     );
 }
+
+#[test]
+fn the_stance_start_on_a_suspension_is_accepted_and_the_rigid_models_say_theirs_are_rigid() {
+    use hopsim::Model;
+    // Refused before (a start in flight was required); now a scene like any other.
+    let scene = suspended(
+        "Some((stiffness: 200.0, damping: 10.0, stroke: 0.04, preload: 0.1))",
+        &[],
+    );
+    for model in [Model::Analytic, Model::Reduced] {
+        let notes = hopsim::study::run(&scene, model).unwrap().summary.notes;
+        assert!(
+            notes
+                .iter()
+                .any(|n| n.contains("rigid") && n.contains("hopper.spike_suspension")),
+            "{model:?}: {notes:?}"
+        );
+    }
+    let engine = hopsim::study::run(&scene, Model::Engine).unwrap().summary;
+    assert!(
+        engine.notes.iter().all(|n| !n.contains("rigid")),
+        "{:?}",
+        engine.notes
+    );
+    let comparison = hopsim::study::compare(&scene).unwrap();
+    for (label, assumptions) in &comparison.assumptions {
+        assert!(
+            assumptions
+                .iter()
+                .any(|a| a.starts_with("rigid spikes vs suspension")),
+            "{label}: {assumptions:?}"
+        );
+    }
+    // Rigid spikes: no such note or assumption.
+    let rigid = hopsim::study::compare(&load(HOP, &[])).unwrap();
+    for (label, assumptions) in &rigid.assumptions {
+        assert!(
+            assumptions.iter().all(|a| !a.contains("suspension")),
+            "{label}"
+        );
+    }
+}
