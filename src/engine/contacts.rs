@@ -390,11 +390,11 @@ impl Contacts {
             for (i, (tip, f)) in self.tips.iter_mut().zip(&self.forces).enumerate() {
                 if f.depth > 0.0 {
                     let (f_t, slip) = tip.explicit_friction(m, f);
-                    // A rigid tip's law at the state; a suspended one's series row at v*.
-                    let (j_n, _) = rows(f, levers[i]);
+                    // A rigid tip's law at the state, a suspended one's series row too (read at
+                    // v*, with the brake's kick, it lagged 7.8° of the Table 1 hop at 1e-4 s).
                     let p_n = |s: &Option<Suspension>| {
                         let l = laws(i, f, Friction::Given(f_t), s);
-                        h * (l.e.x - l.d.x_axis.x * j_n.dot(free)).max(0.0)
+                        h * (l.e.x - l.d.x_axis.x * f.normal_rate).max(0.0)
                     };
                     let mut p = h * f.normal;
                     if i < suspended {

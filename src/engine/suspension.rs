@@ -91,6 +91,18 @@ impl Suspension {
         }
     }
 
+    /// The first tips (the stance pair) compressed by `travel` (m), a stance start's
+    /// static compression.
+    pub fn compressed(mut self, travel: &[f64]) -> Suspension {
+        self.travel[..travel.len()].copy_from_slice(travel);
+        self
+    }
+
+    /// Every tip's point in the body frame now.
+    pub fn points(&self) -> Vec<Vector> {
+        (0..self.tips()).map(|i| self.point(i)).collect()
+    }
+
     /// Tips with a suspension (the first points of the contacts).
     pub fn tips(&self) -> usize {
         self.rest.len()
