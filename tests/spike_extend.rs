@@ -115,17 +115,13 @@ fn ballistic_touchdown(s: &HopperState, g: f64, l: f64, angles: &[f64]) -> f64 {
     lo
 }
 
-#[test]
-fn a_hop_that_lengthens_its_spikes_in_flight_lands_on_the_long_tips() {
-    let l1 = 0.25;
-    let s = programmed(
-        &format!("WaitFlight, Extend(length: {l1}, speed: 0.05, force: 1.0), WaitRest"),
-        &[],
-    );
+/// Runs `engine` (from its start) to its landing after an extension to `l1` m in flight and
+/// checks it against the first time a tip `l1` long meets the ground on the ballistic arc
+/// from the extension's end, to 1e-6 s, and at least `apart` s before a tip of the scene's
+/// length would.
+fn lands_on_the_long_tips(engine: &mut Engine, s: &Scene, l1: f64, apart: f64) {
     let p = s.params();
     let angles = s.spike_directions();
-    let mut engine = Engine::new(&s).unwrap();
-    let total0 = engine.ledger().total();
     let mut at_end = None;
     let landed = |e: &[Event]| when(e, |k| matches!(k, EventKind::Landing { .. }));
     while landed(engine.events()).is_none() {
@@ -139,13 +135,26 @@ fn a_hop_that_lengthens_its_spikes_in_flight_lands_on_the_long_tips() {
     let landing = landed(engine.events()).unwrap();
     let long = t_end + ballistic_touchdown(&s_end, p.gravity, l1, &angles);
     let short = t_end + ballistic_touchdown(&s_end, p.gravity, p.spike_length, &angles);
-    // The touchdown is interpolated within its contact step: measured 4e-10 s off the closed
-    // form, bounded at 1e-6 s; the long and the short spikes' touchdowns are 0.154 s apart.
     assert!(
         (landing - long).abs() < 1e-6,
         "landed at {landing} s, closed form {long} s"
     );
-    assert!(short - long > 0.1, "long {long} s, short {short} s");
+    assert!(short - long > apart, "long {long} s, short {short} s");
+}
+
+#[test]
+fn a_hop_that_lengthens_its_spikes_in_flight_lands_on_the_long_tips() {
+    let l1 = 0.25;
+    let s = programmed(
+        &format!("WaitFlight, Extend(length: {l1}, speed: 0.05, force: 1.0), WaitRest"),
+        &[],
+    );
+    let p = s.params();
+    let mut engine = Engine::new(&s).unwrap();
+    let total0 = engine.ledger().total();
+    // The touchdown is interpolated within its contact step: measured 4e-10 s off the closed
+    // form; the long and the short spikes' touchdowns are 0.154 s apart.
+    lands_on_the_long_tips(&mut engine, &s, l1, 0.1);
     engine.run_to_stop().unwrap();
     let s1 = engine.state();
     // At rest on the long stance pair: the centre of mass l₁ cos α up, less the springs' sag
@@ -471,29 +480,11 @@ fn an_extension_in_flight_on_suspended_spikes_lands_on_the_long_tips() {
         ],
     );
     let p = s.params();
-    let angles = s.spike_directions();
     let mut engine = Engine::new(&s).unwrap();
     let total0 = engine.ledger().total();
-    let mut at_end = None;
-    let landed = |e: &[Event]| when(e, |k| matches!(k, EventKind::Landing { .. }));
-    while landed(engine.events()).is_none() {
-        engine.step().unwrap();
-        if at_end.is_none() && when(engine.events(), extend_end).is_some() {
-            at_end = Some((engine.state(), engine.time()));
-        }
-        assert!(engine.time() < 100.0, "no landing");
-    }
-    let (s_end, t_end) = at_end.expect("the extension ended before the landing");
-    let landing = landed(engine.events()).unwrap();
-    let long = t_end + ballistic_touchdown(&s_end, p.gravity, l1, &angles);
-    let short = t_end + ballistic_touchdown(&s_end, p.gravity, p.spike_length, &angles);
-    // Measured 2e-15 s off (the touchdown interpolated within its step); bounded at 1e-6 s,
-    // the short spikes' touchdown 0.58 s later.
-    assert!(
-        (landing - long).abs() < 1e-6,
-        "landed at {landing} s, closed form {long} s"
-    );
-    assert!(short - long > 0.3, "long {long} s, short {short} s");
+    // Measured 2e-15 s off (the touchdown interpolated within its step), the short spikes'
+    // touchdown 0.58 s later.
+    lands_on_the_long_tips(&mut engine, &s, l1, 0.3);
     engine.run_to_stop().unwrap();
     let y = engine.state().position.y;
     // At rest l₁ cos α up less the ground springs' sag (m g / 2 K = 7e-7 m; measured 7e-7 m).

@@ -16,7 +16,7 @@
 
 mod access;
 
-use super::body::BodyShape;
+use super::body::{BodyShape, tip_contact};
 use super::contact::{ContactModel, ContactSummary, TipContact, TipForce};
 use super::hopper::HopperBody;
 use super::spike_drive::{Drive, MotorSolve, MotorStep};
@@ -24,6 +24,8 @@ use super::suspension::{Friction, Laws, Row, Suspension};
 use super::terrain::Ground;
 use crate::{ContactPart, ContactsByPart};
 use glam::{DMat2, DMat3, DVec2, DVec3};
+
+mod readout;
 use rapier2d_f64::math::Vector;
 
 /// One tip's share of a step: the force applied over it (N, world axes) and its spring part.
@@ -79,6 +81,17 @@ enum Status {
     Cut,
 }
 
+impl Status {
+    /// A point's status at a solve's start: sticking in the ground, else cut.
+    fn start(f: &TipForce) -> Status {
+        if f.depth > 0.0 {
+            Status::Stick
+        } else {
+            Status::Cut
+        }
+    }
+}
+
 /// The contact points' state (stick anchors, impact damping), their latest forces and the
 /// last step's impulses: the tips, stance pair first, then with a body shape the disk and each
 /// spike's shaft (what the module notes say of a tip holds for every point).
@@ -89,6 +102,11 @@ pub(crate) struct Contacts {
     /// fixed; the disk's and a shaft's is their deepest point then).
     parts: Vec<ContactPart>,
     local: Vec<Vector>,
+    /// The tips' body-frame points (a tip's contact is there, or with a body shape at the
+    /// deepest point of the shaft's stretch in the ground with it: `BodyShape::tip_stretch`).
+    tip_points: Vec<Vector>,
+    /// Whether each point was a tip's on its shaft's stretch at the latest evaluation.
+    on_stretch: Vec<bool>,
     /// Whether each point was in the ground at the latest evaluation.
     inside: Vec<bool>,
     /// Each point's distance to the ground (m) and world position at the latest evaluation.
@@ -142,6 +160,8 @@ impl Contacts {
             tips: state,
             parts,
             local,
+            tip_points: tip_points.to_vec(),
+            on_stretch: vec![false; n],
             inside: vec![false; n],
             gaps: vec![(f64::INFINITY, Vector::ZERO); n],
             body,
@@ -198,23 +218,35 @@ impl Contacts {
         let mut lowest_part = ContactPart::Tip;
         let mut entries = ContactsByPart::default();
         for i in 0..self.tips.len() {
-            // A tip: the ground's exact query; the disk and a shaft: parry's contact, or no
-            // contact within its prediction (a lower bound of its distance).
-            let (distance, point, normal, at) = match (self.parts[i], &self.body) {
-                (ContactPart::Tip, _) | (_, None) => {
-                    let p = hopper.world_point(self.local[i]);
-                    let q = ground.query(p);
-                    (q.distance, q.point, q.normal, p)
+            // A tip: the ground's exact query, or the deepest vertex over its shaft's stretch in
+            // the ground with it (body.rs); the disk and a shaft: parry's contact or a vertex's,
+            // or no contact within its prediction (a lower bound of its distance).
+            let part = self.parts[i] != ContactPart::Tip;
+            let (contact, on_stretch) = match self.body.as_ref().filter(|_| part) {
+                None => {
+                    let tip = hopper.world_point(self.tip_points[i]);
+                    let (c, on) = tip_contact(self.body.as_ref(), i, &pose, ground, tip);
+                    (Some(c), on)
                 }
-                (_, Some(body)) => {
+                Some(body) => {
                     let first_tip = self.parts.len() - body.parts();
-                    match body.contact(i - first_tip, &pose, ground) {
-                        Some(c) => {
-                            self.local[i] = pose.inverse_transform_point(c.body_point);
-                            (c.distance, c.ground_point, c.normal, c.body_point)
-                        }
-                        None => (body.prediction, s.position, Vector::Y, s.position),
-                    }
+                    (body.contact(i - first_tip, &pose, ground), false)
+                }
+            };
+            let rolling = part || on_stretch || self.on_stretch[i];
+            self.on_stretch[i] = on_stretch;
+            let (distance, point, normal, at) = match contact {
+                Some(c) => {
+                    self.local[i] = if part || on_stretch {
+                        pose.inverse_transform_point(c.body_point)
+                    } else {
+                        self.tip_points[i]
+                    };
+                    (c.distance, c.ground_point, c.normal, c.body_point)
+                }
+                None => {
+                    let beyond = self.body.as_ref().map_or(f64::INFINITY, |b| b.prediction);
+                    (beyond, s.position, Vector::Y, s.position)
                 }
             };
             if distance < lowest {
@@ -239,12 +271,11 @@ impl Contacts {
             let tip = &mut self.tips[i];
             if slid.reanchor {
                 tip.slide(&self.model, point, normal, slid.tangential);
-            } else if self.parts[i] != ContactPart::Tip
-                && let Some(anchor) = tip.anchor
-            {
+            } else if rolling && let Some(anchor) = tip.anchor {
                 // The disk's and a shaft's contact point moves over the body as it rolls: its
                 // stick spring stretches by the body's slide there, not by the point's travel
-                // (from the stretch after the last step's solve, which an explicit slip moved).
+                // (from the stretch after the last step's solve, which an explicit slip moved);
+                // so does a tip's whose contact is on its shaft's stretch, or moves there or back.
                 let before = &self.forces[i];
                 let was = Vector::new(before.direction.y, -before.direction.x);
                 let tangent = Vector::new(normal.y, -normal.x);
@@ -343,15 +374,7 @@ impl Contacts {
                 }
                 match (s, friction) {
                     (Some(s), _) if i < suspended => {
-                        let l = s.laws(i, f, &spikes[i], friction);
-                        if ext == Vector::ZERO {
-                            l
-                        } else {
-                            Laws {
-                                e: l.e - l.d * DVec2::new(u_n, u_t),
-                                d: l.d,
-                            }
-                        }
+                        s.laws(i, f, &spikes[i], friction).moving(ext, (u_n, u_t))
                     }
                     (_, Friction::Stick(e_t, d)) => ground(e_t, d),
                     (_, Friction::Slide(sm)) => ground(sm * f.normal, 0.0),
@@ -371,13 +394,7 @@ impl Contacts {
         };
         let status = &mut self.status;
         status.clear();
-        status.extend(self.forces.iter().map(|f| {
-            if f.depth > 0.0 {
-                Status::Stick
-            } else {
-                Status::Cut
-            }
-        }));
+        status.extend(self.forces.iter().map(Status::start));
         let impulse = &mut self.solved;
         impulse.clear();
         impulse.resize(self.forces.len(), (0.0, 0.0));
@@ -387,11 +404,11 @@ impl Contacts {
             for (i, (tip, f)) in self.tips.iter_mut().zip(&self.forces).enumerate() {
                 if f.depth > 0.0 {
                     let (f_t, slip) = tip.explicit_friction(m, f);
-                    // A rigid tip's law at the state; a suspended one's series row at v*.
-                    let (j_n, _) = rows(f, levers[i]);
+                    // A rigid tip's law at the state, a suspended one's series row too (read at
+                    // v*, with the brake's kick, it lagged 7.8° of the Table 1 hop at 1e-4 s).
                     let p_n = |s: &Option<Suspension>| {
                         let l = laws(i, f, Friction::Given(f_t), s, &drive);
-                        h * (l.e.x - l.d.x_axis.x * j_n.dot(free)).max(0.0)
+                        h * (l.e.x - l.d.x_axis.x * f.normal_rate).max(0.0)
                     };
                     let mut p = h * f.normal;
                     if i < suspended {
@@ -497,11 +514,7 @@ impl Contacts {
                     && drive.update(i, f, friction, (DVec2::new(p_n, p_t), DVec2::new(v_n, v_t)))
                 {
                     changed = true;
-                    status[i] = if f.depth > 0.0 {
-                        Status::Stick
-                    } else {
-                        Status::Cut
-                    };
+                    status[i] = Status::start(f);
                 }
             }
             if !changed {
@@ -530,11 +543,7 @@ impl Contacts {
                 (rate, *load, self.motor_state[i]) = drive.finish(i, f, friction, (p, v_b));
                 self.rates[i] = rate;
             }
-            let driven = if rate != 0.0 {
-                rate * drive.axis(i)
-            } else {
-                Vector::ZERO
-            };
+            let driven = drive.driven(i, rate);
             let (relative, suspension_loss) = match suspension.as_mut() {
                 Some(s) if i < suspended && !limited => {
                     let v_b = if rate != 0.0 {
@@ -543,7 +552,7 @@ impl Contacts {
                         j_n.dot(v)
                     };
                     let (moved, loss) = s.finish(i, f, &spikes[i], DVec2::new(p_n, p_t), v_b);
-                    self.local[i] = s.point(i);
+                    self.tip_points[i] = s.point(i);
                     (if rate != 0.0 { moved + driven } else { moved }, loss)
                 }
                 _ => (driven, 0.0),

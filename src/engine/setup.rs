@@ -58,8 +58,12 @@ impl Engine {
         let suspension = scene
             .hopper
             .spike_suspension
-            .map(|law| Suspension::new(law, hopper.tips()));
-        let contacts = Contacts::new(model, hopper.tips(), (body, suspension), anchors);
+            .map(|law| Suspension::new(law, hopper.tips()).compressed(&stance.travel));
+        // A stance start's compressed tips where the suspension holds them.
+        let tips = suspension
+            .as_ref()
+            .map_or_else(|| hopper.tips().to_vec(), Suspension::points);
+        let contacts = Contacts::new(model, &tips, (body, suspension), anchors);
         let hopper_tips = hopper.tips().len();
         let omega_f = p.flywheel_speed;
         // A drop's energy: its kinetic energy and its fall to the ground under it.

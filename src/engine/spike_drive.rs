@@ -252,9 +252,13 @@ impl<'a> MotorSolve<'a> {
         }
     }
 
-    /// Point `i`'s driven spike's outward unit axis (world; zero if idle).
-    pub fn axis(&self, i: usize) -> Vector {
-        self.rows[i].axis
+    /// m/s, point `i`'s velocity along its spike (world) at `rate` (exactly zero at 0).
+    pub fn driven(&self, i: usize, rate: f64) -> Vector {
+        if rate != 0.0 {
+            rate * self.rows[i].axis
+        } else {
+            Vector::ZERO
+        }
     }
 
     /// Whether point `i`'s motor is at its force limit.

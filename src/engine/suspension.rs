@@ -68,6 +68,20 @@ pub(crate) struct Laws {
     pub d: DMat2,
 }
 
+impl Laws {
+    /// The laws of a tip whose spike's base moves at `ext` (world, its (n, t) components
+    /// `u_n`, `u_t`) with the body point: e less d (u_n, u_t) (unchanged for no motion).
+    pub fn moving(self, ext: Vector, (u_n, u_t): (f64, f64)) -> Laws {
+        if ext == Vector::ZERO {
+            return self;
+        }
+        Laws {
+            e: self.e - self.d * DVec2::new(u_n, u_t),
+            d: self.d,
+        }
+    }
+}
+
 /// The friction a tip's solve takes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Friction {
@@ -89,6 +103,18 @@ impl Suspension {
             travel: vec![0.0; tips.len()],
             status: vec![Travel::Free; tips.len()],
         }
+    }
+
+    /// The first tips (the stance pair) compressed by `travel` (m), a stance start's
+    /// static compression.
+    pub fn compressed(mut self, travel: &[f64]) -> Suspension {
+        self.travel[..travel.len()].copy_from_slice(travel);
+        self
+    }
+
+    /// Every tip's point in the body frame now.
+    pub fn points(&self) -> Vec<Vector> {
+        (0..self.tips()).map(|i| self.point(i)).collect()
     }
 
     /// Tips with a suspension (the first points of the contacts).

@@ -1,11 +1,8 @@
-//! The contacts' setters for the spike drive and the read-outs the other stages take.
+//! The contacts' setters for the spike drive (`spike_drive.rs`).
 
-use super::{Contacts, TipImpulse};
-use crate::ContactPart;
-use crate::engine::contact::{ContactSummary, RowForces, TipForce};
+use super::Contacts;
 use crate::engine::hopper::HopperBody;
 use crate::engine::spike_drive::MotorStep;
-use crate::engine::suspension::Suspension;
 use rapier2d_f64::math::Vector;
 
 impl Contacts {
@@ -15,11 +12,11 @@ impl Contacts {
         match &mut self.suspension {
             Some(s) => {
                 s.set_rest(tips);
-                for (i, local) in self.local[..tips.len()].iter_mut().enumerate() {
-                    *local = s.point(i);
+                for (i, point) in self.tip_points.iter_mut().enumerate() {
+                    *point = s.point(i);
                 }
             }
-            None => self.local[..tips.len()].copy_from_slice(tips),
+            None => self.tip_points.copy_from_slice(tips),
         }
         if let Some(body) = &mut self.body {
             body.set_tips(tips);
@@ -38,7 +35,7 @@ impl Contacts {
 
     /// Tip `i`'s spike's outward unit axis (world).
     pub(super) fn spike_axis(&self, hopper: &HopperBody, i: usize) -> Vector {
-        hopper.world_point(self.local[i].normalize()) - hopper.world_point(Vector::ZERO)
+        hopper.world_point(self.tip_points[i].normalize()) - hopper.world_point(Vector::ZERO)
     }
 
     /// m/s, tip `i`'s velocity along its spike (world) from its length motor over the last
@@ -48,72 +45,5 @@ impl Contacts {
             Some(&rate) if rate != 0.0 => rate * self.spike_axis(hopper, i),
             _ => Vector::ZERO,
         }
-    }
-
-    /// The last step's impulses (as forces).
-    pub fn impulses(&self) -> &[TipImpulse] {
-        &self.impulses
-    }
-
-    /// J, each tip's change of stick-spring energy over the last step (from before its solve
-    /// to the latest evaluation).
-    pub fn stick_change(&self) -> impl Iterator<Item = f64> + '_ {
-        self.forces
-            .iter()
-            .zip(&self.stick_before)
-            .map(|(f, before)| f.stick_energy - before)
-    }
-
-    /// The latest evaluation's summary.
-    pub fn summary(&self) -> ContactSummary {
-        self.summary
-    }
-
-    /// The latest evaluation's forces.
-    pub fn forces(&self) -> &[TipForce] {
-        &self.forces
-    }
-
-    /// Each point's distance to the ground (m; a body part's is at least the prediction when
-    /// beyond it) and its world position (a body part's deepest point), in the order of
-    /// [`Contacts::forces`].
-    pub fn gaps(&self) -> &[(f64, Vector)] {
-        &self.gaps
-    }
-
-    /// Each point's part, in the order of [`Contacts::forces`].
-    pub fn parts(&self) -> &[ContactPart] {
-        &self.parts
-    }
-
-    /// The forces a trajectory row shows.
-    pub fn row_forces(&self) -> RowForces {
-        RowForces {
-            normal: self.forces.iter().map(|f| f.normal).sum(),
-            tangential: self.forces.iter().map(|f| f.tangential).sum(),
-            slipping: self.summary.slipping,
-            touching: self.forces.iter().filter(|f| f.normal > 0.0).count(),
-        }
-    }
-
-    /// J, the contact springs' energy and the spikes' suspension springs'.
-    pub fn spring_energy(&self) -> f64 {
-        let suspension = self.suspension.as_ref().map_or(0.0, Suspension::energy);
-        self.forces.iter().map(|f| f.spring_energy).sum::<f64>() + suspension
-    }
-
-    /// m, each suspended tip's travel x from full extension (empty with rigid spikes).
-    pub fn spike_travel(&self) -> &[f64] {
-        self.suspension.as_ref().map_or(&[], Suspension::travel)
-    }
-
-    /// Whether every tip holds (none slides, each below 0.99 μ F_n): the body can stay at
-    /// rest under the spin-up motor's reaction.
-    pub fn holding(&self) -> bool {
-        self.forces.iter().all(|f| !f.slipping)
-            && self
-                .forces
-                .iter()
-                .all(|f| f.tangential.abs() <= 0.99 * self.model.friction * f.normal)
     }
 }
