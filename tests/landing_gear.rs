@@ -464,6 +464,24 @@ fn a_disk_in_a_hollow_is_pushed_as_it_sinks_not_left_unpushed() {
     assert!(drift < 5e-4, "ledger drift {drift} J of {start} J");
 }
 
+/// A suspended spike's shaft ran to its full extension, x beyond its tip, so the tip's stretch
+/// found boulder vertices where no spike was and pushed there through the spike's spring:
+/// 0.135 J (24.8 %) by t = 0.69 s (60 of 200 damped landings with a body stopped as
+/// unstable). The shafts end at the tips now.
+#[test]
+fn a_suspended_spikes_shaft_ends_at_its_tip_not_at_full_extension() {
+    let (drift, start) = boulder_drop_drift(&[
+        "hopper.spike_suspension=Some((stiffness: 200.0, damping: 85.8, stroke: 0.04, preload: 0.1))",
+        "environment.terrain.seed=12713801593478149990",
+        "environment.start_x=26.303349707967737",
+        "environment.start_velocity=(0.042056788132946686,-0.6808341535748583)",
+        "environment.start_angle_deg=-14.642071193847485",
+        "environment.start_rate_radps=-0.013396755442730557",
+    ]);
+    // Measured 1.2e-5 J of the 0.54 J at the start; bound 1e-4 J (×8).
+    assert!(drift < 1e-4, "ledger drift {drift} J of {start} J");
+}
+
 /// A shaft pressed just below a boulder field's polyline took parry's answer whole: a point
 /// below a curve with no inside got a neighbouring segment's sideways normal, and the landing
 /// grew 16 mJ (3.9 %) in a step at t = 1.0 s, at any dt (one of the 12 in 30 such landings

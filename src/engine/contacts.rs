@@ -14,8 +14,6 @@
 //! set marks a tip whose normal law would pull as cut and one whose friction leaves the cone
 //! as sliding (friction ±μ F_n at the state's normal force), and solves again.
 
-mod access;
-
 use super::body::{BodyShape, tip_contact};
 use super::contact::{ContactModel, ContactSummary, TipContact, TipForce};
 use super::hopper::HopperBody;
@@ -24,37 +22,11 @@ use super::suspension::{Friction, Laws, Row, Suspension};
 use super::terrain::Ground;
 use crate::{ContactPart, ContactsByPart};
 use glam::{DMat2, DMat3, DVec2, DVec3};
-
-mod readout;
 use rapier2d_f64::math::Vector;
 
-/// One tip's share of a step: the force applied over it (N, world axes) and its spring part.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub(crate) struct TipImpulse {
-    /// N, the whole force, P / h.
-    pub force: Vector,
-    /// N, the normal spring's part, K δ n at the step's start.
-    pub elastic: Vector,
-    /// N, along the tangent.
-    pub tangential: f64,
-    /// N, along the normal.
-    pub normal: f64,
-    /// Whether the tangential impulse reached μ P_n.
-    pub slipping: bool,
-    /// Whether the anchor slides after the step (an implicit slip; the explicit law slides it
-    /// before).
-    pub reanchor: bool,
-    /// m/s, a suspended or extending tip's velocity relative to the body (along its spike)
-    /// over the step.
-    pub relative: Vector,
-    /// J, its suspension's loss over the step.
-    pub suspension_loss: f64,
-    /// Whether the tip is loaded in series over the step: on a suspension, or its length
-    /// motor at its force limit (`spike_drive.rs`).
-    pub suspended: bool,
-    /// m/s, the tip's velocity along its spike from its length motor, u l̇ (world).
-    pub driven: Vector,
-}
+mod access;
+mod readout;
+pub(crate) use readout::TipImpulse;
 
 /// The hopper's motion at a step's start as the impulse solve reads it.
 pub(crate) struct Motion {
@@ -214,6 +186,13 @@ impl Contacts {
         let mut s = hopper.state();
         s.velocity -= kick;
         let pose = hopper.pose();
+        // A suspended spike's shaft ends at its tip, x behind full extension: beyond it there is
+        // no spike to touch (a shaft to full extension put contacts there).
+        if self.suspension.is_some()
+            && let Some(body) = &mut self.body
+        {
+            body.set_tips(&self.tip_points);
+        }
         let (mut lowest, mut lowest_free, mut inside) = (f64::INFINITY, f64::INFINITY, 0);
         let mut lowest_part = ContactPart::Tip;
         let mut entries = ContactsByPart::default();

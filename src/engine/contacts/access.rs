@@ -7,7 +7,7 @@ use rapier2d_f64::math::Vector;
 
 impl Contacts {
     /// The spikes at full extension at `tips` (body frame, `spike_drive.rs`): a rigid tip
-    /// there, a suspended one's spring base, the shafts to them.
+    /// there, a suspended one's spring base; the shafts to the tips.
     pub fn set_tips(&mut self, tips: &[Vector]) {
         match &mut self.suspension {
             Some(s) => {
@@ -19,7 +19,7 @@ impl Contacts {
             None => self.tip_points.copy_from_slice(tips),
         }
         if let Some(body) = &mut self.body {
-            body.set_tips(tips);
+            body.set_tips(&self.tip_points);
         }
     }
 

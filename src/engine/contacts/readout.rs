@@ -1,11 +1,40 @@
-//! What the other stages read of the contacts after a step: the impulses, the forces, the
-//! gaps and parts, the springs' energy, the suspension's travel and whether the tips hold.
+//! What the other stages read of the contacts after a step: the impulses (`TipImpulse`),
+//! the forces, the gaps and parts, the springs' energy, the suspension's travel and whether
+//! the tips hold.
 
-use super::{Contacts, TipImpulse};
+use super::Contacts;
 use crate::ContactPart;
 use crate::engine::contact::{ContactSummary, RowForces, TipForce};
 use crate::engine::suspension::Suspension;
 use rapier2d_f64::math::Vector;
+
+/// One tip's share of a step: the force applied over it (N, world axes) and its spring part.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct TipImpulse {
+    /// N, the whole force, P / h.
+    pub force: Vector,
+    /// N, the normal spring's part, K δ n at the step's start.
+    pub elastic: Vector,
+    /// N, along the tangent.
+    pub tangential: f64,
+    /// N, along the normal.
+    pub normal: f64,
+    /// Whether the tangential impulse reached μ P_n.
+    pub slipping: bool,
+    /// Whether the anchor slides after the step (an implicit slip; the explicit law slides it
+    /// before).
+    pub reanchor: bool,
+    /// m/s, a suspended or extending tip's velocity relative to the body (along its spike)
+    /// over the step.
+    pub relative: Vector,
+    /// J, its suspension's loss over the step.
+    pub suspension_loss: f64,
+    /// Whether the tip is loaded in series over the step: on a suspension, or its length
+    /// motor at its force limit (`spike_drive.rs`).
+    pub suspended: bool,
+    /// m/s, the tip's velocity along its spike from its length motor, u l̇ (world).
+    pub driven: Vector,
+}
 
 impl Contacts {
     /// The last step's impulses (as forces).
