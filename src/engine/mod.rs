@@ -9,6 +9,7 @@
 //! | `stepper.rs` | stepper | step-size policy, gravity half kicks, the rapier step; [`StepKind`] |
 //! | `contacts.rs` | contacts | per-point contact state and forces; the per-step contact summary |
 //! | `contacts/readout.rs` | (contacts) | what the other stages read of them: impulses, forces, gaps, energy |
+//! | `contacts/access.rs` | (contacts) | the spike drive's setters: the tips' lengths, the motors |
 //! | `body.rs` | (geometry) | the disk, the shafts and a tip's shaft stretch against the terrain |
 //! | `ledger.rs` | ledger | [`Ledger`] and the stability check with its own baseline |
 //! | `tracker.rs` | tracker | liftoff, skips, launch, landing, touchdowns, bounces, rest |
