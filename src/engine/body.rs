@@ -33,21 +33,30 @@ pub(crate) struct PartContact {
     pub normal: Vector,
 }
 
-/// Tip `k` at `tip` (world): the ground's exact query there, or, with a `body` on a profile,
-/// the deepest vertex over its shaft's stretch in the ground with it where that is deeper
-/// (true: the contact is on the shaft).
-pub(crate) fn tip_contact(
+/// Spike `k`'s contacts with its tip at `tip` (world): the tip's, the ground's exact query
+/// there or, with a `body` on a profile, the deepest vertex over its shaft's stretch in the
+/// ground with it where that is deeper (true: the contact is on the shaft), so that the stretch
+/// is one contact at its deepest point (a tip leaving the ground on a boulder's flank while the
+/// shaft still lies on the crest behind it hands the crest its force, and no contact enters
+/// deep); then the shaft's own beyond that stretch (None on a plane or past the prediction).
+pub(crate) fn spike_contacts(
     body: Option<&BodyShape>,
     k: usize,
     pose: &Pose,
     ground: &Ground,
     tip: Vector,
-) -> (PartContact, bool) {
+) -> ((PartContact, bool), Option<PartContact>) {
     let q = ground.query(tip);
-    match body
-        .and_then(|b| b.tip_stretch(k, pose, ground))
-        .filter(|c| c.distance < q.distance)
-    {
+    let (stretch, beyond) = match body {
+        Some(
+            b @ BodyShape {
+                terrain: TerrainShape::Line(line),
+                ..
+            },
+        ) => b.vertices_on_shaft(&b.shafts[k], pose, ground, (line, q.distance < 0.0)),
+        _ => (None, None),
+    };
+    let tip_contact = match stretch.filter(|c| c.distance < q.distance) {
         Some(c) => (c, true),
         None => (
             PartContact {
@@ -58,7 +67,8 @@ pub(crate) fn tip_contact(
             },
             false,
         ),
-    }
+    };
+    (tip_contact, beyond)
 }
 
 /// The terrain as a parry shape: a profile's polyline; a plane needs none.
@@ -115,21 +125,6 @@ impl BodyShape {
         1 + self.shafts.len()
     }
 
-    /// The contact of part `i` with the body at `pose` on `ground`, None when farther than the
-    /// prediction or, for a shaft, at an end of it.
-    pub fn contact(&self, i: usize, pose: &Pose, ground: &Ground) -> Option<PartContact> {
-        match (i, &self.terrain) {
-            (0, _) => self.disk_on_ground(pose, ground),
-            (k, TerrainShape::Line(line)) => {
-                self.vertices_on_shaft(&self.shafts[k - 1], pose, ground, line)
-                    .1
-            }
-            // A straight shaft's deepest point below a plane is an end of it: the tip, or the
-            // rim inside the disk.
-            (_, TerrainShape::Plane) => None,
-        }
-    }
-
     /// The disk: the ground's exact closest point to its centre c at distance d gives the
     /// deepest point c − r n at depth r − d, along n, on a plane and on a profile alike. Its
     /// depth is a potential's, ½ K (r − d)²: the force K (r − d) n is its gradient, whichever
@@ -137,7 +132,8 @@ impl BodyShape {
     /// ground's depth read at that point, was not: in a hollow between a boulder and the
     /// ground its depth rose while its law read the disk leaving, and the disk sank 20 µm
     /// unpushed, 2 % of a landing's energy over 1 s.
-    fn disk_on_ground(&self, pose: &Pose, ground: &Ground) -> Option<PartContact> {
+    /// None when farther than the prediction.
+    pub fn disk_on_ground(&self, pose: &Pose, ground: &Ground) -> Option<PartContact> {
         let centre = pose * Vector::ZERO;
         let q = ground.query(centre);
         let distance = q.distance - self.radius;
@@ -149,33 +145,21 @@ impl BodyShape {
         })
     }
 
-    /// The contact of tip `k`'s spike on the stretch of its shaft in the ground with the tip,
-    /// on a profile: the vertex over that stretch that pierces the shaft deepest (None on a
-    /// plane, or with the tip out of the ground). The tip's contact is the deeper of this and
-    /// its own exact query, so that the stretch is one contact at its deepest point: when the
-    /// tip leaves the ground on a boulder's flank while the shaft still lies on the crest
-    /// behind it, the crest holds the force it held, and no contact enters deep.
-    pub fn tip_stretch(&self, k: usize, pose: &Pose, ground: &Ground) -> Option<PartContact> {
-        let TerrainShape::Line(line) = &self.terrain else {
-            return None;
-        };
-        self.vertices_on_shaft(&self.shafts[k], pose, ground, line)
-            .0
-    }
-
     /// A shaft against a profile's vertices: a graph's terrain pierces a segment's interior only
     /// at a vertex above it (between two vertices the ground is a line, nearest the shaft at an
     /// end, which the tip or the disk holds), so a contact is the vertex over the shaft that
     /// lies farthest across its line, at the foot of its perpendicular. A tip inside the ground
-    /// holds the stretch of shaft that is in the ground with it (from the tip to the first
-    /// vertex under the shaft): its deepest vertex first (the tip's, [`BodyShape::tip_stretch`]),
-    /// then the deepest beyond it (the shaft's, within the prediction).
+    /// (`tip_inside`) holds the stretch of shaft that is in the ground with it (from the tip to
+    /// the first vertex under the shaft): its deepest vertex first (the tip's,
+    /// [`spike_contacts`]), then the deepest beyond it (the shaft's, within the prediction). A
+    /// straight shaft's deepest point below a plane is an end of it (the tip, or the rim inside
+    /// the disk), so on a plane a shaft has none.
     fn vertices_on_shaft(
         &self,
         s: &Segment,
         pose: &Pose,
         ground: &Ground,
-        line: &Polyline,
+        (line, tip_inside): (&Polyline, bool),
     ) -> (Option<PartContact>, Option<PartContact>) {
         let (a, b) = (pose * s.a, pose * s.b);
         let (ta, tb) = (ground.to_terrain(a), ground.to_terrain(b));
@@ -200,7 +184,7 @@ impl BodyShape {
                     .contains(&((*v - ta).dot(ab) / ab.length_squared()))
             })
             .map(|v| ((v - ta).dot(n), v));
-        let mut tips_stretch = ground.query(b).distance < 0.0;
+        let mut tips_stretch = tip_inside;
         // The deepest (distance, vertex) on the tip's stretch and beyond it.
         let mut stretch: Option<(f64, Vector)> = None;
         let mut beyond: Option<(f64, Vector)> = None;

@@ -14,7 +14,7 @@
 //! set marks a tip whose normal law would pull as cut and one whose friction leaves the cone
 //! as sliding (friction ±μ F_n at the state's normal force), and solves again.
 
-use super::body::{BodyShape, tip_contact};
+use super::body::{BodyShape, PartContact, spike_contacts};
 use super::contact::{ContactModel, ContactSummary, TipContact, TipForce};
 use super::hopper::HopperBody;
 use super::spike_drive::{Drive, MotorSolve, MotorStep};
@@ -75,10 +75,12 @@ pub(crate) struct Contacts {
     parts: Vec<ContactPart>,
     local: Vec<Vector>,
     /// The tips' body-frame points (a tip's contact is there, or with a body shape at the
-    /// deepest point of the shaft's stretch in the ground with it: `BodyShape::tip_stretch`).
+    /// deepest point of the shaft's stretch in the ground with it: `body::spike_contacts`).
     tip_points: Vec<Vector>,
     /// Whether each point was a tip's on its shaft's stretch at the latest evaluation.
     on_stretch: Vec<bool>,
+    /// Each shaft's contact, found with its tip's within an evaluation (`spike_contacts`).
+    shaft_contacts: Vec<Option<PartContact>>,
     /// Whether each point was in the ground at the latest evaluation.
     inside: Vec<bool>,
     /// Each point's distance to the ground (m) and world position at the latest evaluation.
@@ -134,6 +136,7 @@ impl Contacts {
             local,
             tip_points: tip_points.to_vec(),
             on_stretch: vec![false; n],
+            shaft_contacts: vec![None; tip_points.len()],
             inside: vec![false; n],
             gaps: vec![(f64::INFINITY, Vector::ZERO); n],
             body,
@@ -198,19 +201,23 @@ impl Contacts {
         let mut entries = ContactsByPart::default();
         for i in 0..self.tips.len() {
             // A tip: the ground's exact query, or the deepest vertex over its shaft's stretch in
-            // the ground with it (body.rs); the disk and a shaft: parry's contact or a vertex's,
-            // or no contact within its prediction (a lower bound of its distance).
+            // the ground with it, and its shaft's contact beyond (body.rs); the disk: the
+            // ground's closest point to its centre; none within the prediction (a lower bound of
+            // the part's distance).
             let part = self.parts[i] != ContactPart::Tip;
-            let (contact, on_stretch) = match self.body.as_ref().filter(|_| part) {
-                None => {
+            let (contact, on_stretch) = match (self.parts[i], &self.body) {
+                (ContactPart::Tip, body) => {
                     let tip = hopper.world_point(self.tip_points[i]);
-                    let (c, on) = tip_contact(self.body.as_ref(), i, &pose, ground, tip);
+                    let ((c, on), shaft) = spike_contacts(body.as_ref(), i, &pose, ground, tip);
+                    self.shaft_contacts[i] = shaft;
                     (Some(c), on)
                 }
-                Some(body) => {
-                    let first_tip = self.parts.len() - body.parts();
-                    (body.contact(i - first_tip, &pose, ground), false)
+                (ContactPart::Body, Some(body)) => (body.disk_on_ground(&pose, ground), false),
+                (ContactPart::Shaft, Some(body)) => {
+                    let spike = i - (self.parts.len() - body.parts()) - 1;
+                    (self.shaft_contacts[spike].take(), false)
                 }
+                (_, None) => (None, false),
             };
             let rolling = part || on_stretch || self.on_stretch[i];
             self.on_stretch[i] = on_stretch;
