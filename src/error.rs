@@ -43,6 +43,10 @@ pub enum SimError {
     /// The model does not apply to this scene (the reason says which field).
     #[error("{0}")]
     NotApplicable(String),
+    /// A rapier user's loop called the hopper's plugin out of order or with a step that is
+    /// no positive time (`engine::Hopper`).
+    #[error("hopper plugin: {0}")]
+    PluginCall(String),
     /// A result holds a number that is not finite (overflow, 0/0): the last guard every
     /// output passes ([`crate::Summary::check_finite`]), so no `null` or `NaN` leaves with
     /// exit 0.

@@ -17,6 +17,7 @@ mod montecarlo_stats;
 mod montecarlo_traverse;
 mod output_files;
 mod output_folder;
+mod rapier_plugin;
 mod reduced_accuracy;
 mod reduced_limits;
 mod robustness;

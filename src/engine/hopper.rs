@@ -1,7 +1,12 @@
-//! The hopper as a rapier2d-f64 multibody: the platform (mass m − m_f, inertia I_r − I_f) as
-//! the free root, the flywheel (m_f, I_f) on a revolute joint at the centre of mass. The spikes
-//! are massless tip points in the body frame: the contact law is the engine's, so rapier holds
-//! no collider.
+//! The hopper's links in a rapier world: the platform (mass m − m_f, inertia I_r − I_f) as a
+//! free multibody root, the flywheel (m_f, I_f) on a revolute joint at the centre of mass, and
+//! a collider per part on the platform (the disk, each spike's tip and shaft) through which
+//! the world's other bodies find the hopper. The sets are the world's (the engine's own, or a
+//! rapier user's): [`HopperBody`] holds the handles and the links' state between the world's
+//! steps, read from the sets after a step ([`HopperBody::pull`]) and written to them before the
+//! next ([`HopperBody::push`]), as rapier's vehicle controller reads its chassis and applies
+//! impulses to it. The terrain's contact law is the engine's, so the hopper's colliders make no
+//! contact pairs in rapier's narrow phase: their interaction groups match nothing.
 
 use crate::scene::Scene;
 use rapier2d_f64::math::{Pose, Vector};
@@ -16,6 +21,9 @@ const DOF_X: usize = 0;
 const DOF_Y: usize = 1;
 const DOF_BODY: usize = 2;
 const DOF_FLYWHEEL: usize = 3;
+
+/// What a hopper collider's `user_data` holds: other hoppers leave its reaction to its own.
+pub const HOPPER_PART: u128 = 0x686f_7073_696d_0000_0000_0000_0000_0001;
 
 /// The kinematic state of the hopper in world axes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,31 +40,59 @@ pub struct HopperState {
     pub flywheel_rate: f64,
 }
 
-/// The rapier world holding the hopper; no ground collider (the contact law is the engine's).
+/// The handles a hopper's links and colliders have in the world's sets.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HopperHandles {
+    /// The platform: the multibody's root, carrying every collider.
+    pub platform: RigidBodyHandle,
+    /// The flywheel link.
+    pub flywheel: RigidBodyHandle,
+    /// The flywheel's revolute joint (its brake and motor).
+    pub joint: MultibodyJointHandle,
+    /// One ball per spike tip, the stance pair first.
+    pub tips: Vec<ColliderHandle>,
+    /// One segment per spike, rim (or centre) to tip, with `hopper.body_radius`.
+    pub shafts: Vec<ColliderHandle>,
+    /// The disk, with `hopper.body_radius`.
+    pub disk: Option<ColliderHandle>,
+}
+
+/// The rapier sets a hopper is spawned into and stepped in: a rapier user's own, or the
+/// engine's (`world.rs`).
+pub struct Sets<'w> {
+    /// The rigid bodies: the hopper's two links join them.
+    pub bodies: &'w mut RigidBodySet,
+    /// The colliders: the hopper's parts join them, on its platform.
+    pub colliders: &'w mut ColliderSet,
+    /// The multibody joints: the flywheel's revolute joint joins them.
+    pub multibody_joints: &'w mut MultibodyJointSet,
+}
+
+/// The forces and torques the stages put on the links for the next step.
+#[derive(Debug, Clone, Copy, Default)]
+struct Loads {
+    force: Vector,
+    platform_torque: f64,
+    flywheel_torque: f64,
+}
+
+/// The hopper's handles, its spikes, and its links' state between the world's steps.
 pub struct HopperBody {
-    pipeline: PhysicsPipeline,
-    params: IntegrationParameters,
-    islands: IslandManager,
-    broad_phase: BroadPhaseBvh,
-    narrow_phase: NarrowPhase,
-    bodies: RigidBodySet,
-    colliders: ColliderSet,
-    impulse_joints: ImpulseJointSet,
-    multibody_joints: MultibodyJointSet,
-    soft_bodies: SoftBodySet,
-    ccd: CCDSolver,
-    platform: RigidBodyHandle,
-    flywheel: RigidBodyHandle,
-    joint: MultibodyJointHandle,
+    handles: HopperHandles,
     /// Spike tips in the body frame (m), the stance pair first: forward (+α), then rear (−α).
     tips: Vec<Vector>,
     /// rad, their directions from the body's down axis.
     angles: Vec<f64>,
-    angle: f64,
     /// kg, kg·m²: total mass, platform inertia, flywheel inertia.
     mass: f64,
     platform_inertia: f64,
     flywheel_inertia: f64,
+    /// The state and the platform's pose as of the last pull (or the stages' writes since).
+    state: HopperState,
+    pose: Pose,
+    /// N·m, the brake's dry friction on the joint.
+    joint_friction: f64,
+    loads: Loads,
 }
 
 /// Spike directions in the body frame (angles counterclockwise from the down axis, rad), the
@@ -71,70 +107,81 @@ fn spike_vector(l: f64, a: f64) -> Vector {
 }
 
 impl HopperBody {
-    /// Builds the multibody at rest with its centre of mass at `position` and the platform
-    /// rotated by `angle` (rad).
-    pub fn new(scene: &Scene, position: Vector, angle: f64, dt: f64) -> HopperBody {
+    /// Spawns the hopper into `sets` at rest, its centre of mass at `position` and the platform
+    /// rotated by `angle` (rad): the two links, the flywheel's joint and the parts' colliders.
+    pub fn spawn(scene: &Scene, position: Vector, angle: f64, sets: &mut Sets) -> HopperBody {
         let p = scene.params();
         let l = p.spike_length;
         let angles = spike_angles(scene);
         let tips: Vec<Vector> = angles.iter().map(|&a| spike_vector(l, a)).collect();
         let m_f = FLYWHEEL_MASS_FRACTION * p.mass;
         let platform_inertia = p.inertia - p.flywheel_inertia;
-        let mut bodies = RigidBodySet::new();
-        let mut multibody_joints = MultibodyJointSet::new();
-        let body = |mass: f64, inertia: f64| {
+        let link = |mass: f64, inertia: f64| {
             RigidBodyBuilder::dynamic()
                 .can_sleep(false)
+                // The engine applies the hopper's gravity itself, in two half kicks a step.
+                .gravity_scale(0.0)
                 .additional_mass_properties(MassProperties::new(Vector::ZERO, mass, inertia))
                 .build()
         };
-        let platform = bodies.insert(body(p.mass - m_f, platform_inertia));
-        let flywheel = bodies.insert(body(m_f, p.flywheel_inertia));
+        let platform = sets.bodies.insert(link(p.mass - m_f, platform_inertia));
+        let flywheel = sets.bodies.insert(link(m_f, p.flywheel_inertia));
         let revolute = RevoluteJointBuilder::new()
             .local_anchor1(Vector::ZERO)
             .local_anchor2(Vector::ZERO)
             .build();
-        let joint = multibody_joints
+        let joint = sets
+            .multibody_joints
             .insert(platform, flywheel, revolute, true)
             .expect("a fresh dynamic pair always forms a multibody");
-        let params = IntegrationParameters {
-            dt,
-            length_unit: l,
-            ..IntegrationParameters::default()
-        };
-        let mut hopper = HopperBody {
-            pipeline: PhysicsPipeline::new(),
-            params,
-            islands: IslandManager::new(),
-            broad_phase: BroadPhaseBvh::new(),
-            narrow_phase: NarrowPhase::new(),
-            bodies,
-            colliders: ColliderSet::new(),
-            impulse_joints: ImpulseJointSet::new(),
-            multibody_joints,
-            soft_bodies: SoftBodySet::new(),
-            ccd: CCDSolver::new(),
+        let (tip_colliders, shafts, disk) =
+            spawn_colliders(sets, platform, &tips, scene.hopper.body_radius);
+        let handles = HopperHandles {
             platform,
             flywheel,
             joint,
+            tips: tip_colliders,
+            shafts,
+            disk,
+        };
+        let mut hopper = HopperBody {
+            handles,
             tips,
             angles,
-            angle: 0.0,
             mass: p.mass,
             platform_inertia,
             flywheel_inertia: p.flywheel_inertia,
+            state: HopperState {
+                position: Vector::ZERO,
+                angle: 0.0,
+                velocity: Vector::ZERO,
+                rate: 0.0,
+                flywheel_rate: 0.0,
+            },
+            pose: Pose::IDENTITY,
+            joint_friction: 0.0,
+            loads: Loads::default(),
         };
         // rapier damps every free angular DoF by default; the hopper's must be lossless.
-        hopper.multibody().damping_mut().fill(0.0);
-        hopper.set_pose(position, angle);
+        hopper
+            .multibody(sets.multibody_joints)
+            .damping_mut()
+            .fill(0.0);
+        hopper.pull(sets.bodies, sets.multibody_joints);
+        hopper.set_pose(position, angle, sets);
         hopper
     }
 
-    fn multibody(&mut self) -> &mut Multibody {
-        self.multibody_joints
-            .get_mut(self.joint)
+    fn multibody<'s>(&self, joints: &'s mut MultibodyJointSet) -> &'s mut Multibody {
+        joints
+            .get_mut(self.handles.joint)
             .expect("the hopper's joint is never removed")
             .0
+    }
+
+    /// The handles of the hopper's links, joint and colliders in the world's sets.
+    pub fn handles(&self) -> &HopperHandles {
+        &self.handles
     }
 
     /// Spike tips in the body frame (m), the stance pair first (forward, rear).
@@ -166,113 +213,121 @@ impl HopperBody {
 
     /// The current state.
     pub fn state(&self) -> HopperState {
-        let rb = &self.bodies[self.platform];
-        let (mb, _) = self
-            .multibody_joints
-            .get(self.joint)
-            .expect("the hopper's joint is never removed");
-        let v = mb.generalized_velocity();
-        HopperState {
-            position: rb.translation(),
-            angle: self.angle,
-            velocity: Vector::new(v[DOF_X], v[DOF_Y]),
-            rate: v[DOF_BODY],
-            flywheel_rate: v[DOF_FLYWHEEL],
-        }
+        self.state
     }
 
     /// The platform's pose (centre of mass and rotation) in the world.
     pub fn pose(&self) -> Pose {
-        *self.bodies[self.platform].position()
+        self.pose
     }
 
     /// World position of body-frame point `local` (m).
     pub fn world_point(&self, local: Vector) -> Vector {
-        self.bodies[self.platform].position().transform_point(local)
+        self.pose.transform_point(local)
     }
 
     /// Sets the velocities (m/s, rad/s), keeping the pose.
     pub fn set_velocities(&mut self, velocity: Vector, rate: f64, flywheel_rate: f64) {
-        let mb = self.multibody();
-        let mut v = mb.generalized_velocity_mut();
-        v[DOF_X] = velocity.x;
-        v[DOF_Y] = velocity.y;
-        v[DOF_BODY] = rate;
-        v[DOF_FLYWHEEL] = flywheel_rate;
+        self.state.velocity = velocity;
+        self.state.rate = rate;
+        self.state.flywheel_rate = flywheel_rate;
     }
 
-    /// Moves the hopper to `position` (m) and platform `angle` (rad), the flywheel with it.
-    pub fn set_pose(&mut self, position: Vector, angle: f64) {
+    /// Moves the hopper in `sets` to `position` (m) and platform `angle` (rad), the flywheel
+    /// with it.
+    pub fn set_pose(&mut self, position: Vector, angle: f64, sets: &mut Sets) {
         // The root's pose lives in its free joint's coordinates (x, y, θ), not in the body.
-        let shift = position - self.bodies[self.platform].translation();
-        let disp = [shift.x, shift.y, angle - self.angle, 0.0];
-        let (mb, _) = self
-            .multibody_joints
-            .get_mut(self.joint)
-            .expect("the hopper's joint is never removed");
+        let shift = position - self.state.position;
+        let disp = [shift.x, shift.y, angle - self.state.angle, 0.0];
+        let mb = self.multibody(sets.multibody_joints);
         mb.apply_displacements(&disp);
-        mb.forward_kinematics(&self.bodies, false);
-        mb.update_rigid_bodies(&mut self.bodies, false);
-        self.angle = angle;
+        mb.forward_kinematics(sets.bodies, false);
+        mb.update_rigid_bodies(sets.bodies, false);
+        let rb = &sets.bodies[self.handles.platform];
+        self.pose = *rb.position();
+        self.state.position = rb.translation();
+        self.state.angle = angle;
     }
 
     /// The brake as the joint's dry friction: at most `torque` N·m opposing the relative speed,
     /// holding it at zero once it is there (0: released).
     pub fn set_joint_friction(&mut self, torque: f64) {
-        self.multibody().frictions_mut()[DOF_FLYWHEEL] = torque;
+        self.joint_friction = torque;
     }
 
-    /// Clears the user forces and torques on both links (rapier keeps them between steps).
+    /// Clears the forces and torques the stages put on the links.
     pub fn reset_forces(&mut self) {
-        for handle in [self.platform, self.flywheel] {
-            let rb = &mut self.bodies[handle];
-            rb.reset_forces(false);
-            rb.reset_torques(false);
-        }
+        self.loads = Loads::default();
     }
 
-    /// Adds `force` (N) at world `point` (m) on the platform. The torque is taken about the
-    /// platform's current position (its centre of mass): rapier's own `add_force_at_point`
-    /// reads a world centre of mass that a pose set by hand leaves stale until the next step.
+    /// Adds `force` (N) at world `point` (m) on the platform, its torque about the centre of
+    /// mass.
     pub fn add_force_at_point(&mut self, force: Vector, point: Vector) {
-        let rb = &mut self.bodies[self.platform];
-        let torque = (point - rb.translation()).perp_dot(force);
-        rb.add_force(force, false);
-        rb.add_torque(torque, false);
+        let torque = (point - self.state.position).perp_dot(force);
+        self.loads.force += force;
+        self.loads.platform_torque += torque;
     }
 
     /// Adds a motor torque (N·m) on the flywheel with its reaction on the platform.
     pub fn add_motor_torque(&mut self, torque: f64) {
-        self.bodies[self.flywheel].add_torque(torque, false);
-        self.bodies[self.platform].add_torque(-torque, false);
+        self.loads.flywheel_torque += torque;
+        self.loads.platform_torque += -torque;
     }
 
-    /// One rapier step of `h` s without gravity (the engine applies gravity itself, exactly), in
-    /// `passes` solver passes (rapier's substeps; the only constraint they solve is the flywheel
-    /// joint's friction, the brake and the lock).
-    pub fn step(&mut self, h: f64, passes: usize) {
-        self.params.dt = h;
-        self.params.num_solver_iterations = passes;
-        let before = self.bodies[self.platform].rotation().angle();
-        self.pipeline.step(
-            Vector::ZERO,
-            &self.params,
-            &mut self.islands,
-            &mut self.broad_phase,
-            &mut self.narrow_phase,
-            &mut self.bodies,
-            &mut self.colliders,
-            &mut self.impulse_joints,
-            &mut self.multibody_joints,
-            &mut self.soft_bodies,
-            &mut self.ccd,
-            &(),
-            &(),
-        );
-        let after = self.bodies[self.platform].rotation().angle();
-        let mut turn = after - before;
+    /// Writes the state, the brake's friction and the stages' forces into the sets, for the
+    /// world's next step. rapier keeps user forces between steps: these replace the last ones.
+    pub fn push(&self, bodies: &mut RigidBodySet, joints: &mut MultibodyJointSet) {
+        self.push_velocities(joints);
+        self.multibody(joints).frictions_mut()[DOF_FLYWHEEL] = self.joint_friction;
+        let loads = [
+            (
+                self.handles.platform,
+                self.loads.force,
+                self.loads.platform_torque,
+            ),
+            (
+                self.handles.flywheel,
+                Vector::ZERO,
+                self.loads.flywheel_torque,
+            ),
+        ];
+        for (handle, force, torque) in loads {
+            let rb = &mut bodies[handle];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+            rb.add_force(force, false);
+            rb.add_torque(torque, false);
+        }
+    }
+
+    /// Writes the velocities alone into the sets (the closing half kick after a user's step).
+    pub fn push_velocities(&self, joints: &mut MultibodyJointSet) {
+        let s = self.state;
+        let mut v = self.multibody(joints).generalized_velocity_mut();
+        v[DOF_X] = s.velocity.x;
+        v[DOF_Y] = s.velocity.y;
+        v[DOF_BODY] = s.rate;
+        v[DOF_FLYWHEEL] = s.flywheel_rate;
+    }
+
+    /// Reads the links' state from the sets after the world's step; the rotation unwrapped
+    /// from the last one read.
+    pub fn pull(&mut self, bodies: &RigidBodySet, joints: &MultibodyJointSet) {
+        let rb = &bodies[self.handles.platform];
+        let (mb, _) = joints
+            .get(self.handles.joint)
+            .expect("the hopper's joint is never removed");
+        let v = mb.generalized_velocity();
+        let mut turn = rb.rotation().angle() - self.pose.rotation.angle();
         turn -= std::f64::consts::TAU * (turn / std::f64::consts::TAU).round();
-        self.angle += turn;
+        self.pose = *rb.position();
+        self.state = HopperState {
+            position: rb.translation(),
+            angle: self.state.angle + turn,
+            velocity: Vector::new(v[DOF_X], v[DOF_Y]),
+            rate: v[DOF_BODY],
+            flywheel_rate: v[DOF_FLYWHEEL],
+        };
     }
 
     /// J: ½ m v² + ½ (I_r − I_f) ω² + ½ I_f (ω + ω_rel)².
@@ -287,4 +342,47 @@ impl HopperBody {
     pub fn spin_momentum(&self, s: &HopperState) -> f64 {
         self.platform_inertia * s.rate + self.flywheel_inertia * (s.rate + s.flywheel_rate)
     }
+}
+
+/// The parts' colliders on `platform`: a point (a ball of radius 0) at each tip, and with a
+/// body radius `r` the disk and each spike's shaft from the rim to the tip. Massless (the links
+/// carry the mass), and in no contact pair of rapier's narrow phase: the hopper's contacts are
+/// the engine's law.
+fn spawn_colliders(
+    sets: &mut Sets,
+    platform: RigidBodyHandle,
+    tips: &[Vector],
+    body_radius: Option<f64>,
+) -> (
+    Vec<ColliderHandle>,
+    Vec<ColliderHandle>,
+    Option<ColliderHandle>,
+) {
+    let groups = InteractionGroups::new(Group::GROUP_1, Group::NONE, InteractionTestMode::And);
+    let mut insert = |shape: SharedShape, at: Vector| {
+        let collider = ColliderBuilder::new(shape)
+            .translation(at)
+            .density(0.0)
+            .collision_groups(groups)
+            .solver_groups(groups)
+            .user_data(HOPPER_PART)
+            .build();
+        sets.colliders
+            .insert_with_parent(collider, platform, sets.bodies)
+    };
+    let tip_colliders = tips
+        .iter()
+        .map(|&t| insert(SharedShape::ball(0.0), t))
+        .collect();
+    let (shafts, disk) = match body_radius {
+        Some(r) => {
+            let shafts = tips
+                .iter()
+                .map(|&t| insert(SharedShape::segment(t.normalize() * r, t), Vector::ZERO))
+                .collect();
+            (shafts, Some(insert(SharedShape::ball(r), Vector::ZERO)))
+        }
+        None => (Vec::new(), None),
+    };
+    (tip_colliders, shafts, disk)
 }

@@ -29,6 +29,8 @@ pub struct Ledger {
     /// Done by the spikes' length motors (`Extend`, `spike_drive.rs`): each tip's axial load
     /// −F·u times its spike's rate l̇.
     pub spike_work: f64,
+    /// Done on the hopper by the contacts of the world's other bodies (`neighbours.rs`).
+    pub external_work: f64,
 }
 
 impl Ledger {
@@ -42,6 +44,7 @@ impl Ledger {
             + self.brake_loss
             - self.motor_work
             - self.spike_work
+            - self.external_work
     }
 }
 
@@ -160,7 +163,8 @@ impl EnergyCheck {
         let scale = self
             .scale
             .max(ledger.motor_work.abs())
-            .max(ledger.spike_work.abs());
+            .max(ledger.spike_work.abs())
+            .max(ledger.external_work.abs());
         if self.damping_generated > ENERGY_TOLERANCE * scale {
             return Err(SimError::Unstable {
                 time_s: time,

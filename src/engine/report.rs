@@ -5,6 +5,7 @@ use super::brake::BrakePhase;
 use super::contact::TipForce;
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::Ledger;
+use super::neighbours::BodyContact;
 use super::run::Engine;
 use super::terrain::Ground;
 use super::tracker::Tracker;
@@ -162,9 +163,14 @@ impl Engine {
         &self.ground
     }
 
-    /// The multibody.
+    /// The hopper's links, their handles in the world's sets and their state.
     pub fn hopper(&self) -> &HopperBody {
         &self.hopper
+    }
+
+    /// The contacts with the world's other bodies at the last step's start.
+    pub fn body_contacts(&self) -> &[BodyContact] {
+        self.neighbours.contacts()
     }
 
     /// World point of the forward stance tip's initial contact: the trajectory's origin.
@@ -187,8 +193,8 @@ impl Engine {
         &self.events
     }
 
-    /// Whether the stop condition is met.
-    fn done(&self) -> bool {
+    /// Whether the scene's stop condition (`simulation.stop`, or the program's end) is met.
+    pub fn done(&self) -> bool {
         if self.program.is_active() {
             let window =
                 matches!(self.scene.simulation.stop, Stop::Time(t) if self.time >= t - 1e-12);

@@ -1,19 +1,24 @@
 //! The engine: its stages in the order [`Engine::step`] calls them.
 
 use super::brake::{BrakeController, BrakePhase};
+use super::contact::ContactSummary;
 use super::contacts::{Contacts, Motion};
 use super::control::{CONTROL_DT, Program};
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger, StepWork};
+use super::neighbours::Neighbours;
 use super::recorder::{MAX_ROWS, Pace, Recorder};
 use super::spike_drive::SpikeDrive;
 use super::spin_up::SpinUp;
 use super::stepper::{Settling, StepKind, Stepper};
 use super::terrain::Ground;
 use super::tracker::{StepView, Tracker};
+use super::world::World;
+use crate::common::Extension;
 use crate::scene::{Params, Scene, Stop};
 use crate::{Event, SimError};
 use rapier2d_f64::math::Vector;
+use rapier2d_f64::prelude::QueryPipeline;
 
 /// The engine model of one scene: a rapier multibody on the engine's ground and contact law.
 ///
@@ -57,12 +62,53 @@ pub struct Engine {
     pub(super) step_limit: usize,
     /// What the rover rested on at the tracker's rest.
     pub(super) rest_pose: Option<crate::RestPose>,
+    /// The engine's own rapier world (None: the hopper lives in a rapier user's world, stepped
+    /// by them; `plugin.rs`).
+    pub(super) world: Option<World>,
+    /// The contacts with the world's other bodies.
+    pub(super) neighbours: Neighbours,
+}
+
+/// A step as [`Engine::plan`] chose it: its length and kind and what the stages read of the
+/// contact and the program at its start.
+#[derive(Clone, Copy)]
+pub(super) struct StepPlan {
+    pub h: f64,
+    pub kind: StepKind,
+    /// The state at the step's start, after the brake's engagement.
+    start: HopperState,
+    before: ContactSummary,
+    flight: bool,
+    settling: bool,
+    /// The contact solved implicitly: after the launch, or while a length motor is driven.
+    implicit: bool,
+    extension: Option<Extension>,
+    motor: f64,
 }
 
 impl Engine {
-    /// Takes one step and returns how: brake engagement, spin-up, step size, contact forces,
-    /// the rapier step, ledger, contacts, check, flight rows, brake controller, tracker, row.
+    /// Takes one step of the engine's own world and returns how: the brake's engagement (and
+    /// the spin-up's closed-form advance), the step's plan, the hopper's forces, the rapier
+    /// step, and what follows from it.
     pub fn step(&mut self) -> Result<StepKind, SimError> {
+        if let Some(kind) = self.engage()? {
+            return Ok(kind);
+        }
+        let plan = self.plan(None);
+        let mut world = self
+            .world
+            .take()
+            .expect("an engine made by Engine::new owns its world");
+        self.apply_forces(&plan, &world.queries());
+        self.neighbours.react(plan.h, &mut world.bodies);
+        world.step(plan.h, if plan.settling { 1 } else { 4 }, &mut self.hopper);
+        self.world = Some(world);
+        self.finish(&plan)
+    }
+
+    /// The brake's engagement at t = 0, and the spin-up's quasi-static part advanced in
+    /// closed form (only in the engine's own world, where nothing else moves meanwhile).
+    pub(super) fn engage(&mut self) -> Result<Option<StepKind>, SimError> {
         if self.brake.phase == BrakePhase::Hold && self.time >= 0.0 {
             let s = self.hopper.state();
             let event = self
@@ -72,7 +118,8 @@ impl Engine {
         }
         let s = self.hopper.state();
         let g = self.p.gravity;
-        if let (BrakePhase::SpinUp(_), Some(spin_up)) = (self.brake.phase, &self.spin_up)
+        if let (BrakePhase::SpinUp(_), Some(spin_up), true) =
+            (self.brake.phase, &self.spin_up, self.world.is_some())
             && spin_up.quasi_static(self.time, &s, &self.contacts, g * self.stepper.dt)
         {
             let stages = (&mut self.hopper, &self.contacts);
@@ -81,8 +128,15 @@ impl Engine {
             self.finish_spin_up(&self.hopper.state());
             self.stepper.steps += 1;
             self.rows_within_limit()?;
-            return Ok(StepKind::QuasiStatic);
+            return Ok(Some(StepKind::QuasiStatic));
         }
+        Ok(None)
+    }
+
+    /// The next step: `fixed` s (a rapier user's step), or the stepper's choice.
+    pub(super) fn plan(&mut self, fixed: Option<f64>) -> StepPlan {
+        let s = self.hopper.state();
+        let g = self.p.gravity;
         let before = self.contacts.summary();
         let controlled = self.controlled_flight();
         let flight = (self.brake.torque_free() || controlled) && !before.in_contact;
@@ -90,29 +144,48 @@ impl Engine {
         // An extension moves the tips along their spikes: a step bounds the spikes at
         // their longest, the lowest tip nearer by the whole travel, and ends where it arrives.
         let extension = self.program.extension();
-        let (longest, travel) = self.drive.reach(extension);
-        let arrival = self.drive.arrival(self.time, extension);
-        let (mut h, kind) = self.stepper.next(
-            (self.time, [Some(0.0), self.stop_time(), arrival]),
-            (
-                flight.then_some((&s, before.lowest - travel)),
-                settling.then_some(Settling {
-                    state: &s,
-                    lowest_free: before.lowest_free - travel,
-                    entered: before.entered,
-                }),
-            ),
-            &self.ground,
-            (g, longest),
-        );
-        if controlled {
-            h = h.min(CONTROL_DT);
+        let (h, kind) = match fixed {
+            Some(h) => (h, StepKind::Contact),
+            None => {
+                let (longest, travel) = self.drive.reach(extension);
+                let arrival = self.drive.arrival(self.time, extension);
+                let (h, kind) = self.stepper.next(
+                    (self.time, [Some(0.0), self.stop_time(), arrival]),
+                    (
+                        flight.then_some((&s, before.lowest - travel)),
+                        settling.then_some(Settling {
+                            state: &s,
+                            lowest_free: before.lowest_free - travel,
+                            entered: before.entered,
+                        }),
+                    ),
+                    &self.ground,
+                    (g, longest),
+                );
+                (if controlled { h.min(CONTROL_DT) } else { h }, kind)
+            }
+        };
+        StepPlan {
+            h,
+            kind,
+            start: s,
+            before,
+            flight,
+            settling,
+            // A driven motor's force limit is an active set of the implicit contact step.
+            implicit: settling || self.drive.driven(),
+            extension,
+            motor: self.brake.motor_torque(),
         }
-        self.drive.begin(extension, h);
+    }
+
+    /// The step's forces on the hopper: the spikes' drive, the terrain's contact impulses, the
+    /// other bodies' contacts (their reactions wait in `neighbours`), the motor's torque; then
+    /// gravity's opening half kick.
+    pub(super) fn apply_forces(&mut self, plan: &StepPlan, queries: &QueryPipeline) {
+        let (s, h, g) = (plan.start, plan.h, self.p.gravity);
+        self.drive.begin(plan.extension, h);
         self.contacts.set_drive(&self.drive.motors);
-        // A driven motor's force limit is an active set of the implicit contact step.
-        let implicit = settling || self.drive.driven();
-        let motor = self.brake.motor_torque();
         self.hopper.reset_forces();
         let motion = Motion {
             centre: s.position,
@@ -132,42 +205,56 @@ impl Engine {
             &motion,
             (&mut self.hopper, &mut self.levers),
             tolerance,
-            implicit,
+            plan.implicit,
         );
-        if settling && !flight {
+        if plan.settling && !plan.flight {
             self.stepper.adapt(estimate);
-            let force: Vector = self.contacts.impulses().iter().map(|f| f.force).sum();
-            let peak = &mut self.tracker.peak_deceleration;
-            *peak = peak.max(force.length() / self.p.mass);
         }
-        if motor != 0.0 {
-            self.hopper.add_motor_torque(motor);
+        self.neighbours.find(h, &mut self.hopper, queries);
+        if plan.motor != 0.0 {
+            self.hopper.add_motor_torque(plan.motor);
         }
-        let s1 = self.stepper.advance(&mut self.hopper, &s, (h, g), settling);
-        self.finish_drive(extension, h);
+        let kick = Vector::new(0.0, -0.5 * g * h);
+        self.hopper
+            .set_velocities(s.velocity + kick, s.rate, s.flywheel_rate);
+    }
+
+    /// After the rapier step: gravity's closing half kick, then the drive, the contacts, the
+    /// ledger and its check, the flight's rows, the brake controller, the tracker, the program
+    /// and the row, each reading what the step did.
+    pub(super) fn finish(&mut self, plan: &StepPlan) -> Result<StepKind, SimError> {
+        let (s, h, g) = (plan.start, plan.h, self.p.gravity);
+        let mid = self.hopper.state();
+        let kick = Vector::new(0.0, -0.5 * g * h);
+        self.hopper
+            .set_velocities(mid.velocity + kick, mid.rate, mid.flywheel_rate);
+        self.stepper.steps += 1;
+        let s1 = self.hopper.state();
+        self.finish_drive(plan.extension, h);
         let start = self.time;
         self.time += h;
         // The implicit law's dampers read the velocity that moved the tips (the explicit one,
         // the stride's, the state's as it always did).
-        let kick = Vector::new(0.0, if implicit { -0.5 * g * h } else { 0.0 });
+        let kick = Vector::new(0.0, if plan.implicit { -0.5 * g * h } else { 0.0 });
         let now = self.contacts.evaluate(&self.hopper, &self.ground, kick);
         let work = StepWork {
             before: s,
             after: s1,
             h,
-            motor,
+            motor: plan.motor,
             levers: &self.levers,
-            implicit,
+            implicit: plan.implicit,
         };
         let i_f = self.hopper.flywheel_inertia();
         let (impulses, stick) = (self.contacts.impulses(), self.contacts.stick_change());
         self.check
             .book(&mut self.ledger, &work, impulses, stick, i_f);
+        self.ledger.external_work = self.neighbours.work();
         self.ledger.kinetic = self.hopper.kinetic_energy(&s1);
         self.ledger.potential = self.potential(&s1);
         self.ledger.spring = self.contacts.spring_energy();
         self.check.check(self.time, &s1, &self.ledger)?;
-        if kind == StepKind::Flight {
+        if plan.kind == StepKind::Flight {
             self.stepper.flight_steps += 1;
             let (hopper, p, y0) = (&self.hopper, &self.p, self.start_height);
             let energies = |st: &HopperState| {
@@ -179,27 +266,30 @@ impl Engine {
                 .record_flight((self.time, h), s, g, self.ledger, energies, pace);
         }
         self.controller(&s, &s1, h);
+        let landing = plan.settling && !plan.flight;
+        let contact_force: Vector = self.contacts.impulses().iter().map(|f| f.force).sum();
         let view = StepView {
             start,
             time: self.time,
             h,
             state: s1,
-            before,
+            before: plan.before,
             now,
             braking: matches!(self.brake.phase, BrakePhase::Braking(t) if t >= self.tau_min),
             brake_stop: self.brake.stop,
             energy: self.hopper.kinetic_energy(&s1) + self.potential(&s1) + self.ledger.spring,
+            landing_deceleration: landing.then_some(contact_force.length() / self.p.mass),
         };
         self.tracker.update(&view, &mut self.events);
         if self.tracker.rest.is_some() && self.rest_pose.is_none() {
             self.rest_pose = self.resting_on();
         }
         self.program_step(&s1, h)?;
-        if kind != StepKind::Flight && self.recorder.due(self.time) {
+        if plan.kind != StepKind::Flight && self.recorder.due(self.time) {
             self.record(&s1);
         }
         self.rows_within_limit()?;
-        Ok(kind)
+        Ok(plan.kind)
     }
 
     /// An error once the recorder has refused a row at [`MAX_ROWS`].

@@ -6,8 +6,9 @@ use super::brake::{BrakeController, BrakePhase};
 use super::contact::ContactModel;
 use super::contacts::Contacts;
 use super::control::Program;
-use super::hopper::{HopperBody, HopperState};
+use super::hopper::{HopperBody, HopperState, Sets};
 use super::ledger::{EnergyCheck, Ledger};
+use super::neighbours::Neighbours;
 use super::recorder::Recorder;
 use super::run::Engine;
 use super::spike_drive::SpikeDrive;
@@ -16,9 +17,11 @@ use super::stance::Stance;
 use super::stepper::Stepper;
 use super::suspension::Suspension;
 use super::tracker::Tracker;
+use super::world::{World, terrain_collider};
 use crate::SimError;
 use crate::scene::Scene;
 use rapier2d_f64::math::Vector;
+use rapier2d_f64::prelude::ColliderHandle;
 
 impl Engine {
     /// The hopper at rest on its two stance spikes in static equilibrium on the ground at
@@ -27,6 +30,25 @@ impl Engine {
     /// `environment.start_height`, in flight above that point at t = 0 in the `start_*` state,
     /// the flywheel locked at rest, its flight counted as the launch (no brake, no stride).
     pub fn new(scene: &Scene) -> Result<Engine, SimError> {
+        let p = scene.params();
+        let mut world = World::new(p.spike_length, Vector::new(0.0, -p.gravity));
+        let friction = scene.environment.contact.friction;
+        let terrain = world
+            .colliders
+            .insert(terrain_collider(&scene.ground(), friction));
+        let mut engine = Engine::spawn(scene, &mut world.sets(), vec![terrain])?;
+        engine.world = Some(world);
+        Ok(engine)
+    }
+
+    /// The scene's hopper spawned into `sets` (a rapier user's, or the engine's own), as
+    /// [`Engine::new`] starts it; its contacts with the `terrain` colliders are the scene
+    /// ground's exact queries, not parry's. Its world is stepped by its owner (`plugin.rs`).
+    pub(super) fn spawn(
+        scene: &Scene,
+        sets: &mut Sets,
+        terrain: Vec<ColliderHandle>,
+    ) -> Result<Engine, SimError> {
         let p = scene.params();
         let ground = scene.ground();
         let model = ContactModel::from_scene(scene);
@@ -41,7 +63,7 @@ impl Engine {
             Some(start) => Stance::in_flight(scene, &ground, start),
             None => Stance::equilibrium(scene, &p, &ground, model.stiffness),
         };
-        let mut hopper = HopperBody::new(scene, stance.centre, stance.angle, sim.dt);
+        let mut hopper = HopperBody::spawn(scene, stance.centre, stance.angle, sets);
         let spin = match phase {
             BrakePhase::SpinUp(_) => 0.0,
             _ => -p.flywheel_speed,
@@ -65,6 +87,7 @@ impl Engine {
             .map_or_else(|| hopper.tips().to_vec(), Suspension::points);
         let contacts = Contacts::new(model, &tips, (body, suspension), anchors);
         let hopper_tips = hopper.tips().len();
+        let reach = p.spike_length.max(scene.hopper.body_radius.unwrap_or(0.0));
         let omega_f = p.flywheel_speed;
         // A drop's energy: its kinetic energy and its fall to the ground under it.
         let drop = flight.map_or(0.0, |f| {
@@ -115,6 +138,8 @@ impl Engine {
             tau_min,
             step_limit: super::MAX_STEPS,
             rest_pose: None,
+            world: None,
+            neighbours: Neighbours::new(model, terrain, reach),
             scene: scene.clone(),
         };
         engine
@@ -134,7 +159,12 @@ impl Engine {
     /// Puts the hopper in `state` (world axes), clearing all contacts, e.g. to drop it onto the
     /// ground; the ledger and its baseline restart from the new state's energy.
     pub fn set_state(&mut self, state: HopperState) {
-        self.hopper.set_pose(state.position, state.angle);
+        let world = self
+            .world
+            .as_mut()
+            .expect("an engine made by Engine::new owns its world");
+        self.hopper
+            .set_pose(state.position, state.angle, &mut world.sets());
         self.hopper
             .set_velocities(state.velocity, state.rate, state.flywheel_rate);
         self.contacts.clear();

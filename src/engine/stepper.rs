@@ -1,4 +1,5 @@
-//! Stepper: the step-size policy and the rapier step with gravity in two half kicks.
+//! Stepper: the step-size policy (the rapier step between gravity's two half kicks is
+//! `Engine::step`'s).
 //!
 //! `simulation.dt` while a torque acts and through the stride (before the launch); in free
 //! flight the longest step in which no tip can reach the ground (bounds from the tips' and the
@@ -15,9 +16,8 @@
 //! before and after each rapier step makes a ballistic flight exact at any step (semi-implicit
 //! Euler alone would be off by ½ g dt t).
 
-use super::hopper::{HopperBody, HopperState};
+use super::hopper::HopperState;
 use super::terrain::Ground;
-use rapier2d_f64::math::Vector;
 
 /// m/s, the speed below which a tip's velocity error is measured against it rather than
 /// against its speed: the rest test's speed.
@@ -162,28 +162,6 @@ impl Stepper {
             }
         }
         (h, kind)
-    }
-
-    /// One rapier step of `h` s from `s` under the forces already applied, with gravity
-    /// `g` (m/s²) in two half kicks around it; returns the state after it. Rapier's four
-    /// solver passes (its default substeps) through the stride, as the explicit engine always
-    /// took them; one in the landing, whose implicit contact is solved by the engine and whose
-    /// flywheel is locked (`landing`).
-    pub fn advance(
-        &mut self,
-        hopper: &mut HopperBody,
-        s: &HopperState,
-        (h, g): (f64, f64),
-        landing: bool,
-    ) -> HopperState {
-        let passes = if landing { 1 } else { 4 };
-        let kick = Vector::new(0.0, -0.5 * g * h);
-        hopper.set_velocities(s.velocity + kick, s.rate, s.flywheel_rate);
-        hopper.step(h, passes);
-        let mid = hopper.state();
-        hopper.set_velocities(mid.velocity + kick, mid.rate, mid.flywheel_rate);
-        self.steps += 1;
-        hopper.state()
     }
 }
 

@@ -81,6 +81,9 @@ pub(crate) struct StepView {
     pub brake_stop: Option<f64>,
     /// J, kinetic + potential + spring energy at the step's end.
     pub energy: f64,
+    /// m/s², the terrain's contact force the step applied over the mass, in a landing's
+    /// adaptive step (None: in the stride or in flight).
+    pub landing_deceleration: Option<f64>,
 }
 
 /// The hop's events so far.
@@ -150,6 +153,9 @@ impl Tracker {
 
     /// Reads one step (after the brake controller's transitions) and pushes its events.
     pub fn update(&mut self, v: &StepView, events: &mut Vec<Event>) {
+        if let Some(a) = v.landing_deceleration {
+            self.peak_deceleration = self.peak_deceleration.max(a);
+        }
         let s = &v.state;
         let braked = v.time > 0.0;
         if braked {
