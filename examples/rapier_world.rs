@@ -74,11 +74,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &mut colliders,
             QueryFilter::default(),
         );
-        hopper.before_step(params.dt, queries, &mut multibody_joints)?;
         let before = (
             m * hopper.engine().state().velocity.x,
-            bodies[rock].mass() * bodies[rock].linvel().x,
+            queries.bodies[rock].mass() * queries.bodies[rock].linvel().x,
         );
+        hopper.before_step(params.dt, queries, &mut multibody_joints)?;
         pipeline.step(
             Vector::new(0.0, -g),
             &params,

@@ -77,33 +77,31 @@ impl Neighbours {
     /// `queries` sees the world's colliders. The reactions wait for [`Neighbours::react`].
     pub fn find(&mut self, h: f64, hopper: &mut HopperBody, queries: &QueryPipeline) {
         self.contacts.clear();
-        let handles = hopper.handles().clone();
-        let s = hopper.state();
+        let (s, pose) = (hopper.state(), hopper.pose());
+        let handles = hopper.handles();
         let margin = self.reach + s.velocity.length() * h + 0.01 * self.reach;
         let aabb = Aabb::new(
             s.position - Vector::splat(margin),
             s.position + Vector::splat(margin),
         );
-        let others: Vec<(ColliderHandle, &Collider)> = queries
-            .intersect_aabb_conservative(aabb)
-            .filter(|(c, co)| {
-                co.parent() != Some(handles.platform)
-                    && !self.ignored.contains(c)
-                    && !co.is_sensor()
-            })
-            .collect();
+        let others = queries.intersect_aabb_conservative(aabb).filter(|(c, co)| {
+            co.parent() != Some(handles.platform) && !self.ignored.contains(c) && !co.is_sensor()
+        });
         for (handle, other) in others {
-            for part in parts(&handles) {
+            for part in parts(handles) {
                 let Some(mine) = queries.colliders.get(part) else {
                     continue;
                 };
                 // The part where the hopper's state puts it (the collider's own pose is the
                 // world's last step's).
                 let local = mine.position_wrt_parent().copied().unwrap_or_default();
-                let pose = hopper.pose() * local;
-                let Ok(Some(c)) =
-                    query::contact(&pose, mine.shape(), other.position(), other.shape(), 0.0)
-                else {
+                let Ok(Some(c)) = query::contact(
+                    &(pose * local),
+                    mine.shape(),
+                    other.position(),
+                    other.shape(),
+                    0.0,
+                ) else {
                     continue;
                 };
                 if c.dist >= 0.0 {
@@ -116,11 +114,9 @@ impl Neighbours {
                 let v_other = body
                     .and_then(|b| queries.bodies.get(b))
                     .map_or(Vector::ZERO, |rb| rb.velocity_at_point(point));
-                let r = point - s.position;
-                let v_mine = s.velocity + s.rate * r.perp();
+                let v_mine = s.velocity + s.rate * (point - s.position).perp();
                 let force = self.force(-c.dist, normal, v_mine - v_other);
                 self.work += h * force.dot(v_mine);
-                hopper.add_force_at_point(force, point);
                 self.contacts.push(BodyContact {
                     collider: handle,
                     body,
@@ -131,6 +127,9 @@ impl Neighbours {
                     reacts: other.user_data != HOPPER_PART,
                 });
             }
+        }
+        for c in &self.contacts {
+            hopper.add_force_at_point(c.force, c.point);
         }
     }
 

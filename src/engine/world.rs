@@ -35,6 +35,9 @@ impl World {
             pipeline: PhysicsPipeline::new(),
             params: IntegrationParameters {
                 length_unit,
+                // No body here has rapier's continuous collision detection on; its sweep of
+                // every body each step cost the engine 7 % of a landing.
+                max_ccd_substeps: 0,
                 ..IntegrationParameters::default()
             },
             islands: IslandManager::new(),
