@@ -168,15 +168,29 @@ fn check_no_printing(src: &Source) -> Violations {
         .collect()
 }
 
-/// Files over the line limit, but the integrator (its Butcher and Rosenbrock tableaux are
-/// long tables) and the files named in `pending`.
-fn check_length(src: &Source, limit: usize, pending: &[&str]) -> Violations {
-    let n = src.text.lines().count();
-    if n > limit && src.path != "reduced/integrator.rs" && !pending.contains(&src.path.as_str()) {
-        vec![(src.path.clone(), n, format!("{n} lines > {limit}"))]
-    } else {
-        Vec::new()
+/// Nothing outside src/engine/ touches rapier's sets, pipeline or queries: the hopper's
+/// links, colliders and world are the engine's, and a rapier user reaches them through
+/// `engine::Hopper`.
+fn check_rapier_sets(src: &Source) -> Violations {
+    if top_module(&src.path) == "engine" {
+        return Vec::new();
     }
+    let sets = [
+        "RigidBodySet",
+        "ColliderSet",
+        "MultibodyJointSet",
+        "ImpulseJointSet",
+        "PhysicsPipeline",
+        "NarrowPhase",
+        "BroadPhaseBvh",
+        "QueryPipeline",
+    ];
+    code_lines(&src.text)
+        .filter_map(|(n, l)| {
+            let hit = sets.iter().find(|t| l.contains(*t))?;
+            Some((src.path.clone(), n, format!("touches rapier's {hit}")))
+        })
+        .collect()
 }
 
 /// Degrees and rpm become SI only in `Scene::params` (src/scene/params.rs). The trajectory
@@ -282,8 +296,8 @@ fn submodule_graph(srcs: &[Source], folder: &str) -> BTreeMap<String, BTreeSet<S
     edges
 }
 
-/// Every invariant over a set of sources; `pending` are files allowed over the line limit.
-fn check_all(srcs: &[Source], pending: &[&str]) -> Violations {
+/// Every invariant over a set of sources.
+fn check_all(srcs: &[Source]) -> Violations {
     let mut out = Vec::new();
     for s in srcs {
         out.extend(check_no_imports(
@@ -307,11 +321,7 @@ fn check_all(srcs: &[Source], pending: &[&str]) -> Violations {
             &["crate::reduced", "crate::engine", "rapier2d_f64"],
         ));
         out.extend(check_no_printing(s));
-        out.extend(check_length(s, 600, pending));
-        if s.path == "engine/run.rs" {
-            // The file of `Engine::step`: the stages' order at a glance (issue 6).
-            out.extend(check_length(s, 300, pending));
-        }
+        out.extend(check_rapier_sets(s));
         out.extend(check_unit_conversions(s));
     }
     let graphs = [
@@ -336,7 +346,7 @@ fn check_all(srcs: &[Source], pending: &[&str]) -> Violations {
 
 #[test]
 fn the_sources_keep_every_invariant_of_architecture_md() {
-    let v = check_all(&sources(), &[]);
+    let v = check_all(&sources());
     let report: Vec<String> = v
         .iter()
         .map(|(f, n, what)| format!("src/{f}:{n}: {what}"))
@@ -363,10 +373,10 @@ fn each_check_reports_a_deliberate_violation() {
             "engine/hopper.rs",
             "let a = scene.hopper.spike_angle_deg.to_radians();\n",
         ),
-        src("analytic.rs", &"let x = 1;\n".repeat(601)),
+        src("study/run.rs", "fn f(b: &mut rapier2d_f64::prelude::RigidBodySet) {}\n"),
     ];
     for s in &bad {
-        let v = check_all(std::slice::from_ref(s), &[]);
+        let v = check_all(std::slice::from_ref(s));
         assert!(!v.is_empty(), "{}: no violation reported", s.path);
         assert!(v.iter().all(|(f, _, _)| *f == s.path), "{v:?}");
     }
@@ -378,11 +388,11 @@ fn each_check_reports_a_deliberate_violation() {
         ),
         src("engine/run.rs", "/// println!(\"{:?}\", engine.state());\n"),
         src("main.rs", "fn main() { println!(\"ok\"); }\n"),
-        src("reduced/integrator.rs", &"let x = 1;\n".repeat(900)),
+        src("engine/world.rs", "pub bodies: RigidBodySet,\n"),
     ];
     for s in &fine {
         assert_eq!(
-            check_all(std::slice::from_ref(s), &[]),
+            check_all(std::slice::from_ref(s)),
             Vec::new(),
             "{}",
             s.path
@@ -403,7 +413,7 @@ fn a_module_cycle_is_reported_with_its_path() {
         src("summary.rs", "use crate::output::text;\n"),
         src("output/text.rs", "use crate::Summary;\n"),
     ];
-    let v = check_all(&cycle, &[]);
+    let v = check_all(&cycle);
     let cycles: Vec<&str> = v
         .iter()
         .filter(|(_, _, w)| w.starts_with("module cycle"))

@@ -1,4 +1,4 @@
-//! The spike-tip contact law (DESIGN.md §5): a unilateral spring-damper along the ground's
+//! The spike-tip contact law (the book's contact chapter): a unilateral spring-damper along the ground's
 //! normal and Coulomb friction with a tangential spring anchor (stick–slip).
 //!
 //! Normal: F_n = K δ + C δ̇ (Kelvin–Voigt, paper Eq 21) or K δ + C δ δ̇ (Hunt–Crossley), cut at

@@ -1,12 +1,17 @@
-//! The rapier multibody model, as stages that [`Engine::step`] calls in a fixed order, each in
-//! its own file with its own state (rapier's `pipeline/` is the model):
+//! The rapier multibody model: a hopper in a rapier world (the engine's own, [`World`], or a
+//! rapier user's, [`Hopper`]), driven by stages that [`Engine::step`] calls in a fixed order,
+//! each in its own file with its own state (rapier's `pipeline/` is the model):
 //!
 //! | file | stage | owns |
 //! | --- | --- | --- |
 //! | `stance.rs` | initial pose | static equilibrium on the two stance springs |
 //! | `spin_up.rs` | spin-up (optional, t < 0) | motor torque, the closed-form quasi-static advance |
 //! | `brake.rs` | brake controller | [`BrakePhase`]: hold → brake → locked; the stop time |
-//! | `stepper.rs` | stepper | step-size policy, gravity half kicks, the rapier step; [`StepKind`] |
+//! | `stepper.rs` | stepper | step-size policy, the adaptive landing step; [`StepKind`] |
+//! | `hopper.rs` | (links) | [`HopperBody`]: the multibody and its colliders in the world's sets, its state between steps |
+//! | `world.rs` | (world) | [`World`]: the engine's own sets and pipeline; [`terrain_collider`] |
+//! | `neighbours.rs` | neighbours | contacts with the world's other bodies (query pipeline, parry), their reactions |
+//! | `plugin.rs` | [`Hopper`] | the engine in a rapier user's world: `before_step`, `after_step` |
 //! | `contacts.rs` | contacts | per-point contact state and forces; the per-step contact summary |
 //! | `contacts/readout.rs` | (contacts) | what the other stages read of them: impulses, forces, gaps, energy |
 //! | `contacts/access.rs` | (contacts) | the spike drive's setters: the tips' lengths, the motors |
@@ -25,20 +30,22 @@
 //! | `report.rs` | report | accessors, the run loop, the summary and the run's output |
 //! | `run.rs` | [`Engine`] | the stages and [`Engine::step`], which calls them in order |
 //!
-//! One step: engage the brake at t = 0 → (spin-up: advance in closed form once quasi-static)
-//! → choose the step (`dt` in contact or under torque, longer in free flight, landing on
-//! t = 0 and a `Time` stop) → apply the tips' forces and the motor's torque → the rapier step
-//! between two gravity half kicks → book the step's work in the ledger → evaluate the contacts
-//! → check the ledger → rows inside a flight step → brake controller → tracker → program
-//! → a row if due.
+//! One step, five stages: `engage` (the brake at t = 0; the spin-up advanced in closed form
+//! once quasi-static) → `plan` (`dt` in contact or under torque, longer in free flight,
+//! landing on t = 0 and a `Time` stop) → `apply_forces` (the tips' impulses, the other bodies'
+//! contacts, the motor's torque, gravity's opening half kick) → the world's rapier step →
+//! `finish` (the closing half kick, the contacts evaluated, the ledger booked and checked,
+//! rows inside a flight step, brake controller, tracker, program, a row if due).
 //!
 //! - **Hopper** ([`HopperBody`]): a rapier2d-f64 multibody, the platform (m − m_f, I_r − I_f)
 //!   as the free root and the flywheel (m_f, I_f) on a revolute joint at the centre of mass;
-//!   rapier's default joint damping zeroed, no sleeping, `length_unit` = l. The spikes are
-//!   body-frame tip points ([`HopperBody::tips`]): the contact law is the engine's, so rapier
-//!   holds no collider.
-//! - **Ground and contact** ([`Ground`], [`contact`]): no ground collider; each step every tip is
-//!   projected on the ground, and the engine's own law (unilateral K δ + C δ̇ or Hunt–Crossley,
+//!   rapier's default joint damping zeroed, no sleeping, gravity scale 0 (the engine's half
+//!   kicks). The spikes are body-frame tip points ([`HopperBody::tips`]) with a collider each
+//!   (and the disk and shafts with a body radius), in no narrow-phase pair: other bodies find
+//!   them through rapier's query pipeline ([`BodyContact`]).
+//! - **Ground and contact** ([`Ground`], [`contact`]): the ground is a collider for the world's
+//!   other bodies ([`terrain_collider`]); the hopper's own contact with it is exact: each step
+//!   every tip is projected on the ground, and the engine's own law (unilateral K δ + C δ̇ or Hunt–Crossley,
 //!   Coulomb friction with a stick-spring anchor) is applied as a force at the tip: explicitly
 //!   at `simulation.dt` through the stride, linearly implicitly after the launch (one 3 × 3
 //!   solve of the tips' impulses, `contacts.rs`) with the adaptive landing step (`stepper.rs`).
@@ -112,7 +119,7 @@ use crate::{RunOutput, SimError};
 
 /// Simulates `scene` from the brake (or the build-up) to its stop condition.
 ///
-/// Summary keys (DESIGN.md §4) plus the engine's own: the first liftoff, the skips (tip
+/// Summary keys (the book's reference of them) plus the engine's own: the first liftoff, the skips (tip
 /// touchdowns between the first liftoff and the launch), every touchdown after the launch,
 /// bounces, rest, the largest friction ratio and whether the stance slipped. The launch is the
 /// liftoff of the first flight that carries the hop: one in which, once the brake has stopped,
