@@ -373,7 +373,10 @@ fn each_check_reports_a_deliberate_violation() {
             "engine/hopper.rs",
             "let a = scene.hopper.spike_angle_deg.to_radians();\n",
         ),
-        src("study/run.rs", "fn f(b: &mut rapier2d_f64::prelude::RigidBodySet) {}\n"),
+        src(
+            "study/run.rs",
+            "fn f(b: &mut rapier2d_f64::prelude::RigidBodySet) {}\n",
+        ),
     ];
     for s in &bad {
         let v = check_all(std::slice::from_ref(s));
@@ -391,12 +394,7 @@ fn each_check_reports_a_deliberate_violation() {
         src("engine/world.rs", "pub bodies: RigidBodySet,\n"),
     ];
     for s in &fine {
-        assert_eq!(
-            check_all(std::slice::from_ref(s)),
-            Vec::new(),
-            "{}",
-            s.path
-        );
+        assert_eq!(check_all(std::slice::from_ref(s)), Vec::new(), "{}", s.path);
     }
 }
 

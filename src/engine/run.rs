@@ -10,7 +10,7 @@ use super::neighbours::Neighbours;
 use super::recorder::{MAX_ROWS, Pace, Recorder};
 use super::spike_drive::SpikeDrive;
 use super::spin_up::SpinUp;
-use super::stepper::{Settling, StepKind, Stepper};
+use super::stepper::{Settling, StepKind, StepRequest, Stepper};
 use super::terrain::Ground;
 use super::tracker::{StepView, Tracker};
 use super::world::World;
@@ -149,19 +149,19 @@ impl Engine {
             None => {
                 let (longest, travel) = self.drive.reach(extension);
                 let arrival = self.drive.arrival(self.time, extension);
-                let (h, kind) = self.stepper.next(
-                    (self.time, [Some(0.0), self.stop_time(), arrival]),
-                    (
-                        flight.then_some((&s, before.lowest - travel)),
-                        settling.then_some(Settling {
-                            state: &s,
-                            lowest_free: before.lowest_free - travel,
-                            entered: before.entered,
-                        }),
-                    ),
-                    &self.ground,
-                    (g, longest),
-                );
+                let request = StepRequest {
+                    time: self.time,
+                    marks: [Some(0.0), self.stop_time(), arrival],
+                    flight: flight.then_some((&s, before.lowest - travel)),
+                    settling: settling.then_some(Settling {
+                        state: &s,
+                        lowest_free: before.lowest_free - travel,
+                        entered: before.entered,
+                    }),
+                    gravity: g,
+                    spike_length: longest,
+                };
+                let (h, kind) = self.stepper.next(request, &self.ground);
                 (if controlled { h.min(CONTROL_DT) } else { h }, kind)
             }
         };

@@ -51,6 +51,23 @@ pub(crate) struct Stepper {
     pub flight_steps: usize,
 }
 
+/// What the step's choice reads at its start.
+pub(crate) struct StepRequest<'a> {
+    /// s, now.
+    pub time: f64,
+    /// s, times a step lands on rather than crosses: the brake's engagement, a `Time` stop, a
+    /// spike extension's arrival.
+    pub marks: [Option<f64>; 3],
+    /// In free flight (no contact, no torque): the state and the lowest tip's height (m).
+    pub flight: Option<(&'a HopperState, f64)>,
+    /// In contact after the launch, torque free.
+    pub settling: Option<Settling<'a>>,
+    /// m/s², g.
+    pub gravity: f64,
+    /// m, the longest spike.
+    pub spike_length: f64,
+}
+
 /// What the adaptive contact step reads at a step's start: the state, the smallest distance
 /// of a tip out of the ground (m) and whether a tip entered the ground at the last step.
 pub(crate) struct Settling<'a> {
@@ -118,17 +135,19 @@ impl Stepper {
         by_tips.max(by_body).clamp(self.dt, self.flight_dt)
     }
 
-    /// The next step from `time` (s): its length and kind. A flight step only in `flight`
-    /// (free of contact and torque), an adaptive one only in `settling` (in contact, torque
-    /// free, after the launch); every step lands exactly on the `marks` (s) it would cross: the
-    /// brake's engagement, a `Time` stop and a spike extension's arrival.
-    pub fn next(
-        &mut self,
-        (time, marks): (f64, [Option<f64>; 3]),
-        (flight, settling): (Option<(&HopperState, f64)>, Option<Settling>),
-        ground: &Ground,
-        gravity_length: (f64, f64),
-    ) -> (f64, StepKind) {
+    /// The next step: its length and kind. A flight step only in the request's `flight`, an
+    /// adaptive one only in its `settling`; every step lands exactly on the `marks` it would
+    /// cross.
+    pub fn next(&mut self, request: StepRequest, ground: &Ground) -> (f64, StepKind) {
+        let StepRequest {
+            time,
+            marks,
+            flight,
+            settling,
+            gravity,
+            spike_length,
+        } = request;
+        let gravity_length = (gravity, spike_length);
         let (mut h, mut kind) = match (flight, settling) {
             (Some((s, lowest)), _) => {
                 let h = self.flight_step(s, lowest, ground, gravity_length);
