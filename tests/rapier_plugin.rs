@@ -266,3 +266,41 @@ fn two_hoppers_far_apart_in_one_world_each_hop_as_alone() {
     assert_eq!(second.engine().state(), b);
     assert!(a.velocity.length() > 0.0, "the hop has begun");
 }
+
+/// The plugin's calls out of order, or with a step that is no time, are errors that say so,
+/// and leave the hopper as it was.
+#[test]
+fn the_plugins_calls_out_of_order_are_errors() {
+    let scene = load("scenes/drop_flat.ron", &[]);
+    let mut world = UserWorld::new(1e-4, scene.params().gravity);
+    let mut hopper = world.spawn(&scene, 0.5);
+    let err = hopper
+        .after_step(&mut world.bodies, &mut world.multibody_joints)
+        .expect_err("after_step first");
+    assert!(err.to_string().contains("without before_step"), "{err}");
+    for dt in [0.0, -1e-4, f64::NAN] {
+        let queries = world.broad_phase.as_query_pipeline_mut(
+            world.narrow_phase.query_dispatcher(),
+            &mut world.bodies,
+            &mut world.colliders,
+            QueryFilter::default(),
+        );
+        let err = hopper
+            .before_step(dt, queries, &mut world.multibody_joints)
+            .expect_err("no time");
+        assert!(err.to_string().contains("positive finite"), "{err}");
+    }
+    let step = |w: &mut UserWorld, h: &mut Hopper| {
+        let queries = w.broad_phase.as_query_pipeline_mut(
+            w.narrow_phase.query_dispatcher(),
+            &mut w.bodies,
+            &mut w.colliders,
+            QueryFilter::default(),
+        );
+        h.before_step(1e-4, queries, &mut w.multibody_joints)
+    };
+    step(&mut world, &mut hopper).expect("a first before_step");
+    let err = step(&mut world, &mut hopper).expect_err("twice");
+    assert!(err.to_string().contains("twice"), "{err}");
+    assert_eq!(hopper.engine().time(), 0.0);
+}
