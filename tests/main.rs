@@ -11,6 +11,7 @@ mod engine_hop;
 mod engine_physics;
 mod engine_skips;
 mod hardening;
+mod landing_distributions;
 mod landing_gear;
 mod montecarlo_cli;
 mod montecarlo_stats;
