@@ -56,7 +56,10 @@ fn a_run_into_an_earlier_runs_folder_leaves_none_of_its_files() {
     write_run(&dir, &scene, &run(&scene, Model::Engine).expect("runs")).expect("writes");
     assert!(dir.join("trajectory.csv").exists());
     write_run(&dir, &scene, &run(&scene, Model::Analytic).expect("runs")).expect("writes");
-    assert_eq!(names(&dir), vec![MARKER, "events.csv", "summary.json"]);
+    assert_eq!(
+        names(&dir),
+        vec![MARKER, "events.csv", "replay.html", "summary.json"]
+    );
     let summary = std::fs::read_to_string(dir.join("summary.json")).expect("reads");
     assert!(summary.contains("\"model\": \"analytic\""), "{summary}");
     only(tmp.path(), "out");

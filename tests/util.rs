@@ -54,3 +54,75 @@ pub fn largest_damping_giveback(engine: &mut hopsim::engine::Engine) -> f64 {
     }
     worst
 }
+
+/// The headless browser the page tests use: Chromium on `PATH`. Without it the calling test
+/// fails under CI (`CI=true`: `.ci/run` installs it) and elsewhere is skipped, saying so on
+/// stderr.
+pub fn chromium() -> Option<PathBuf> {
+    let found = ["chromium", "chromium-browser"].iter().find_map(|name| {
+        std::env::var_os("PATH").and_then(|paths| {
+            std::env::split_paths(&paths)
+                .map(|dir| dir.join(name))
+                .find(|p| p.is_file())
+        })
+    });
+    if found.is_none() {
+        assert!(
+            std::env::var("CI").map_or(true, |v| v != "true"),
+            "chromium is not on PATH: the browser tests must run in CI (.ci/run installs it)"
+        );
+        eprintln!(
+            "SKIPPED: chromium is not on PATH, so this browser test did not run \
+             (apt-get install chromium)"
+        );
+    }
+    found
+}
+
+/// Chromium, headless, on `page` with the URL fragment `fragment` and the extra flags
+/// `args` (`--dump-dom`, `--screenshot=…`), in a profile of its own; panics on failure.
+pub fn browse(chromium: &Path, page: &Path, fragment: &str, args: &[&str]) -> Output {
+    let profile = tempfile::tempdir().expect("profile");
+    let page = page.canonicalize().expect("page path");
+    let url = format!("file://{}#{fragment}", page.display());
+    let out = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--no-default-browser-check",
+            "--disable-extensions",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+            "--force-device-scale-factor=1",
+        ])
+        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .args(args)
+        .arg(&url)
+        .output()
+        .expect("chromium runs");
+    assert!(
+        out.status.success(),
+        "chromium failed on {url}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// The text of the first element `<TAG id="ID">` in serialized HTML, its entities decoded.
+pub fn element_text(html: &str, tag: &str, id: &str) -> Option<String> {
+    let open = html.find(&format!("<{tag} id=\"{id}\""))?;
+    let start = open + html[open..].find('>')? + 1;
+    let end = start + html[start..].find(&format!("</{tag}>"))?;
+    Some(
+        html[start..end]
+            .replace("&lt;", "<")
+            .replace("&gt;", ">")
+            .replace("&quot;", "\"")
+            .replace("&nbsp;", "\u{a0}")
+            .replace("&amp;", "&"),
+    )
+}

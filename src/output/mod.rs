@@ -8,6 +8,7 @@ pub mod csv;
 mod folder;
 pub mod json;
 pub mod plot;
+pub mod replay;
 pub mod report;
 mod svg_geometry;
 pub mod text;
@@ -83,8 +84,9 @@ pub fn write_sweep(
 }
 
 /// The files of one run of `scene`: `summary.json`, `events.csv`, for the models that have a
-/// trajectory `trajectory.csv` and `trajectory.svg` (the path over the scene's ground), and for
-/// `Generated` terrain the realized profile `terrain.csv`.
+/// trajectory `trajectory.csv` and `trajectory.svg` (the path over the scene's ground), the
+/// page that plays the run `replay.html` (see [`replay`]), and for `Generated` terrain the
+/// realized profile `terrain.csv`.
 pub fn run_files(
     scene: &crate::scene::Scene,
     run: &crate::RunOutput,
@@ -96,16 +98,18 @@ pub fn run_files(
         ),
         ("events.csv".to_string(), csv::events_csv(&run.events)?),
     ];
+    let ground = scene.ground();
+    let (origin, _) = ground.surface_at(scene.environment.start_x);
     if !run.trajectory.rows.is_empty() {
         files.push((
             "trajectory.csv".to_string(),
             csv::trajectory_csv(&run.trajectory)?,
         ));
-        let ground = scene.ground();
-        let (origin, _) = ground.surface_at(scene.environment.start_x);
         let svg = trajectory_svg::trajectory_svg(scene, &run.trajectory, &ground, origin)?;
         files.push(("trajectory.svg".to_string(), svg.into_bytes()));
     }
+    let page = replay::replay_html(scene, run, &ground, origin)?;
+    files.push(("replay.html".to_string(), page.into_bytes()));
     if let (crate::scene::Terrain::Generated { .. }, Some((spacing, heights))) = (
         &scene.environment.terrain,
         scene.profile().heightfield_samples(),

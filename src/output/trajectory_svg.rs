@@ -134,14 +134,8 @@ fn render(
     let l = scene.hopper.spike_length;
     let alpha = scene.params().spike_angle;
     let spikes = scene.spike_directions();
-    // The forward stance spike (at +α from the down axis) points from the centre of mass to
-    // the origin at the start: that fixes the initial attitude.
     let p0 = path.pos[0];
-    let attitude0 = if p0.length() > 0.0 {
-        p0.y.atan2(p0.x) - (std::f64::consts::FRAC_PI_2 + alpha)
-    } else {
-        ground.slope()
-    };
+    let attitude0 = initial_attitude(p0, alpha, ground);
     let body = Body {
         l,
         radius: scene
@@ -242,6 +236,18 @@ fn render(
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
+}
+
+/// rad, the body's attitude at the start of a trajectory whose first centre of mass is `p0`
+/// (trajectory frame), for spikes at ±`alpha` (rad) from the down axis: the forward stance
+/// spike points from the centre of mass to the origin, the forward tip's initial contact
+/// point; a start at the origin (in flight) is upright on the slope.
+pub(super) fn initial_attitude(p0: DVec2, alpha: f64, ground: &Ground) -> f64 {
+    if p0.length() > 0.0 {
+        p0.y.atan2(p0.x) - (std::f64::consts::FRAC_PI_2 + alpha)
+    } else {
+        ground.slope()
+    }
 }
 
 /// The rover's outline in the trajectory frame.
