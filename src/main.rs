@@ -122,6 +122,10 @@ enum Command {
         /// Keep the samples journalled in --out and run only the missing ones.
         #[arg(long)]
         resume: bool,
+        /// Run sample N alone (0-based, as in samples.csv) with all of a single run's outputs
+        /// (summary, events, trajectory, replay) in --out (default: out/<study name>-sample-N).
+        #[arg(long, value_name = "N", conflicts_with_all = ["shard", "resume"])]
+        rerun: Option<usize>,
         /// Output folder (default: out/<study name>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -244,12 +248,10 @@ fn is_study(path: &Path) -> bool {
 fn montecarlo(
     study: PathBuf,
     run: McArgs,
-    shard: Option<(usize, usize)>,
-    resume: bool,
+    (shard, resume, rerun): (Option<(usize, usize)>, bool, Option<usize>),
     out: Option<PathBuf>,
 ) -> Result<()> {
     let study = mc::Study::load(&study, &parse_overrides(&run.set)?)?;
-    let dir = out.unwrap_or_else(|| Path::new("out").join(&study.file.name));
     let opts = mc::McOptions {
         samples: run.samples,
         seed: run.seed,
@@ -257,6 +259,15 @@ fn montecarlo(
         shard,
         resume,
     };
+    if let Some(index) = rerun {
+        let (scene, output) = mc::rerun_sample(&study, &opts, index)?;
+        let dir = out.unwrap_or_else(|| {
+            Path::new("out").join(format!("{}-sample-{index}", study.file.name))
+        });
+        write_run(&dir, &scene, &output)?;
+        return print(&output::text::summary_text(&output.summary)?);
+    }
+    let dir = out.unwrap_or_else(|| Path::new("out").join(&study.file.name));
     GRACEFUL.store(true, Ordering::Relaxed);
     let bar = sample_bar();
     let result = mc::run_montecarlo(&study, &opts, Some(&dir), &on_progress(&bar), &CANCEL);
@@ -507,8 +518,9 @@ fn execute(command: Command) -> Result<()> {
             run,
             shard,
             resume,
+            rerun,
             out,
-        } => montecarlo(study, run, shard, resume, out),
+        } => montecarlo(study, run, (shard, resume, rerun), out),
         Command::Merge { out, shards } => {
             let output = mc::merge(&out, &shards)?;
             let mut text = mc::table(&output.statistics);

@@ -7,6 +7,7 @@ mod dist;
 pub mod ks;
 mod merge;
 mod output;
+mod page;
 mod plan;
 mod plots;
 mod run;
@@ -17,9 +18,11 @@ mod traverse;
 pub use dist::{Choices, Dist, Draw, sample_rng};
 pub use merge::merge;
 pub use output::{Manifest, Statistics, TargetStats, cell_index, finish, table};
+pub use page::PAGE;
 pub use plan::{AimPlan, Candidate, plan_aim};
 pub use run::{
-    JOURNAL, MAX_SAMPLES, SampleRow, run_montecarlo, run_sample, sample_scene, shard_range,
+    JOURNAL, MAX_SAMPLES, SampleRow, rerun_sample, run_montecarlo, run_sample, sample_scene,
+    shard_range,
 };
 pub use stats::{KeyStats, key_stats, median_rank, quantile, running_mean, t975, wilson95, z975};
 pub use study::{

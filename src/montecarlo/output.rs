@@ -290,6 +290,17 @@ pub fn finish(
     rows: Vec<SampleRow>,
     out: Option<&Path>,
 ) -> Result<McOutput, Error> {
+    finish_with(manifest, rows, out, None)
+}
+
+/// [`finish`], the page's command that reruns a sample naming `study_file` (None: a merge,
+/// which has only the shards' folders).
+pub(super) fn finish_with(
+    manifest: &Manifest,
+    rows: Vec<SampleRow>,
+    out: Option<&Path>,
+    study_file: Option<&str>,
+) -> Result<McOutput, Error> {
     use rayon::prelude::*;
     // Statistics, table and plots in parallel; each is a pure function of the rows.
     let (statistics, (samples_csv, plots)) = rayon::join(
@@ -308,6 +319,7 @@ pub fn finish(
         },
     );
     let (samples_csv, plots) = (samples_csv?, plots?);
+    let page = super::page::study_page(manifest, &rows, study_file)?;
     let statistics_json = pretty(&statistics, "statistics.json")?;
     let manifest_json = pretty(manifest, "manifest.json")?;
     let mut files = Vec::new();
@@ -317,6 +329,7 @@ pub fn finish(
             ("statistics.json", statistics_json.as_bytes()),
         ];
         all.extend(plots.iter().map(|(f, svg)| (f.as_str(), svg.as_bytes())));
+        all.push((super::page::PAGE, page.as_bytes()));
         all.push(("manifest.json", manifest_json.as_bytes()));
         std::fs::create_dir_all(dir).map_err(|x| render_error(&dir.display().to_string(), x))?;
         for (name, bytes) in all {

@@ -3,7 +3,7 @@
 
 use super::dist::Draw;
 use super::dist::sample_rng;
-use super::output::{Manifest, finish};
+use super::output::{Manifest, finish_with};
 use super::study::{Study, Vary, label_of, override_of, scene_with};
 use super::traverse::TRAVERSE_KEYS;
 use super::{Error, McOptions, McOutput};
@@ -369,5 +369,33 @@ pub fn run_montecarlo(
         });
     }
     rows.sort_by_key(|r| r.sample);
-    finish(&manifest, rows, out)
+    finish_with(&manifest, rows, out, Some(&study.origin))
+}
+
+/// Sample `index` of `study` alone (seeded `opts.seed`, else the study's; `index` below
+/// `opts.samples`, else the study's): its scene and the run of the study's model, the same run
+/// that gave row `index` of `samples.csv`. Landing studies only: a traverse study's sample is a
+/// chain of runs.
+pub fn rerun_sample(
+    study: &Study,
+    opts: &McOptions,
+    index: usize,
+) -> Result<(Scene, crate::RunOutput), Error> {
+    let samples = opts.samples.unwrap_or(study.file.samples);
+    if index >= samples {
+        return Err(Error::Options(format!(
+            "--rerun {index}: the study has samples 0 … {} ({samples} samples)",
+            samples.saturating_sub(1)
+        )));
+    }
+    let Some(model) = study.file.model.landing() else {
+        return Err(Error::Options(format!(
+            "--rerun {index}: {} is a traverse study; --rerun runs a landing study's sample \
+             (run its row's scene with hopsim traverse)",
+            study.origin
+        )));
+    };
+    let scene = sample_scene(study, opts.seed.unwrap_or(study.file.seed), index)?;
+    let run = crate::study::run(&scene, model)?;
+    Ok((scene, run))
 }
