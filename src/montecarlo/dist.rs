@@ -6,11 +6,15 @@
 //! varied path after the other in the study file's order. So a sample's values depend on
 //! (S, i) only, never on threads, shards or finishing order.
 
+use crate::common::short;
 use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, Normal as StdNormal};
+
+/// How many standard deviations from its mean a Normal draw is checked to stay finite.
+const Z_REACH: f64 = 10.0;
 
 /// A distribution of one varied path.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -95,13 +99,25 @@ impl Dist {
     pub fn check(&self) -> Result<(), String> {
         let finite = |xs: &[f64]| xs.iter().all(|x| x.is_finite());
         match self {
-            Dist::Normal { mean, sd } if !finite(&[*mean, *sd]) || *sd <= 0.0 => Err(format!(
-                "Normal needs a finite mean and sd > 0, not mean = {mean}, sd = {sd}"
-            )),
+            // A draw is mean + sd z with |z| under 10 in practice (P < 1e-23): that too must
+            // be finite, or a sample would fail on an infinite value no one wrote.
+            Dist::Normal { mean, sd }
+                if !finite(&[*mean, *sd, mean.abs() + Z_REACH * sd]) || *sd <= 0.0 =>
+            {
+                Err(format!(
+                    "Normal needs a finite mean and sd > 0 with |mean| + {Z_REACH} sd finite, \
+                     not mean = {}, sd = {}",
+                    short(*mean),
+                    short(*sd)
+                ))
+            }
             Dist::TruncatedNormal { mean, sd, from, to } => {
                 if !finite(&[*mean, *sd, *from, *to]) || *sd <= 0.0 || from >= to {
                     return Err(format!(
-                        "TruncatedNormal needs sd > 0 and from < to, not sd = {sd}, from = {from}, to = {to}"
+                        "TruncatedNormal needs sd > 0 and from < to, not sd = {}, from = {}, to = {}",
+                        short(*sd),
+                        short(*from),
+                        short(*to)
                     ));
                 }
                 let (a, b) = truncated_cdf_span(*mean, *sd, *from, *to);
@@ -113,14 +129,22 @@ impl Dist {
                 }
                 Ok(())
             }
-            Dist::Uniform { from, to } if !finite(&[*from, *to]) || from >= to => Err(format!(
-                "Uniform needs finite from < to, not from = {from}, to = {to}"
-            )),
+            // The draw is from + u (to − from): the span must be finite too.
+            Dist::Uniform { from, to } if !finite(&[*from, *to, to - from]) || from >= to => {
+                Err(format!(
+                    "Uniform needs finite from < to with a finite span to − from, \
+                     not from = {}, to = {}",
+                    short(*from),
+                    short(*to)
+                ))
+            }
             Dist::LogUniform { from, to }
                 if !finite(&[*from, *to]) || *from <= 0.0 || from >= to =>
             {
                 Err(format!(
-                    "LogUniform needs 0 < from < to, not from = {from}, to = {to}"
+                    "LogUniform needs 0 < from < to, not from = {}, to = {}",
+                    short(*from),
+                    short(*to)
                 ))
             }
             Dist::Choice(Choices::Equal(values)) if values.is_empty() => {
@@ -134,11 +158,14 @@ impl Dist {
                         weights.len()
                     ));
                 }
+                // The draw scales a uniform by the sum: an infinite sum would draw no value
+                // but the first infinite weight's.
+                let sum = weights.iter().sum::<f64>();
                 if weights.iter().any(|w| !w.is_finite() || *w < 0.0)
-                    || weights.iter().sum::<f64>() <= 0.0
+                    || !(sum > 0.0 && sum.is_finite())
                 {
                     return Err(format!(
-                        "Choice needs weights ≥ 0 with a positive sum, not {weights:?}"
+                        "Choice needs weights ≥ 0 with a positive, finite sum, not {weights:?}"
                     ));
                 }
                 Ok(())
