@@ -249,6 +249,27 @@ impl Study {
             .collect::<Result<Vec<_>, _>>()
             .map_err(own)?;
         all.extend_from_slice(overrides);
+        if let Some((k, o)) = all.iter().enumerate().find_map(|(k, o)| {
+            file.vary
+                .iter()
+                .find(|v| within(&o.path, &v.path))
+                .map(|v| (k, (o, v)))
+        }) {
+            let (o, v) = o;
+            let message = format!(
+                "the study varies `{}`: every sample's draw would replace this value; to fix \
+                 the value, take the path out of `vary`",
+                v.path
+            );
+            return Err(if k < file.set.len() {
+                locate_path(&origin, &text, o.path.clone(), message).into()
+            } else {
+                Error::Study {
+                    origin: origin.clone(),
+                    message: format!("--set {}: {message}", o.path),
+                }
+            });
+        }
         let base = Scene::load(&dir.join(&file.base), &all).map_err(own)?;
         let scene_json = serde_json::to_string(base.file()).map_err(|e| Error::Study {
             origin: origin.clone(),
@@ -326,36 +347,7 @@ impl Study {
                 ));
             }
         }
-        for p in &f.plots {
-            let keys: Vec<&String> = match &p.kind {
-                McPlotKind::Histogram { key, bins } => {
-                    if *bins == 0 {
-                        return Err(
-                            self.invalid(format!("plots `{}`", p.file), "bins must be ≥ 1".into())
-                        );
-                    }
-                    vec![key]
-                }
-                McPlotKind::Cdf { key } | McPlotKind::Convergence { key } => vec![key],
-                McPlotKind::Scatter { x, y } => vec![x, y],
-            };
-            if let Some(bad) = keys.into_iter().find(|k| !known(k)) {
-                return Err(self.invalid(
-                    format!("plots `{}`", p.file),
-                    format!(
-                        "`{bad}` is not a summary key or varied path ({})",
-                        columns.join(", ")
-                    ),
-                ));
-            }
-            let name = Path::new(&p.file);
-            if name.components().count() != 1 || name.file_name().is_none() {
-                return Err(self.invalid(
-                    format!("plots `{}`", p.file),
-                    "must be a plain file name".into(),
-                ));
-            }
-        }
+        check_plots(&f.plots, &columns).map_err(|(field, m)| self.invalid(field, m))?;
         Ok(())
     }
 
@@ -369,6 +361,81 @@ impl Study {
         );
         cols
     }
+}
+
+/// Whether scene path `inner` is `outer` or lies inside it (`a.b.c` in `a.b`).
+fn within(inner: &str, outer: &str) -> bool {
+    inner
+        .strip_prefix(outer)
+        .is_some_and(|rest| rest.is_empty() || rest.starts_with('.'))
+}
+
+/// The file names of a study's folder that no plot may take.
+pub const RESERVED_FILES: [&str; 5] = [
+    "samples.csv",
+    "statistics.json",
+    "manifest.json",
+    super::run::JOURNAL,
+    crate::output::MARKER,
+];
+
+/// The most bins a histogram may have: more than the plot's 900 pixels of width cannot be
+/// told apart, and each bin is a counter and an SVG rectangle.
+pub const MAX_BINS: usize = 1000;
+
+/// Checks the plots of a study (or of a shard's manifest): plain file names, none of
+/// [`RESERVED_FILES`], no name twice, every key one of `columns`, bins in 1 … [`MAX_BINS`].
+/// The error is the plot's field and what is wrong.
+pub(crate) fn check_plots(plots: &[McPlot], columns: &[String]) -> Result<(), (String, String)> {
+    let known = |key: &str| columns.iter().any(|c| c == key);
+    for (i, p) in plots.iter().enumerate() {
+        let field = || format!("plots `{}`", p.file);
+        let name = Path::new(&p.file);
+        if name.components().count() != 1 || name.file_name().is_none_or(|n| n != p.file.as_str()) {
+            return Err((
+                field(),
+                "must be a plain file name (it is written into the output folder)".into(),
+            ));
+        }
+        if RESERVED_FILES.contains(&p.file.as_str()) {
+            return Err((
+                field(),
+                format!(
+                    "is a file the study writes itself ({}); give the plot another name",
+                    RESERVED_FILES.join(", ")
+                ),
+            ));
+        }
+        if plots[..i].iter().any(|q| q.file == p.file) {
+            return Err((
+                field(),
+                "two plots have this file name; one would overwrite the other".into(),
+            ));
+        }
+        let keys: Vec<&String> = match &p.kind {
+            McPlotKind::Histogram { key, bins } => {
+                if !(1..=MAX_BINS).contains(bins) {
+                    return Err((
+                        field(),
+                        format!("bins = {bins} is out of range: 1 … {MAX_BINS}"),
+                    ));
+                }
+                vec![key]
+            }
+            McPlotKind::Cdf { key } | McPlotKind::Convergence { key } => vec![key],
+            McPlotKind::Scatter { x, y } => vec![x, y],
+        };
+        if let Some(bad) = keys.into_iter().find(|k| !known(k)) {
+            return Err((
+                field(),
+                format!(
+                    "`{bad}` is not a summary key or varied path ({})",
+                    columns.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The override a draw of `vary` makes.
