@@ -122,3 +122,40 @@ fn a_staging_folder_of_a_killed_run_is_removed_by_the_next_write() {
     write_folder(&dir, &files(&[("summary.json", "{}")])).expect("writes");
     only(tmp.path(), "out");
 }
+
+#[test]
+fn an_out_that_is_a_symlink_to_a_folder_writes_into_that_folder() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let real = tmp.path().join("real");
+    write_folder(&real, &files(&[("old.csv", "old")])).expect("writes");
+    let link = tmp.path().join("link");
+    std::os::unix::fs::symlink(&real, &link).expect("links");
+    let written = write_folder(&link, &files(&[("summary.json", "{}")])).expect("writes");
+    assert_eq!(written, vec![link.join("summary.json")]);
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .expect("link")
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(names(&real), vec![MARKER, "summary.json"]);
+    // A link to nothing is named as such, not as a file.
+    let dangling = tmp.path().join("dangling");
+    std::os::unix::fs::symlink(tmp.path().join("gone"), &dangling).expect("links");
+    let e = write_folder(&dangling, &files(&[("a", "1")])).expect_err("refused");
+    assert!(e.to_string().contains("symbolic link to nothing"), "{e}");
+}
+
+#[test]
+fn an_earlier_runs_folder_with_a_file_added_since_is_refused_and_the_file_kept() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let dir = tmp.path().join("out");
+    write_folder(&dir, &files(&[("a.csv", "a")])).expect("writes");
+    std::fs::write(dir.join("notes.txt"), "mine").expect("writes");
+    let e = write_folder(&dir, &files(&[("a.csv", "new")])).expect_err("refused");
+    assert!(e.to_string().contains("notes.txt"), "{e}");
+    assert_eq!(names(&dir), vec![MARKER, "a.csv", "notes.txt"]);
+    std::fs::remove_file(dir.join("notes.txt")).expect("removes");
+    std::fs::create_dir(dir.join("sub")).expect("dir");
+    assert!(write_folder(&dir, &files(&[("a.csv", "new")])).is_err());
+}

@@ -41,6 +41,8 @@ pub fn write_folder(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathB
             ));
         }
     }
+    let given = dir;
+    let dir = &resolve(dir)?;
     check_replaceable(dir)?;
     let name = dir
         .file_name()
@@ -63,7 +65,36 @@ pub fn write_folder(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathB
     }
     unregister(&staging);
     result?;
-    Ok(files.iter().map(|(n, _)| dir.join(n)).collect())
+    Ok(files.iter().map(|(n, _)| given.join(n)).collect())
+}
+
+/// Checks, before any work, that [`write_folder`] may write `dir`: it is missing, empty, or
+/// an earlier run's output folder holding only the files that run wrote.
+pub fn check_folder(dir: &Path) -> Result<(), Error> {
+    let dir = resolve(dir)?;
+    if dir.file_name().is_none() {
+        return Err(output_error(&dir, "the output folder needs a name"));
+    }
+    check_replaceable(&dir)
+}
+
+/// `dir`, or the folder it links to when it is a symbolic link to one: that folder is the
+/// one replaced, and the link keeps pointing at the new one.
+fn resolve(dir: &Path) -> Result<PathBuf, Error> {
+    match std::fs::symlink_metadata(dir) {
+        Ok(m) if m.file_type().is_symlink() => match std::fs::metadata(dir) {
+            Ok(t) if t.is_dir() => std::fs::canonicalize(dir).map_err(|e| output_error(dir, e)),
+            Ok(_) => Err(output_error(
+                dir,
+                "is a symbolic link to something that is not a folder",
+            )),
+            Err(e) => Err(output_error(
+                dir,
+                format!("is a symbolic link to nothing ({e})"),
+            )),
+        },
+        _ => Ok(dir.to_path_buf()),
+    }
 }
 
 /// Removes every staging folder still being written: for a signal handler, before it exits.
@@ -96,25 +127,34 @@ fn check_replaceable(dir: &Path) -> Result<(), Error> {
     if !meta.is_dir() {
         return Err(output_error(dir, "exists and is not a folder"));
     }
-    if dir.join(MARKER).is_file() {
-        return Ok(());
-    }
-    let mut entries = std::fs::read_dir(dir).map_err(|e| output_error(dir, e))?;
-    match entries.next() {
-        None => Ok(()),
-        Some(entry) => {
-            let first = entry
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .unwrap_or_default();
-            Err(output_error(
+    // An earlier run's folder is replaced whole: only if it holds nothing but the files its
+    // marker lists, so that a file someone added since (or a folder) is never deleted.
+    let listed: Option<HashSet<String>> = std::fs::read_to_string(dir.join(MARKER))
+        .ok()
+        .map(|l| l.lines().map(str::to_string).collect());
+    let entries = std::fs::read_dir(dir).map_err(|e| output_error(dir, e))?;
+    for entry in entries {
+        let entry = entry.map_err(|e| output_error(dir, e))?;
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let is_file = entry.file_type().is_ok_and(|t| t.is_file());
+        let ours =
+            is_file && (file == MARKER || listed.as_ref().is_some_and(|l| l.contains(&file)));
+        if !ours {
+            let why = if listed.is_some() {
+                "holds a file the earlier run there did not write"
+            } else {
+                "holds files no hopsim run wrote"
+            };
+            return Err(output_error(
                 dir,
                 format!(
-                    "holds files no hopsim run wrote (`{first}`…); give a new or empty folder, \
-                     or one an earlier run wrote"
+                    "{why} (`{file}`); give a new or empty folder, or one an earlier run \
+                     wrote, as it wrote it"
                 ),
-            ))
+            ));
         }
     }
+    Ok(())
 }
 
 fn stage(staging: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {

@@ -13,7 +13,7 @@ mod svg_geometry;
 pub mod text;
 pub mod trajectory_svg;
 
-pub use folder::{MARKER, remove_staging, write_folder};
+pub use folder::{MARKER, check_folder, remove_staging, write_folder};
 
 use crate::Error;
 use crate::scene::Sweep;
