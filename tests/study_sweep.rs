@@ -322,3 +322,18 @@ fn a_sweep_files_own_bad_path_is_located_in_the_file_not_called_a_set() {
         }
     }
 }
+
+#[test]
+fn a_case_label_prints_5e_324_short_not_as_324_digits() {
+    let s = sweep(
+        vec![("hopper.mass", Range::List(vec![5e-324]))],
+        &[],
+        vec![Model::Analytic],
+    );
+    match run_sweep(&s, &opts(1)) {
+        Err(Error::Scene(SceneError::Invalid { origin, .. })) => {
+            assert!(origin.contains("hopper.mass = 5e-324)"), "{origin}");
+        }
+        other => panic!("expected an invalid-value error, got {other:?}"),
+    }
+}

@@ -195,7 +195,11 @@ impl Range {
             _ => self
                 .overrides("")?
                 .iter()
-                .map(|o| o.number_value().map(|x| x.to_string()).unwrap_or_default())
+                .map(|o| {
+                    o.number_value()
+                        .map(crate::common::short)
+                        .unwrap_or_default()
+                })
                 .collect(),
         })
     }
