@@ -360,7 +360,15 @@ fn main() -> ExitCode {
                 return ExitCode::SUCCESS;
             }
             eprintln!("error: {}", error_text(&e));
-            ExitCode::FAILURE
+            // A study stopped by Ctrl-C exits as an interrupted command does.
+            let interrupted = e
+                .downcast_ref::<mc::Error>()
+                .is_some_and(|e| matches!(e, mc::Error::Interrupted { .. }));
+            if interrupted {
+                ExitCode::from(130)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

@@ -13,6 +13,8 @@ mod engine_skips;
 mod hardening;
 mod landing_gear;
 mod montecarlo_cli;
+mod montecarlo_folder;
+mod montecarlo_inputs;
 mod montecarlo_stats;
 mod montecarlo_traverse;
 mod output_files;

@@ -135,8 +135,9 @@ fn a_killed_run_resumes_into_the_uninterrupted_bytes() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    // Kill it once part of the samples are journalled (not all: the run takes seconds).
-    let journal = dir.join("journal.jsonl");
+    // Kill it once part of the samples are journalled (not all: the run takes seconds). The
+    // journal lives beside the folder while the run goes on.
+    let journal = tmp.path().join(".killed.hopsim-journal.jsonl");
     let start = Instant::now();
     while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) < 500 {
         assert!(
@@ -150,10 +151,7 @@ fn a_killed_run_resumes_into_the_uninterrupted_bytes() {
     assert!(!status.success(), "the run was killed before its end");
     let kept = std::fs::read_to_string(&journal).unwrap().lines().count() - 1;
     assert!(kept < 20000, "killed mid-way ({kept} samples journalled)");
-    assert!(
-        !dir.join("samples.csv").exists(),
-        "no output of a killed run"
-    );
+    assert!(!dir.exists(), "no output of a killed run");
     ok(&[
         "montecarlo",
         STUDY,

@@ -308,7 +308,9 @@ def montecarlo(
     ``jobs`` (worker threads, None: every core) does not change a byte. ``shard=(k, n)`` (or
     ``"k/n"``, k from 1) runs the k-th of n contiguous blocks of samples; ``out`` writes
     ``samples.csv``, ``statistics.json``, ``manifest.json`` and the plots there, journalling each
-    sample as it finishes; ``resume`` keeps the samples an interrupted run journalled in ``out``.
+    sample as it finishes (in a journal beside ``out`` until the run is whole: ``out`` holds
+    one whole run, or the earlier one); ``resume`` keeps the samples an interrupted run
+    journalled.
     ``overrides`` apply to the base scene as ``--set``. Releases the GIL; Ctrl-C stops starting
     samples, lets the running ones finish (journalled with ``out``: call again with
     ``resume=True``) and raises ``KeyboardInterrupt``. Raises ``SceneError`` for an invalid

@@ -4,9 +4,10 @@
 # Submit from the repository root with the hopsim binary built (cargo build --release):
 #   STUDY=scenes/studies/landing_flat.ron SHARDS=16 OUT=out/landing_flat \
 #     scripts/slurm/montecarlo.sbatch submit
-# Each task runs `hopsim montecarlo STUDY --shard K/SHARDS --out OUT/shard-K --resume`
+# Each task runs `hopsim montecarlo STUDY --shard K/SHARDS --out OUT.shards/shard-K --resume`
 # (a requeued or restarted task keeps what it had journalled); the merge job waits for all
-# tasks (afterok) and writes OUT/ with the same bytes as an unsharded run.
+# tasks (afterok) and writes OUT/ with the same bytes as an unsharded run. The shards are
+# beside OUT, not inside it: OUT holds one whole run and nothing else.
 #SBATCH --job-name=hopsim-mc
 #SBATCH --cpus-per-task=4
 #SBATCH --time=04:00:00
@@ -27,11 +28,11 @@ submit)
 shard)
     k=${SLURM_ARRAY_TASK_ID:?run as an array task}
     "$HOPSIM" montecarlo "$STUDY" --shard "$k/$SHARDS" --jobs "${SLURM_CPUS_PER_TASK:-1}" \
-        --resume --out "$OUT/shard-$k"
+        --resume --out "$OUT.shards/shard-$k"
     ;;
 merge)
     dirs=()
-    for k in $(seq 1 "$SHARDS"); do dirs+=("$OUT/shard-$k"); done
+    for k in $(seq 1 "$SHARDS"); do dirs+=("$OUT.shards/shard-$k"); done
     "$HOPSIM" merge --out "$OUT" "${dirs[@]}"
     ;;
 *)

@@ -1,4 +1,8 @@
 //! `hopsim merge`: the shards of one study joined into the outputs of the unsharded run.
+//!
+//! A shard's folder is untrusted input: its manifest is checked field by field
+//! ([`Manifest::check`]) before anything is sized from it, and every row of its `samples.csv`
+//! cell by cell ([`Manifest::check_row`]), each error with the file, the line and the column.
 
 use super::output::{Manifest, finish};
 use super::run::{SampleRow, shard_range};
@@ -15,10 +19,14 @@ fn read(dir: &Path, name: &str) -> Result<String, Error> {
     })
 }
 
-/// One shard's manifest and rows, as its folder holds them.
+/// One shard's manifest and rows, as its folder holds them, each checked.
 fn read_shard(dir: &Path) -> Result<(Manifest, Vec<SampleRow>), Error> {
-    let manifest: Manifest = serde_json::from_str(&read(dir, "manifest.json")?)
-        .map_err(|e| Error::Merge(format!("{}: {e}", dir.join("manifest.json").display())))?;
+    let manifest_path = dir.join("manifest.json");
+    let bad_manifest =
+        |m: &dyn std::fmt::Display| Error::Merge(format!("{}: {m}", manifest_path.display()));
+    let manifest: Manifest =
+        serde_json::from_str(&read(dir, "manifest.json")?).map_err(|e| bad_manifest(&e))?;
+    manifest.check().map_err(|e| bad_manifest(&e))?;
     let text = read(dir, "samples.csv")?;
     let path = dir.join("samples.csv");
     let bad = |m: String| Error::Merge(format!("{}: {m}", path.display()));
@@ -29,35 +37,88 @@ fn read_shard(dir: &Path) -> Result<(Manifest, Vec<SampleRow>), Error> {
         .iter()
         .map(str::to_string)
         .collect();
-    if header != manifest.columns() {
-        return Err(bad(
-            "its columns are not those its manifest.json names".into()
-        ));
+    let columns = manifest.columns();
+    if header != columns {
+        return Err(bad(format!(
+            "line 1: its columns are not those its manifest.json names ({})",
+            columns.join(",")
+        )));
     }
     let mut rows = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| bad(e.to_string()))?;
-        let field = |i: usize| record.get(i).unwrap_or_default();
         let line = record.position().map_or(0, |p| p.line());
-        let sample = field(0)
-            .parse()
-            .map_err(|_| bad(format!("line {line}: bad sample index")))?;
-        let seed = field(1)
-            .parse()
-            .map_err(|_| bad(format!("line {line}: bad seed")))?;
-        rows.push(SampleRow::new(
+        let field = |i: usize| record.get(i).unwrap_or_default();
+        let sample = field(0).parse().map_err(|_| {
+            bad(format!(
+                "line {line}, column `sample`: `{}` is not a sample index",
+                field(0)
+            ))
+        })?;
+        let seed = field(1).parse().map_err(|_| {
+            bad(format!(
+                "line {line}, column `seed`: `{}` is not a seed",
+                field(1)
+            ))
+        })?;
+        let row = SampleRow::new(
             sample,
             seed,
             record.iter().skip(2).map(str::to_string).collect(),
-        ));
+        );
+        manifest
+            .check_row(&row)
+            .map_err(|e| bad(format!("line {line}, {e}")))?;
+        rows.push(row);
     }
     Ok((manifest, rows))
 }
 
+/// `path` made absolute with its links resolved as far as it exists (a missing output folder
+/// is compared by the path it would have).
+fn resolved(path: &Path) -> PathBuf {
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut tail = Vec::new();
+    let mut head = absolute.as_path();
+    loop {
+        if let Ok(real) = std::fs::canonicalize(head) {
+            return tail.iter().rev().fold(real, |p, c| p.join(c));
+        }
+        match (head.parent(), head.file_name()) {
+            (Some(parent), Some(name)) => {
+                tail.push(name.to_os_string());
+                head = parent;
+            }
+            _ => return absolute,
+        }
+    }
+}
+
+/// The manifest's fields, for naming the first in which two shards differ.
+fn fields(m: &Manifest) -> serde_json::Map<String, serde_json::Value> {
+    match serde_json::to_value(m) {
+        Ok(serde_json::Value::Object(map)) => map,
+        _ => serde_json::Map::new(),
+    }
+}
+
 /// Joins the shards in `shard_dirs` (any order) into the outputs of the unsharded run,
-/// written into `out`. Refuses shards of different studies, seeds, sample counts, shard
-/// counts or hopsim versions, a missing shard, a duplicated one, and an incomplete one.
+/// written into `out` as one whole run (see [`crate::output::write_folder`]). Refuses shards of
+/// different studies, seeds, sample counts, shard counts or hopsim versions (any manifest
+/// field but `shard` that differs), a missing shard, a duplicated one, an incomplete one, a
+/// manifest field or a cell out of range, and an `out` that is one of the shards or inside one.
 pub fn merge(out: &Path, shard_dirs: &[PathBuf]) -> Result<McOutput, Error> {
+    let target = resolved(out);
+    for dir in shard_dirs {
+        if target.starts_with(resolved(dir)) {
+            return Err(Error::Merge(format!(
+                "--out {} is the shard folder {} or inside it: the merge would replace a shard",
+                out.display(),
+                dir.display()
+            )));
+        }
+    }
+    crate::output::check_folder(out)?;
     let mut shards = Vec::with_capacity(shard_dirs.len());
     for dir in shard_dirs {
         shards.push((dir, read_shard(dir)?));
@@ -71,7 +132,12 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf]) -> Result<McOutput, Error> {
             first_dir.display()
         )));
     };
+    // n ≤ samples ≤ MAX_SAMPLES: checked with the manifest.
     let mut seen: Vec<Option<&PathBuf>> = vec![None; n];
+    let unsharded = |m: &Manifest| Manifest {
+        shard: None,
+        ..m.clone()
+    };
     for (dir, (m, rows)) in &shards {
         let differs = |what: &str, a: &dyn std::fmt::Display, b: &dyn std::fmt::Display| {
             Error::Merge(format!(
@@ -105,6 +171,18 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf]) -> Result<McOutput, Error> {
         if nk != n {
             return Err(differs("shard count", &nk, &n));
         }
+        if unsharded(m) != unsharded(first) {
+            let (a, b) = (fields(m), fields(first));
+            let field = a
+                .iter()
+                .find(|(k, v)| *k != "shard" && b.get(*k) != Some(v))
+                .map_or("?", |(k, _)| k.as_str());
+            return Err(Error::Merge(format!(
+                "{}: manifest.json differs from {}'s in `{field}`: they are not shards of one run",
+                dir.display(),
+                first_dir.display()
+            )));
+        }
         if let Some(other) = seen[k - 1].replace(dir) {
             return Err(Error::Merge(format!(
                 "shard {k}/{n} is given twice: {} and {}",
@@ -112,13 +190,13 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf]) -> Result<McOutput, Error> {
                 dir.display()
             )));
         }
-        let want: Vec<usize> = shard_range(m.samples, m.shard).collect();
-        if rows.iter().map(|r| r.sample).ne(want.iter().copied()) {
+        let want = shard_range(m.samples, m.shard);
+        if rows.iter().map(|r| r.sample).ne(want.clone()) {
             return Err(Error::Merge(format!(
                 "{}: shard {k}/{n} should hold samples {}..{} in order; it holds {} rows",
                 dir.display(),
-                want.first().copied().unwrap_or(0),
-                want.last().map_or(0, |l| l + 1),
+                want.start,
+                want.end,
                 rows.len()
             )));
         }

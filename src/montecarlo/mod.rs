@@ -3,6 +3,7 @@
 //! sample draws from (seed, index) only, runs one model, and the statistics say how sure they
 //! are. Runs can be sharded and merged, interrupted and resumed, with the same bytes.
 
+mod check;
 mod dist;
 pub mod ks;
 mod merge;
@@ -68,7 +69,7 @@ pub enum Error {
         done: usize,
         /// Samples of the share.
         total: usize,
-        /// The output folder holding the journal.
+        /// The journal file (beside the output folder until the run finishes).
         dir: Option<String>,
     },
 }

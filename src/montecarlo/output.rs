@@ -21,6 +21,11 @@ pub struct Manifest {
     pub study: String,
     /// SHA-256 of the study file and of its base scene after overrides.
     pub study_sha256: String,
+    /// The base scene file, as the study file names it (relative to the study file).
+    pub base: String,
+    /// The study file's fixed overrides of the base scene, `(path, RON value)`, in order
+    /// (the command line's `--set` are in `study_sha256`).
+    pub set: Vec<(String, String)>,
     /// The model's name (`analytic`, `reduced`, `engine`).
     pub model: String,
     /// The seed.
@@ -31,6 +36,8 @@ pub struct Manifest {
     pub shard: Option<(usize, usize)>,
     /// The varied paths, in order.
     pub vary: Vec<String>,
+    /// Each varied path's distribution, in the order of `vary`.
+    pub distributions: Vec<super::Dist>,
     /// The study's targets.
     pub targets: Vec<Target>,
     /// The study's plots.
@@ -52,11 +59,14 @@ impl Manifest {
             hopsim: env!("CARGO_PKG_VERSION").to_string(),
             study: study.file.name.clone(),
             study_sha256: study.sha256.clone(),
+            base: study.file.base.clone(),
+            set: study.file.set.clone(),
             model: study.file.model.name().to_string(),
             seed,
             samples,
             shard,
             vary: study.file.vary.iter().map(|v| v.path.clone()).collect(),
+            distributions: study.file.vary.iter().map(|v| v.dist.clone()).collect(),
             targets: study.file.targets.clone(),
             plots: study.file.plots.clone(),
             traverse: study.traverse.clone(),
@@ -283,8 +293,9 @@ pub fn samples_csv(manifest: &Manifest, rows: &[SampleRow]) -> Result<String, Er
     String::from_utf8(bytes).map_err(|x| render_error("samples.csv", x))
 }
 
-/// Renders every output of the rows and, with `out`, writes them there (each atomically, the
-/// manifest last), after all have been rendered.
+/// Renders every output of the rows and, with `out`, writes them there as the whole content
+/// of the folder ([`crate::output::write_folder`]: together or not at all), with the journal
+/// of the rows in sample order, after all have been rendered.
 pub fn finish(
     manifest: &Manifest,
     rows: Vec<SampleRow>,
@@ -312,18 +323,18 @@ pub fn finish(
     let manifest_json = pretty(manifest, "manifest.json")?;
     let mut files = Vec::new();
     if let Some(dir) = out {
-        let mut all: Vec<(&str, &[u8])> = vec![
-            ("samples.csv", samples_csv.as_bytes()),
-            ("statistics.json", statistics_json.as_bytes()),
+        let journal = super::run::journal_text(manifest, &rows)?;
+        let mut all: Vec<(String, Vec<u8>)> = vec![
+            ("samples.csv".into(), samples_csv.clone().into_bytes()),
+            (
+                "statistics.json".into(),
+                statistics_json.clone().into_bytes(),
+            ),
         ];
-        all.extend(plots.iter().map(|(f, svg)| (f.as_str(), svg.as_bytes())));
-        all.push(("manifest.json", manifest_json.as_bytes()));
-        std::fs::create_dir_all(dir).map_err(|x| render_error(&dir.display().to_string(), x))?;
-        for (name, bytes) in all {
-            let path = dir.join(name);
-            crate::output::write_atomic(&path, bytes)?;
-            files.push(path);
-        }
+        all.extend(plots.into_iter().map(|(f, svg)| (f, svg.into_bytes())));
+        all.push(("manifest.json".into(), manifest_json.clone().into_bytes()));
+        all.push((super::run::JOURNAL.into(), journal.into_bytes()));
+        files = crate::output::write_folder(dir, &all)?;
     }
     Ok(McOutput {
         samples_csv,

@@ -12,7 +12,7 @@ use crate::scene::{Scene, SceneError};
 use serde::{Deserialize, Serialize};
 use std::fs::{File, OpenOptions};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
@@ -226,8 +226,14 @@ fn read_journal(path: &Path, manifest: &Manifest) -> Result<Vec<SampleRow>, Erro
     }
     let mut rows = Vec::new();
     for (k, line) in lines.enumerate() {
-        let row: SampleRow = serde_json::from_str(line)
-            .map_err(|e| journal_error(path, format!("line {}: {e}", k + 2)))?;
+        let bad = |e: &dyn std::fmt::Display| {
+            journal_error(
+                path,
+                format!("line {}: {e}; run without --resume to start over", k + 2),
+            )
+        };
+        let row: SampleRow = serde_json::from_str(line).map_err(|e| bad(&e))?;
+        manifest.check_row(&row).map_err(|e| bad(&e))?;
         rows.push(row);
     }
     rows.sort_by_key(|r| r.sample);
@@ -235,19 +241,55 @@ fn read_journal(path: &Path, manifest: &Manifest) -> Result<Vec<SampleRow>, Erro
     Ok(rows)
 }
 
-/// The journal, rewritten with `rows` and open for appending.
-fn open_journal(path: &Path, manifest: &Manifest, rows: &[SampleRow]) -> Result<File, Error> {
-    let mut text = serde_json::to_string(manifest).map_err(|e| journal_error(path, e))?;
+/// A journal holding `rows` in the order given: the manifest's line, then a line a row.
+pub(crate) fn journal_text(manifest: &Manifest, rows: &[SampleRow]) -> Result<String, Error> {
+    let e = |e: serde_json::Error| journal_error(Path::new(JOURNAL), e);
+    let mut text = serde_json::to_string(manifest).map_err(e)?;
     text.push('\n');
     for r in rows {
-        text.push_str(&serde_json::to_string(r).map_err(|e| journal_error(path, e))?);
+        text.push_str(&serde_json::to_string(r).map_err(e)?);
         text.push('\n');
     }
-    crate::output::write_atomic(path, text.as_bytes())?;
-    OpenOptions::new()
+    Ok(text)
+}
+
+/// The journal, rewritten with `rows`, open for appending and locked against a second run
+/// on the same folder.
+fn open_journal(path: &Path, manifest: &Manifest, rows: &[SampleRow]) -> Result<File, Error> {
+    let file = OpenOptions::new()
+        .create(true)
         .append(true)
         .open(path)
-        .map_err(|e| journal_error(path, e))
+        .map_err(|e| journal_error(path, e))?;
+    if let Err(e) = file.try_lock() {
+        return Err(journal_error(
+            path,
+            match e {
+                std::fs::TryLockError::WouldBlock => {
+                    "another hopsim is running a study into this folder".to_string()
+                }
+                std::fs::TryLockError::Error(e) => e.to_string(),
+            },
+        ));
+    }
+    crate::output::write_atomic(path, journal_text(manifest, rows)?.as_bytes())?;
+    // The rename put a new file in the locked one's place: lock and append to that one.
+    let file = OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(|e| journal_error(path, e))?;
+    file.try_lock().map_err(|e| journal_error(path, e))?;
+    Ok(file)
+}
+
+/// Where the journal of a study into `out` lives while it runs: a file beside the folder
+/// (`.NAME.hopsim-journal.jsonl`), so that `out` holds one whole run or an earlier one,
+/// never a part. The finished run's folder holds it as [`JOURNAL`], in sample order.
+pub fn work_journal(out: &Path) -> PathBuf {
+    let name = out
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    out.with_file_name(format!(".{name}.hopsim-journal.jsonl"))
 }
 
 /// Runs `study` (or its shard) on `opts.jobs` threads.
@@ -286,11 +328,18 @@ pub fn run_montecarlo(
     let mut journal = None;
     let mut rows = Vec::new();
     if let Some(dir) = out {
-        std::fs::create_dir_all(dir).map_err(|e| journal_error(dir, e))?;
-        let path = dir.join(JOURNAL);
+        // A folder the run could not replace at its end is refused before any sample runs.
+        crate::output::check_folder(dir)?;
+        let path = work_journal(dir);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| journal_error(parent, e))?;
+        }
         if opts.resume {
             rows = read_journal(&path, &manifest)?;
-            rows.retain(|r| range.contains(&r.sample));
+            // A finished run's folder holds its journal: a resume of it runs nothing.
+            if rows.is_empty() && !path.exists() {
+                rows = read_journal(&dir.join(JOURNAL), &manifest)?;
+            }
         }
         journal = Some((open_journal(&path, &manifest, &rows)?, path));
     }
@@ -365,9 +414,15 @@ pub fn run_montecarlo(
         return Err(Error::Interrupted {
             done: rows.len(),
             total,
-            dir: out.map(|d| d.display().to_string()),
+            dir: journal.map(|(_, p)| p.display().to_string()),
         });
     }
     rows.sort_by_key(|r| r.sample);
-    finish(&manifest, rows, out)
+    let output = finish(&manifest, rows, out)?;
+    // The folder holds the journal now; a failed write above keeps this one for a resume.
+    if let Some((file, path)) = journal {
+        drop(file);
+        let _ = std::fs::remove_file(path);
+    }
+    Ok(output)
 }

@@ -83,6 +83,20 @@ pub fn numeric_keys(traverse: bool) -> &'static [&'static str] {
     }
 }
 
+/// The kind of each of [`numeric_keys`]`(traverse)`, how its cells are written.
+pub(crate) fn key_kinds(traverse: bool) -> &'static [KeyKind] {
+    const LANDING: [KeyKind; crate::summary::SUMMARY_KEYS.len()] = {
+        let mut kinds = [KeyKind::Number; crate::summary::SUMMARY_KEYS.len()];
+        let mut i = 0;
+        while i < kinds.len() {
+            kinds[i] = crate::summary::SUMMARY_KEYS[i].kind;
+            i += 1;
+        }
+        kinds
+    };
+    if traverse { &KINDS } else { &LANDING }
+}
+
 /// A traverse's cells (its keys and `reason`) and their numbers.
 pub(crate) fn cells(t: &Traverse) -> (Vec<String>, Vec<Option<f64>>) {
     let v = values(t);
