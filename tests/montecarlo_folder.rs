@@ -137,7 +137,7 @@ fn ctrl_c_during_a_rerun_keeps_the_earlier_results_whole_and_exits_130() {
         })
         .collect();
     let samples = "20000";
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hopsim"))
+    let child = Command::new(env!("CARGO_BIN_EXE_hopsim"))
         .args(["montecarlo", study, "--samples", samples, "--jobs", "1"])
         .args(["--out", s(&out)])
         .stderr(std::process::Stdio::piped())
