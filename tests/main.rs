@@ -14,6 +14,8 @@ mod hardening;
 mod landing_distributions;
 mod landing_gear;
 mod montecarlo_cli;
+mod montecarlo_folder;
+mod montecarlo_inputs;
 mod montecarlo_stats;
 mod montecarlo_traverse;
 mod output_files;
