@@ -90,8 +90,17 @@ impl Aim {
 
 /// The most hops a traverse may be asked for.
 pub const MAX_HOPS: usize = 1000;
-/// Tumbles that do not bring the rover nearer the goal before the traverse gives up.
+/// Tumbles in a row that do not bring the rover nearer the goal than it has ever been (by a
+/// tenth of a pitch) before the traverse gives up: near the goal the tumbles alternate across
+/// it, and one counted against the last distance alone was nearer every other time.
 const MAX_IDLE_TUMBLES: usize = 2;
+/// The most tumbles of one approach (from the last hop or the start): tumbles of one pitch
+/// cover the [`TUMBLE_PITCHES`] of the tumble zone in two, so four times that is slip and
+/// rebounds to spare; a bound no run of progress can reset.
+pub const MAX_TUMBLES: usize = 8;
+/// The share of a pitch a tumble must gain on the nearest distance so far to count as
+/// progress: less is the rebound's scatter, not a step towards the goal.
+const TUMBLE_PROGRESS: f64 = 0.1;
 /// Plans of one hop, each aim scaled by the travel to rest the last one predicts.
 const AIM_ITERATIONS: usize = 8;
 /// The largest share of the last aim a re-plan keeps.
@@ -187,7 +196,8 @@ pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Er
     let tolerance = check_options(options, pitch)?;
     let goal = options.goal;
     let mut run = Runner::new(scene)?;
-    let mut idle = 0;
+    // The approach's tumbles, those in a row without progress and the nearest distance yet.
+    let (mut tumbles, mut idle, mut nearest) = (0, 0, f64::INFINITY);
     let reason = loop {
         let x = run.x;
         let remaining = goal - x;
@@ -216,6 +226,7 @@ pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Er
             })? {
                 break Some(why);
             }
+            (tumbles, idle, nearest) = (0, 0, f64::INFINITY);
         } else if remaining < -TUMBLE_PITCHES * pitch {
             break Some(format!(
                 "the goal is {:.6} m behind the rover (x = {x:.6} m): hops go towards +x only, \
@@ -224,28 +235,39 @@ pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Er
                 TUMBLE_PITCHES * pitch
             ));
         } else {
+            if tumbles >= MAX_TUMBLES {
+                break Some(format!(
+                    "{MAX_TUMBLES} tumbles (the most of one approach) left the rover {:.6} m \
+                     from the goal (tolerance {tolerance:.6} m, spike pitch {pitch:.6} m)",
+                    remaining.abs()
+                ));
+            }
             let direction = if remaining > 0.0 {
                 Direction::Forward
             } else {
                 Direction::Backward
             };
+            nearest = nearest.min(remaining.abs());
             if let Some(why) = ended(run.tumble(direction), || {
                 format!("a tumble from x = {x:.6} m")
             })? {
                 break Some(why);
             }
-            if (goal - run.x).abs() >= remaining.abs() {
+            tumbles += 1;
+            let now = (goal - run.x).abs();
+            if now > nearest - TUMBLE_PROGRESS * pitch {
                 idle += 1;
                 if idle >= MAX_IDLE_TUMBLES {
                     break Some(format!(
                         "tumbles of one spike pitch ({pitch:.6} m) no longer bring the rover \
                          nearer than {:.6} m (tolerance {tolerance:.6} m)",
-                        (goal - run.x).abs()
+                        nearest.min(now)
                     ));
                 }
             } else {
                 idle = 0;
             }
+            nearest = nearest.min(now);
         }
     };
     Ok(run.finish(goal, tolerance, reason))
@@ -263,6 +285,7 @@ fn ended(done: Result<(), Error>, what: impl FnOnce() -> String) -> Result<Optio
             e @ (SimError::NoHop { .. }
             | SimError::Maneuver { .. }
             | SimError::Timeout { .. }
+            | SimError::OffTerrain { .. }
             | SimError::NotApplicable(_)),
         )) => Ok(Some(format!("{}: {e}", what()))),
         Err(e) => Err(e),
