@@ -25,8 +25,9 @@ pub use schema::*;
 pub(crate) use sweep::locate_path;
 pub use sweep::{PlotSpec, Range, Sweep, SweepFile, SweepTask, Vary};
 pub use validate::{
-    MAX_FLYWHEEL_RPM, MAX_GRAVITY, MAX_PENETRATION_FRACTION, MAX_SPIKES, MAX_TERRAIN_FILE_BYTES,
-    MAX_TERRAIN_SAMPLES, MAX_TRAJECTORY_ROWS, MIN_FLYWHEEL_RPM, contact_step_limit,
+    ContactDamping, MAX_FLYWHEEL_RPM, MAX_GRAVITY, MAX_PENETRATION_FRACTION, MAX_SPIKES,
+    MAX_TERRAIN_FILE_BYTES, MAX_TERRAIN_SAMPLES, MAX_TRAJECTORY_ROWS, MIN_FLYWHEEL_RPM,
+    contact_damping, contact_step_limit, stride_penetration,
 };
 
 use crate::common::terrain::{Ground, Profile};
@@ -135,6 +136,18 @@ impl Scene {
     /// The terrain's checked shape before the tilt.
     pub fn profile(&self) -> &Profile {
         &self.profile
+    }
+
+    /// m, the terrain-frame x of a generated or heightfield terrain's first and last sample
+    /// (from 0; flat at the end heights beyond them); None for a plane or polyline, whose
+    /// flat ends are the scene's own.
+    pub fn field_extent(&self) -> Option<(f64, f64)> {
+        let spacing = match self.environment.terrain {
+            Terrain::Generated { spacing, .. } | Terrain::Heightfield { spacing, .. } => spacing,
+            _ => return None,
+        };
+        let last = self.profile.vertices().checked_sub(1)?;
+        Some((0.0, last as f64 * spacing))
     }
 
     /// The ground: the terrain profile tilted by β.

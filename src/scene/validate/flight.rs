@@ -42,12 +42,12 @@ pub(super) fn flight_start(scene: &Scene, ch: &Checker) -> Result<(), SceneError
             &["environment.start_height"],
             format!("{} m", show(start.height)),
             &format!(
-                "≥ {} m for this attitude (start_angle_deg = {}°): lower, a spike tip{} is \
-                 inside the ground",
+                "≥ {} m for this attitude (start_angle_deg = {}°) over the ground here: lower, \
+                 a spike tip{} is inside the ground",
                 show(least),
                 show(e.start_angle_deg),
                 if scene.hopper.body_radius.is_some() {
-                    " or the body"
+                    ", a shaft or the body"
                 } else {
                     ""
                 }
@@ -71,10 +71,23 @@ fn least_start_height(scene: &Scene, angle: f64) -> f64 {
         .map(|a| turn.rotate(DVec2::new(l * a.sin(), -l * a.cos())))
         .collect();
     let radius = scene.hopper.body_radius;
+    // With a body its shafts touch too, from the disk's rim to the tip: a boulder beside the
+    // start can reach a shaft while the tip and the disk are clear of it. With both ends out
+    // of the ground, a shaft is out of it unless it crosses the surface's outline.
+    let shafts_clear = |c: DVec2| {
+        let Some(r) = radius else { return true };
+        tips.iter().all(|d| {
+            let (a, b) = (c + *d * (r / l), c + *d);
+            let (x0, x1) = (a.x.min(b.x), a.x.max(b.x));
+            let pad = 1e-9 * (1.0 + x1.abs());
+            let outline = ground.outline(x0 - pad, x1 + pad);
+            !outline.windows(2).any(|e| crosses(a, b, e[0], e[1]))
+        })
+    };
     let clear = |h: f64| {
         let c = base + DVec2::new(0.0, h);
         let tips = tips.iter().all(|d| ground.query(c + *d).distance >= 0.0);
-        tips && radius.is_none_or(|r| ground.query(c).distance >= r)
+        tips && radius.is_none_or(|r| ground.query(c).distance >= r) && shafts_clear(c)
     };
     if clear(0.0) {
         return 0.0;
@@ -92,4 +105,12 @@ fn least_start_height(scene: &Scene, angle: f64) -> f64 {
         Tolerance::bisection(60),
     )
     .after
+}
+
+/// Whether segments ab and pq cross or touch.
+fn crosses(a: DVec2, b: DVec2, p: DVec2, q: DVec2) -> bool {
+    let side = |o: DVec2, u: DVec2, v: DVec2| (u - o).perp_dot(v - o);
+    let (d1, d2) = (side(a, b, p), side(a, b, q));
+    let (d3, d4) = (side(p, q, a), side(p, q, b));
+    d1 * d2 <= 0.0 && d3 * d4 <= 0.0
 }

@@ -1,15 +1,15 @@
 //! Range checks: each rule names every field it involves, the value and the allowed range.
 
 use super::{
-    Boulders, Brake, ContactLaw, Roughness, Scene, SceneError, SpikeLayout, Stop,
-    params::has_stance_pair,
+    Boulders, Brake, Roughness, Scene, SceneError, SpikeLayout, Stop, params::has_stance_pair,
 };
-use crate::common::restitution::damping_ratio_for_restitution;
 use flight::flight_start;
 use program::validate_motor_and_program;
+pub use step::{ContactDamping, contact_damping, contact_step_limit, stride_penetration};
 
 mod flight;
 mod program;
+mod step;
 
 /// m/s², the largest `environment.gravity` (beyond any planet's surface gravity; past it
 /// the models' figures overflow or the contact step vanishes).
@@ -96,38 +96,6 @@ impl Checker<'_> {
     fn non_negative(&self, field: &str, v: f64) -> Result<(), SceneError> {
         self.range(field, v, 0.0, true, None)
     }
-}
-
-/// The largest stable contact step (s) for explicit stepping of the tip's spring-damper: the
-/// engine's stride (brake to launch) takes its contact law explicitly at `simulation.dt`, so
-/// `dt` must stay below this. After the launch the engine's dampers are implicit and its
-/// adaptive step stays below √(m_eff / K), half the explicit spring's own bound 2 √(m_eff / K)
-/// whatever C is, so the landing adds no limit of its own.
-///
-/// The tip's smallest effective mass along the normal is m_eff
-/// ([`crate::common::Params::tip_effective_mass`]). Semi-implicit Euler on m_eff ẍ = −K x − C ẋ
-/// is stable for 2 dt C / m_eff + dt² K / m_eff < 4; the bound keeps a factor 2 of margin.
-/// The root of 2 dt c + dt² k = 2 is taken in the form 2 / (c + √(c² + 2k)), which has no
-/// cancellation for tiny k (it tends to 1/c) and no 0/0 at k = 0. `None` when the figure is
-/// not a positive finite number (extreme K, C or m overflow or vanish).
-pub fn contact_step_limit(scene: &Scene) -> Option<f64> {
-    let p = scene.params();
-    let m_eff = p.tip_effective_mass();
-    let contact = &scene.environment.contact;
-    // The damping the engine applies: with `restitution`, Kelvin–Voigt's C is derived from it
-    // (2 ζ(e) √(K m), as `engine::contact::ContactModel` does); Hunt–Crossley's C δ is set per
-    // impact then, unknown at load, and vanishes at touchdown: its spring alone is checked.
-    // Without it Hunt–Crossley's C (N·s/m²) is read as N·s/m, C δ at δ = 1 m: conservative.
-    let damping = match (contact.restitution, contact.law) {
-        (None, _) => p.damping,
-        (Some(e), ContactLaw::KelvinVoigt) => {
-            2.0 * damping_ratio_for_restitution(e) * (p.stiffness * p.mass).sqrt()
-        }
-        (Some(_), ContactLaw::HuntCrossley) => 0.0,
-    };
-    let (k, c) = (p.stiffness / m_eff, damping / m_eff);
-    let limit = 2.0 / (c + (c * c + 2.0 * k).sqrt());
-    (limit.is_finite() && limit > 0.0).then_some(limit)
 }
 
 /// The least stance angle α (rad) from the surface normal for a constant brake τ̄ (N·m), when
@@ -245,6 +213,20 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
         }
     }
     ch.finite("environment.start_x", e.start_x)?;
+    if let Some((from, to)) = scene.field_extent()
+        && !(from..=to).contains(&e.start_x)
+    {
+        return Err(ch.fail(
+            &["environment.start_x", "environment.terrain"],
+            format!("{} m", show(e.start_x)),
+            &format!(
+                "within the terrain, {} … {} m: beyond its ends the ground is flat at the end \
+                 height, not terrain",
+                show(from),
+                show(to)
+            ),
+        ));
+    }
     flight_start(scene, &ch)?;
 
     let m = &scene.maneuver;
@@ -363,16 +345,37 @@ pub(super) fn validate(scene: &Scene, origin: &str) -> Result<(), SceneError> {
         ));
     };
     if s.dt > limit {
+        let damping = contact_damping(scene);
+        let which = match damping.depth {
+            Some(depth) => format!(
+                "Hunt–Crossley's C δ = {} N·s/m² × {depth:.3e} m = {:.3e} N·s/m at the deepest \
+                 penetration the stride reaches",
+                show(c.damping),
+                damping.damping
+            ),
+            None => format!(
+                "C = {:.3e} N·s/m{}",
+                damping.damping,
+                if c.restitution.is_some() {
+                    " (from environment.contact.restitution)"
+                } else {
+                    ""
+                }
+            ),
+        };
         return Err(ch.fail(
             &[
                 "simulation.dt",
                 "environment.contact.stiffness",
                 "environment.contact.damping",
+                "hopper.mass",
             ],
             format!("{} s", show(s.dt)),
             &format!(
-                "≤ {limit:.3e} s, the stable contact step for this K and C (C from \
-                 environment.contact.restitution when it is given)"
+                "≤ {limit:.3e} s, the stable explicit contact step for K = {} N/m, {which} and \
+                 the tip's effective mass {:.3e} kg",
+                show(c.stiffness),
+                scene.params().tip_effective_mass()
             ),
         ));
     }
