@@ -56,6 +56,9 @@ pub enum Dist {
     Seed,
 }
 
+/// 2⁵³ − 1: a drawn seed's bits, the integers an f64 holds exactly.
+pub const SEED_MASK: u64 = (1 << 53) - 1;
+
 /// The values of a [`Dist::Choice`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
@@ -186,7 +189,9 @@ impl Dist {
                     .unwrap_or(last);
                 Draw::Choice(pick)
             }
-            Dist::Seed => Draw::Seed(rng.next_u64()),
+            // The low 53 bits: exact as an f64, so the cell reads back as the seed in any tool
+            // (a seed that was below 2⁵³ as a full word keeps its value).
+            Dist::Seed => Draw::Seed(rng.next_u64() & SEED_MASK),
         }
     }
 

@@ -14,7 +14,7 @@ mod stats;
 mod study;
 mod traverse;
 
-pub use dist::{Choices, Dist, Draw, sample_rng};
+pub use dist::{Choices, Dist, Draw, SEED_MASK, sample_rng};
 pub use merge::merge;
 pub use output::{Manifest, Statistics, TargetStats, cell_index, finish, table};
 pub use plan::{AimPlan, Candidate, plan_aim};

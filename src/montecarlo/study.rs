@@ -299,6 +299,15 @@ impl Study {
             if f.vary[..k].iter().any(|w| w.path == v.path) {
                 return Err(self.invalid(field, "this path is varied twice".into()));
             }
+            if let Some(why) = f.model.landing().and_then(|m| ignored_input(m, &v.path)) {
+                return Err(self.invalid(
+                    field,
+                    format!(
+                        "the {} model ignores it ({why}): the study would vary nothing",
+                        { f.model.landing().map_or("", |m| m.name()) }
+                    ),
+                ));
+            }
             let trials: Vec<Draw> = match v.dist.choices().len() {
                 0 => vec![v.dist.draw(&mut rng)],
                 n => (0..n).map(Draw::Choice).collect(),
@@ -371,6 +380,26 @@ impl Study {
     }
 }
 
+/// Why `model` ignores the scene field at `path` (or a field under it), when it does: a study
+/// that varies it would report the spread of its other inputs as this one's.
+pub(crate) fn ignored_input(model: crate::Model, path: &str) -> Option<&'static str> {
+    use crate::Model;
+    let under = |prefix: &str| path == prefix || path.starts_with(&format!("{prefix}."));
+    match model {
+        Model::Reduced if under("environment.contact.restitution") => Some(
+            "the reduced model's contact is the paper's Kelvin–Voigt law with \
+             environment.contact.damping; restitution sets the engine's damping only",
+        ),
+        Model::Analytic if under("environment.contact") => Some(
+            "the closed forms take the tip as a rigid pin: no contact law, stiffness or friction",
+        ),
+        Model::Analytic if under("simulation") => {
+            Some("the closed forms integrate nothing: no step, tolerance or stop")
+        }
+        _ => None,
+    }
+}
+
 /// The override a draw of `vary` makes.
 pub(crate) fn override_of(vary: &Vary, draw: &Draw) -> Result<Override, SceneError> {
     match draw {
@@ -384,7 +413,7 @@ pub(crate) fn override_of(vary: &Vary, draw: &Draw) -> Result<Override, SceneErr
 /// its RON text.
 pub(crate) fn label_of(vary: &Vary, draw: &Draw) -> String {
     match draw {
-        Draw::Number(x) => x.to_string(),
+        Draw::Number(x) => crate::common::short(*x),
         Draw::Choice(i) => vary.dist.choices()[*i].clone(),
         Draw::Seed(n) => n.to_string(),
     }
