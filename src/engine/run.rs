@@ -166,7 +166,9 @@ impl Engine {
         self.ledger.kinetic = self.hopper.kinetic_energy(&s1);
         self.ledger.potential = self.potential(&s1);
         self.ledger.spring = self.contacts.spring_energy();
-        self.check.check(self.time, &s1, &self.ledger)?;
+        self.check
+            .check(self.time, &s1, &self.ledger)
+            .map_err(|e| self.unstable_context(e, h, implicit))?;
         if kind == StepKind::Flight {
             self.stepper.flight_steps += 1;
             let (hopper, p, y0) = (&self.hopper, &self.p, self.start_height);
@@ -200,6 +202,49 @@ impl Engine {
         }
         self.rows_within_limit()?;
         Ok(kind)
+    }
+
+    /// An instability with what set the step's bound: K, the damping, the masses, the
+    /// deepest part and what entered the ground in the step, and whether `simulation.dt`
+    /// bounded that step (an implicit step's damper has no bound, so a smaller dt changes
+    /// only its shortest length).
+    fn unstable_context(&self, e: SimError, h: f64, implicit: bool) -> SimError {
+        let SimError::Unstable { time_s, reason } = e else {
+            return e;
+        };
+        let model = &self.contacts.model;
+        let summary = self.contacts.summary();
+        let damping = match (model.damping, model.law) {
+            (Some(c), crate::scene::ContactLaw::KelvinVoigt) => format!("C = {c:.3e} N·s/m"),
+            (Some(c), crate::scene::ContactLaw::HuntCrossley) => {
+                format!("C = {c:.3e} N·s/m² (Hunt–Crossley, × the penetration)")
+            }
+            (None, _) => "C set per impact from environment.contact.restitution".into(),
+        };
+        let entered = summary.entries;
+        let step = if implicit {
+            "an implicit step (after the launch: its dampers have no step bound, so a smaller \
+             simulation.dt shortens only the shortest step)"
+        } else {
+            "an explicit step (the stride: bounded by simulation.dt)"
+        };
+        SimError::Unstable {
+            time_s,
+            reason: format!(
+                "{reason} [{step} of {h:.3e} s at simulation.dt = {:e} s; K = {:e} N/m, \
+                 {damping}, m = {:e} kg, the tip's effective mass {:.3e} kg; deepest part: {} \
+                 at {:.3e} m; entered this step: tip {}, shaft {}, body {}]",
+                self.scene.simulation.dt,
+                model.stiffness,
+                self.p.mass,
+                self.p.tip_effective_mass(),
+                summary.lowest_part.name(),
+                summary.lowest,
+                entered.tip,
+                entered.shaft,
+                entered.body,
+            ),
+        }
     }
 
     /// An error once the recorder has refused a row at [`MAX_ROWS`].
