@@ -289,3 +289,25 @@ fn the_dispersion_aim_plans_the_first_touchdown_short_by_the_travel_ratio() {
         "{ratio}"
     );
 }
+
+#[test]
+fn tumbles_alternating_across_a_goal_nearer_than_half_a_pitch_end_within_three_tumbles() {
+    // `--goal 0.02 --tolerance 0.05` never ended: from x0 = −0.1188 m the tumbles alternate
+    // between x0 and x0 + 2 l sin α = 0.1188 m, 0.139 m and 0.099 m from the goal, and each
+    // nearer one reset the give-up counter. Counted against the nearest distance yet, the
+    // first tumble gains, the next two do not: three tumbles, the rover one pitch ahead.
+    let s = load(FLAT, &[]);
+    let t = run_within(&s, 0.02, Some(0.05), 10);
+    assert!(!t.reached, "{t:?}");
+    assert_eq!((t.hops, t.tumbles), (0, 3), "{:?}", t.reason);
+    let ahead = start_x(&s) + pitch(&s);
+    // 5e-4 m: the landing's rebound on the next pair, as above.
+    assert!((t.final_x_m - ahead).abs() < 5e-4, "{}", t.final_x_m);
+    let reason = t.reason.as_deref().unwrap();
+    assert!(
+        reason.contains("no longer bring the rover nearer"),
+        "{reason}"
+    );
+    assert!(t.tumbles <= hopsim::study::MAX_TUMBLES);
+    check_chain(&s, &t);
+}

@@ -299,12 +299,14 @@ impl Study {
             if f.vary[..k].iter().any(|w| w.path == v.path) {
                 return Err(self.invalid(field, "this path is varied twice".into()));
             }
-            if let Some(why) = f.model.landing().and_then(|m| ignored_input(m, &v.path)) {
+            if let Some(model) = f.model.landing()
+                && let Some(why) = ignored_input(model, &v.path)
+            {
                 return Err(self.invalid(
                     field,
                     format!(
                         "the {} model ignores it ({why}): the study would vary nothing",
-                        { f.model.landing().map_or("", |m| m.name()) }
+                        model.name()
                     ),
                 ));
             }
