@@ -5,7 +5,7 @@
 //! `cargo run --release --example bench_engine [-- --fixed]` (`--fixed` adds a run at a fixed
 //! 1e-4 s step throughout, which takes half a minute)
 //!
-//! For scale (issue 3): MuJoCo on this kind of machine takes 0.07–0.11 s for the hop with a
+//! For scale: MuJoCo on this kind of machine takes 0.07–0.11 s for the hop with a
 //! coarse flight step, 6.0 s at a fixed 1e-4 s step; the target is at least 3× faster than 0.07 s.
 use hopsim::engine::Engine;
 use hopsim::scene::{Override, Scene};

@@ -1,4 +1,4 @@
-//! The spike damping that minimizes the median travel after the first touchdown (issue 9): the
+//! The spike damping that minimizes the median travel after the first touchdown: the
 //! damped landing studies run at each damping c of a log-spaced grid with the study's seed, so
 //! every c lands the same draws (common random numbers), against the rigid spikes' study.
 //! Prints each c's median travel with its 95 % interval, and the paired (same draw) median

@@ -309,7 +309,7 @@ fn check_all(srcs: &[Source], pending: &[&str]) -> Violations {
         out.extend(check_no_printing(s));
         out.extend(check_length(s, 600, pending));
         if s.path == "engine/run.rs" {
-            // The file of `Engine::step`: the stages' order at a glance (issue 6).
+            // The file of `Engine::step`: the stages' order at a glance.
             out.extend(check_length(s, 300, pending));
         }
         out.extend(check_unit_conversions(s));

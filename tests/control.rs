@@ -1,4 +1,4 @@
-//! The flywheel motor and the maneuver program (issue 10) against closed forms and
+//! The flywheel motor and the maneuver program against closed forms and
 //! conservation laws: the motor's work, attitude control in flight (momentum conserved, the
 //! target reached, or the reach of a saturated torque), and a tumble's move of one spike pitch.
 

@@ -1,4 +1,4 @@
-//! The engine's guards (issue 12): what stops a run that cannot progress or would grow without
+//! The engine's guards: what stops a run that cannot progress or would grow without
 //! bound, each test named after what broke. Where validation refuses a scene first, the test
 //! of that refusal lives with the scene tests; these are the guards a valid scene can reach.
 
@@ -70,9 +70,9 @@ fn a_body_standing_still_at_earth_gravity_counts_as_at_rest() {
 
 #[test]
 fn shipped_landing_scenes_rest_when_they_rested_before_the_g_dt_margin() {
-    // Rest times of the implicit, adaptive landing (issue 8; the explicit engine's were 166.446
+    // Rest times of the implicit, adaptive landing (the explicit engine's were 166.446
     // and 185.127 s: single landings move with the scheme, their distribution does not, see
-    // engine_fast.rs) before the rest test's margin g dt (5.8e-7 m/s on Phobos against 1e-4):
+    // implicit_landing.rs) before the rest test's margin g dt (5.8e-7 m/s on Phobos against 1e-4):
     // the margin may move them by at most two contact steps. The figures are the ones after a
     // cut tip's stick anchor was made to follow it (slope: 171.900 s before) and a stick beyond
     // the cone was made to slide before it is cut (flat: 155.67620 s before).

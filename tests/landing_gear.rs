@@ -1,4 +1,4 @@
-//! Landing gear (issue 9): starts in flight against the free fall's closed form and the
+//! Landing gear: starts in flight against the free fall's closed form and the
 //! energy ledger, and the whole body's contact against the static and impact closed forms.
 
 use crate::util::{Edit, largest_damping_giveback, load};

@@ -1,4 +1,4 @@
-//! Monte Carlo of traverses (issue 10): a tiny traverse study run whole and as two shard
+//! Monte Carlo of traverses: a tiny traverse study run whole and as two shard
 //! processes, its keys against the spike pitch 2 l sin α, P(reach within N hops) recounted
 //! from samples.csv, and the study errors of the model's options.
 

@@ -1,4 +1,4 @@
-//! Hostile input and random valid scenes (issue 12): the scene, sweep and study parsers and
+//! Hostile input and random valid scenes: the scene, sweep and study parsers and
 //! `--set` never panic, every numeric field at its extremes gives an error or a finite result,
 //! the analytic and reduced models agree on whether the rover hops, and
 //! every result of a valid scene satisfies what physics requires of any result.

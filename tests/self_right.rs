@@ -1,4 +1,4 @@
-//! Self-righting (issue 10) from the rest poses random landings with a body produce, from the
+//! Self-righting from the rest poses random landings with a body produce, from the
 //! body alone, and the motor's torque against statics on flat ground and on a slope.
 
 use crate::util::load;

@@ -1,4 +1,4 @@
-//! The spikes' commanded length (`Extend`, issue 9) against closed forms: in flight the
+//! The spikes' commanded length (`Extend`) against closed forms: in flight the
 //! change is kinematic (its duration |Δl| / v, the centre of mass on its ballistic parabola);
 //! a hop that lengthens its spikes in flight touches down when a long tip meets the ground on
 //! the ballistic arc; on the ground the motor's work lifts the body by Δl cos α against

@@ -1,4 +1,4 @@
-//! Damped retractable spikes (issue 9, `hopper.spike_suspension`): a drop on one spike against
+//! Damped retractable spikes (`hopper.spike_suspension`): a drop on one spike against
 //! a separately written RK4 integration of the series system, a tilted drop in stick against
 //! one of the pinned spike, the stop, the ledger (in random landings too), and the fields'
 //! validation.

@@ -1,4 +1,4 @@
-//! A stance start on damped spikes (issue 9, `hopper.spike_suspension` without
+//! A stance start on damped spikes (`hopper.spike_suspension` without
 //! `environment.start_height`): the static sag against its closed form, the start held as an
 //! equilibrium, the hop's stiff limit against rigid spikes and the ledger of a soft one.
 

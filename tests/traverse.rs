@@ -1,4 +1,4 @@
-//! Multi-hop traverses (issue 10): hops, self-rights and tumbles chained to a goal, against
+//! Multi-hop traverses: hops, self-rights and tumbles chained to a goal, against
 //! the Eq 30 range, the spike pitch 2 l sin α and the bookkeeping of the primitives.
 
 use crate::util::{hopsim, load};

@@ -1,4 +1,4 @@
-//! The massless damped spike (issue 9) as the limit of the two-mass system: a vertical drop
+//! The massless damped spike as the limit of the two-mass system: a vertical drop
 //! on one spike against a separately written RK4 integration of the body on the spike's
 //! spring–damper above a tip of mass m_t on the ground's spring–damper, as m_t shrinks; and
 //! how far a real tip's mass moves the figures.

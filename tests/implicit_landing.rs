@@ -1,4 +1,4 @@
-//! The engine's implicit contact and adaptive landing step (issue 8) against independent
+//! The engine's implicit contact and adaptive landing step against independent
 //! figures: the Kolmogorov distribution's tabulated quantiles, the previous (explicit) engine's
 //! landing distribution at a quarter of its step, and the energy ledger's closure as dt shrinks.
 

@@ -1,4 +1,4 @@
-//! Issue 12, classes 2, 5 and 7: costs refused at load with the field and the figure, a stance
+//! Costs refused at load with the field and the figure, a stance
 //! angle too small to launch, the last finiteness guard, and messages (short numbers, causes
 //! once, the right line, a byte-order mark, `--set` escapes). Each test is named after what
 //! broke.
