@@ -1,6 +1,24 @@
-//! The paper's closed-form model (§3), one function per equation, with DESIGN.md §2's
-//! corrections. Angles in radians, SI units; θ is the stance spike's angle from the vertical,
+//! The paper's closed-form model (its §3), one function per equation, with the corrections of
+//! the book's *Conventions and corrected equations* (Eqs 13, 28). Angles in radians, SI units; θ is the stance spike's angle from the vertical,
 //! decreasing during a hop from θ(0) = α + β.
+//!
+//! ```
+//! use hopsim::analytic;
+//! use hopsim::scene::Scene;
+//! use std::path::Path;
+//!
+//! # fn main() -> Result<(), hopsim::Error> {
+//! let scene = Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &[])?;
+//! let p = scene.params();
+//! // Eq 6 for Table 1 on Phobos: m g l sin α = 2.3 × 5.8e-3 × 0.168 × sin 45°.
+//! let tau_min = analytic::tipping_torque(&p);
+//! assert!((tau_min - 2.3 * 5.8e-3 * 0.168 * 45f64.to_radians().sin()).abs() < 1e-15);
+//! // Eq 30 then Eq 29 and Eq 20: the speed for 50 m gives back 50 m.
+//! let omega = analytic::required_flywheel_speed(&p, 50.0);
+//! assert!((omega * 60.0 / std::f64::consts::TAU - 2510.5).abs() < 0.1);
+//! # Ok(())
+//! # }
+//! ```
 
 use crate::common::roots::{self, Tolerance};
 use crate::error::SimError;

@@ -156,7 +156,7 @@ fn overrides(pairs: Vec<(String, String)>) -> PyResult<Vec<Override>> {
         .collect()
 }
 
-/// A validated scene (DESIGN.md §3): what `hopsim.load_scene` returns and the models take.
+/// A validated scene (the book's *Scene files*): what `hopsim.load_scene` returns and the models take.
 #[pyclass(name = "Scene", module = "hopsim", frozen)]
 struct PyScene {
     scene: Scene,

@@ -1,6 +1,6 @@
 //! Two samples of an outcome against each other: the two-sample Kolmogorov–Smirnov test and the
 //! shift of the medians with its standard error, to check that a change of the engine's
-//! integration leaves a landing study's distributions where they were (issue 8). No maintained
+//! integration leaves a landing study's distributions where they were. No maintained
 //! crate has the two-sample test (statrs has the distribution, not the test), so it is here.
 
 /// The two-sample Kolmogorov–Smirnov test of two samples.

@@ -1,4 +1,4 @@
-//! Monte Carlo landing-dispersion studies (issue 7, DESIGN.md §7): a `MonteCarlo(...)` file
+//! Monte Carlo landing-dispersion studies (the book's *Monte Carlo studies*): a `MonteCarlo(...)` file
 //! names a base scene, the distributions of its uncertain fields, targets and plots; every
 //! sample draws from (seed, index) only, runs one model, and the statistics say how sure they
 //! are. Runs can be sharded and merged, interrupted and resumed, with the same bytes.

@@ -1,4 +1,4 @@
-//! The `MonteCarlo(...)` study file (DESIGN.md §7): parsing with located errors, and the
+//! The `MonteCarlo(...)` study file (the book's *Monte Carlo studies*): parsing with located errors, and the
 //! validated [`Study`] whose every varied path and distribution has been applied to the base
 //! scene once before any sample runs.
 

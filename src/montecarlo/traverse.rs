@@ -1,4 +1,4 @@
-//! Monte Carlo of traverses (issue 10): `model: Traverse(goal, tolerance, max_hops, aim)`,
+//! Monte Carlo of traverses: `model: Traverse(goal, tolerance, max_hops, aim)`,
 //! each sample a whole traverse on its drawn scene; its keys, P(reach the goal within N
 //! hops), and the landing study that measures the dispersion aim's travel ratio.
 
@@ -43,7 +43,7 @@ impl TraverseSpec {
     }
 }
 
-/// A traverse sample's numeric keys (the `--json` keys of DESIGN.md §7), then the text column
+/// A traverse sample's numeric keys (the `--json` keys of the book's *Traverses*), then the text column
 /// `reason` (why it was not reached; empty when it was).
 pub const TRAVERSE_KEYS: [&str; 8] = [
     "reached",

@@ -1,4 +1,4 @@
-//! CSV tables: a run's trajectory and a sweep's `results.csv` (DESIGN.md §4).
+//! CSV tables: a run's trajectory and a sweep's `results.csv` (the book's *Summary keys*).
 //!
 //! Numbers are written in their shortest round-trip form ([`short`]: `1e308`, never 309
 //! digits), so the same results give the same bytes.

@@ -1,4 +1,4 @@
-//! The summary JSON object of DESIGN.md §4 (keys in [`Summary`]'s order, units in the names).
+//! The summary JSON object of the book's *Summary keys* (keys in [`Summary`]'s order, units in the names).
 
 use crate::study::Plan;
 use crate::{Error, Summary};
@@ -58,7 +58,7 @@ pub fn plan_json(plan: &Plan) -> Result<String, Error> {
     })
 }
 
-/// A traverse's summary (DESIGN.md §7) as one pretty-printed JSON object, ending with a
+/// A traverse's summary (the book's *Monte Carlo studies*) as one pretty-printed JSON object, ending with a
 /// newline.
 pub fn traverse_json(traverse: &crate::study::Traverse) -> Result<String, Error> {
     render(traverse)

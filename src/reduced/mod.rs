@@ -1,4 +1,4 @@
-//! The paper's reduced-order stride model: Eq 27, corrected on slopes (DESIGN.md §2), with a
+//! The paper's reduced-order stride model: Eq 27, corrected on slopes (the book's *Conventions and corrected equations*), with a
 //! Kelvin–Voigt normal contact (Eq 21), a no-slip pin along the surface, and the flywheel's
 //! relative speed as a fifth state. The stride runs from the brake's engagement (t = 0) to
 //! liftoff, where F_n = −K y_c − C ẏ_c falls to zero; the hop follows from the centre-of-mass
@@ -426,7 +426,7 @@ const STANCE_INTERVAL: f64 = 1.0e-3;
 const FLIGHT_ROWS: f64 = 500.0;
 
 /// Integrates the stride of a validated scene and reports the hop: the summary (model
-/// `reduced`, the keys of DESIGN.md §4), the events `brake`, `flywheel_stop`, `liftoff` (and
+/// `reduced`, the keys of the book's *Summary keys*), the events `brake`, `flywheel_stop`, `liftoff` (and
 /// `launch_plane` with a flight), and the trajectory with the base columns plus `y_c_m`,
 /// `theta_deg` and `normal_force_N`.
 ///

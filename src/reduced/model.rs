@@ -1,4 +1,4 @@
-//! The stance equations: Eq 27 corrected on slopes (DESIGN.md §2), with the flywheel's
+//! The stance equations: Eq 27 corrected on slopes (the book's *Conventions and corrected equations*), with the flywheel's
 //! relative speed as a fifth state.
 //!
 //! State y = (y_c, θ, ẏ_c, θ̇, s): the tip's position along the surface normal (m, < 0 inside),

@@ -1,4 +1,4 @@
-//! The scene contract of DESIGN.md §3: every field a scene file may hold, with its default.
+//! The scene contract (the book's *Scene files*): every field a scene file may hold, with its default.
 //!
 //! Units: SI, except angles in degrees (`*_deg`) and the flywheel speed in rpm, as people
 //! think in them. They become SI in `Scene::params` only, never in the models.
@@ -56,7 +56,7 @@ pub struct Hopper {
     #[serde(default)]
     pub body_radius: Option<f64>,
     /// Some: each spike is a massless spring–damper along its own axis in series with its
-    /// tip's ground contact (engine model, issue 9); None: rigid spikes.
+    /// tip's ground contact (engine model); None: rigid spikes.
     #[serde(default)]
     pub spike_suspension: Option<SpikeSuspension>,
 }
@@ -138,7 +138,7 @@ pub enum Terrain {
         /// m between samples.
         spacing: f64,
     },
-    /// One seeded realization of a rough surface with boulders (issue 7), sampled every
+    /// One seeded realization of a rough surface with boulders, sampled every
     /// `spacing` m from x = 0 to the multiple of `spacing` nearest `length`; generated when the
     /// scene is loaded (`common::terrain::generated`), then a heightfield like `Heightfield`'s.
     Generated {
@@ -399,7 +399,7 @@ impl Default for Simulation {
     }
 }
 
-/// The two formulations of the reduced model (DESIGN.md §2).
+/// The two formulations of the reduced model (the book's *Conventions and corrected equations*).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Formulation {
     /// Inertia about the tip is I_p throughout; the brake acts for Δt = I_f ω_f / τ̄ (Eq 14).

@@ -5,7 +5,7 @@ use crate::common::Model;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// A parameter study over one base scene (DESIGN.md §3): what serde reads.
+/// A parameter study over one base scene (the book's *Sweeps*): what serde reads.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename = "Sweep")]
 pub struct SweepFile {

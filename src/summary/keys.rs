@@ -39,7 +39,7 @@ impl KeyKind {
 /// plots label it, and how to read it from a [`Summary`].
 #[derive(Debug, Clone, Copy)]
 pub struct SummaryKey {
-    /// The contract's key (DESIGN.md §4), units in the name.
+    /// The contract's key (the book's *Summary keys*), units in the name.
     pub name: &'static str,
     /// The unit, empty for a pure number.
     pub unit: &'static str,
@@ -283,7 +283,7 @@ impl Summary {
     }
 }
 
-/// The JSON object of DESIGN.md §4: `model`, the keys of [`SUMMARY_KEYS`] that the model
+/// The JSON object of the book's *Summary keys*: `model`, the keys of [`SUMMARY_KEYS`] that the model
 /// computes (`touchdowns` as the list, `contacts_by_part.*` as one object), then the notes.
 impl Serialize for Summary {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {

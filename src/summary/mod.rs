@@ -1,4 +1,4 @@
-//! The summary every model produces (DESIGN.md §4): one type, so every study runs any model.
+//! The summary every model produces (the book's *Summary keys*): one type, so every study runs any model.
 
 use crate::SimError;
 use serde::Serialize;
@@ -289,7 +289,7 @@ impl Summary {
     }
 }
 
-/// The hop quantities of DESIGN.md §2 from the centre-of-mass velocity at launch.
+/// The hop quantities (the book's *Conventions and corrected equations*) from the centre-of-mass velocity at launch.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Launch {
     /// degrees above the horizontal.

@@ -1,4 +1,4 @@
-//! Generated terrain (issue 7): one seeded realization of a self-affine rough surface plus a
+//! Generated terrain: one seeded realization of a self-affine rough surface plus a
 //! power-law boulder field, as heights at a fixed spacing. Pure: the same fields and seed give
 //! the same heights, bit for bit, on every machine (ChaCha20 streams, the scalar FFT).
 //!

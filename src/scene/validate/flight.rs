@@ -1,4 +1,4 @@
-//! A start in flight (issue 9): its fields, and the least height at which no part of the body
+//! A start in flight: its fields, and the least height at which no part of the body
 //! is in the ground.
 
 use super::Checker;

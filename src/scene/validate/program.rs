@@ -1,4 +1,4 @@
-//! The flywheel motor's limits and the maneuver program's phases (issue 10).
+//! The flywheel motor's limits and the maneuver program's phases.
 
 use super::{Checker, MAX_FLYWHEEL_RPM};
 use crate::common::short as show;
