@@ -5,6 +5,7 @@ mod architecture;
 mod cli;
 mod control;
 mod determinism;
+mod docs;
 mod engine_guards;
 mod engine_hop;
 mod engine_physics;
