@@ -258,6 +258,22 @@ fn open_journal(path: &Path, manifest: &Manifest, rows: &[SampleRow]) -> Result<
 /// When `cancel` is set no new sample starts, the running ones finish and are journalled, and
 /// the call returns [`Error::Interrupted`]. The outputs are the same bytes whatever `jobs`,
 /// and with `resume` the same as an uninterrupted run's.
+///
+/// ```
+/// use hopsim::montecarlo::{McOptions, Study, run_montecarlo};
+/// use std::path::Path;
+/// use std::sync::atomic::AtomicBool;
+///
+/// # fn main() -> Result<(), hopsim::montecarlo::Error> {
+/// // The analytic range with ω_f ~ Normal(1500, 150) rpm: its mean is c (μ² + σ²).
+/// let study = Study::load(Path::new("scenes/studies/analytic_range.ron"), &[])?;
+/// let opts = McOptions { samples: Some(200), ..Default::default() };
+/// let out = run_montecarlo(&study, &opts, None, &|_, _| {}, &AtomicBool::new(false))?;
+/// assert_eq!((out.statistics.samples, out.statistics.failed), (200, 0));
+/// assert!(out.samples_csv.starts_with("sample,seed,maneuver.flywheel_rpm,"));
+/// # Ok(())
+/// # }
+/// ```
 pub fn run_montecarlo(
     study: &Study,
     opts: &McOptions,

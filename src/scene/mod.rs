@@ -1,4 +1,4 @@
-//! Scenes: the RON schema (DESIGN.md §3, [`SceneFile`]), loading with located errors, `--set`
+//! Scenes: the RON schema (the book's *Scene files*, [`SceneFile`]), loading with located errors, `--set`
 //! overrides, validation, and sweep files.
 //!
 //! Raw input → validated type: serde fills a [`SceneFile`]; the models take a [`Scene`], which
@@ -57,6 +57,27 @@ impl SceneFile {
 
     /// Applies `overrides`, reads the terrain file (relative to the working folder) and
     /// validates: a scene built in Rust. `origin` names the scene in errors.
+    ///
+    /// ```
+    /// use hopsim::scene::SceneFile;
+    ///
+    /// # fn main() -> Result<(), hopsim::scene::SceneError> {
+    /// let text = r#"Scene(
+    ///     hopper: (mass: 2.3, inertia: 0.013, flywheel_inertia: 9.5e-4,
+    ///              spike_length: 0.168, spike_angle_deg: 45.0),
+    ///     environment: (gravity: 1.0e-4,
+    ///                   contact: (stiffness: 1.0e4, damping: 1.0e3, friction: 1.0)),
+    ///     maneuver: (flywheel_rpm: 800.0, brake: Impulsive),
+    /// )"#;
+    /// let scene = SceneFile::from_ron(text, "<text>")?.prepare(&[], "<text>")?;
+    /// assert_eq!(scene.name, "scene"); // the default
+    /// // A field the schema does not have is an error with its line and column.
+    /// let typo = text.replace("gravity", "gravitty");
+    /// let err = SceneFile::from_ron(&typo, "<text>").unwrap_err().to_string();
+    /// assert!(err.starts_with("<text>:4:"), "{err}");
+    /// # Ok(())
+    /// # }
+    /// ```
     pub fn prepare(self, overrides: &[Override], origin: &str) -> Result<Scene, SceneError> {
         self.prepare_in(Path::new("."), overrides, origin)
     }
@@ -79,7 +100,25 @@ impl Scene {
         SceneFile::from_ron(text, origin)
     }
 
-    /// Reads, overrides, resolves (terrain files) and validates a scene file.
+    /// Reads, overrides, resolves (terrain files) and validates a scene file. A relative
+    /// terrain file is read from the scene file's folder.
+    ///
+    /// ```
+    /// use hopsim::scene::{Override, Scene};
+    /// use std::path::Path;
+    ///
+    /// # fn main() -> Result<(), hopsim::scene::SceneError> {
+    /// let uphill = Override::parse("environment.slope_deg=15")?;
+    /// let scene = Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &[uphill])?;
+    /// assert_eq!(scene.environment.slope_deg, 15.0);
+    ///
+    /// // Out of range: the error names the field, the value and the allowed range.
+    /// let bad = Override::parse("hopper.mass=-1")?;
+    /// let err = Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &[bad]).unwrap_err();
+    /// assert!(err.to_string().contains("hopper.mass = -1 is out of range: > 0"));
+    /// # Ok(())
+    /// # }
+    /// ```
     pub fn load(path: &Path, overrides: &[Override]) -> Result<Scene, SceneError> {
         let origin = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {

@@ -23,6 +23,21 @@ pub struct Comparison {
 }
 
 /// Runs every model on `scene` (validated) and lists where their assumptions differ.
+///
+/// ```
+/// use hopsim::prelude::*;
+/// use hopsim::study::compare;
+/// use std::path::Path;
+///
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let scene = Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &[])?;
+/// let c = compare(&scene)?;
+/// // analytic, reduced (Paper), reduced (Coupled), engine: the engine last.
+/// assert_eq!(c.columns.len(), 4);
+/// assert_eq!(c.columns.last().map(|col| col.run.summary.model), Some(Model::Engine));
+/// # Ok(())
+/// # }
+/// ```
 pub fn compare(scene: &Scene) -> Result<Comparison, Error> {
     let mut columns = vec![Column {
         label: "analytic".into(),

@@ -19,6 +19,22 @@ use crate::{Error, Model, RunOutput, Summary, analytic, engine, reduced};
 
 /// Runs one model on a validated scene. A summary with a non-finite number is an error
 /// ([`Summary::check_finite`]), so no study, sweep row or sample carries one.
+///
+/// ```
+/// use hopsim::prelude::*;
+/// use std::path::Path;
+///
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let scene = Scene::load(Path::new("scenes/hedgehog_phobos.ron"), &[])?;
+/// let hop = run(&scene, Model::Reduced)?;
+/// // Eq 20 from the launch's own speed and angle.
+/// let s = &hop.summary;
+/// let eq20 = s.hop_speed_mps.powi(2) * (2.0 * s.hop_angle_deg.to_radians()).sin() / 5.8e-3;
+/// assert!((s.range_flat_m - eq20).abs() < 1e-9 * eq20);
+/// assert_eq!(hop.trajectory.columns[0], "t_s");
+/// # Ok(())
+/// # }
+/// ```
 pub fn run(scene: &Scene, model: Model) -> Result<RunOutput, Error> {
     let run = match model {
         Model::Analytic => RunOutput {

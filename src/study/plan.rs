@@ -30,6 +30,20 @@ const MAX_EVALUATIONS: usize = 80;
 /// `Reduced` and `Engine`: the root of `range_flat_m(ω_f) − d`, bracketed from the Eq 30
 /// estimate and refined by the Illinois method ([`roots`]) to 1e-6 relative in distance; an error if no
 /// speed up to [`MAX_FLYWHEEL_RPM`] (1e6 rpm) (or down to 1e-6 of the estimate) brackets it.
+///
+/// ```
+/// use hopsim::prelude::*;
+/// use hopsim::study::plan;
+/// use std::path::Path;
+///
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let scene = Scene::load(Path::new("scenes/hedgehog_phobos_impulsive.ron"), &[])?;
+/// let aim = plan(&scene, 50.0, Model::Reduced)?;
+/// // The stride model at that speed hops the 50 m.
+/// assert!((aim.summary.range_flat_m - 50.0).abs() < 1e-4);
+/// # Ok(())
+/// # }
+/// ```
 pub fn plan(scene: &Scene, distance: f64, model: Model) -> Result<Plan, Error> {
     check_distance(distance, "--distance")?;
     let p = scene.params();

@@ -268,6 +268,21 @@ pub fn worker_threads(jobs: usize, cases: usize) -> usize {
 /// results are in case order whatever the number of threads. A simulation error of one case
 /// and model is kept in its result ([`SweepResults::failures`] counts them); any other error
 /// stops the sweep.
+///
+/// ```
+/// use hopsim::scene::Sweep;
+/// use hopsim::study::{SweepOptions, run_sweep};
+/// use std::path::Path;
+///
+/// # fn main() -> Result<(), hopsim::Error> {
+/// // Fig 4 of the paper: the flywheel speed for a 50 m hop at 41 gravities, two models.
+/// let sweep = Sweep::load(Path::new("scenes/paper/fig4.ron"))?;
+/// let results = run_sweep(&sweep, &SweepOptions { jobs: Some(2), ..Default::default() })?;
+/// assert_eq!(results.cases.len(), 41);
+/// assert_eq!(results.failures(), 0);
+/// # Ok(())
+/// # }
+/// ```
 pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepResults, Error> {
     let cases = Cases::new(sweep)?;
     let models = sweep.models.clone();

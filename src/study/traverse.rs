@@ -1,4 +1,4 @@
-//! Multi-hop traverses (issue 10): hops planned by the engine from where the rover rests,
+//! Multi-hop traverses: hops planned by the engine from where the rover rests,
 //! self-rights after the landings that need one, and tumbles of one spike pitch to the goal.
 
 use super::plan::plan;
@@ -133,7 +133,7 @@ pub struct Primitive {
     pub motor_energy_J: f64,
 }
 
-/// A traverse's result; the keys of `--json` (DESIGN.md §7).
+/// A traverse's result; the keys of `--json` (the book's *Traverses*).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[allow(non_snake_case)]
 pub struct Traverse {
@@ -181,6 +181,20 @@ pub struct Traverse {
 /// used, tumbles that no longer bring it nearer (a tolerance under half a pitch), or a
 /// primitive that cannot be done for a physical reason (see [`ended`]); a numerical failure is
 /// an error.
+///
+/// ```no_run
+/// use hopsim::prelude::*;
+/// use hopsim::study::{Aim, TraverseOptions, traverse};
+/// use std::path::Path;
+///
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let scene = Scene::load(Path::new("scenes/landing_flat.ron"), &[])?;
+/// let options = TraverseOptions { goal: 35.5, tolerance: None, max_hops: 6, aim: Aim::Predicted };
+/// let t = traverse(&scene, &options)?;
+/// println!("reached: {} in {} hops, {:.3} m from the goal", t.reached, t.hops, t.final_distance_m);
+/// # Ok(())
+/// # }
+/// ```
 pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Error> {
     let p = scene.params();
     let pitch = 2.0 * p.spike_length * p.spike_angle.sin();
