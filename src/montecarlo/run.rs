@@ -61,7 +61,7 @@ impl SampleRow {
         self.cells.last().is_some_and(|e| !e.is_empty())
     }
 
-    /// Cell `i` as a number (see [`super::output::number`]), None when empty or not a number.
+    /// Cell `i` as a number (see `output::number`), None when empty or not a number.
     pub fn number(&self, i: usize) -> Option<f64> {
         match self.numbers.get(i) {
             Some(x) => *x,

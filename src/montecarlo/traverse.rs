@@ -157,7 +157,7 @@ const FLYWHEEL: &str = "maneuver.flywheel_rpm";
 /// start, terrain seed, ...) with the flywheel speed drawn uniformly between the Eq 30 speeds
 /// of a quarter of and of the whole distance to the goal (the hops a traverse makes), seeded
 /// with the study's seed + 1 (draws apart from the traverses' own). A landing that fails counts
-/// in no ratio; fewer than [`MIN_LANDINGS`] left is an error.
+/// in no ratio; fewer than `MIN_LANDINGS` left is an error.
 pub fn measure_travel_ratio(
     study: &Study,
     landings: usize,

@@ -172,14 +172,14 @@ pub struct Traverse {
 /// Runs a traverse of `scene` towards `options.goal` in the engine.
 ///
 /// From the scene's start (its program and spin-up dropped): while the goal is more than
-/// [`TUMBLE_PITCHES`] spike pitches (2 l sin α) ahead, plan the hop for the remaining distance
+/// `TUMBLE_PITCHES` spike pitches (2 l sin α) ahead, plan the hop for the remaining distance
 /// with the engine-based plan ([`plan`] with `Model::Engine`: the root of `range_flat_m(ω_f) =
 /// d`) from a stance at the rest point, its aim shortened while the rest the plan's engine
 /// run predicts passes the goal beyond the tumbles' reach, run it to rest, and self-right (`SelfRight` phase) from
 /// the rest pose; nearer, tumble towards the goal until within the tolerance. Not reached: the
 /// goal behind the rover beyond the tumbles' reach (hops go towards +x only), `max_hops` hops
 /// used, tumbles that no longer bring it nearer (a tolerance under half a pitch), or a
-/// primitive that cannot be done for a physical reason (see [`ended`]); a numerical failure is
+/// primitive that cannot be done for a physical reason (see `ended`); a numerical failure is
 /// an error.
 ///
 /// ```no_run
