@@ -169,6 +169,8 @@ class RunResult:
 
     @property
     def trajectory(self) -> Any:
+        """The trajectory: a DataFrame with ``trajectory_columns`` when pandas is importable,
+        else the 2-D float array ``trajectory_array`` (one row per sample)."""
         pd = _pandas()
         if pd is None:
             return self.trajectory_array
@@ -176,6 +178,8 @@ class RunResult:
 
     @property
     def events(self) -> Any:
+        """The events (``time_s``, ``kind``, ``detail``, as ``events.csv``): a DataFrame when
+        pandas is importable, else a numpy structured array."""
         pd = _pandas()
         if pd is None:
             width = max([len(k) for _, k, _ in self.events_list] + [1])
@@ -212,6 +216,7 @@ class Plan:
 
     @property
     def notes(self) -> list[str]:
+        """The plan's notes: where an assumption of the plan (Eq 30's hop angle, say) fails."""
         return list(self.summary.get("notes", []))
 
 
@@ -273,10 +278,12 @@ class MonteCarloResult:
 
     @property
     def samples(self) -> Any:
+        """``samples.csv`` as a table: a DataFrame with pandas, else a dict of column -> array."""
         return _table_from_csv(self.samples_csv)
 
     @property
     def statistics(self) -> dict:
+        """``statistics.json`` as a dict: ``samples``, ``failed``, ``keys``, ``targets``, …"""
         return json.loads(self.statistics_json)
 
 

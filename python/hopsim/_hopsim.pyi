@@ -23,7 +23,7 @@ class SimulationError(RuntimeError):
     """A simulation that could not go on, or a model that does not apply to the scene."""
 
 class Scene:
-    """A validated scene (DESIGN.md §3): what ``load_scene`` returns and the models take."""
+    """A validated scene (the book's *Scene files*): what ``load_scene`` returns and the models take."""
 
     @property
     def name(self) -> str:
@@ -37,17 +37,25 @@ class Scene:
         """The scene's fields as a dict (enums as ``{"Variant": {...}}``)."""
     def with_overrides(self, overrides: dict[str, Any]) -> Scene:
         """A copy with ``--set``-style overrides applied and validated again."""
-    def _to_json(self) -> str: ...
-    def _with_overrides(self, overrides_: list[tuple[str, str]]) -> Scene: ...
+    def _to_json(self) -> str:
+        """The scene's fields as JSON text (what ``to_dict`` parses)."""
+    def _with_overrides(self, overrides_: list[tuple[str, str]]) -> Scene:
+        """A copy with ``(path, RON)`` overrides applied and validated again."""
 
-def load_scene_file(path: str, overrides_: list[tuple[str, str]]) -> Scene: ...
+def load_scene_file(path: str, overrides_: list[tuple[str, str]]) -> Scene:
+    """Read, override (``(path, RON)`` pairs) and validate a scene file."""
 def scene_from_ron(
     text: str, origin: str, overrides_: list[tuple[str, str]], base_dir: str | None = None
-) -> Scene: ...
+) -> Scene:
+    """A scene from RON text; ``origin`` names it in errors, ``base_dir`` resolves a
+    heightfield's relative path."""
 def run(
     scene: Scene, model: str
-) -> tuple[str, list[str], bytes, list[tuple[float, str, str]]]: ...
-def plan(scene: Scene, distance: float, model: str) -> str: ...
+) -> tuple[str, list[str], bytes, list[tuple[float, str, str]]]:
+    """One model on a scene: the summary's JSON, the trajectory's column names, its rows as
+    little-endian f64 bytes, and the events ``(time_s, kind, detail)``."""
+def plan(scene: Scene, distance: float, model: str) -> str:
+    """``hopsim plan --json``'s object as JSON text."""
 def traverse(
     scene: Scene,
     goal: float,
@@ -56,8 +64,10 @@ def traverse(
     aim: str = "predicted",
     travel_ratio: float | None = None,
     out: str | None = None,
-) -> str: ...
-def sweep(path: str, jobs: int | None = None, out: str | None = None) -> bytes: ...
+) -> str:
+    """``hopsim traverse --json``'s object as JSON text; with ``out``, the CLI's files too."""
+def sweep(path: str, jobs: int | None = None, out: str | None = None) -> bytes:
+    """A sweep file run: its ``results.csv`` as bytes; with ``out``, the plots too."""
 def montecarlo(
     path: str,
     overrides_: list[tuple[str, str]],
@@ -67,5 +77,7 @@ def montecarlo(
     shard: tuple[int, int] | None = None,
     out: str | None = None,
     resume: bool = False,
-) -> tuple[str, str]: ...
-def merge(out: str, shard_dirs: list[str]) -> tuple[str, str]: ...
+) -> tuple[str, str]:
+    """A Monte Carlo study run: ``samples.csv`` and ``statistics.json`` as text."""
+def merge(out: str, shard_dirs: list[str]) -> tuple[str, str]:
+    """Shards merged into ``out``: ``samples.csv`` and ``statistics.json`` as text."""
