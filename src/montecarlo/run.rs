@@ -61,7 +61,7 @@ impl SampleRow {
         self.cells.last().is_some_and(|e| !e.is_empty())
     }
 
-    /// Cell `i` as a number (see [`super::output::number`]), None when empty or not a number.
+    /// Cell `i` as a number (see `output::number`), None when empty or not a number.
     pub fn number(&self, i: usize) -> Option<f64> {
         match self.numbers.get(i) {
             Some(x) => *x,
@@ -300,6 +300,22 @@ pub fn work_journal(out: &Path) -> PathBuf {
 /// When `cancel` is set no new sample starts, the running ones finish and are journalled, and
 /// the call returns [`Error::Interrupted`]. The outputs are the same bytes whatever `jobs`,
 /// and with `resume` the same as an uninterrupted run's.
+///
+/// ```
+/// use hopsim::montecarlo::{McOptions, Study, run_montecarlo};
+/// use std::path::Path;
+/// use std::sync::atomic::AtomicBool;
+///
+/// # fn main() -> Result<(), hopsim::montecarlo::Error> {
+/// // The analytic range with ω_f ~ Normal(1500, 150) rpm: its mean is c (μ² + σ²).
+/// let study = Study::load(Path::new("scenes/studies/analytic_range.ron"), &[])?;
+/// let opts = McOptions { samples: Some(200), ..Default::default() };
+/// let out = run_montecarlo(&study, &opts, None, &|_, _| {}, &AtomicBool::new(false))?;
+/// assert_eq!((out.statistics.samples, out.statistics.failed), (200, 0));
+/// assert!(out.samples_csv.starts_with("sample,seed,maneuver.flywheel_rpm,"));
+/// # Ok(())
+/// # }
+/// ```
 pub fn run_montecarlo(
     study: &Study,
     opts: &McOptions,

@@ -1,4 +1,4 @@
-//! Monte Carlo of traverses (issue 10): `model: Traverse(goal, tolerance, max_hops, aim)`,
+//! Monte Carlo of traverses: `model: Traverse(goal, tolerance, max_hops, aim)`,
 //! each sample a whole traverse on its drawn scene; its keys, P(reach the goal within N
 //! hops), and the landing study that measures the dispersion aim's travel ratio.
 
@@ -43,7 +43,7 @@ impl TraverseSpec {
     }
 }
 
-/// A traverse sample's numeric keys (the `--json` keys of DESIGN.md §7), then the text column
+/// A traverse sample's numeric keys (the `--json` keys of the book's *Traverses*), then the text column
 /// `reason` (why it was not reached; empty when it was).
 pub const TRAVERSE_KEYS: [&str; 8] = [
     "reached",
@@ -171,7 +171,7 @@ const FLYWHEEL: &str = "maneuver.flywheel_rpm";
 /// start, terrain seed, ...) with the flywheel speed drawn uniformly between the Eq 30 speeds
 /// of a quarter of and of the whole distance to the goal (the hops a traverse makes), seeded
 /// with the study's seed + 1 (draws apart from the traverses' own). A landing that fails counts
-/// in no ratio; fewer than [`MIN_LANDINGS`] left is an error.
+/// in no ratio; fewer than `MIN_LANDINGS` left is an error.
 pub fn measure_travel_ratio(
     study: &Study,
     landings: usize,

@@ -1,4 +1,4 @@
-//! Multi-hop traverses (issue 10): hops planned by the engine from where the rover rests,
+//! Multi-hop traverses: hops planned by the engine from where the rover rests,
 //! self-rights after the landings that need one, and tumbles of one spike pitch to the goal.
 
 use super::plan::plan;
@@ -142,7 +142,7 @@ pub struct Primitive {
     pub motor_energy_J: f64,
 }
 
-/// A traverse's result; the keys of `--json` (DESIGN.md §7).
+/// A traverse's result; the keys of `--json` (the book's *Traverses*).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[allow(non_snake_case)]
 pub struct Traverse {
@@ -181,15 +181,29 @@ pub struct Traverse {
 /// Runs a traverse of `scene` towards `options.goal` in the engine.
 ///
 /// From the scene's start (its program and spin-up dropped): while the goal is more than
-/// [`TUMBLE_PITCHES`] spike pitches (2 l sin α) ahead, plan the hop for the remaining distance
+/// `TUMBLE_PITCHES` spike pitches (2 l sin α) ahead, plan the hop for the remaining distance
 /// with the engine-based plan ([`plan`] with `Model::Engine`: the root of `range_flat_m(ω_f) =
 /// d`) from a stance at the rest point, its aim shortened while the rest the plan's engine
 /// run predicts passes the goal beyond the tumbles' reach, run it to rest, and self-right (`SelfRight` phase) from
 /// the rest pose; nearer, tumble towards the goal until within the tolerance. Not reached: the
 /// goal behind the rover beyond the tumbles' reach (hops go towards +x only), `max_hops` hops
 /// used, tumbles that no longer bring it nearer (a tolerance under half a pitch), or a
-/// primitive that cannot be done for a physical reason (see [`ended`]); a numerical failure is
+/// primitive that cannot be done for a physical reason (see `ended`); a numerical failure is
 /// an error.
+///
+/// ```no_run
+/// use hopsim::prelude::*;
+/// use hopsim::study::{Aim, TraverseOptions, traverse};
+/// use std::path::Path;
+///
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let scene = Scene::load(Path::new("scenes/landing_flat.ron"), &[])?;
+/// let options = TraverseOptions { goal: 35.5, tolerance: None, max_hops: 6, aim: Aim::Predicted };
+/// let t = traverse(&scene, &options)?;
+/// println!("reached: {} in {} hops, {:.3} m from the goal", t.reached, t.hops, t.final_distance_m);
+/// # Ok(())
+/// # }
+/// ```
 pub fn traverse(scene: &Scene, options: &TraverseOptions) -> Result<Traverse, Error> {
     let p = scene.params();
     let pitch = 2.0 * p.spike_length * p.spike_angle.sin();
