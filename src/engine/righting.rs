@@ -1,4 +1,4 @@
-//! What a self-right reads (issue 10): the rest pose from the points near the ground, the
+//! What a self-right reads (the book's control chapter): the rest pose from the points near the ground, the
 //! contact it rolls over, and the motor torque statics asks for that.
 //!
 //! The rest poses of spikes of length l at directions a_k with a disk body of radius

@@ -1,4 +1,4 @@
-//! The spikes' length drive (`maneuver.program`'s `Extend`, issue 9): each spike's length l
+//! The spikes' length drive (`maneuver.program`'s `Extend`; the book's landing-gear chapter): each spike's length l
 //! from the centre of mass, driven toward a commanded length by a motor on the spike with a
 //! speed limit v and a force limit F along it. The spikes are massless: in flight a change of
 //! l is kinematic (the tips move, the body's mass and inertia stay); on the ground the tip's

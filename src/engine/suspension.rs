@@ -1,4 +1,4 @@
-//! Retractable damped spikes (`hopper.spike_suspension`, issue 9): each spike a massless
+//! Retractable damped spikes (`hopper.spike_suspension`; the book's landing-gear chapter): each spike a massless
 //! spring–damper along its own axis in series with its tip's ground contact.
 //!
 //! The tip sits x behind its full extension (0 ≤ x ≤ stroke) along the spike's outward axis u,
