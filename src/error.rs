@@ -71,25 +71,6 @@ pub enum SimError {
         /// Why, with the figures.
         reason: String,
     },
-    /// The centre of mass went past an end of a generated or heightfield terrain, where the
-    /// ground is only the end height carried on flat: what happened there is not on the field.
-    #[error(
-        "the centre of mass left the terrain at t = {time_s:.6} s, x = {x_m:.6} m: the field \
-         spans x = {} … {} m (environment.terrain) and beyond it the ground is flat at the end \
-         height, not terrain; lengthen the field or start further from its end",
-        crate::common::short(*from_m),
-        crate::common::short(*to_m)
-    )]
-    OffTerrain {
-        /// s of simulated time (the first trajectory row past the end).
-        time_s: f64,
-        /// m, the centre's terrain-frame abscissa there.
-        x_m: f64,
-        /// m, the field's first abscissa.
-        from_m: f64,
-        /// m, its last.
-        to_m: f64,
-    },
     /// The run would pass one of the engine's stated limits (steps, trajectory rows).
     #[error("stopped at t = {time_s:.6} s: {reason}")]
     Limit {

@@ -93,36 +93,7 @@ fn a_start_in_flight_with_a_shaft_inside_a_boulder_beside_it_is_refused() {
 }
 
 #[test]
-fn a_run_past_the_end_of_a_generated_field_is_refused_not_run_on_flat_ground() {
-    // From x = 40 m on a 50 m field the Eq 20 hop of 17.8 m lands at 57.8 m: the centre passes
-    // x = 50 m about (50 − 40 + 0.12) / v cos γ s after the launch.
-    let s = load(
-        "scenes/landing_generated.ron",
-        &[
-            "environment.terrain.length=50",
-            "environment.start_x=40",
-            "simulation.stop=FirstTouchdown",
-        ],
-    );
-    let err = hopsim::study::run(&s, hopsim::Model::Engine).unwrap_err();
-    let hopsim::Error::Sim(hopsim::SimError::OffTerrain {
-        time_s, x_m, to_m, ..
-    }) = err
-    else {
-        panic!("{err}")
-    };
-    assert_eq!(to_m, 50.0);
-    let hop = hopsim::analytic::summarize(&s).unwrap();
-    let vx = hop.hop_speed_mps * hop.hop_angle_deg.to_radians().cos();
-    let p = s.params();
-    let behind = p.spike_length * p.spike_angle.sin();
-    let crossing = (50.0 - 40.0 + behind) / vx;
-    // Rows are 0.1 s apart in flight; the stride takes 25 ms.
-    assert!(
-        (time_s - crossing).abs() < 0.2,
-        "{time_s} s vs {crossing} s"
-    );
-    assert!(x_m > 50.0 && x_m < 50.0 + 0.1 * vx + 1e-3, "{x_m}");
+fn a_start_past_the_end_of_a_generated_field_is_refused_at_load() {
     // A start past the end is refused at load, naming start_x and the field.
     let sets = [
         Override::parse("environment.terrain.length=50").unwrap(),

@@ -375,7 +375,9 @@ fn sweep_cases_share_the_heightfield_instead_of_rereading_it_per_case() {
     let scene = util::scenes_dir().join("landing_heightfield.ron");
     let text = std::fs::read_to_string(&scene)
         .unwrap()
-        .replace("../assets/rough_boulders.csv", &csv.display().to_string());
+        .replace("../assets/rough_boulders.csv", &csv.display().to_string())
+        // The five-sample field spans 0.04 m: a start must lie on it.
+        .replace("start_x: 20.0,", "start_x: 0.02,");
     let path = dir.path().join("scene.ron");
     std::fs::write(&path, text).unwrap();
     let base = Scene::load(&path, &[]).expect("loads");

@@ -53,6 +53,7 @@ fn a_second_study_into_the_same_folder_leaves_none_of_the_firsts_plots() {
             "journal.jsonl",
             "manifest.json",
             "range.svg",
+            "replay.html",
             "samples.csv",
             "statistics.json"
         ]

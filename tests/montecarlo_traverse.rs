@@ -28,7 +28,12 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut f: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.file_name().is_some_and(|n| n != "journal.jsonl"))
+        // A merge's study page cannot name the study file its rerun command reads (a shard's
+        // manifest holds the study's name, not its path); every other file is compared.
+        .filter(|p| {
+            p.file_name()
+                .is_some_and(|n| n != "journal.jsonl" && n != "replay.html")
+        })
         .map(|p| {
             let name = p.file_name().unwrap().to_string_lossy().into_owned();
             (name, std::fs::read(&p).unwrap())

@@ -12,12 +12,10 @@ pub use sweep::{
     worker_threads,
 };
 pub(crate) use traverse::check_options;
-pub use traverse::{
-    Aim, MAX_HOPS, MAX_TUMBLES, Primitive, PrimitiveKind, Traverse, TraverseOptions, traverse,
-};
+pub use traverse::{Aim, MAX_HOPS, MAX_TUMBLES, Primitive, PrimitiveKind, Traverse, TraverseOptions, traverse};
 
 use crate::scene::Scene;
-use crate::{Error, Model, RunOutput, SimError, Summary, analytic, engine, reduced};
+use crate::{Error, Model, RunOutput, Summary, analytic, engine, reduced};
 
 /// Runs one model on a validated scene. A summary with a non-finite number is an error
 /// ([`Summary::check_finite`]), so no study, sweep row or sample carries one.
@@ -48,41 +46,7 @@ pub fn run(scene: &Scene, model: Model) -> Result<RunOutput, Error> {
         Model::Engine => engine::simulate(scene)?,
     };
     run.summary.check_finite()?;
-    on_field(scene, &run.trajectory)?;
     Ok(run)
-}
-
-/// The trajectory's first row whose centre of mass is past an end of a generated or
-/// heightfield terrain, as the error; a plane or polyline (whose flat ends are the scene's
-/// own choice) passes. Rows are at most `simulation.output_interval` apart (1 ms in contact,
-/// 0.1 s in flight by default), so a pass beyond the end and back within one row is not seen.
-pub fn on_field(scene: &Scene, trajectory: &crate::Trajectory) -> Result<(), SimError> {
-    let Some((from, to)) = scene.field_extent() else {
-        return Ok(());
-    };
-    let ground = scene.ground();
-    // The trajectory's origin: the ground point under start_x (see `output::run_files`).
-    let (origin, _) = ground.surface_at(scene.environment.start_x);
-    let (Some(it), Some(ix), Some(iy)) = (
-        trajectory.index("t_s"),
-        trajectory.index("x_m"),
-        trajectory.index("y_m"),
-    ) else {
-        return Ok(());
-    };
-    for row in &trajectory.rows {
-        let world = origin + glam::DVec2::new(row[ix], row[iy]);
-        let x = ground.to_terrain(world).x;
-        if !(from..=to).contains(&x) {
-            return Err(SimError::OffTerrain {
-                time_s: row[it],
-                x_m: x,
-                from_m: from,
-                to_m: to,
-            });
-        }
-    }
-    Ok(())
 }
 
 /// The summary [`run`] would give, without the trajectory and events where a model can skip

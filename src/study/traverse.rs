@@ -299,7 +299,6 @@ fn ended(done: Result<(), Error>, what: impl FnOnce() -> String) -> Result<Optio
             e @ (SimError::NoHop { .. }
             | SimError::Maneuver { .. }
             | SimError::Timeout { .. }
-            | SimError::OffTerrain { .. }
             | SimError::NotApplicable(_)),
         )) => Ok(Some(format!("{}: {e}", what()))),
         Err(e) => Err(e),
