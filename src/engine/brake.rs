@@ -190,3 +190,182 @@ impl BrakeController {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::world::World;
+    use crate::scene::{Scene, SceneFile};
+    use rapier2d_f64::math::Vector;
+
+    /// The paper's rover (Table 1) spawned alone in an empty world, far from any ground, its
+    /// flywheel at `omega` rad/s relative to a platform at rest.
+    fn free_rover(omega: f64) -> (Scene, World, HopperBody) {
+        let text = include_str!("../../scenes/hedgehog_phobos.ron");
+        let scene = SceneFile::from_ron(text, "hedgehog_phobos.ron")
+            .and_then(|f| f.prepare(&[], "hedgehog_phobos.ron"))
+            .expect("the repository's scene is valid");
+        let mut world = World::new(scene.hopper.spike_length, Vector::ZERO);
+        let mut hopper = HopperBody::spawn(&scene, Vector::new(0.0, 10.0), 0.0, &mut world.sets());
+        hopper.set_velocities(Vector::ZERO, 0.0, omega);
+        (scene, world, hopper)
+    }
+
+    /// What a constant brake did: the stop time it reported, the step it reported it at, the
+    /// events, and the states at each step's end.
+    struct BrakeRun {
+        stop: Option<f64>,
+        events: Vec<Event>,
+        states: Vec<HopperState>,
+    }
+
+    /// Engages `torque` at t = 0 and takes `steps` rapier steps of `h` s as `Engine::step`
+    /// does in contact (four solver passes), calling the controller after each.
+    fn constant_brake(omega: f64, torque: f64, h: f64, steps: usize) -> (HopperBody, BrakeRun) {
+        let (scene, mut world, mut hopper) = free_rover(omega);
+        let brake = Brake::Constant { torque };
+        let mut controller = BrakeController::new(
+            brake,
+            omega,
+            scene.hopper.inertia,
+            BrakePhase::Hold,
+            &mut hopper,
+        );
+        let mut ledger = Ledger::default();
+        assert!(controller.due(0.0));
+        let s = hopper.state();
+        let mut events = vec![controller.engage(0.0, &s, &mut hopper, &mut ledger)];
+        assert_eq!(controller.phase, BrakePhase::Braking(torque));
+        let mut states = Vec::new();
+        let mut time = 0.0;
+        for _ in 0..steps {
+            let before = hopper.state();
+            world.step(h, 4, &mut hopper);
+            time += h;
+            let s = hopper.state();
+            if let Some(e) = controller.after_step((time, h), (&before, &s), &mut hopper, &ledger) {
+                events.push(e);
+            }
+            states.push(s);
+        }
+        let run = BrakeRun {
+            stop: controller.stop,
+            events,
+            states,
+        };
+        (hopper, run)
+    }
+
+    #[test]
+    fn a_constant_brake_stops_the_flywheel_at_the_closed_form_time() {
+        // A torque τ between a free flywheel (I_f) and a free platform (I_p) decelerates their
+        // relative speed at τ (1/I_f + 1/I_p): it stops after t = ω₀ / (τ (1/I_f + 1/I_p)).
+        for (rpm, torque, h) in [
+            (5000.0, 6.0, 1e-4),
+            (1500.0, 6.0, 1e-4),
+            (3000.0, 0.5, 3e-4),
+        ] {
+            let omega: f64 = rpm * std::f64::consts::TAU / 60.0;
+            let (hopper, run) = constant_brake(omega, torque, h, 0);
+            let (i_f, i_p) = (hopper.flywheel_inertia(), hopper.platform_inertia());
+            let closed = omega / (torque * (1.0 / i_f + 1.0 / i_p));
+            assert!(run.stop.is_none());
+            let steps = (closed / h).ceil() as usize + 20;
+            let (_, run) = constant_brake(omega, torque, h, steps);
+            let stop = run.stop.expect("the flywheel stops");
+            // Measured: within 7e-15 s of the closed form (the joint's friction takes exactly
+            // τ h per step, and the stop is placed within its step); 1e-13 s is over ten times
+            // that. A stop a step early or late, or at I_f's deceleration alone, fails.
+            assert!(
+                (stop - closed).abs() < 1e-13,
+                "{rpm} rpm, {torque} N·m: stopped at {stop} s, closed form {closed} s"
+            );
+            let kinds: Vec<_> = run.events.iter().map(|e| &e.kind).collect();
+            assert!(
+                matches!(
+                    kinds[..],
+                    [
+                        EventKind::Brake(BrakeEngagement::Constant { torque: t }),
+                        EventKind::FlywheelStopped(FlywheelStop::Locked { .. })
+                    ] if *t == torque
+                ),
+                "{kinds:?}"
+            );
+            assert_eq!(run.events[1].time_s, stop);
+        }
+    }
+
+    #[test]
+    fn a_constant_brake_decelerates_linearly_keeps_the_spin_and_then_holds_the_lock() {
+        let (omega, torque, h) = (5000.0 * std::f64::consts::TAU / 60.0, 6.0, 1e-4);
+        let (hopper, run) = constant_brake(omega, torque, h, 2000);
+        let (i_f, i_p) = (hopper.flywheel_inertia(), hopper.platform_inertia());
+        let i_r = i_f + i_p;
+        let decel = torque * (1.0 / i_f + 1.0 / i_p);
+        let stop = run.stop.expect("the flywheel stops");
+        // The spin momentum about the centre of mass is I_f ω₀ throughout (no external torque).
+        let spin = i_f * omega;
+        let mut locked = 0;
+        for (n, s) in run.states.iter().enumerate() {
+            let t = (n + 1) as f64 * h;
+            let momentum = i_p * s.rate + i_f * (s.rate + s.flywheel_rate);
+            // Measured: within 1e-13 of it, relative; 1e-12 is ten times that.
+            assert!((momentum - spin).abs() < 1e-12 * spin, "{t} s: {momentum}");
+            if t < stop {
+                // ω_rel = ω₀ − t τ (1/I_f + 1/I_p) while braking: measured within 5.2e-14 of
+                // ω₀; 1e-12 is twenty times that.
+                let closed = omega - decel * t;
+                assert!(
+                    (s.flywheel_rate - closed).abs() < 1e-12 * omega,
+                    "{t} s: ω_rel = {} against {closed}",
+                    s.flywheel_rate
+                );
+            } else {
+                // Locked: no relative turn (measured 1.7e-17 of ω₀ at most), the whole body at
+                // I_f ω₀ / I_r (9.4e-14 relative); bounds ten times those.
+                locked += 1;
+                let rel = s.flywheel_rate;
+                assert!(rel.abs() < 2e-16 * omega, "{t} s: ω_rel = {rel}");
+                assert!(
+                    (s.rate - spin / i_r).abs() < 1e-12 * spin / i_r,
+                    "{t} s: ω = {}",
+                    s.rate
+                );
+            }
+        }
+        assert!(locked > 1000, "{locked} locked steps");
+    }
+
+    #[test]
+    fn an_impulsive_brake_keeps_the_spin_momentum_and_takes_the_relative_energy() {
+        let omega = 5000.0 * std::f64::consts::TAU / 60.0;
+        let (scene, _world, mut hopper) = free_rover(omega);
+        let i_r = scene.hopper.inertia;
+        let i_f = hopper.flywheel_inertia();
+        let mut controller =
+            BrakeController::new(Brake::Impulsive, omega, i_r, BrakePhase::Hold, &mut hopper);
+        let mut ledger = Ledger::default();
+        let s = hopper.state();
+        let event = controller.engage(0.0, &s, &mut hopper, &mut ledger);
+        // ω = I_f ω₀ / I_r, and the loss ½ I_f ω₀² − ½ (I_f ω₀)² / I_r.
+        let rate = i_f * omega / i_r;
+        let loss = 0.5 * i_f * omega * omega * (1.0 - i_f / i_r);
+        let after = hopper.state();
+        // Measured: both exact here; 1e-14 relative allows rounding in another order.
+        assert!((after.rate - rate).abs() < 1e-14 * rate);
+        assert_eq!(after.flywheel_rate, 0.0);
+        assert!((ledger.brake_loss - loss).abs() < 1e-14 * loss);
+        assert_eq!(
+            (controller.phase, controller.stop),
+            (BrakePhase::Locked, Some(0.0))
+        );
+        let EventKind::Brake(BrakeEngagement::Impulsive {
+            body_rate,
+            brake_loss,
+        }) = event.kind
+        else {
+            panic!("{event:?}");
+        };
+        assert_eq!((body_rate, brake_loss), (after.rate, ledger.brake_loss));
+    }
+}
