@@ -264,3 +264,149 @@ pub(crate) struct RowForces {
     /// Tips the ground pushes.
     pub touching: usize,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A frictionless law (the tests' motion is along the normal alone).
+    fn normal_law(law: ContactLaw, stiffness: f64, damping: Option<f64>) -> ContactModel {
+        ContactModel {
+            law,
+            stiffness,
+            damping,
+            restitution: None,
+            tangential_stiffness: stiffness,
+            tangential_damping: 0.0,
+            explicit_tangential_damping: 0.0,
+            friction: 0.0,
+        }
+    }
+
+    /// A point mass `m` (kg) falling at `speed` (m/s) onto flat ground at y = 0 under `model`,
+    /// integrated by semi-implicit Euler at `h` s with no gravity: its speed once it is out
+    /// again, and the largest cut (raw normal below zero) seen inside.
+    fn rebound(model: &ContactModel, m: f64, speed: f64, h: f64) -> (f64, f64) {
+        let mut tip = TipContact::default();
+        let (mut y, mut v) = (0.0_f64, -speed);
+        let mut cut = 0.0_f64;
+        loop {
+            let f = tip.force(model, -y, Vector::ZERO, Vector::Y, Vector::new(0.0, v));
+            if f.depth > 0.0 {
+                cut = cut.min(f.raw_normal);
+            }
+            v += f.normal / m * h;
+            y += v * h;
+            if y > 0.0 {
+                return (v, cut);
+            }
+        }
+    }
+
+    #[test]
+    fn a_kelvin_voigt_spring_rebounds_at_the_unilateral_closed_form() {
+        // One mass on one spring: m ẍ + C ẋ + K x = 0, so ζ = C / (2 √(K m)).
+        let (m, k, speed): (f64, f64, f64) = (2.3, 1e4, 0.1);
+        let omega = (k / m).sqrt();
+        // ω h = 6.6e-5: the step's error in the exit speed is O(ω h).
+        let h = 1e-6;
+        for zeta in [0.0, 0.05, 0.2, 0.5, 1.0, 2.0] {
+            let c = 2.0 * zeta * (k * m).sqrt();
+            let model = normal_law(ContactLaw::KelvinVoigt, k, Some(c));
+            let (exit, cut) = rebound(&model, m, speed, h);
+            let closed = unilateral_restitution(zeta);
+            // Measured: within 5.7e-6 of e(ζ) (at ζ = 0.2; 5e-10 undamped); 2e-5 is 3.5 times
+            // that. The two-sided law's exp(−π ζ / √(1 − ζ²)) is off by 4.3e-3 at ζ = 0.05 and
+            // by 0.045 at ζ = 0.2: a law without the cut fails.
+            assert!(
+                (exit / speed - closed).abs() < 2e-5,
+                "ζ = {zeta}: rebound {} against e(ζ) = {closed} at ω h = {}",
+                exit / speed,
+                omega * h
+            );
+            // The cut-off acted (the damper would pull before the rest length) iff damped.
+            assert_eq!(cut < 0.0, zeta > 0.0, "ζ = {zeta}: least raw force {cut}");
+        }
+    }
+
+    #[test]
+    fn hunt_crossleys_force_is_k_delta_plus_c_delta_delta_rate_cut_at_zero() {
+        let (k, c) = (1e4, 300.0);
+        let model = normal_law(ContactLaw::HuntCrossley, k, Some(c));
+        for depth in [1e-5, 1e-3, 0.02] {
+            for rate in [-50.0, -1.0, 0.0, 0.3, 2.0] {
+                // The tip moves into the ground (δ̇ > 0) when its velocity points against n.
+                let velocity = Vector::new(0.0, -rate);
+                let f =
+                    TipContact::default().force(&model, depth, Vector::ZERO, Vector::Y, velocity);
+                let law = k * depth + c * depth * rate;
+                assert!((f.raw_normal - law).abs() <= 1e-12 * law.abs().max(k * depth));
+                assert_eq!(f.normal, f.raw_normal.max(0.0));
+                assert_eq!(f.damping, c * depth);
+                assert_eq!(f.force, Vector::new(0.0, f.normal));
+            }
+        }
+        // Out of the ground: no force, and the raw law is −K × the distance.
+        let out = TipContact::default().force(&model, -0.01, Vector::ZERO, Vector::Y, Vector::ZERO);
+        assert_eq!((out.normal, out.raw_normal), (0.0, -k * 0.01));
+    }
+
+    #[test]
+    fn hunt_crossley_rebounds_at_its_first_integral() {
+        // m u du/dδ = −δ (K + C u) with u = δ̇ separates: while K + C u > 0,
+        // G(u) = u − ln(1 + a u) / a with a = C/K takes equal values at entry and exit.
+        let (m, k, speed) = (2.3, 1e4, 0.1);
+        let g = |u: f64, a: f64| u - (a * u).ln_1p() / a;
+        for a in [0.5, 2.0, 6.0] {
+            let model = normal_law(ContactLaw::HuntCrossley, k, Some(a * k));
+            let (exit, cut) = rebound(&model, m, speed, 1e-6);
+            assert_eq!(cut, 0.0, "a = {a}: the law never pulls on this rebound");
+            // The exit speed w > 0 solves G(−w) = G(v₀), by bisection on (0, v₀).
+            let target = g(speed, a);
+            let (mut lo, mut hi) = (0.0, speed);
+            for _ in 0..100 {
+                let mid = 0.5 * (lo + hi);
+                // G(−w) rises as w grows on (0, 1/a).
+                if g(-mid, a) < target {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let closed = 0.5 * (lo + hi);
+            // Measured: within 5e-10 of v₀ of the first integral; 5e-9 is ten times that. The
+            // rebound is 0.97 to 0.71 of v₀ here: a damper that did not scale with δ, or none,
+            // fails.
+            assert!(
+                (exit - closed).abs() < 5e-9 * speed,
+                "a = {a}: exit {exit} m/s against {closed} m/s"
+            );
+        }
+    }
+
+    #[test]
+    fn hunt_crossleys_damping_from_restitution_is_set_once_at_touchdown() {
+        // C = 3 K (1 − e) / (2 v) at the approach speed of the first touch, kept through it.
+        let (k, e, v) = (1e4, 0.8, 0.25);
+        let model = ContactModel {
+            restitution: Some(e),
+            ..normal_law(ContactLaw::HuntCrossley, k, None)
+        };
+        let mut tip = TipContact::default();
+        let touch = tip.force(&model, 1e-4, Vector::ZERO, Vector::Y, Vector::new(0.0, -v));
+        let c = 3.0 * k * (1.0 - e) / (2.0 * v);
+        assert!((touch.damping - c * 1e-4).abs() < 1e-12 * c * 1e-4);
+        let later = tip.force(&model, 2e-3, Vector::ZERO, Vector::Y, Vector::new(0.0, 0.1));
+        assert!((later.damping - c * 2e-3).abs() < 1e-12 * c * 2e-3);
+        // Out of contact it forgets: a new touch at another speed sets its own.
+        tip.force(&model, -1e-3, Vector::ZERO, Vector::Y, Vector::ZERO);
+        let again = tip.force(
+            &model,
+            1e-4,
+            Vector::ZERO,
+            Vector::Y,
+            Vector::new(0.0, -2.0 * v),
+        );
+        assert!((again.damping - 0.5 * c * 1e-4).abs() < 1e-12 * c * 1e-4);
+    }
+}
