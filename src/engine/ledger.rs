@@ -189,3 +189,210 @@ impl EnergyCheck {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::contact::{ContactModel, TipContact};
+    use crate::scene::ContactLaw;
+
+    /// A ledger whose terms are distinct dyadic numbers, so that sums of them are exact.
+    fn ledger() -> Ledger {
+        Ledger {
+            kinetic: 3.5,
+            potential: -1.25,
+            spring: 0.5,
+            damping_loss: 2.0,
+            friction_loss: 0.75,
+            brake_loss: 4.0,
+            motor_work: 1.5,
+            spike_work: 0.125,
+            external_work: 0.0625,
+        }
+    }
+
+    #[test]
+    fn the_total_is_the_energies_and_losses_less_the_works() {
+        let base = ledger();
+        // Written out: kinetic + potential + spring + losses − works.
+        let by_hand = 3.5 - 1.25 + 0.5 + 2.0 + 0.75 + 4.0 - 1.5 - 0.125 - 0.0625;
+        assert_eq!(base.total(), by_hand);
+        type Term = fn(&mut Ledger) -> &mut f64;
+        let terms: [(&str, Term, f64); 9] = [
+            ("kinetic", |l| &mut l.kinetic, 1.0),
+            ("potential", |l| &mut l.potential, 1.0),
+            ("spring", |l| &mut l.spring, 1.0),
+            ("damping_loss", |l| &mut l.damping_loss, 1.0),
+            ("friction_loss", |l| &mut l.friction_loss, 1.0),
+            ("brake_loss", |l| &mut l.brake_loss, 1.0),
+            ("motor_work", |l| &mut l.motor_work, -1.0),
+            ("spike_work", |l| &mut l.spike_work, -1.0),
+            ("external_work", |l| &mut l.external_work, -1.0),
+        ];
+        // Each term moved alone moves the sum by exactly it (dyadic values: no rounding).
+        for (name, term, sign) in terms {
+            for d in [0.375, -2.0] {
+                let mut moved = base;
+                *term(&mut moved) += d;
+                assert_eq!(moved.total() - base.total(), sign * d, "{name} by {d}");
+            }
+        }
+    }
+
+    fn state(velocity: Vector) -> HopperState {
+        HopperState {
+            position: Vector::ZERO,
+            angle: 0.0,
+            velocity,
+            rate: 0.0,
+            flywheel_rate: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_check_reports_growth_beyond_its_tolerance_and_not_below_it() {
+        let (base, scale) = (ledger(), 10.0);
+        let check = EnergyCheck::new(&base, scale);
+        let s = state(Vector::ZERO);
+        let grown = |growth: f64| Ledger {
+            kinetic: base.kinetic + growth,
+            ..base
+        };
+        // 2 % of the scale: just below passes, just above fails, and any loss passes.
+        for growth in [-5.0, 0.0, 0.99 * ENERGY_TOLERANCE * scale] {
+            assert!(check.check(1.0, &s, &grown(growth)).is_ok(), "{growth} J");
+        }
+        for growth in [1.01 * ENERGY_TOLERANCE * scale, 3.0] {
+            let e = check.check(1.0, &s, &grown(growth));
+            assert!(
+                matches!(e, Err(SimError::Unstable { time_s: 1.0, .. })),
+                "{growth} J: {e:?}"
+            );
+        }
+        // A motor's work widens the scale: the same growth within 2 % of it passes.
+        let growth = 0.5 * ENERGY_TOLERANCE * 100.0;
+        let worked = Ledger {
+            kinetic: base.kinetic + 100.0 + growth,
+            motor_work: base.motor_work + 100.0,
+            ..base
+        };
+        assert!(check.check(1.0, &s, &worked).is_ok());
+        // A restart moves the baseline: the grown ledger is the new zero.
+        let mut restarted = EnergyCheck::new(&base, scale);
+        restarted.restart(&grown(3.0));
+        assert!(restarted.check(1.0, &s, &grown(3.0)).is_ok());
+        // A state that is not finite is reported whatever the books say.
+        let nan = state(Vector::new(f64::NAN, 0.0));
+        assert!(check.check(1.0, &nan, &base).is_err());
+    }
+
+    #[test]
+    fn a_constant_brake_books_the_kinetic_energy_it_takes() {
+        // Flywheel I_f at ω₀ relative to a platform at rest, total inertia I_r: a torque τ
+        // takes the relative speed to zero linearly and keeps the spin momentum, so the loss
+        // is ½ I_f ω₀² − ½ (I_f ω₀)² / I_r.
+        let (i_f, i_r, omega, torque) = (9.5e-4, 0.013, 523.6, 6.0);
+        let i_p = i_r - i_f;
+        let decel = torque * (1.0 / i_f + 1.0 / i_p);
+        let stop = omega / decel;
+        let at = |t: f64| {
+            let rel = (omega - decel * t.min(stop)).max(0.0);
+            // I_p ω + I_f (ω + ω_rel) = I_f ω₀.
+            let rate = i_f * (omega - rel) / i_r;
+            HopperState {
+                rate,
+                flywheel_rate: rel,
+                ..state(Vector::ZERO)
+            }
+        };
+        let mut ledger = Ledger::default();
+        let mut check = EnergyCheck::new(&ledger, 1.0);
+        let h = 1e-4;
+        let steps = (stop / h).ceil() as usize;
+        for i in 0..steps {
+            let (t0, t1) = (i as f64 * h, ((i + 1) as f64 * h).min(stop));
+            let work = StepWork {
+                before: at(t0),
+                after: at(t1),
+                h: t1 - t0,
+                motor: 0.0,
+                levers: &[],
+                implicit: false,
+            };
+            check.book(&mut ledger, &work, &[], std::iter::empty(), i_f);
+        }
+        let closed = 0.5 * i_f * omega * omega * (1.0 - i_f / i_r);
+        // The rates are linear in time within each step: the mean-rate work is exact, to
+        // rounding over 769 steps (measured 1.2e-16 relative; 1e-14 allows a hundred times).
+        assert!(
+            (ledger.brake_loss - closed).abs() < 1e-14 * closed,
+            "booked {} J, closed form {closed} J",
+            ledger.brake_loss
+        );
+        assert_eq!(ledger.motor_work, 0.0);
+    }
+
+    #[test]
+    fn a_damped_rebound_books_the_kinetic_energy_it_loses_to_the_damper() {
+        // A point mass on one explicit Kelvin–Voigt spring (lever 0): the damper's booked
+        // work is the kinetic energy lost, ½ m (v₀² − v₁²), once the spring is released.
+        let (m, k, c, v0, h) = (2.3, 1e4, 30.0, 0.1, 1e-5);
+        let model = ContactModel {
+            law: ContactLaw::KelvinVoigt,
+            stiffness: k,
+            damping: Some(c),
+            restitution: None,
+            tangential_stiffness: k,
+            tangential_damping: 0.0,
+            explicit_tangential_damping: 0.0,
+            friction: 0.0,
+        };
+        let mut tip = TipContact::default();
+        let (mut y, mut v) = (0.0_f64, -v0);
+        let mut ledger = Ledger::default();
+        let mut check = EnergyCheck::new(&ledger, 0.5 * m * v0 * v0);
+        let mut largest_gap = 0.0_f64;
+        loop {
+            let f = tip.force(&model, -y, Vector::ZERO, Vector::Y, Vector::new(0.0, v));
+            let before = state(Vector::new(0.0, v));
+            v += f.normal / m * h;
+            y += v * h;
+            let impulse = TipImpulse {
+                force: f.force,
+                elastic: k * f.depth * Vector::Y,
+                normal: f.normal,
+                ..TipImpulse::default()
+            };
+            let work = StepWork {
+                before,
+                after: state(Vector::new(0.0, v)),
+                h,
+                motor: 0.0,
+                levers: &[Vector::ZERO],
+                implicit: false,
+            };
+            check.book(&mut ledger, &work, &[impulse], std::iter::once(0.0), 0.0);
+            let spring = 0.5 * k * y.min(0.0).powi(2);
+            let sum = 0.5 * m * v * v + spring + ledger.damping_loss;
+            largest_gap = largest_gap.max((sum - 0.5 * m * v0 * v0).abs());
+            if y > 0.0 {
+                break;
+            }
+        }
+        let lost = 0.5 * m * (v0 * v0 - v * v);
+        // The spring's own step error is all that is unbooked: measured 2.6e-4 of the entry
+        // energy (ω h = 6.6e-4) through the impact and 3.7e-8 of it at the exit, the spring
+        // released; 5e-4 and 4e-7 hold twice and ten times those.
+        let entry = 0.5 * m * v0 * v0;
+        assert!(
+            largest_gap < 5e-4 * entry,
+            "ledger gap {largest_gap} J of {entry} J"
+        );
+        assert!(
+            (ledger.damping_loss - lost).abs() < 4e-7 * entry,
+            "booked {} J, lost {lost} J",
+            ledger.damping_loss
+        );
+        assert!(lost > 0.1 * entry, "the damper took a real share: {lost} J");
+    }
+}
