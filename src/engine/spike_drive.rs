@@ -358,3 +358,88 @@ impl<'a> MotorSolve<'a> {
         (rate, self.load(i, f, p), Some(self.state[i]))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Drives `drive` under `command` from `time` as `Engine::step` does with nothing on the
+    /// spikes: each step `dt` long or ending on the arrival mark, every motor at its bound
+    /// (an unloaded motor is a speed source). The time at which every spike is at the command
+    /// and the steps taken.
+    fn unloaded(drive: &mut SpikeDrive, command: Extension, time: f64, dt: f64) -> (f64, usize) {
+        let mut time = time;
+        let mut steps = 0;
+        while !drive.reached(Some(command)) {
+            let mark = drive.arrival(time, Some(command)).expect("not stalled");
+            let h = if time + dt > mark { mark - time } else { dt };
+            drive.begin(Some(command), h);
+            let rates: Vec<f64> = drive.motors.iter().map(|m| m.bound).collect();
+            let loads = vec![0.0; rates.len()];
+            let (changed, stall) = drive.finish(Some(command), h, (&rates, &loads));
+            assert!(changed && stall.is_none());
+            time += h;
+            steps += 1;
+            assert!(steps < 1_000_000, "never arrives");
+        }
+        (time, steps)
+    }
+
+    #[test]
+    fn an_unloaded_extension_arrives_after_its_travel_over_its_speed() {
+        let dt = 1e-4;
+        for (from, to, speed) in [
+            (0.168, 0.226, 0.02),
+            (0.168, 0.3, 0.5),
+            (0.226, 0.168, 0.013),
+        ] {
+            let command = Extension {
+                length: to,
+                speed,
+                force: 50.0,
+            };
+            let mut drive = SpikeDrive::new(from, 4);
+            let closed = 0.5 + (to - from).abs() / speed;
+            assert_eq!(drive.arrival(0.5, Some(command)), Some(closed));
+            let (time, steps) = unloaded(&mut drive, command, 0.5, dt);
+            // The last step lands on the mark, or arrives early within the drive's slack for
+            // round-off in the lengths (ARRIVAL_SLACK of the length, at the speed): measured
+            // 3e-11 s early at most, against 6e-10 s to 1.3e-8 s of slack; a step early or
+            // late is 1e-4 s.
+            let slack = ARRIVAL_SLACK * to / speed + 1e-12;
+            assert!(
+                (time - closed).abs() < slack,
+                "{from} → {to} m at {speed} m/s: at {time} s, closed form {closed} s"
+            );
+            assert_eq!(steps, ((closed - 0.5) / dt).ceil() as usize);
+            assert!(drive.lengths.iter().all(|&l| l == to));
+            // Arrived, no mark is left, and the drive rests.
+            assert_eq!(drive.arrival(time, Some(command)), None);
+            drive.begin(Some(command), dt);
+            assert!(!drive.driven());
+        }
+    }
+
+    #[test]
+    fn the_nearest_spike_sets_the_mark_and_a_stalled_drive_has_none() {
+        let command = Extension {
+            length: 0.2,
+            speed: 0.01,
+            force: 5.0,
+        };
+        let mut drive = SpikeDrive::new(0.168, 3);
+        drive.lengths = vec![0.168, 0.19, 0.25];
+        // 0.01 m to go at 0.19 m, 0.032 m at 0.168 m, 0.05 m back from 0.25 m: 1 s to the first.
+        let mark = drive.arrival(1.0, Some(command)).expect("driven");
+        assert!((mark - 2.0).abs() < 1e-12, "{mark}");
+        // Held at the force limit with no spike moving: a stall, then no mark.
+        drive.begin(Some(command), 1e-4);
+        let loads = [10.0, 10.0, 0.0];
+        let rates = [0.0, 0.0, 0.0];
+        let (changed, stall) = drive.finish(Some(command), 1e-4, (&rates, &loads));
+        assert!(!changed);
+        assert!(stall.is_some());
+        assert_eq!(drive.arrival(1.0, Some(command)), None);
+        assert_eq!(drive.arrival(1.0, None), None);
+    }
+}
