@@ -202,3 +202,158 @@ fn reach(s: &HopperState, d: f64, g: f64, l: f64) -> f64 {
     let w = s.rate.abs();
     time_to_cover(d, s.velocity.length() + w * l, g + w * w * l)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::common::terrain::Profile;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use rapier2d_f64::math::Vector;
+
+    /// The paper's rover's four spikes (rhombus at α = 45°, l = 0.168 m) from the down axis.
+    const SPIKES: [f64; 4] = [0.785_398, -0.785_398, 2.356_194, -2.356_194];
+    const LENGTH: f64 = 0.168;
+
+    /// m, the lowest tip's height above the plane y = 0 at time `t` of the ballistic motion
+    /// from `s` under gravity `g`: centre y₀ + v_y t − ½ g t², each tip −l cos(a + θ + ω t).
+    fn lowest_tip(s: &HopperState, g: f64, t: f64) -> f64 {
+        let centre = s.position.y + s.velocity.y * t - 0.5 * g * t * t;
+        let turn = s.angle + s.rate * t;
+        SPIKES
+            .iter()
+            .map(|a| centre - LENGTH * (a + turn).cos())
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn a_flight_step_never_lets_a_free_tip_reach_the_ground() {
+        let ground = Ground::new(&Profile::plane(), 0.0);
+        let stepper = Stepper::new(1e-4, 1e3, 1e-2);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let (mut flights, mut tightest) = (0, f64::INFINITY);
+        for _ in 0..2000 {
+            let g = [5.8e-3, 1.62, 9.81][rng.random_range(0..3)];
+            let speed = 10f64.powf(rng.random_range(-3.0..0.5));
+            let heading: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+            let s = HopperState {
+                position: Vector::new(0.0, LENGTH * rng.random_range(1.0..20.0)),
+                angle: rng.random_range(0.0..std::f64::consts::TAU),
+                velocity: speed * Vector::new(heading.cos(), heading.sin()),
+                rate: 10f64.powf(rng.random_range(-3.0..1.5)) * [-1.0, 1.0][rng.random_range(0..2)],
+                flywheel_rate: 0.0,
+            };
+            let lowest = lowest_tip(&s, g, 0.0);
+            if lowest <= 0.0 {
+                continue;
+            }
+            let h = stepper.flight_step(&s, lowest, &ground, (g, LENGTH));
+            if h <= stepper.dt {
+                // Not a flight step: the contact step takes it.
+                continue;
+            }
+            flights += 1;
+            // The closed-form motion sampled 4000 times over the step, and 4 times beyond it
+            // to find the first touch (the step's tightness).
+            let samples = 4000;
+            let first = (1..=4 * samples)
+                .map(|i| i as f64 * h / samples as f64)
+                .find(|&t| lowest_tip(&s, g, t) <= 0.0);
+            for i in 0..=samples {
+                let t = i as f64 * h / samples as f64;
+                let y = lowest_tip(&s, g, t);
+                assert!(
+                    y > 0.0,
+                    "{s:?} at g = {g}: a tip at {y} m after {t} s of {h} s"
+                );
+            }
+            if let Some(t) = first {
+                tightest = tightest.min(t / h);
+            }
+        }
+        // Every draw is a flight step (measured), and the bound is exact for a fall without
+        // turn: the closest step ends within a sample of the touch (measured 1.00025×).
+        assert_eq!(flights, 2000, "{flights} flight steps");
+        assert!(
+            tightest < 1.001,
+            "the closest step ends {tightest}× before the touch"
+        );
+    }
+
+    #[test]
+    fn the_adaptive_step_grows_at_most_half_and_shrinks_at_most_to_its_square_root() {
+        let (dt, cap) = (1e-4, 6e-3);
+        for ratio in [
+            0.0, 1e-9, 0.01, 0.36, 0.81, 1.0, 2.0, 4.0, 5.0625, 100.0, 1e9,
+        ] {
+            let mut stepper = Stepper::new(dt, 1.0, cap);
+            // Start mid-range, clear of both clamps.
+            stepper.contact = 1e-3;
+            let before = stepper.contact;
+            stepper.adapt(ratio);
+            let factor = stepper.contact / before;
+            assert!(
+                factor <= 1.5 * (1.0 + 1e-15) && factor >= 1.0 / 2.25 * (1.0 - 1e-15),
+                "ratio {ratio}: ×{factor}"
+            );
+            // Within the clamps the error estimate ∝ h² is brought to 0.81 of its tolerance.
+            let free = 0.9 / ratio.sqrt();
+            if ratio > 0.0 && (1.0 / 2.25..=1.5).contains(&free) {
+                assert!((factor - free).abs() < 1e-14, "ratio {ratio}: ×{factor}");
+            }
+        }
+        // Repeated, it stays within [dt, cap] and hits each clamp.
+        let mut stepper = Stepper::new(dt, 1.0, cap);
+        let mut last = stepper.contact;
+        for _ in 0..40 {
+            stepper.adapt(0.0);
+            assert!(stepper.contact / last <= 1.5 * (1.0 + 1e-15));
+            last = stepper.contact;
+        }
+        assert_eq!(stepper.contact, cap);
+        for _ in 0..40 {
+            stepper.adapt(1e12);
+            assert!(stepper.contact / last >= 1.0 / 2.25 * (1.0 - 1e-15));
+            last = stepper.contact;
+        }
+        assert_eq!(stepper.contact, dt);
+    }
+
+    #[test]
+    fn a_step_ends_on_each_mark_it_would_cross() {
+        let ground = Ground::new(&Profile::plane(), 0.0);
+        let mut stepper = Stepper::new(1e-4, 1.0, 1e-2);
+        let s = HopperState {
+            position: Vector::new(0.0, 10.0),
+            angle: 0.0,
+            velocity: Vector::ZERO,
+            rate: 0.0,
+            flywheel_rate: 0.0,
+        };
+        // A free flight would take the whole flight_dt; a mark 0.25 s on ends it there.
+        let flight = Some((&s, 10.0 - LENGTH));
+        let (h, kind) = stepper.next(
+            (0.0, [None, Some(0.25), None]),
+            (flight, None),
+            &ground,
+            (1.62, LENGTH),
+        );
+        assert_eq!((h, kind), (0.25, StepKind::Flight));
+        let (h, _) = stepper.next(
+            (0.0, [None, None, None]),
+            (flight, None),
+            &ground,
+            (1.62, LENGTH),
+        );
+        assert_eq!(h, 1.0);
+        // A mark closer than dt makes a contact step that lands on it.
+        let (h, kind) = stepper.next(
+            (0.2, [Some(0.20005), None, None]),
+            (flight, None),
+            &ground,
+            (1.62, LENGTH),
+        );
+        assert!((h - 5e-5).abs() < 1e-15);
+        assert_eq!(kind, StepKind::Contact);
+    }
+}
