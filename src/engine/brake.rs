@@ -220,8 +220,14 @@ mod tests {
     }
 
     /// Engages `torque` at t = 0 and takes `steps` rapier steps of `h` s as `Engine::step`
-    /// does in contact (four solver passes), calling the controller after each.
-    fn constant_brake(omega: f64, torque: f64, h: f64, steps: usize) -> (HopperBody, BrakeRun) {
+    /// does in contact (four solver passes), calling the controller after each; once locked,
+    /// a couple of `load` N·m turns the platform (as the ground's forces would).
+    fn constant_brake(
+        omega: f64,
+        torque: f64,
+        h: f64,
+        (steps, load): (usize, f64),
+    ) -> (HopperBody, BrakeRun) {
         let (scene, mut world, mut hopper) = free_rover(omega);
         let brake = Brake::Constant { torque };
         let mut controller = BrakeController::new(
@@ -240,6 +246,13 @@ mod tests {
         let mut time = 0.0;
         for _ in 0..steps {
             let before = hopper.state();
+            hopper.reset_forces();
+            if controller.phase == BrakePhase::Locked {
+                let (centre, arm) = (before.position, Vector::new(0.5, 0.0));
+                let force = Vector::new(0.0, load);
+                hopper.add_force_at_point(force, centre + arm);
+                hopper.add_force_at_point(-force, centre - arm);
+            }
             world.step(h, 4, &mut hopper);
             time += h;
             let s = hopper.state();
@@ -266,12 +279,12 @@ mod tests {
             (3000.0, 0.5, 3e-4),
         ] {
             let omega: f64 = rpm * std::f64::consts::TAU / 60.0;
-            let (hopper, run) = constant_brake(omega, torque, h, 0);
+            let (hopper, run) = constant_brake(omega, torque, h, (0, 0.0));
             let (i_f, i_p) = (hopper.flywheel_inertia(), hopper.platform_inertia());
             let closed = omega / (torque * (1.0 / i_f + 1.0 / i_p));
             assert!(run.stop.is_none());
             let steps = (closed / h).ceil() as usize + 20;
-            let (_, run) = constant_brake(omega, torque, h, steps);
+            let (_, run) = constant_brake(omega, torque, h, (steps, 0.0));
             let stop = run.stop.expect("the flywheel stops");
             // Measured: within 7e-15 s of the closed form (the joint's friction takes exactly
             // τ h per step, and the stop is placed within its step); 1e-13 s is over ten times
@@ -298,16 +311,22 @@ mod tests {
     #[test]
     fn a_constant_brake_decelerates_linearly_keeps_the_spin_and_then_holds_the_lock() {
         let (omega, torque, h) = (5000.0 * std::f64::consts::TAU / 60.0, 6.0, 1e-4);
-        let (hopper, run) = constant_brake(omega, torque, h, 2000);
+        // Locked, a 1 N·m couple on the platform: held, it turns the whole body (I_r); a
+        // free joint would let the platform alone (I_p) turn at 83 rad/s² relative to it.
+        let load = 1.0;
+        let (hopper, run) = constant_brake(omega, torque, h, (2000, load));
         let (i_f, i_p) = (hopper.flywheel_inertia(), hopper.platform_inertia());
         let i_r = i_f + i_p;
         let decel = torque * (1.0 / i_f + 1.0 / i_p);
         let stop = run.stop.expect("the flywheel stops");
-        // The spin momentum about the centre of mass is I_f ω₀ throughout (no external torque).
-        let spin = i_f * omega;
+        // The spin momentum about the centre of mass is I_f ω₀, then grows by the couple's.
+        let mut spin = i_f * omega;
         let mut locked = 0;
         for (n, s) in run.states.iter().enumerate() {
             let t = (n + 1) as f64 * h;
+            if t - h > stop {
+                spin += load * h;
+            }
             let momentum = i_p * s.rate + i_f * (s.rate + s.flywheel_rate);
             // Measured: within 1e-13 of it, relative; 1e-12 is ten times that.
             assert!((momentum - spin).abs() < 1e-12 * spin, "{t} s: {momentum}");
@@ -321,16 +340,14 @@ mod tests {
                     s.flywheel_rate
                 );
             } else {
-                // Locked: no relative turn (measured 1.7e-17 of ω₀ at most), the whole body at
-                // I_f ω₀ / I_r (9.4e-14 relative); bounds ten times those.
+                // Locked: no relative turn, the whole body at the spin over I_r. Measured: a
+                // constant slip of 1.6e-10 ω₀ under the couple, the rate within 1.6e-10
+                // relative; bounds six times those. A free joint slips 0.02 ω₀ here.
                 locked += 1;
                 let rel = s.flywheel_rate;
-                assert!(rel.abs() < 2e-16 * omega, "{t} s: ω_rel = {rel}");
-                assert!(
-                    (s.rate - spin / i_r).abs() < 1e-12 * spin / i_r,
-                    "{t} s: ω = {}",
-                    s.rate
-                );
+                assert!(rel.abs() < 1e-9 * omega, "{t} s: ω_rel = {rel}");
+                let rate = spin / i_r;
+                assert!((s.rate - rate).abs() < 1e-9 * rate, "{t} s: ω = {}", s.rate);
             }
         }
         assert!(locked > 1000, "{locked} locked steps");
