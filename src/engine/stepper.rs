@@ -355,5 +355,14 @@ mod tests {
         );
         assert!((h - 5e-5).abs() < 1e-15);
         assert_eq!(kind, StepKind::Contact);
+        // A contact step of dt that would pass the brake's engagement by less than dt ends
+        // on it (a spin-up's last step before t = 0).
+        let (h, kind) = stepper.next(
+            (-3e-5, [Some(0.0), None, None]),
+            (None, None),
+            &ground,
+            (1.62, LENGTH),
+        );
+        assert_eq!((h, kind), (3e-5, StepKind::Contact));
     }
 }
