@@ -210,9 +210,10 @@ mod tests {
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
     use rapier2d_f64::math::Vector;
+    use std::f64::consts::FRAC_PI_4;
 
     /// The paper's rover's four spikes (rhombus at α = 45°, l = 0.168 m) from the down axis.
-    const SPIKES: [f64; 4] = [0.785_398, -0.785_398, 2.356_194, -2.356_194];
+    const SPIKES: [f64; 4] = [FRAC_PI_4, -FRAC_PI_4, 3.0 * FRAC_PI_4, -3.0 * FRAC_PI_4];
     const LENGTH: f64 = 0.168;
 
     /// m, the lowest tip's height above the plane y = 0 at time `t` of the ballistic motion
@@ -293,7 +294,7 @@ mod tests {
             stepper.adapt(ratio);
             let factor = stepper.contact / before;
             assert!(
-                factor <= 1.5 * (1.0 + 1e-15) && factor >= 1.0 / 2.25 * (1.0 - 1e-15),
+                (1.0 / 2.25 * (1.0 - 1e-15)..=1.5 * (1.0 + 1e-15)).contains(&factor),
                 "ratio {ratio}: ×{factor}"
             );
             // Within the clamps the error estimate ∝ h² is brought to 0.81 of its tolerance.
