@@ -312,3 +312,83 @@ pub(crate) fn series((e, g): (DVec2, DMat2), w: DVec2, spring: f64, damper: f64)
         d: g - DMat2::from_cols(gw * gtw.x, gw * gtw.y) * (1.0 / d_all),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One spike pointing straight down (its outward axis −y) with the `law`, its body point
+    /// held still with full extension `depth` m into flat ground (K `k_g` N/m, C `c_g`
+    /// N·s/m), stepped `steps` times at `h` s through the suspension's own laws, update and
+    /// finish: the travel x and the tip's normal force at the end.
+    fn pressed(
+        law: SpikeSuspension,
+        (k_g, c_g): (f64, f64),
+        depth: f64,
+        h: f64,
+        steps: usize,
+    ) -> (f64, f64) {
+        let down = Vector::new(0.0, -1.0);
+        let mut suspension = Suspension::new(law, &[0.2 * down]);
+        let row = Row {
+            stiffness: k_g,
+            axis: down,
+            h,
+        };
+        let mut force = 0.0;
+        for _ in 0..steps {
+            suspension.begin();
+            // The tip rises x above its full extension's point.
+            let f = TipForce {
+                depth: depth - suspension.travel()[0],
+                damping: c_g,
+                direction: Vector::Y,
+                ..TipForce::default()
+            };
+            let impulse = |s: &Suspension| s.laws(0, &f, &row, Friction::Given(0.0)).e * h;
+            let mut p = impulse(&suspension);
+            while suspension.update(0, &f, &row, p) {
+                p = impulse(&suspension);
+            }
+            force = p.x / h;
+            suspension.finish(0, &f, &row, p, 0.0);
+        }
+        (suspension.travel()[0], force)
+    }
+
+    #[test]
+    fn a_pressed_spike_settles_at_its_two_springs_in_series() {
+        // K δ = P + k x with δ + x = d: x = (K d − P) / (K + k), the force K (P + k d) / (K + k).
+        let law = SpikeSuspension {
+            stiffness: 2e3,
+            damping: 50.0,
+            stroke: 0.05,
+            preload: 3.0,
+        };
+        let (k_g, c_g, depth) = (1e4, 100.0, 2e-3);
+        // Relaxation time (c + C) / (K + k) ≈ 12.5 ms: 2000 steps of 1 ms settle it.
+        let (x, force) = pressed(law, (k_g, c_g), depth, 1e-3, 2000);
+        let closed = (k_g * depth - law.preload) / (k_g + law.stiffness);
+        let closed_force = k_g * (law.preload + law.stiffness * depth) / (k_g + law.stiffness);
+        // Settled to rounding: measured 9e-16 and 5e-16 relative; 1e-14 is ten times that.
+        assert!(
+            (x - closed).abs() < 1e-14 * closed,
+            "x = {x} m, not {closed} m"
+        );
+        let miss = (force - closed_force).abs();
+        assert!(
+            miss < 1e-14 * closed_force,
+            "{force} N, not {closed_force} N"
+        );
+        // Below the preload (K d < P) the spike stays at full extension, rigid.
+        let (x, force) = pressed(law, (k_g, c_g), 2e-4, 1e-3, 200);
+        assert_eq!(x, 0.0);
+        assert!((force - k_g * 2e-4).abs() < 1e-14 * k_g * 2e-4, "{force} N");
+        // Pressed past its stroke it rests on the stop, the ground taking K (d − stroke)
+        // (measured exact).
+        let (x, force) = pressed(law, (k_g, c_g), 0.08, 1e-3, 2000);
+        assert_eq!(x, law.stroke);
+        let on_stop = k_g * (0.08 - law.stroke);
+        assert!((force - on_stop).abs() < 1e-14 * on_stop, "{force} N");
+    }
+}
