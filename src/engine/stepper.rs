@@ -320,6 +320,22 @@ mod tests {
         assert_eq!(stepper.contact, dt);
     }
 
+    /// A step's request at `time` with `marks`, in `flight` or not, under a gravity of 1.62.
+    fn request<'a>(
+        time: f64,
+        marks: [Option<f64>; 3],
+        flight: Option<(&'a HopperState, f64)>,
+    ) -> StepRequest<'a> {
+        StepRequest {
+            time,
+            marks,
+            flight,
+            settling: None,
+            gravity: 1.62,
+            spike_length: LENGTH,
+        }
+    }
+
     #[test]
     fn a_step_ends_on_each_mark_it_would_cross() {
         let ground = Ground::new(&Profile::plane(), 0.0);
@@ -333,37 +349,17 @@ mod tests {
         };
         // A free flight would take the whole flight_dt; a mark 0.25 s on ends it there.
         let flight = Some((&s, 10.0 - LENGTH));
-        let (h, kind) = stepper.next(
-            (0.0, [None, Some(0.25), None]),
-            (flight, None),
-            &ground,
-            (1.62, LENGTH),
-        );
+        let (h, kind) = stepper.next(request(0.0, [None, Some(0.25), None], flight), &ground);
         assert_eq!((h, kind), (0.25, StepKind::Flight));
-        let (h, _) = stepper.next(
-            (0.0, [None, None, None]),
-            (flight, None),
-            &ground,
-            (1.62, LENGTH),
-        );
+        let (h, _) = stepper.next(request(0.0, [None, None, None], flight), &ground);
         assert_eq!(h, 1.0);
         // A mark closer than dt makes a contact step that lands on it.
-        let (h, kind) = stepper.next(
-            (0.2, [Some(0.20005), None, None]),
-            (flight, None),
-            &ground,
-            (1.62, LENGTH),
-        );
+        let (h, kind) = stepper.next(request(0.2, [Some(0.20005), None, None], flight), &ground);
         assert!((h - 5e-5).abs() < 1e-15);
         assert_eq!(kind, StepKind::Contact);
         // A contact step of dt that would pass the brake's engagement by less than dt ends
         // on it (a spin-up's last step before t = 0).
-        let (h, kind) = stepper.next(
-            (-3e-5, [Some(0.0), None, None]),
-            (None, None),
-            &ground,
-            (1.62, LENGTH),
-        );
+        let (h, kind) = stepper.next(request(-3e-5, [Some(0.0), None, None], None), &ground);
         assert_eq!((h, kind), (3e-5, StepKind::Contact));
     }
 }
