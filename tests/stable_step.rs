@@ -138,7 +138,7 @@ fn stress_drops_that_stop_as_unstable_name_k_c_the_mass_and_the_part() {
         }
         assert!(error.contains("unstable"), "sample {i}: {error}");
         for part in [
-            "step of",
+            " step (",
             "simulation.dt = 1e-4 s",
             "K = 1e4 N/m",
             "C = ",

@@ -12,7 +12,9 @@ pub use sweep::{
     worker_threads,
 };
 pub(crate) use traverse::check_options;
-pub use traverse::{Aim, MAX_HOPS, MAX_TUMBLES, Primitive, PrimitiveKind, Traverse, TraverseOptions, traverse};
+pub use traverse::{
+    Aim, MAX_HOPS, MAX_TUMBLES, Primitive, PrimitiveKind, Traverse, TraverseOptions, traverse,
+};
 
 use crate::scene::Scene;
 use crate::{Error, Model, RunOutput, Summary, analytic, engine, reduced};
