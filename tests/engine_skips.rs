@@ -1,5 +1,5 @@
 //! Skips: after the first liftoff of a stride below τ* the brake still spins the body and its
-//! spikes may strike the ground again before the launch (DESIGN.md §2). The engine's liftoff,
+//! spikes may strike the ground again before the launch (the book's models chapter). The engine's liftoff,
 //! skip count and launch are checked against tip heights computed here from the trajectory's
 //! pose columns and the Rhombus geometry alone.
 

@@ -64,7 +64,7 @@ fn quiet() -> SweepOptions {
     }
 }
 
-/// The summary keys of DESIGN.md §4, in the contract's order, written out here (not taken
+/// The summary keys of the book's summary-keys reference, in the contract's order, written out here (not taken
 /// from the code) so that the tests check the contract.
 const SUMMARY_KEYS: [&str; 9] = [
     "tau_min_Nm",
@@ -278,7 +278,7 @@ fn events_csv_names_each_event_once_with_its_detail() {
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("time_s,kind,detail"));
     let kinds: Vec<&str> = lines.map(|l| l.split(',').nth(1).unwrap_or("")).collect();
-    // The stride of DESIGN.md §2 above τ*: brake, stop, liftoff and launch, then the landing.
+    // The stride above τ* (the book's models chapter): brake, stop, liftoff and launch, then the landing.
     assert_eq!(
         kinds,
         [

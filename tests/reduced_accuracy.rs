@@ -1,5 +1,5 @@
 //! The reduced model at its default tolerances against an independent integration of the same
-//! equations (DESIGN.md §2): the test's own fixed-step RK4 at h = 1e-5 s, with its own copy of
+//! equations (paper Eq 27 corrected; the book's conventions chapter): the test's own fixed-step RK4 at h = 1e-5 s, with its own copy of
 //! Eq 27 and events located by bisection on true sub-steps.
 
 use crate::util::Edit;
