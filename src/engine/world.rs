@@ -102,7 +102,7 @@ const EXTENT: f64 = 1e6;
 
 /// The ground as a rapier collider with Coulomb `friction`, for the world's other bodies to
 /// land on: a half-space for a plane, else the profile's vertices as a polyline (the tilt β
-/// applied), flat beyond its ends as the ground is, out to [`EXTENT`]. The hopper's own
+/// applied), flat beyond its ends as the ground is, out to 10⁶ m. The hopper's own
 /// contacts with it are the engine's exact queries of the same ground: parry's polyline is
 /// two-sided (a point below it is pushed further down), measured in the book's contact
 /// chapter.

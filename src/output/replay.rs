@@ -65,7 +65,7 @@ impl Tolerances {
 
 /// Indices of the rows of `traj` the page keeps, in order: the first and the last; both rows
 /// around every change of the number of `contacts` (a touchdown or a liftoff); and otherwise the fewest
-/// rows (greedily, at most [`MAX_SPAN`] apart) such that every dropped row lies within `tol`
+/// rows (greedily, at most 256 rows apart) such that every dropped row lies within `tol`
 /// of the straight line in time between the kept rows around it, on each tolerated column.
 pub fn thin_rows(traj: &Trajectory, tol: &Tolerances) -> Vec<usize> {
     let rows = &traj.rows;

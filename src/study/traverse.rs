@@ -95,7 +95,7 @@ pub const MAX_HOPS: usize = 1000;
 /// it, and one counted against the last distance alone was nearer every other time.
 const MAX_IDLE_TUMBLES: usize = 2;
 /// The most tumbles of one approach (from the last hop or the start): tumbles of one pitch
-/// cover the [`TUMBLE_PITCHES`] of the tumble zone in two, so four times that is slip and
+/// cover the two pitches of the tumble zone in two, so four times that is slip and
 /// rebounds to spare; a bound no run of progress can reset.
 pub const MAX_TUMBLES: usize = 8;
 /// The share of a pitch a tumble must gain on the nearest distance so far to count as
