@@ -28,7 +28,8 @@ pub(super) fn pairs(spikes: &[f64]) -> Vec<f64> {
 /// at `angle` (rad) on the ballistic arc of the centre of mass, and the centre of mass
 /// (world, m) then.
 pub(super) fn touchdown(
-    (ground, s): (&Ground, &HopperState),
+    ground: &Ground,
+    s: &HopperState,
     spikes: &[f64],
     p: &Params,
     angle: f64,

@@ -53,7 +53,7 @@ pub(crate) fn spike_contacts(
                 terrain: TerrainShape::Line(line),
                 ..
             },
-        ) => b.vertices_on_shaft(&b.shafts[k], pose, ground, (line, q.distance < 0.0)),
+        ) => b.vertices_on_shaft(&b.shafts[k], pose, ground, line, q.distance < 0.0),
         _ => (None, None),
     };
     let tip_contact = match stretch.filter(|c| c.distance < q.distance) {
@@ -93,7 +93,8 @@ impl BodyShape {
     /// `ground` (a `plane`, or a profile through vertices); contacts reported within
     /// `prediction` (m).
     pub fn new(
-        (ground, plane): (&Ground, bool),
+        ground: &Ground,
+        plane: bool,
         radius: f64,
         tips: &[Vector],
         prediction: f64,
@@ -159,7 +160,8 @@ impl BodyShape {
         s: &Segment,
         pose: &Pose,
         ground: &Ground,
-        (line, tip_inside): (&Polyline, bool),
+        line: &Polyline,
+        tip_inside: bool,
     ) -> (Option<PartContact>, Option<PartContact>) {
         let (a, b) = (pose * s.a, pose * s.b);
         let (ta, tb) = (ground.to_terrain(a), ground.to_terrain(b));

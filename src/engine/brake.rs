@@ -114,7 +114,7 @@ impl BrakeController {
         hopper: &mut HopperBody,
         ledger: &mut Ledger,
     ) -> Event {
-        self.engage_with(self.brake, time, (s, hopper), ledger)
+        self.engage_with(self.brake, time, s, hopper, ledger)
     }
 
     /// Engages `brake` at `time` with the hopper in `s` (the scene's, or a program's).
@@ -122,7 +122,8 @@ impl BrakeController {
         &mut self,
         brake: Brake,
         time: f64,
-        (s, hopper): (&HopperState, &mut HopperBody),
+        s: &HopperState,
+        hopper: &mut HopperBody,
         ledger: &mut Ledger,
     ) -> Event {
         let engagement = match brake {
@@ -163,8 +164,10 @@ impl BrakeController {
     /// constant brake has stopped it.
     pub fn after_step(
         &mut self,
-        (time, h): (f64, f64),
-        (before, s): (&HopperState, &HopperState),
+        time: f64,
+        h: f64,
+        before: &HopperState,
+        s: &HopperState,
         hopper: &mut HopperBody,
         ledger: &Ledger,
     ) -> Option<Event> {
@@ -226,7 +229,8 @@ mod tests {
         omega: f64,
         torque: f64,
         h: f64,
-        (steps, load): (usize, f64),
+        steps: usize,
+        load: f64,
     ) -> (HopperBody, BrakeRun) {
         let (scene, mut world, mut hopper) = free_rover(omega);
         let brake = Brake::Constant { torque };
@@ -256,7 +260,7 @@ mod tests {
             world.step(h, 4, &mut hopper);
             time += h;
             let s = hopper.state();
-            if let Some(e) = controller.after_step((time, h), (&before, &s), &mut hopper, &ledger) {
+            if let Some(e) = controller.after_step(time, h, &before, &s, &mut hopper, &ledger) {
                 events.push(e);
             }
             states.push(s);
@@ -279,12 +283,12 @@ mod tests {
             (3000.0, 0.5, 3e-4),
         ] {
             let omega: f64 = rpm * std::f64::consts::TAU / 60.0;
-            let (hopper, run) = constant_brake(omega, torque, h, (0, 0.0));
+            let (hopper, run) = constant_brake(omega, torque, h, 0, 0.0);
             let (i_f, i_p) = (hopper.flywheel_inertia(), hopper.platform_inertia());
             let closed = omega / (torque * (1.0 / i_f + 1.0 / i_p));
             assert!(run.stop.is_none());
             let steps = (closed / h).ceil() as usize + 20;
-            let (_, run) = constant_brake(omega, torque, h, (steps, 0.0));
+            let (_, run) = constant_brake(omega, torque, h, steps, 0.0);
             let stop = run.stop.expect("the flywheel stops");
             // Measured: within 7e-15 s of the closed form (the joint's friction takes exactly
             // τ h per step, and the stop is placed within its step); 1e-13 s is over ten times
@@ -314,7 +318,7 @@ mod tests {
         // Locked, a 1 N·m couple on the platform: held, it turns the whole body (I_r); a
         // free joint would let the platform alone (I_p) turn at 83 rad/s² relative to it.
         let load = 1.0;
-        let (hopper, run) = constant_brake(omega, torque, h, (2000, load));
+        let (hopper, run) = constant_brake(omega, torque, h, 2000, load);
         let (i_f, i_p) = (hopper.flywheel_inertia(), hopper.platform_inertia());
         let i_r = i_f + i_p;
         let decel = torque * (1.0 / i_f + 1.0 / i_p);

@@ -15,18 +15,15 @@
 //! as sliding (friction ±μ F_n at the state's normal force), and solves again.
 
 use super::body::{BodyShape, PartContact, spike_contacts};
-use super::contact::{ContactModel, ContactSummary, TipContact, TipForce};
+use super::contact::{ContactModel, ContactSummary, RowForces, TipContact, TipForce};
 use super::hopper::HopperBody;
 use super::spike_drive::{Drive, MotorSolve, MotorStep};
+use super::stepper::Tolerance;
 use super::suspension::{Friction, Laws, Row, Suspension};
 use super::terrain::Ground;
 use crate::{ContactPart, ContactsByPart};
 use glam::{DMat2, DMat3, DVec2, DVec3};
 use rapier2d_f64::math::Vector;
-
-mod access;
-mod readout;
-pub(crate) use readout::TipImpulse;
 
 /// The hopper's motion at a step's start as the impulse solve reads it.
 pub(crate) struct Motion {
@@ -88,6 +85,8 @@ pub(crate) struct Contacts {
     body: Option<BodyShape>,
     /// s, the last solved step: a body point's stick spring stretches by its slide over it.
     last_h: f64,
+    /// m, each point's lever arm at the last step's start.
+    levers: Vec<Vector>,
     forces: Vec<TipForce>,
     impulses: Vec<TipImpulse>,
     /// J, each tip's stick-spring energy at the last step's start.
@@ -114,7 +113,8 @@ impl Contacts {
     pub fn new(
         model: ContactModel,
         tip_points: &[Vector],
-        (body, suspension): (Option<BodyShape>, Option<Suspension>),
+        body: Option<BodyShape>,
+        suspension: Option<Suspension>,
         anchors: &[Vector],
     ) -> Contacts {
         let mut parts = vec![ContactPart::Tip; tip_points.len()];
@@ -141,6 +141,7 @@ impl Contacts {
             gaps: vec![(f64::INFINITY, Vector::ZERO); n],
             body,
             last_h: 0.0,
+            levers: Vec::new(),
             forces: vec![TipForce::default(); n],
             impulses: vec![TipImpulse::default(); n],
             stick_before: vec![0.0; n],
@@ -295,19 +296,20 @@ impl Contacts {
 
     /// Solves the step's impulses over `h` s from `motion` (see the module notes; `implicit`:
     /// after the launch, else the explicit law at the step's start) and applies
-    /// them as forces at the tips; returns the tips' lever arms (tip − centre of mass, m) into
-    /// `levers`, and the step's error estimate against the tolerance (`atol` m/s, `rtol`):
-    /// the largest over the tips of ½ h |ΔF| w / (atol + rtol |v⁺|), with ΔF the change of the
+    /// them as forces at the tips, keeping the tips' lever arms (tip − centre of mass, m,
+    /// [`Contacts::levers`]); returns the step's error estimate against the `tolerance` (a m/s,
+    /// r): the largest over the tips of ½ h |ΔF| w / (a + r |v⁺|), with ΔF the change of the
     /// tip's force from the step before, w its largest mobility 1/m + r² / I and v⁺ its
     /// velocity at the step's end.
     pub fn solve(
         &mut self,
         h: f64,
         motion: &Motion,
-        (hopper, levers): (&mut HopperBody, &mut Vec<Vector>),
-        (atol, rtol): (f64, f64),
+        hopper: &mut HopperBody,
+        tolerance: Tolerance,
         implicit: bool,
     ) -> f64 {
+        let mut levers = std::mem::take(&mut self.levers);
         levers.clear();
         self.last_h = h;
         for (i, f) in self.forces.iter().enumerate() {
@@ -330,9 +332,11 @@ impl Contacts {
         let mut drive = MotorSolve::new(
             &self.motors,
             &self.motor_state,
-            (forces.len(), &|i| forces[i].depth > 0.0),
+            forces.len(),
+            &|i| forces[i].depth > 0.0,
             &|i| self.spike_axis(hopper, i),
-            (k, h),
+            k,
+            h,
         );
         if let Some(s) = &mut self.suspension {
             s.begin();
@@ -497,7 +501,7 @@ impl Contacts {
                 // The motor's active set once the tip's friction holds; a change decides the
                 // friction again.
                 if status[i] == was
-                    && drive.update(i, f, friction, (DVec2::new(p_n, p_t), DVec2::new(v_n, v_t)))
+                    && drive.update(i, f, friction, DVec2::new(p_n, p_t), DVec2::new(v_n, v_t))
                 {
                     changed = true;
                     status[i] = Status::start(f);
@@ -526,7 +530,7 @@ impl Contacts {
                 };
                 let v_b = DVec2::new(j_n.dot(v), rows(f, levers[i]).1.dot(v));
                 let (p, load) = (DVec2::new(p_n, p_t), &mut self.loads[i]);
-                (rate, *load, self.motor_state[i]) = drive.finish(i, f, friction, (p, v_b));
+                (rate, *load, self.motor_state[i]) = drive.finish(i, f, friction, p, v_b);
                 self.rates[i] = rate;
             }
             let driven = drive.driven(i, rate);
@@ -577,9 +581,161 @@ impl Contacts {
             let change = (applied.force - self.impulses[i].force).length();
             let w = inv_m + inv_i * r.length_squared();
             let speed = (tip_velocity(r, dv, dw) + driven).length();
-            ratio = ratio.max(0.5 * h * change * w / (atol + rtol * speed));
+            ratio =
+                ratio.max(0.5 * h * change * w / (tolerance.absolute + tolerance.relative * speed));
             self.impulses[i] = applied;
         }
+        self.levers = levers;
         ratio
+    }
+}
+
+/// One tip's share of a step: the force applied over it (N, world axes) and its spring part.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct TipImpulse {
+    /// N, the whole force, P / h.
+    pub force: Vector,
+    /// N, the normal spring's part, K δ n at the step's start.
+    pub elastic: Vector,
+    /// N, along the tangent.
+    pub tangential: f64,
+    /// N, along the normal.
+    pub normal: f64,
+    /// Whether the tangential impulse reached μ P_n.
+    pub slipping: bool,
+    /// Whether the anchor slides after the step (an implicit slip; the explicit law slides it
+    /// before).
+    pub reanchor: bool,
+    /// m/s, a suspended or extending tip's velocity relative to the body (along its spike)
+    /// over the step.
+    pub relative: Vector,
+    /// J, its suspension's loss over the step.
+    pub suspension_loss: f64,
+    /// Whether the tip is loaded in series over the step: on a suspension, or its length
+    /// motor at its force limit (`spike_drive.rs`).
+    pub suspended: bool,
+    /// m/s, the tip's velocity along its spike from its length motor, u l̇ (world).
+    pub driven: Vector,
+}
+
+impl Contacts {
+    /// m, each point's lever arm (its point − the centre of mass) at the last step's start.
+    pub fn levers(&self) -> &[Vector] {
+        &self.levers
+    }
+
+    /// The last step's impulses (as forces).
+    pub fn impulses(&self) -> &[TipImpulse] {
+        &self.impulses
+    }
+
+    /// J, each tip's change of stick-spring energy over the last step (from before its solve
+    /// to the latest evaluation).
+    pub fn stick_change(&self) -> impl Iterator<Item = f64> + '_ {
+        self.forces
+            .iter()
+            .zip(&self.stick_before)
+            .map(|(f, before)| f.stick_energy - before)
+    }
+
+    /// The latest evaluation's summary.
+    pub fn summary(&self) -> ContactSummary {
+        self.summary
+    }
+
+    /// The latest evaluation's forces.
+    pub fn forces(&self) -> &[TipForce] {
+        &self.forces
+    }
+
+    /// Each point's distance to the ground (m; a body part's is at least the prediction when
+    /// beyond it) and its world position (a body part's deepest point), in the order of
+    /// [`Contacts::forces`].
+    pub fn gaps(&self) -> &[(f64, Vector)] {
+        &self.gaps
+    }
+
+    /// Each point's part, in the order of [`Contacts::forces`].
+    pub fn parts(&self) -> &[ContactPart] {
+        &self.parts
+    }
+
+    /// The forces a trajectory row shows.
+    pub fn row_forces(&self) -> RowForces {
+        RowForces {
+            normal: self.forces.iter().map(|f| f.normal).sum(),
+            tangential: self.forces.iter().map(|f| f.tangential).sum(),
+            slipping: self.summary.slipping,
+            touching: self.forces.iter().filter(|f| f.normal > 0.0).count(),
+        }
+    }
+
+    /// J, the contact springs' energy and the spikes' suspension springs'.
+    pub fn spring_energy(&self) -> f64 {
+        let suspension = self.suspension.as_ref().map_or(0.0, Suspension::energy);
+        self.forces.iter().map(|f| f.spring_energy).sum::<f64>() + suspension
+    }
+
+    /// m, each suspended tip's travel x from full extension (empty with rigid spikes).
+    pub fn spike_travel(&self) -> &[f64] {
+        self.suspension.as_ref().map_or(&[], Suspension::travel)
+    }
+
+    /// Whether every tip holds (none slides, each below 0.99 μ F_n): the body can stay at
+    /// rest under the spin-up motor's reaction.
+    pub fn holding(&self) -> bool {
+        self.forces.iter().all(|f| !f.slipping)
+            && self
+                .forces
+                .iter()
+                .all(|f| f.tangential.abs() <= 0.99 * self.model.friction * f.normal)
+    }
+}
+
+impl Contacts {
+    /// The spikes at full extension at `tips` (body frame, `spike_drive.rs`): a rigid tip
+    /// there, a suspended one's spring base; the shafts to the tips.
+    pub fn set_tips(&mut self, tips: &[Vector]) {
+        match &mut self.suspension {
+            Some(s) => {
+                s.set_rest(tips);
+                for (i, point) in self.tip_points.iter_mut().enumerate() {
+                    *point = s.point(i);
+                }
+            }
+            None => self.tip_points.copy_from_slice(tips),
+        }
+        if let Some(body) = &mut self.body {
+            body.set_tips(&self.tip_points);
+        }
+    }
+
+    /// The spikes' length motors over the next step.
+    pub fn set_drive(&mut self, motors: &[MotorStep]) {
+        self.motors.copy_from_slice(motors);
+    }
+
+    /// m/s, each spike's l̇ over the last step (`spike_drive.rs`).
+    pub fn spike_rates(&self) -> &[f64] {
+        &self.rates
+    }
+
+    /// N, each spike's axial load over the last step (`spike_drive.rs`).
+    pub fn spike_loads(&self) -> &[f64] {
+        &self.loads
+    }
+
+    /// Tip `i`'s spike's outward unit axis (world).
+    pub(super) fn spike_axis(&self, hopper: &HopperBody, i: usize) -> Vector {
+        hopper.world_point(self.tip_points[i].normalize()) - hopper.world_point(Vector::ZERO)
+    }
+
+    /// m/s, tip `i`'s velocity along its spike (world) from its length motor over the last
+    /// step.
+    pub(super) fn extending(&self, hopper: &HopperBody, i: usize) -> Vector {
+        match self.rates.get(i) {
+            Some(&rate) if rate != 0.0 => rate * self.spike_axis(hopper, i),
+            _ => Vector::ZERO,
+        }
     }
 }

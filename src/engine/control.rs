@@ -22,16 +22,50 @@
 
 use super::attitude::{pairs, pivot, touchdown};
 use super::brake::BrakePhase;
+use super::hopper::HopperState;
 use super::motor::deliver;
-use super::righting::{Way, motor_can_tip, tipping_torque};
+use super::righting::{Points, Way, motor_can_tip, tipping_torque};
 use super::spike_drive::Extension;
+use super::terrain::Ground;
 use super::tracker::{REST_DURATION, REST_RATE, REST_SPEED};
-use super::view::{Command, ProgramView};
 use crate::common::{AttitudeGoal, MotorLimits, Params, ProgramPhase};
 use crate::scene::{Brake, Scene};
 use crate::{Event, EventKind, RestPose, SimError};
 use rapier2d_f64::math::Vector;
 use std::f64::consts::TAU;
+
+/// What the engine does to the flywheel joint for the program.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Command {
+    /// Set the joint's phase (a motor torque, free, locked).
+    Phase(BrakePhase),
+    /// Engage this brake.
+    Engage(Brake),
+}
+
+/// One step as the program sees it.
+pub(crate) struct ProgramView<'a> {
+    /// s, the step's end and its length.
+    pub time: f64,
+    pub h: f64,
+    pub state: &'a HopperState,
+    /// Whether a tip is in the ground, and the lowest tip's height above it (m).
+    pub in_contact: bool,
+    pub lowest: f64,
+    pub phase: BrakePhase,
+    /// The tips in world axes (stance pair first).
+    pub tips: &'a [Vector],
+    pub ground: &'a Ground,
+    /// Every contact point (tips first), with its distance to the ground.
+    pub points: Points<'a>,
+    /// J, the motor's work so far.
+    pub motor_work: f64,
+    /// m, the spikes' mean length now; whether every spike is at an `Extend`'s length, and
+    /// whether its drive has stalled.
+    pub spike_length: f64,
+    pub extended: bool,
+    pub spike_stalled: bool,
+}
 
 /// s, the longest flight step while the attitude controller acts (its sample period).
 pub(crate) const CONTROL_DT: f64 = 1e-2;
@@ -494,7 +528,7 @@ impl Program {
         match goal {
             AttitudeGoal::Angle(target) => nearest(target, TAU),
             AttitudeGoal::LandingPose => {
-                let (_, point) = touchdown((v.ground, s), &self.spikes, &self.p, s.angle);
+                let (_, point) = touchdown(v.ground, s, &self.spikes, &self.p, s.angle);
                 let normal = v.ground.query(point).normal;
                 // The body angle that points the pair's bisector b along −n: ψ − b, ψ the
                 // normal's tilt from the vertical.
@@ -512,7 +546,7 @@ impl Program {
     fn attitude_torque(&self, v: &ProgramView, aim: f64, max_torque: f64) -> f64 {
         let s = v.state;
         let a = REACH_SHARE * self.reach(max_torque);
-        let (remaining, _) = touchdown((v.ground, s), &self.spikes, &self.p, aim);
+        let (remaining, _) = touchdown(v.ground, s, &self.spikes, &self.p, aim);
         let e = s.angle - aim;
         let speed = (ANGLE_GAIN * e.abs())
             .min((2.0 * a * e.abs()).sqrt())

@@ -2,12 +2,12 @@
 //! command applied to the flywheel joint.
 
 use super::brake::BrakePhase;
+use super::control::{Command, ProgramView};
 use super::hopper::HopperState;
 use super::righting::Points;
 use super::run::Engine;
 use super::spike_drive::Extension;
 use super::stepper::Stepper;
-use super::view::{Command, ProgramView};
 use crate::scene::Params;
 use crate::{Event, EventKind, SimError};
 use rapier2d_f64::math::Vector;
@@ -46,12 +46,9 @@ impl Engine {
         match self.program.update(&view, &mut self.events)? {
             Some(Command::Phase(phase)) => self.brake.set(phase, &mut self.hopper),
             Some(Command::Engage(brake)) => {
-                let event = self.brake.engage_with(
-                    brake,
-                    self.time,
-                    (s, &mut self.hopper),
-                    &mut self.ledger,
-                );
+                let event =
+                    self.brake
+                        .engage_with(brake, self.time, s, &mut self.hopper, &mut self.ledger);
                 self.events.push(event);
             }
             None => {}
@@ -63,7 +60,12 @@ impl Engine {
     /// lengths moved by their rates (the tips, the springs' bases, the shafts and the contact
     /// step's cap with them) and a stall's event.
     pub(super) fn finish_drive(&mut self, command: Option<Extension>, h: f64) {
-        let (changed, stall) = self.drive.finish(command, h, self.contacts.drive());
+        let (changed, stall) = self.drive.finish(
+            command,
+            h,
+            self.contacts.spike_rates(),
+            self.contacts.spike_loads(),
+        );
         if changed {
             self.hopper.set_spike_lengths(&self.drive.lengths);
             self.contacts.set_tips(self.hopper.tips());

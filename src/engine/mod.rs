@@ -12,17 +12,14 @@
 //! | `world.rs` | (world) | [`World`]: the engine's own sets and pipeline; [`terrain_collider`] |
 //! | `neighbours.rs` | neighbours | contacts with the world's other bodies (query pipeline, parry), their reactions |
 //! | `plugin.rs` | [`Hopper`] | the engine in a rapier user's world: `before_step`, `after_step` |
-//! | `contacts.rs` | contacts | per-point contact state and forces; the per-step contact summary |
-//! | `contacts/readout.rs` | (contacts) | what the other stages read of them: impulses, forces, gaps, energy |
-//! | `contacts/access.rs` | (contacts) | the spike drive's setters: the tips' lengths, the motors |
+//! | `contacts.rs` | contacts | per-point contact state and forces; the per-step contact summary; the step's impulses; what the other stages read of them |
 //! | `body.rs` | (geometry) | the disk, the shafts and a tip's shaft stretch against the terrain |
 //! | `ledger.rs` | ledger | [`Ledger`] and the stability check with its own baseline |
 //! | `tracker.rs` | tracker | liftoff, skips, launch, landing, touchdowns, bounces, rest |
 //! | `recorder.rs` | recorder | trajectory rows from the values it is handed; [`TRAJECTORY_COLUMNS`] |
 //! | `attitude.rs` | (program) | a pose's touchdown on the ballistic arc, spike pairs, the tumble's pivot |
-//! | `control.rs` | program (optional) | `maneuver.program`'s phases after the brake; the attitude law, the tumble |
+//! | `control.rs` | program (optional) | `maneuver.program`'s phases after the brake; the attitude law, the tumble; the view of a step it reads (`ProgramView`) and its `Command` |
 //! | `maneuver.rs` | (program) | the program's view of a step built, its command applied to the flywheel joint, the spikes' lengths moved |
-//! | `view.rs` | (program) | the program's view of a step and its command (`ProgramView`, `Command`) |
 //! | `motor.rs` | (motor) | a torque cut to `maneuver.motor`'s limits |
 //! | `spike_drive.rs` | (program) | the spikes' commanded lengths (`Extend`): each motor's bounds, stall, work |
 //! | `righting.rs` | (program) | the rest pose, a self-right's tipping torque from statics |
@@ -96,7 +93,6 @@ mod stance;
 mod stepper;
 mod suspension;
 mod tracker;
-mod view;
 mod world;
 
 pub use brake::BrakePhase;

@@ -48,6 +48,16 @@ pub(crate) enum Pace {
     Landing,
 }
 
+/// A flight step's ballistic arc: from the `start` state over `h` s ending at `end` s, under
+/// `gravity` (m/s²).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FlightArc {
+    pub start: HopperState,
+    pub end: f64,
+    pub h: f64,
+    pub gravity: f64,
+}
+
 /// The sampled trajectory and when the next row is due.
 pub(crate) struct Recorder {
     trajectory: Trajectory,
@@ -154,18 +164,21 @@ impl Recorder {
         self.next = time + interval;
     }
 
-    /// The rows due inside a flight step of `h` s from `s` to `end` s, along the exact
-    /// ballistic motion under `gravity` (m/s²); `energies` gives a state's kinetic and
-    /// potential energy (J), the rest of the ledger is `ledger`'s.
+    /// The rows due inside a flight step along its exact ballistic `arc`; `energies` gives a
+    /// state's kinetic and potential energy (J), the rest of the ledger is `ledger`'s.
     pub fn record_flight(
         &mut self,
-        (end, h): (f64, f64),
-        s: HopperState,
-        gravity: f64,
+        arc: &FlightArc,
         ledger: Ledger,
         energies: impl Fn(&HopperState) -> (f64, f64),
         pace: Pace,
     ) {
+        let FlightArc {
+            start: s,
+            end,
+            h,
+            gravity,
+        } = *arc;
         let start = end - h;
         while self.next <= end && !self.full {
             let tau = self.next - start;

@@ -7,9 +7,9 @@ use super::control::{CONTROL_DT, Program};
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger, StepWork};
 use super::neighbours::Neighbours;
-use super::recorder::{MAX_ROWS, Pace, Recorder};
+use super::recorder::{FlightArc, MAX_ROWS, Pace, Recorder};
 use super::spike_drive::SpikeDrive;
-use super::spin_up::SpinUp;
+use super::spin_up::{Books, SpinUp};
 use super::stepper::{Settling, StepKind, StepRequest, Stepper};
 use super::terrain::Ground;
 use super::tracker::{StepView, Tracker};
@@ -44,8 +44,6 @@ pub struct Engine {
     /// The spikes' commanded length (`Extend`).
     pub(super) drive: SpikeDrive,
     pub(super) stepper: Stepper,
-    /// Each tip's lever arm at the current step's start (m).
-    pub(super) levers: Vec<Vector>,
     pub(super) ledger: Ledger,
     pub(super) check: EnergyCheck,
     pub(super) tracker: Tracker,
@@ -122,9 +120,12 @@ impl Engine {
             (self.brake.phase, &self.spin_up, self.world.is_some())
             && spin_up.quasi_static(self.time, &s, &self.contacts, g * self.stepper.dt)
         {
-            let stages = (&mut self.hopper, &self.contacts);
-            let books = (&mut self.ledger, &mut self.recorder);
-            self.time = spin_up.advance(self.time, &s, stages, books, &mut self.events);
+            let books = Books {
+                ledger: &mut self.ledger,
+                recorder: &mut self.recorder,
+                events: &mut self.events,
+            };
+            self.time = spin_up.advance(self.time, &s, &mut self.hopper, &self.contacts, books);
             self.finish_spin_up(&self.hopper.state());
             self.stepper.steps += 1;
             self.rows_within_limit()?;
@@ -200,13 +201,9 @@ impl Engine {
             },
         };
         let tolerance = self.stepper.tolerance;
-        let estimate = self.contacts.solve(
-            h,
-            &motion,
-            (&mut self.hopper, &mut self.levers),
-            tolerance,
-            plan.implicit,
-        );
+        let estimate = self
+            .contacts
+            .solve(h, &motion, &mut self.hopper, tolerance, plan.implicit);
         if plan.settling && !plan.flight {
             self.stepper.adapt(estimate);
         }
@@ -242,7 +239,7 @@ impl Engine {
             after: s1,
             h,
             motor: plan.motor,
-            levers: &self.levers,
+            levers: self.contacts.levers(),
             implicit: plan.implicit,
         };
         let i_f = self.hopper.flywheel_inertia();
@@ -264,8 +261,14 @@ impl Engine {
                 (hopper.kinetic_energy(st), potential)
             };
             let pace = self.pace();
+            let arc = FlightArc {
+                start: s,
+                end: self.time,
+                h,
+                gravity: g,
+            };
             self.recorder
-                .record_flight((self.time, h), s, g, self.ledger, energies, pace);
+                .record_flight(&arc, self.ledger, energies, pace);
         }
         self.controller(&s, &s1, h);
         let landing = plan.settling && !plan.flight;
@@ -387,11 +390,10 @@ impl Engine {
         match self.brake.phase {
             BrakePhase::SpinUp(_) if reached => self.finish_spin_up(s),
             _ => {
-                let step = (self.time, h);
-                let states = (before, s);
-                if let Some(e) = self
-                    .brake
-                    .after_step(step, states, &mut self.hopper, &self.ledger)
+                let time = self.time;
+                if let Some(e) =
+                    self.brake
+                        .after_step(time, h, before, s, &mut self.hopper, &self.ledger)
                 {
                     self.events.push(e);
                 }

@@ -76,7 +76,7 @@ impl Engine {
         let body = scene
             .hopper
             .body_radius
-            .map(|r| BodyShape::new((&ground, plane), r, hopper.tips(), p.spike_length));
+            .map(|r| BodyShape::new(&ground, plane, r, hopper.tips(), p.spike_length));
         let suspension = scene
             .hopper
             .spike_suspension
@@ -85,7 +85,7 @@ impl Engine {
         let tips = suspension
             .as_ref()
             .map_or_else(|| hopper.tips().to_vec(), Suspension::points);
-        let contacts = Contacts::new(model, &tips, (body, suspension), anchors);
+        let contacts = Contacts::new(model, &tips, body, suspension, anchors);
         let hopper_tips = hopper.tips().len();
         let reach = p.spike_length.max(scene.hopper.body_radius.unwrap_or(0.0));
         let omega_f = p.flywheel_speed;
@@ -120,7 +120,6 @@ impl Engine {
                 sim.flight_dt,
                 Stepper::contact_cap(model.stiffness, p.tip_effective_mass()),
             ),
-            levers: Vec::new(),
             check: EnergyCheck::new(&ledger, energy_scale),
             ledger,
             p,

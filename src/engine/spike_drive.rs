@@ -108,7 +108,8 @@ impl SpikeDrive {
         &mut self,
         command: Option<Extension>,
         h: f64,
-        (rates, loads): (&[f64], &[f64]),
+        rates: &[f64],
+        loads: &[f64],
     ) -> (bool, Option<(f64, f64)>) {
         let Some(c) = command else {
             return (false, None);
@@ -203,9 +204,11 @@ impl<'a> MotorSolve<'a> {
     pub fn new(
         motors: &'a [MotorStep],
         last: &[Option<Drive>],
-        (points, loaded): (usize, &dyn Fn(usize) -> bool),
+        points: usize,
+        loaded: &dyn Fn(usize) -> bool,
         axis: &dyn Fn(usize) -> Vector,
-        (k, h): (f64, f64),
+        k: f64,
+        h: f64,
     ) -> MotorSolve<'a> {
         let state = (0..points)
             .map(|i| match motors.get(i) {
@@ -312,7 +315,8 @@ impl<'a> MotorSolve<'a> {
         i: usize,
         f: &TipForce,
         friction: Friction,
-        (p, v_b): (DVec2, DVec2),
+        p: DVec2,
+        v_b: DVec2,
     ) -> bool {
         let Some((bound, force)) = self.motors.get(i).and_then(|m| Some((m.bound, m.force?)))
         else {
@@ -342,7 +346,8 @@ impl<'a> MotorSolve<'a> {
         i: usize,
         f: &TipForce,
         friction: Option<Friction>,
-        (p, v_b): (DVec2, DVec2),
+        p: DVec2,
+        v_b: DVec2,
     ) -> (f64, f64, Option<Drive>) {
         let m = self.motors[i];
         let rate = match (self.state[i], friction) {
@@ -376,7 +381,7 @@ mod tests {
             drive.begin(Some(command), h);
             let rates: Vec<f64> = drive.motors.iter().map(|m| m.bound).collect();
             let loads = vec![0.0; rates.len()];
-            let (changed, stall) = drive.finish(Some(command), h, (&rates, &loads));
+            let (changed, stall) = drive.finish(Some(command), h, &rates, &loads);
             assert!(changed && stall.is_none());
             time += h;
             steps += 1;
@@ -436,7 +441,7 @@ mod tests {
         drive.begin(Some(command), 1e-4);
         let loads = [10.0, 10.0, 0.0];
         let rates = [0.0, 0.0, 0.0];
-        let (changed, stall) = drive.finish(Some(command), 1e-4, (&rates, &loads));
+        let (changed, stall) = drive.finish(Some(command), 1e-4, &rates, &loads);
         assert!(!changed);
         assert!(stall.is_some());
         assert_eq!(drive.arrival(1.0, Some(command)), None);

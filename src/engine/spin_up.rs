@@ -18,6 +18,14 @@ const QUASI_STATIC_SETTLE: f64 = 0.5;
 /// that its memory does not grow with its duration.
 const QUASI_STATIC_ROWS: f64 = 10_000.0;
 
+/// What the closed-form build-up writes: the motor's work and the kinetic energy into the
+/// ledger, its rows, and its event.
+pub(crate) struct Books<'a> {
+    pub ledger: &'a mut Ledger,
+    pub recorder: &'a mut Recorder,
+    pub events: &'a mut Vec<Event>,
+}
+
 /// A simulated build-up of the flywheel's speed.
 pub(crate) struct SpinUp {
     /// N·m, the motor's torque.
@@ -85,10 +93,15 @@ impl SpinUp {
         &self,
         time: f64,
         s: &HopperState,
-        (hopper, contacts): (&mut HopperBody, &Contacts),
-        (ledger, recorder): (&mut Ledger, &mut Recorder),
-        events: &mut Vec<Event>,
+        hopper: &mut HopperBody,
+        contacts: &Contacts,
+        books: Books,
     ) -> f64 {
+        let Books {
+            ledger,
+            recorder,
+            events,
+        } = books;
         let tau = self.torque;
         let i_f = hopper.flywheel_inertia();
         let duration = (self.flywheel_speed - s.flywheel_rate.abs()) * i_f / tau;

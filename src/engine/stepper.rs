@@ -37,6 +37,14 @@ pub enum StepKind {
     QuasiStatic,
 }
 
+/// The adaptive contact step's error tolerance on the tips' velocities at a step's end:
+/// `absolute` m/s plus `relative` × their speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Tolerance {
+    pub absolute: f64,
+    pub relative: f64,
+}
+
 /// The step sizes and the count of steps taken.
 pub(crate) struct Stepper {
     /// s, `simulation.dt` and `simulation.flight_dt`.
@@ -45,8 +53,8 @@ pub(crate) struct Stepper {
     /// s, the adaptive contact step's current length and its cap.
     contact: f64,
     cap: f64,
-    /// The adaptive step's tolerance: m/s, relative.
-    pub tolerance: (f64, f64),
+    /// The adaptive step's tolerance.
+    pub tolerance: Tolerance,
     pub steps: usize,
     pub flight_steps: usize,
 }
@@ -86,7 +94,10 @@ impl Stepper {
             flight_dt,
             contact: dt,
             cap: cap.clamp(dt, flight_dt),
-            tolerance: (rtol * CONTACT_SPEED_FLOOR, rtol),
+            tolerance: Tolerance {
+                absolute: rtol * CONTACT_SPEED_FLOOR,
+                relative: rtol,
+            },
             steps: 0,
             flight_steps: 0,
         }
@@ -122,13 +133,7 @@ impl Stepper {
     /// s, the longest step in which no tip can reach the ground from `s` with the lowest tip
     /// `lowest` m above it (bounds from the tips' speed and the body's, both conservative),
     /// clamped to [dt, flight_dt].
-    fn flight_step(
-        &self,
-        s: &HopperState,
-        lowest: f64,
-        ground: &Ground,
-        (g, l): (f64, f64),
-    ) -> f64 {
+    fn flight_step(&self, s: &HopperState, lowest: f64, ground: &Ground, g: f64, l: f64) -> f64 {
         let by_tips = reach(s, lowest, g, l);
         let centre = ground.query(s.position).distance - l;
         let by_body = time_to_cover(centre, s.velocity.length(), g);
@@ -147,10 +152,9 @@ impl Stepper {
             gravity,
             spike_length,
         } = request;
-        let gravity_length = (gravity, spike_length);
         let (mut h, mut kind) = match (flight, settling) {
             (Some((s, lowest)), _) => {
-                let h = self.flight_step(s, lowest, ground, gravity_length);
+                let h = self.flight_step(s, lowest, ground, gravity, spike_length);
                 let kind = if h > self.dt {
                     StepKind::Flight
                 } else {
@@ -163,8 +167,7 @@ impl Stepper {
                 if v.entered {
                     self.contact = self.dt;
                 }
-                let (g, l) = gravity_length;
-                let free = reach(v.state, v.lowest_free, g, l);
+                let free = reach(v.state, v.lowest_free, gravity, spike_length);
                 (self.contact.min(free.max(self.dt)), StepKind::Contact)
             }
             (None, None) => {
@@ -248,7 +251,7 @@ mod tests {
             if lowest <= 0.0 {
                 continue;
             }
-            let h = stepper.flight_step(&s, lowest, &ground, (g, LENGTH));
+            let h = stepper.flight_step(&s, lowest, &ground, g, LENGTH);
             if h <= stepper.dt {
                 // Not a flight step: the contact step takes it.
                 continue;

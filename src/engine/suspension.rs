@@ -323,7 +323,8 @@ mod tests {
     /// finish: the travel x and the tip's normal force at the end.
     fn pressed(
         law: SpikeSuspension,
-        (k_g, c_g): (f64, f64),
+        k_g: f64,
+        c_g: f64,
         depth: f64,
         h: f64,
         steps: usize,
@@ -367,7 +368,7 @@ mod tests {
         };
         let (k_g, c_g, depth) = (1e4, 100.0, 2e-3);
         // Relaxation time (c + C) / (K + k) ≈ 12.5 ms: 2000 steps of 1 ms settle it.
-        let (x, force) = pressed(law, (k_g, c_g), depth, 1e-3, 2000);
+        let (x, force) = pressed(law, k_g, c_g, depth, 1e-3, 2000);
         let closed = (k_g * depth - law.preload) / (k_g + law.stiffness);
         let closed_force = k_g * (law.preload + law.stiffness * depth) / (k_g + law.stiffness);
         // Settled to rounding: measured 9e-16 and 5e-16 relative; 1e-14 is ten times that.
@@ -381,12 +382,12 @@ mod tests {
             "{force} N, not {closed_force} N"
         );
         // Below the preload (K d < P) the spike stays at full extension, rigid.
-        let (x, force) = pressed(law, (k_g, c_g), 2e-4, 1e-3, 200);
+        let (x, force) = pressed(law, k_g, c_g, 2e-4, 1e-3, 200);
         assert_eq!(x, 0.0);
         assert!((force - k_g * 2e-4).abs() < 1e-14 * k_g * 2e-4, "{force} N");
         // Pressed past its stroke it rests on the stop, the ground taking K (d − stroke)
         // (measured exact).
-        let (x, force) = pressed(law, (k_g, c_g), 0.08, 1e-3, 2000);
+        let (x, force) = pressed(law, k_g, c_g, 0.08, 1e-3, 2000);
         assert_eq!(x, law.stroke);
         let on_stop = k_g * (0.08 - law.stroke);
         assert!((force - on_stop).abs() < 1e-14 * on_stop, "{force} N");
