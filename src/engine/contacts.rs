@@ -89,8 +89,10 @@ pub(crate) struct Contacts {
     levers: Vec<Vector>,
     forces: Vec<TipForce>,
     impulses: Vec<TipImpulse>,
-    /// J, each tip's stick-spring energy at the last step's start.
+    /// J, each tip's stick-spring energy at the last step's start, and its change from then
+    /// to the latest evaluation.
     stick_before: Vec<f64>,
+    stick_change: Vec<f64>,
     /// N·s, the solve's normal and tangential impulses per tip, and each tip's status.
     solved: Vec<(f64, f64)>,
     status: Vec<Status>,
@@ -145,6 +147,7 @@ impl Contacts {
             forces: vec![TipForce::default(); n],
             impulses: vec![TipImpulse::default(); n],
             stick_before: vec![0.0; n],
+            stick_change: vec![0.0; n],
             solved: Vec::with_capacity(n),
             status: Vec::with_capacity(n),
             summary: ContactSummary {
@@ -271,6 +274,14 @@ impl Contacts {
             }
             self.forces[i] = tip.force(&self.model, -distance, point, normal, v);
             self.forces[i].slipping = slid.slipping && self.forces[i].depth > 0.0;
+        }
+        for ((change, f), before) in self
+            .stick_change
+            .iter_mut()
+            .zip(&self.forces)
+            .zip(&self.stick_before)
+        {
+            *change = f.stick_energy - before;
         }
         let pushed = || self.forces.iter().filter(|f| f.normal > 0.0);
         self.summary = ContactSummary {
@@ -631,11 +642,8 @@ impl Contacts {
 
     /// J, each tip's change of stick-spring energy over the last step (from before its solve
     /// to the latest evaluation).
-    pub fn stick_change(&self) -> impl Iterator<Item = f64> + '_ {
-        self.forces
-            .iter()
-            .zip(&self.stick_before)
-            .map(|(f, before)| f.stick_energy - before)
+    pub fn stick_change(&self) -> &[f64] {
+        &self.stick_change
     }
 
     /// The latest evaluation's summary.

@@ -48,16 +48,34 @@ impl Ledger {
     }
 }
 
-/// One rapier step as the ledger books it: the states around it, its length, the motor's
-/// torque and each tip's lever arm (tip − centre of mass at the step's start, m).
+/// One rapier step as the ledger books it, its one record of the step: the states around it,
+/// its length, the motor's torque (N·m), each tip's lever arm (tip − centre of mass at the
+/// step's start, m), impulse and change of stick-spring energy (J), the flywheel's inertia,
+/// and the energies of the state at its end with the other bodies' work so far.
 pub(crate) struct StepWork<'a> {
     pub before: HopperState,
     pub after: HopperState,
     pub h: f64,
     pub motor: f64,
     pub levers: &'a [Vector],
+    pub impulses: &'a [TipImpulse],
+    pub stick_change: &'a [f64],
+    /// kg·m².
+    pub flywheel_inertia: f64,
     /// Whether the contact was taken implicitly (its dampers cannot overshoot).
     pub implicit: bool,
+    pub state: StateEnergies,
+    /// J, the work of the world's other bodies on the hopper so far.
+    pub external_work: f64,
+}
+
+/// J, the energies of a state: the ledger's terms that are not losses or work.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct StateEnergies {
+    pub kinetic: f64,
+    pub potential: f64,
+    /// The contact springs' and the suspension's.
+    pub spring: f64,
 }
 
 /// The ledger's guard: its own baseline (the sum at the start, or at the last
@@ -91,16 +109,12 @@ impl EnergyCheck {
     /// zero force) takes the work of the force beyond K δ; the tangential impulse's work less
     /// the change of the stick spring's energy (`stick_change`, J per tip) goes to friction
     /// when the tip slid, to the stick damper when it held. What is left unbooked is the
-    /// normal spring's own step error (semi-implicit Euler's, O(h) and bounded).
-    pub fn book(
-        &mut self,
-        ledger: &mut Ledger,
-        step: &StepWork,
-        impulses: &[TipImpulse],
-        stick_change: impl Iterator<Item = f64>,
-        flywheel_inertia: f64,
-    ) {
+    /// normal spring's own step error (semi-implicit Euler's, O(h) and bounded). Then the
+    /// state's energies and the other bodies' work.
+    pub fn book(&mut self, ledger: &mut Ledger, step: &StepWork) {
         let (s, s1, h) = (&step.before, &step.after, step.h);
+        let (impulses, flywheel_inertia) = (step.impulses, step.flywheel_inertia);
+        let stick_change = step.stick_change.iter().copied();
         let v_mean = 0.5 * (s.velocity + s1.velocity);
         let w_mean = 0.5 * (s.rate + s1.rate);
         for ((f, r), stick) in impulses.iter().zip(step.levers).zip(stick_change) {
@@ -146,6 +160,10 @@ impl EnergyCheck {
         let brake_torque = flywheel_torque - step.motor;
         ledger.brake_loss -= h * brake_torque * rel_mean;
         ledger.motor_work += h * step.motor * rel_mean;
+        ledger.external_work = step.external_work;
+        ledger.kinetic = step.state.kinetic;
+        ledger.potential = step.state.potential;
+        ledger.spring = step.state.spring;
     }
 
     /// An error if the state is not finite, the dampers gave energy back or the sum grew.
@@ -317,9 +335,14 @@ mod tests {
                 h: t1 - t0,
                 motor: 0.0,
                 levers: &[],
+                impulses: &[],
+                stick_change: &[],
+                flywheel_inertia: i_f,
                 implicit: false,
+                state: StateEnergies::default(),
+                external_work: 0.0,
             };
-            check.book(&mut ledger, &work, &[], std::iter::empty(), i_f);
+            check.book(&mut ledger, &work);
         }
         let closed = 0.5 * i_f * omega * omega * (1.0 - i_f / i_r);
         // The rates are linear in time within each step: the mean-rate work is exact, to
@@ -369,9 +392,14 @@ mod tests {
                 h,
                 motor: 0.0,
                 levers: &[Vector::ZERO],
+                impulses: &[impulse],
+                stick_change: &[0.0],
+                flywheel_inertia: 0.0,
                 implicit: false,
+                state: StateEnergies::default(),
+                external_work: 0.0,
             };
-            check.book(&mut ledger, &work, &[impulse], std::iter::once(0.0), 0.0);
+            check.book(&mut ledger, &work);
             let spring = 0.5 * k * y.min(0.0).powi(2);
             let sum = 0.5 * m * v * v + spring + ledger.damping_loss;
             largest_gap = largest_gap.max((sum - 0.5 * m * v0 * v0).abs());

@@ -5,7 +5,7 @@ use super::contact::ContactSummary;
 use super::contacts::{Contacts, Motion};
 use super::control::{CONTROL_DT, Program};
 use super::hopper::{HopperBody, HopperState};
-use super::ledger::{EnergyCheck, Ledger, StepWork};
+use super::ledger::{EnergyCheck, Ledger, StateEnergies, StepWork};
 use super::neighbours::Neighbours;
 use super::recorder::{FlightArc, MAX_ROWS, Pace, Recorder};
 use super::spike_drive::SpikeDrive;
@@ -240,16 +240,18 @@ impl Engine {
             h,
             motor: plan.motor,
             levers: self.contacts.levers(),
+            impulses: self.contacts.impulses(),
+            stick_change: self.contacts.stick_change(),
+            flywheel_inertia: self.hopper.flywheel_inertia(),
             implicit: plan.implicit,
+            state: StateEnergies {
+                kinetic: self.hopper.kinetic_energy(&s1),
+                potential: self.potential(&s1),
+                spring: self.contacts.spring_energy(),
+            },
+            external_work: self.neighbours.work(),
         };
-        let i_f = self.hopper.flywheel_inertia();
-        let (impulses, stick) = (self.contacts.impulses(), self.contacts.stick_change());
-        self.check
-            .book(&mut self.ledger, &work, impulses, stick, i_f);
-        self.ledger.external_work = self.neighbours.work();
-        self.ledger.kinetic = self.hopper.kinetic_energy(&s1);
-        self.ledger.potential = self.potential(&s1);
-        self.ledger.spring = self.contacts.spring_energy();
+        self.check.book(&mut self.ledger, &work);
         self.check
             .check(self.time, &s1, &self.ledger)
             .map_err(|e| self.unstable_context(e, h, plan.implicit))?;
