@@ -278,3 +278,232 @@ impl Tracker {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The tracker fed a hop written here step by step: a stance whose push falls linearly to
+    //! zero, a ballistic arc of one tip `LENGTH` below the centre of mass, and a body held
+    //! still on the ground; its events against the arc's closed forms.
+    use super::*;
+    use crate::ContactPart;
+
+    const G: f64 = 0.0057;
+    const LENGTH: f64 = 0.2;
+    const H: f64 = 1e-3;
+
+    fn summary(lowest: f64, measure: f64) -> ContactSummary {
+        ContactSummary {
+            lowest,
+            measure,
+            in_contact: measure > 0.0,
+            lowest_free: if lowest > 0.0 { lowest } else { f64::INFINITY },
+            inside: usize::from(lowest <= 0.0),
+            entered: false,
+            friction_ratio: 0.0,
+            slipping: false,
+            lowest_part: ContactPart::Tip,
+            entries: ContactsByPart::default(),
+        }
+    }
+
+    fn still(position: Vector) -> HopperState {
+        HopperState {
+            position,
+            angle: 0.0,
+            velocity: Vector::ZERO,
+            rate: 0.0,
+            flywheel_rate: 0.0,
+        }
+    }
+
+    /// Feeds one step from `t` to `t + H` ending in `state` with the contacts `before`, `now`.
+    fn feed(
+        tracker: &mut Tracker,
+        t: f64,
+        state: HopperState,
+        before: ContactSummary,
+        now: ContactSummary,
+        events: &mut Vec<Event>,
+    ) {
+        let view = StepView {
+            start: t,
+            time: t + H,
+            h: H,
+            state,
+            before,
+            now,
+            braking: false,
+            brake_stop: Some(0.0),
+            energy: 0.0,
+            landing_deceleration: None,
+        };
+        tracker.update(&view, events);
+    }
+
+    fn times(events: &[Event], wanted: fn(&EventKind) -> bool) -> Vec<f64> {
+        events
+            .iter()
+            .filter(|e| wanted(&e.kind))
+            .map(|e| e.time_s)
+            .collect()
+    }
+
+    #[test]
+    fn a_ballistic_hop_lifts_off_at_the_push_zero_lands_where_its_arc_meets_the_ground_and_rests() {
+        let start = Vector::new(0.0, LENGTH);
+        let u = Vector::new(0.03, 0.04);
+        // The push K δ falls linearly to zero at t_c, mid-step.
+        let t_c = 0.0105;
+        let push = |t: f64| 2.0 * (t_c - t) / t_c;
+        let arc = |t: f64| {
+            let tau = t - t_c;
+            HopperState {
+                position: start + u * tau - Vector::new(0.0, 0.5 * G * tau * tau),
+                velocity: u - Vector::new(0.0, G * tau),
+                ..still(start)
+            }
+        };
+        let mut tracker = Tracker::new(Vector::ZERO, LENGTH, G * H);
+        let mut events = Vec::new();
+        let mut before = summary(-1e-4, push(0.0));
+        let mut t = 0.0;
+        let mut landed = None;
+        while t < 60.0 {
+            let end = t + H;
+            let (state, now) = if end < t_c {
+                (still(start), summary(-1e-4, push(end)))
+            } else if let Some(at) = landed {
+                (still(arc(at).position), summary(-1e-4, 1.0))
+            } else {
+                let s = arc(end);
+                (s, summary(s.position.y - LENGTH, push(end)))
+            };
+            let measure = if end < t_c + H || landed.is_some() {
+                // The stance, and the step the push crosses zero in: the law's linear fall.
+                now.measure
+            } else if now.lowest > 0.0 {
+                // In flight the uncut law reads the tip's gap: negative, no push.
+                -now.lowest.max(1e-9)
+            } else {
+                // The arc has reached the ground: the landing's first push.
+                landed = Some(end);
+                1.0
+            };
+            let now = ContactSummary {
+                measure,
+                in_contact: measure > 0.0,
+                ..now
+            };
+            feed(&mut tracker, t, state, before, now, &mut events);
+            before = now;
+            t = end;
+            if tracker.rest.is_some() {
+                break;
+            }
+        }
+        // Liftoff at the push's zero: linear within its step, so exact to rounding.
+        let liftoffs = times(&events, |k| matches!(k, EventKind::Liftoff(_)));
+        assert_eq!(liftoffs.len(), 1, "{events:?}");
+        assert!((liftoffs[0] - t_c).abs() < 1e-15, "{} s", liftoffs[0]);
+        // The launch reads the state at the end of the liftoff's step: within g h of u.
+        let launch = events.iter().find_map(|e| match e.kind {
+            EventKind::Launch { hop_speed, .. } => Some(hop_speed),
+            _ => None,
+        });
+        let hop_speed = launch.expect("a launch");
+        assert!((hop_speed - u.length()).abs() <= G * H, "{hop_speed} m/s");
+        // The landing: the tip meets the ground at T with u_y T − ½ g T² = 0, T = 2 u_y / g.
+        let flight = 2.0 * u.y / G;
+        let landing = times(&events, |k| matches!(k, EventKind::Landing { .. }));
+        assert_eq!(landing.len(), 1, "{events:?}");
+        // The gap is quadratic in a step and read linearly between its ends: off by at most
+        // g h² / 8 over the tip's speed then, u_y.
+        let bound = G * H * H / 8.0 / u.y;
+        let miss = (landing[0] - (t_c + flight)).abs();
+        assert!(
+            miss <= bound,
+            "landing {} s, {miss:e} s off (bound {bound:e})",
+            landing[0]
+        );
+        let record = tracker.touchdowns[0];
+        assert!(
+            (record.position.x - u.x * flight).abs() < 1e-6,
+            "{} m",
+            record.position.x
+        );
+        assert_eq!((tracker.bounces, tracker.skips), (0, 0));
+        // Rest: still from the first step after the landing, announced REST_DURATION later.
+        let rest = times(&events, |k| matches!(k, EventKind::Rest));
+        let first_still = landed.expect("landed") + H;
+        assert_eq!(rest.len(), 1);
+        assert!(
+            (rest[0] - first_still).abs() < 1e-9,
+            "rest at {} s",
+            rest[0]
+        );
+        let (since, _) = tracker.rest.expect("at rest");
+        assert!(t - since >= REST_DURATION && t - since < REST_DURATION + 2.0 * H);
+    }
+
+    #[test]
+    fn a_push_that_drops_out_with_a_tip_still_in_the_ground_is_neither_a_liftoff_nor_a_skip() {
+        let mut tracker = Tracker::new(Vector::ZERO, LENGTH, G * H);
+        let mut events = Vec::new();
+        let body = still(Vector::new(0.0, LENGTH));
+        // The damper's cut zeroes the push for two steps while the tip stays 0.1 mm deep.
+        let pushes = [1.0, 0.5, -0.2, -0.1, 0.4, 1.0];
+        let mut before = summary(-1e-4, pushes[0]);
+        for (i, &p) in pushes.iter().enumerate().skip(1) {
+            let now = summary(-1e-4, p);
+            feed(&mut tracker, i as f64 * H, body, before, now, &mut events);
+            before = now;
+        }
+        assert!(events.is_empty(), "{events:?}");
+        assert_eq!((tracker.first_liftoff, tracker.skips), (None, 0));
+    }
+
+    #[test]
+    fn a_touchdown_before_the_tips_clear_half_a_spike_is_a_skip_and_one_after_the_launch_a_bounce()
+    {
+        let mut tracker = Tracker::new(Vector::ZERO, LENGTH, G * H);
+        let mut events = Vec::new();
+        let body = still(Vector::new(0.0, LENGTH));
+        // Gaps (m) step by step: a hop to 0.05 m (below the 0.1 m clearance: a skip), then one
+        // to 0.15 m (the launch), its landing, and a rebound to 0.02 m (a bounce).
+        let gaps = [
+            -1e-4, 0.01, 0.05, 0.01, -1e-4, -1e-4, 0.05, 0.15, 0.05, -1e-4, 0.02, -1e-4,
+        ];
+        let reading = |gap: f64| summary(gap, if gap > 0.0 { -gap } else { 1.0 });
+        let mut before = reading(gaps[0]);
+        for (i, &gap) in gaps.iter().enumerate().skip(1) {
+            let now = reading(gap);
+            feed(&mut tracker, i as f64 * H, body, before, now, &mut events);
+            before = now;
+        }
+        let kinds: Vec<&str> = events
+            .iter()
+            .map(|e| match e.kind {
+                EventKind::Liftoff(_) => "liftoff",
+                EventKind::Skip => "skip",
+                EventKind::Launch { .. } => "launch",
+                EventKind::Landing { .. } => "landing",
+                EventKind::Touchdown { .. } => "touchdown",
+                _ => "other",
+            })
+            .collect();
+        assert_eq!(
+            kinds,
+            [
+                "liftoff",
+                "skip",
+                "liftoff",
+                "launch",
+                "landing",
+                "liftoff",
+                "touchdown"
+            ]
+        );
+        assert_eq!((tracker.skips, tracker.bounces), (1, 1));
+        assert_eq!(tracker.touchdowns.len(), 2);
+    }
+}
