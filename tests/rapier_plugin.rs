@@ -236,6 +236,45 @@ fn a_ball_dropped_on_the_resting_hoppers_disk_rebounds_at_the_laws_restitution()
     );
 }
 
+/// A suspended spike shortens as it lands: its tip's collider goes with the tip, so the
+/// world's queries (and its neighbours' contacts) find the tip at the ground, not where the
+/// spike's full extension would put it, its travel x below.
+#[test]
+fn a_suspended_spikes_tip_collider_stays_at_the_ground_as_the_spike_compresses() {
+    let scene = load("scenes/drop_suspension.ron", &[]);
+    let p = scene.params();
+    let mut world = UserWorld::new(scene.simulation.dt, p.gravity);
+    let mut hopper = world.spawn(&scene, scene.environment.contact.friction);
+    let tips = hopper.engine().hopper().handles().tips.clone();
+    let (mut deepest_travel, mut tip_then, mut full_then) = (0.0_f64, 0.0, 0.0);
+    while hopper.engine().time() < 1.0 {
+        world.step(&mut [&mut hopper]);
+        let engine = hopper.engine();
+        let (i, &x) = engine
+            .spike_travel()
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .expect("a suspended spike");
+        if x > deepest_travel {
+            deepest_travel = x;
+            // After the user's step the collider sits where the step's start put the tip,
+            // on the platform as the step moved it.
+            tip_then = world.colliders[tips[i]].position().translation.y;
+            full_then = engine.hopper().world_point(engine.hopper().tips()[i]).y;
+        }
+    }
+    // A 0.2 m/s drop on k = 200 N/m compresses the spike about v √(m/k) = 2 cm.
+    assert!(deepest_travel > 0.01, "travel {deepest_travel} m");
+    // The tip is in the ground by its spring's force over K, (k x + preload) / K ≈ 0.4 mm;
+    // within a step's travel of it (0.2 m/s × 1e-4 s) and 1 mm of margin.
+    assert!(tip_then.abs() < 1e-3, "tip collider at y = {tip_then} m");
+    assert!(
+        (full_then + deepest_travel).abs() < 1e-3,
+        "full extension at y = {full_then} m, travel {deepest_travel} m"
+    );
+}
+
 /// Two hoppers 100 m apart in one world each do what they do alone, bit for bit: nothing of
 /// one reaches the other's controller or its rapier island.
 #[test]

@@ -723,6 +723,12 @@ impl Contacts {
         self.motors.copy_from_slice(motors);
     }
 
+    /// m, the tips' body-frame points now: at full extension less a suspension's travel, at
+    /// a drive's length.
+    pub fn tip_points(&self) -> &[Vector] {
+        &self.tip_points
+    }
+
     /// m/s, each spike's l̇ over the last step (`spike_drive.rs`).
     pub fn spike_rates(&self) -> &[f64] {
         &self.rates

@@ -68,6 +68,31 @@ pub struct Sets<'w> {
     pub multibody_joints: &'w mut MultibodyJointSet,
 }
 
+/// A part's shape on the platform: a tip's point or the disk (balls), a shaft (a segment).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum PartShape {
+    Ball(Ball),
+    Segment(Segment),
+}
+
+impl PartShape {
+    /// The shape for parry's queries.
+    pub fn as_shape(&self) -> &dyn Shape {
+        match self {
+            PartShape::Ball(b) => b,
+            PartShape::Segment(s) => s,
+        }
+    }
+
+    /// The shape for a collider.
+    fn shared(self) -> SharedShape {
+        match self {
+            PartShape::Ball(b) => SharedShape::new(b),
+            PartShape::Segment(s) => SharedShape::new(s),
+        }
+    }
+}
+
 /// The forces and torques the stages put on the links for the next step.
 #[derive(Debug, Clone, Copy, Default)]
 struct Loads {
@@ -81,6 +106,12 @@ pub struct HopperBody {
     handles: HopperHandles,
     /// Spike tips in the body frame (m), the stance pair first: forward (+α), then rear (−α).
     tips: Vec<Vector>,
+    /// The tips where the contacts last put them (a suspension's travel, a drive's length),
+    /// where the parts' colliders are, or go at the next `push`; whether they moved since.
+    placed: Vec<Vector>,
+    moved: bool,
+    /// m, the disk's radius (the shafts start at its rim), with `hopper.body_radius`.
+    body_radius: Option<f64>,
     /// rad, their directions from the body's down axis.
     angles: Vec<f64>,
     /// kg, kg·m²: total mass, platform inertia, flywheel inertia.
@@ -146,6 +177,9 @@ impl HopperBody {
         };
         let mut hopper = HopperBody {
             handles,
+            placed: tips.clone(),
+            moved: false,
+            body_radius: scene.hopper.body_radius,
             tips,
             angles,
             mass: p.mass,
@@ -194,6 +228,40 @@ impl HopperBody {
         for ((tip, &a), &l) in self.tips.iter_mut().zip(&self.angles).zip(lengths) {
             *tip = spike_vector(l, a);
         }
+    }
+
+    /// The tips (body frame, m) where the contacts hold them now, for the parts' colliders.
+    pub fn place_tips(&mut self, tips: &[Vector]) {
+        if self.placed != tips {
+            self.placed.copy_from_slice(tips);
+            self.moved = true;
+        }
+    }
+
+    /// The parts as placed, in the body frame: each with its collider, its offset on the
+    /// platform and its shape (a tip's point, a shaft from the rim to its tip, the disk).
+    pub(crate) fn parts(&self) -> impl Iterator<Item = (ColliderHandle, Vector, PartShape)> + '_ {
+        let tips = self
+            .handles
+            .tips
+            .iter()
+            .zip(&self.placed)
+            .map(|(&c, &t)| (c, t, PartShape::Ball(Ball::new(0.0))));
+        let r = self.body_radius.unwrap_or(0.0);
+        let shafts = self
+            .handles
+            .shafts
+            .iter()
+            .zip(&self.placed)
+            .map(move |(&c, &t)| {
+                let shaft = Segment::new(t.normalize() * r, t);
+                (c, Vector::ZERO, PartShape::Segment(shaft))
+            });
+        let disk = self
+            .handles
+            .disk
+            .map(|c| (c, Vector::ZERO, PartShape::Ball(Ball::new(r))));
+        tips.chain(shafts).chain(disk)
     }
 
     /// kg, total.
@@ -276,7 +344,24 @@ impl HopperBody {
 
     /// Writes the state, the brake's friction and the stages' forces into the sets, for the
     /// world's next step. rapier keeps user forces between steps: these replace the last ones.
-    pub fn push(&self, bodies: &mut RigidBodySet, joints: &mut MultibodyJointSet) {
+    pub fn push(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        colliders: &mut ColliderSet,
+        joints: &mut MultibodyJointSet,
+    ) {
+        if self.moved {
+            // The tips and shafts moved on the platform: their colliders follow, for the
+            // world's queries (a neighbour's contact reads `parts`).
+            let moving = self.handles.tips.len() + self.handles.shafts.len();
+            for (handle, at, shape) in self.parts().take(moving).collect::<Vec<_>>() {
+                if let Some(c) = colliders.get_mut(handle) {
+                    c.set_translation_wrt_parent(at);
+                    c.set_shape(shape.shared());
+                }
+            }
+            self.moved = false;
+        }
         self.push_velocities(joints);
         self.multibody(joints).frictions_mut()[DOF_FLYWHEEL] = self.joint_friction;
         let loads = [

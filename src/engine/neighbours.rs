@@ -11,7 +11,7 @@
 //! force capped at μ F_n (no stick anchor: a part rests on another body by the cap's creep).
 
 use super::contact::ContactModel;
-use super::hopper::{HOPPER_PART, HopperBody, HopperHandles};
+use super::hopper::{HOPPER_PART, HopperBody};
 use crate::scene::ContactLaw;
 use rapier2d_f64::math::Vector;
 use rapier2d_f64::parry::bounding_volume::Aabb;
@@ -88,16 +88,12 @@ impl Neighbours {
             co.parent() != Some(handles.platform) && !self.ignored.contains(c) && !co.is_sensor()
         });
         for (handle, other) in others {
-            for part in parts(handles) {
-                let Some(mine) = queries.colliders.get(part) else {
-                    continue;
-                };
-                // The part where the hopper's state puts it (the collider's own pose is the
-                // world's last step's).
-                let local = mine.position_wrt_parent().copied().unwrap_or_default();
+            for (_, offset, shape) in hopper.parts() {
+                // The part where the hopper's state and its contacts put it (its collider's
+                // pose is the world's last step's, before the spikes' latest travel).
                 let Ok(Some(c)) = query::contact(
-                    &(pose * local),
-                    mine.shape(),
+                    &(pose * Pose::from_translation(offset)),
+                    shape.as_shape(),
                     other.position(),
                     other.shape(),
                     0.0,
@@ -171,14 +167,4 @@ impl Neighbours {
         };
         normal_force * normal + friction
     }
-}
-
-/// The hopper's part colliders: the tips, the shafts, the disk.
-fn parts(handles: &HopperHandles) -> impl Iterator<Item = ColliderHandle> + '_ {
-    handles
-        .tips
-        .iter()
-        .chain(&handles.shafts)
-        .chain(&handles.disk)
-        .copied()
 }

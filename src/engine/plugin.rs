@@ -100,7 +100,9 @@ impl Hopper {
         let plan = self.engine.plan(Some(dt));
         self.engine.apply_forces(&plan, &queries.as_ref());
         self.engine.neighbours.react(dt, queries.bodies);
-        self.engine.hopper.push(queries.bodies, multibody_joints);
+        self.engine
+            .hopper
+            .push(queries.bodies, queries.colliders, multibody_joints);
         self.pending = Some(plan);
         Ok(())
     }

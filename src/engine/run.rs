@@ -187,6 +187,7 @@ impl Engine {
         let (s, h, g) = (plan.start, plan.h, self.p.gravity);
         self.drive.begin(plan.extension, h);
         self.contacts.set_drive(&self.drive.motors);
+        self.hopper.place_tips(self.contacts.tip_points());
         self.hopper.reset_forces();
         let motion = Motion {
             centre: s.position,

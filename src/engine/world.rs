@@ -77,7 +77,11 @@ impl World {
     pub fn step(&mut self, h: f64, passes: usize, hopper: &mut HopperBody) {
         self.params.dt = h;
         self.params.num_solver_iterations = passes;
-        hopper.push(&mut self.bodies, &mut self.multibody_joints);
+        hopper.push(
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.multibody_joints,
+        );
         self.pipeline.step(
             self.gravity,
             &self.params,
