@@ -340,7 +340,7 @@ impl Contacts {
         let spikes: Vec<Row> = (0..suspended).map(spike).collect();
         // Each spike's length motor in the solve (spike_drive.rs).
         let forces = &self.forces;
-        let mut drive = MotorSolve::new(
+        let drive = MotorSolve::new(
             &self.motors,
             &self.motor_state,
             forces.len(),
@@ -352,111 +352,193 @@ impl Contacts {
         if let Some(s) = &mut self.suspension {
             s.begin();
         }
-        let suspension = &mut self.suspension;
-        let d_t = k_t * h + c_t;
-        // A tip's laws along (n, t) under `friction`: a suspended one's series rows
-        // (suspension.rs), a rigid one's own, its sliding friction at the state's normal force:
-        // tied to the implicit normal impulse, a turn that presses the tip in (the Painlevé
-        // case) could flip the solve's sign and cut a tip deep in the ground.
-        // An extending tip's rate along its spike, u l̇, moves it against the ground at a given
-        // body velocity: its laws' e take −d (u l̇)·(n, t). A motor at its force limit is the
-        // series block with the constant force in place of the spring, undamped.
-        let laws =
-            |i: usize, f: &TipForce, friction: Friction, s: &Option<Suspension>, d: &MotorSolve| {
-                let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
-                let ext = d.running(i);
-                let (u_n, u_t) = (ext.dot(n), ext.dot(t));
-                let ground = |f_t: f64, d: f64| Laws {
-                    e: DVec2::new(k * f.depth - f.damping * u_n, f_t - d * u_t),
-                    d: DMat2::from_diagonal(DVec2::new(f.damping, d)),
-                };
-                if let Some(l) = d.laws(i, f, friction) {
-                    return l;
-                }
-                match (s, friction) {
-                    (Some(s), _) if i < suspended => {
-                        s.laws(i, f, &spikes[i], friction).moving(ext, (u_n, u_t))
-                    }
-                    (_, Friction::Stick(e_t, d)) => ground(e_t, d),
-                    (_, Friction::Slide(sm)) => ground(sm * f.normal, 0.0),
-                    (_, Friction::Given(f_t)) => ground(f_t, 0.0),
-                }
-            };
-        let (inv_m, inv_i) = (1.0 / motion.mass, 1.0 / motion.inertia);
-        let free = DVec3::new(motion.velocity.x, motion.velocity.y, motion.rate);
-        // Each touching tip's rows (J_n, J_t on (v_x, v_y, ω)) and its status: sticking,
-        // sliding with the sign of its friction, or cut (the normal law would pull).
-        let rows = |f: &TipForce, r: Vector| {
-            let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
-            (
-                DVec3::new(n.x, n.y, r.perp_dot(n)),
-                DVec3::new(t.x, t.y, r.perp_dot(t)),
-            )
+        self.status.clear();
+        self.status.extend(self.forces.iter().map(Status::start));
+        self.solved.clear();
+        self.solved.resize(self.forces.len(), (0.0, 0.0));
+        let mut solve = Solve {
+            h,
+            model: &self.model,
+            motion,
+            free: DVec3::new(motion.velocity.x, motion.velocity.y, motion.rate),
+            forces: &self.forces,
+            levers: &levers,
+            spikes,
+            suspension: &mut self.suspension,
+            drive,
+            stick_damping: k_t * h + c_t,
+            status: &mut self.status,
+            impulse: &mut self.solved,
         };
-        let status = &mut self.status;
-        status.clear();
-        status.extend(self.forces.iter().map(Status::start));
-        let impulse = &mut self.solved;
-        impulse.clear();
-        impulse.resize(self.forces.len(), (0.0, 0.0));
+        let u = if implicit {
+            solve.implicit()
+        } else {
+            solve.explicit(&mut self.tips)
+        };
+        let out = SolveOutput {
+            rates: &mut self.rates,
+            loads: &mut self.loads,
+            motor_state: &mut self.motor_state,
+            tip_points: &mut self.tip_points,
+            impulses: &mut self.impulses,
+        };
+        let ratio = solve.apply(u, implicit, hopper, tolerance, out);
+        self.levers = levers;
+        ratio
+    }
+}
+
+/// One step's impulse solve (the module notes): the step, the law's constants, each point's
+/// force and lever arm at the step's start, the suspended spikes' rows and the length
+/// motors; and the active set it changes, each point's status and impulse.
+struct Solve<'a> {
+    h: f64,
+    model: &'a ContactModel,
+    motion: &'a Motion,
+    /// The free motion's generalized velocity (v_x, v_y, ω).
+    free: DVec3,
+    forces: &'a [TipForce],
+    levers: &'a [Vector],
+    /// Each suspended tip's spike axis (world) and series normal law (suspension.rs).
+    spikes: Vec<Row>,
+    suspension: &'a mut Option<Suspension>,
+    drive: MotorSolve<'a>,
+    /// N·s/m, the stick spring's and damper's implicit coefficient k_t h + c_t.
+    stick_damping: f64,
+    status: &'a mut Vec<Status>,
+    /// N·s, each point's normal and tangential impulse.
+    impulse: &'a mut Vec<(f64, f64)>,
+}
+
+/// What the solve leaves for the stages after it: each spike's motor rate (m/s), axial load
+/// (N) and state, each suspended tip's point (body frame), each point's impulse.
+struct SolveOutput<'b> {
+    rates: &'b mut [f64],
+    loads: &'b mut [f64],
+    motor_state: &'b mut [Option<Drive>],
+    tip_points: &'b mut [Vector],
+    impulses: &'b mut [TipImpulse],
+}
+
+/// A point's rows (J_n, J_t on (v_x, v_y, ω)) at lever arm `r`.
+fn rows(f: &TipForce, r: Vector) -> (DVec3, DVec3) {
+    let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
+    (
+        DVec3::new(n.x, n.y, r.perp_dot(n)),
+        DVec3::new(t.x, t.y, r.perp_dot(t)),
+    )
+}
+
+impl Solve<'_> {
+    fn suspended(&self) -> usize {
+        self.spikes.len()
+    }
+
+    /// The friction a sticking or sliding point's laws take (a cut one reads as sticking).
+    fn friction(&self, f: &TipForce, status: Status) -> Friction {
+        match status {
+            Status::Slip(sign) => Friction::Slide(sign * self.model.friction),
+            _ => Friction::Stick(
+                -self.model.tangential_stiffness * f.stretch,
+                self.stick_damping,
+            ),
+        }
+    }
+
+    /// A tip's laws along (n, t) under `friction`: a suspended one's series rows
+    /// (suspension.rs), a rigid one's own, its sliding friction at the state's normal force:
+    /// tied to the implicit normal impulse, a turn that presses the tip in (the Painlevé
+    /// case) could flip the solve's sign and cut a tip deep in the ground.
+    /// An extending tip's rate along its spike, u l̇, moves it against the ground at a given
+    /// body velocity: its laws' e take −d (u l̇)·(n, t). A motor at its force limit is the
+    /// series block with the constant force in place of the spring, undamped.
+    fn laws(&self, i: usize, f: &TipForce, friction: Friction) -> Laws {
+        let k = self.model.stiffness;
+        let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
+        let ext = self.drive.running(i);
+        let (u_n, u_t) = (ext.dot(n), ext.dot(t));
+        let ground = |f_t: f64, d: f64| Laws {
+            e: DVec2::new(k * f.depth - f.damping * u_n, f_t - d * u_t),
+            d: DMat2::from_diagonal(DVec2::new(f.damping, d)),
+        };
+        if let Some(l) = self.drive.laws(i, f, friction) {
+            return l;
+        }
+        match (self.suspension.as_ref(), friction) {
+            (Some(s), _) if i < self.suspended() => s
+                .laws(i, f, &self.spikes[i], friction)
+                .moving(ext, (u_n, u_t)),
+            (_, Friction::Stick(e_t, d)) => ground(e_t, d),
+            (_, Friction::Slide(sm)) => ground(sm * f.normal, 0.0),
+            (_, Friction::Given(f_t)) => ground(f_t, 0.0),
+        }
+    }
+
+    /// The explicit law (the stride): the state's forces, friction sliding the `tips'`
+    /// anchors now. The body's velocity change.
+    fn explicit(&mut self, tips: &mut [TipContact]) -> DVec3 {
+        let (h, model, motion) = (self.h, self.model, self.motion);
+        let (forces, levers) = (self.forces, self.levers);
         let mut u = DVec3::ZERO;
-        if !implicit {
-            // The explicit law: the state's forces, friction sliding the anchor now.
-            for (i, (tip, f)) in self.tips.iter_mut().zip(&self.forces).enumerate() {
-                if f.depth > 0.0 {
-                    let (f_t, slip) = tip.explicit_friction(m, f);
-                    // A rigid tip's law at the state, a suspended one's series row too (read at
-                    // v*, with the brake's kick, it lagged 7.8° of the Table 1 hop at 1e-4 s).
-                    let p_n = |s: &Option<Suspension>| {
-                        let l = laws(i, f, Friction::Given(f_t), s, &drive);
-                        h * (l.e.x - l.d.x_axis.x * f.normal_rate).max(0.0)
-                    };
-                    let mut p = h * f.normal;
-                    if i < suspended {
-                        p = p_n(suspension);
-                        if let Some(s) = suspension.as_mut()
-                            && s.update(i, f, &spikes[i], DVec2::new(p, h * f_t))
-                        {
-                            p = p_n(suspension);
-                        }
-                    }
-                    impulse[i] = (p, h * f_t);
-                    status[i] = if slip {
-                        Status::Slip(f_t.signum())
-                    } else {
-                        Status::Stick
-                    };
-                    let (j_n, j_t) = rows(f, levers[i]);
-                    let p = impulse[i].0 * j_n + impulse[i].1 * j_t;
-                    u += DVec3::new(p.x / motion.mass, p.y / motion.mass, p.z / motion.inertia);
+        for (i, (tip, f)) in tips.iter_mut().zip(forces).enumerate() {
+            let in_ground = f.depth > 0.0;
+            if !in_ground {
+                continue;
+            }
+            let (f_t, slip) = tip.explicit_friction(model, f);
+            // A rigid tip's law at the state, a suspended one's series row too (read at v*,
+            // with the brake's kick, it lagged 7.8° of the Table 1 hop at 1e-4 s).
+            let p_n = |solve: &Solve| {
+                let l = solve.laws(i, f, Friction::Given(f_t));
+                h * (l.e.x - l.d.x_axis.x * f.normal_rate).max(0.0)
+            };
+            let mut p = h * f.normal;
+            if i < self.suspended() {
+                p = p_n(self);
+                if let Some(s) = self.suspension.as_mut()
+                    && s.update(i, f, &self.spikes[i], DVec2::new(p, h * f_t))
+                {
+                    p = p_n(self);
                 }
             }
+            self.impulse[i] = (p, h * f_t);
+            self.status[i] = if slip {
+                Status::Slip(f_t.signum())
+            } else {
+                Status::Stick
+            };
+            let (j_n, j_t) = rows(f, levers[i]);
+            let p = self.impulse[i].0 * j_n + self.impulse[i].1 * j_t;
+            u += DVec3::new(p.x / motion.mass, p.y / motion.mass, p.z / motion.inertia);
         }
-        let passes = if implicit {
-            2 * self.forces.len() + 2 * suspended + drive.passes() + 1
-        } else {
-            0
-        };
+        u
+    }
+
+    /// The implicit laws (after the launch, or while a length motor is driven): passes of
+    /// (M + h Σ d g Jᵀ) u = h Σ g (e − d J·v*), every row's law at once (g the direction its
+    /// impulse acts along: J_n + sμ J_t for a sliding tip's normal), each followed by the
+    /// active set's update, until it holds. The body's velocity change.
+    fn implicit(&mut self) -> DVec3 {
+        let (h, model, motion, free) = (self.h, self.model, self.motion, self.free);
+        let (forces, levers) = (self.forces, self.levers);
+        let passes = 2 * forces.len() + 2 * self.suspended() + self.drive.passes() + 1;
+        let mut u = DVec3::ZERO;
         for _ in 0..passes {
-            // (M + h Σ d g Jᵀ) u = h Σ g (e − d J·v*): every row's implicit law at once, g the
-            // direction its impulse acts along (J_n + sμ J_t for a sliding tip's normal).
             let mut a = DMat3::from_diagonal(DVec3::new(motion.mass, motion.mass, motion.inertia));
             let mut rhs = DVec3::ZERO;
             let mut add = |g: DVec3, j: DVec3, e: f64, d: f64| {
                 a += h * d * DMat3::from_cols(g * j.x, g * j.y, g * j.z);
                 rhs += h * (e - d * j.dot(free)) * g;
             };
-            for (i, f) in self.forces.iter().enumerate() {
+            for (i, f) in forces.iter().enumerate() {
+                if self.status[i] == Status::Cut {
+                    continue;
+                }
                 let (j_n, j_t) = rows(f, levers[i]);
-                let friction = match status[i] {
-                    Status::Stick => Friction::Stick(-k_t * f.stretch, d_t),
-                    Status::Slip(sign) => Friction::Slide(sign * m.friction),
-                    Status::Cut => continue,
-                };
-                let l = laws(i, f, friction, suspension, &drive);
+                let l = self.laws(i, f, self.friction(f, self.status[i]));
                 add(j_n, j_n, l.e.x, l.d.x_axis.x);
                 add(j_t, j_t, l.e.y, l.d.y_axis.y);
-                if i < suspended || drive.limited(i) {
+                if i < self.suspended() || self.drive.limited(i) {
                     // The spike couples them: its travel moves the tip along both.
                     add(j_n, j_t, 0.0, l.d.y_axis.x);
                     add(j_t, j_n, 0.0, l.d.x_axis.y);
@@ -465,95 +547,114 @@ impl Contacts {
             u = a.inverse() * rhs;
             let v = free + u;
             let mut changed = false;
-            for (i, f) in self.forces.iter().enumerate() {
+            for (i, f) in forces.iter().enumerate() {
                 let (j_n, j_t) = rows(f, levers[i]);
-                let friction = match status[i] {
-                    Status::Slip(sign) => Friction::Slide(sign * m.friction),
-                    _ => Friction::Stick(-k_t * f.stretch, d_t),
-                };
-                let l = laws(i, f, friction, suspension, &drive);
+                let friction = self.friction(f, self.status[i]);
+                let l = self.laws(i, f, friction);
                 let (v_n, v_t) = (j_n.dot(v), j_t.dot(v));
                 let (mut p_n, mut stick) = (
                     h * (l.e.x - l.d.x_axis.x * v_n),
                     h * (l.e.y - l.d.y_axis.y * v_t),
                 );
-                let limited = drive.limited(i);
-                let coupled = i < suspended || limited;
+                let limited = self.drive.limited(i);
+                let suspended = i < self.suspended();
+                let coupled = suspended || limited;
                 if coupled {
                     p_n -= h * l.d.y_axis.x * v_t;
                     stick -= h * l.d.x_axis.y * v_n;
                 }
-                let was = status[i];
-                let (p_n, p_t) = match status[i] {
+                let was = self.status[i];
+                let (p_n, p_t) = match self.status[i] {
                     Status::Cut => (0.0, 0.0),
                     // A stick beyond the cone slides first: held by the stick, a tip sliding
                     // fast can turn the body so that its normal law pulls, and cutting it then
                     // would let it sink with no force at all.
-                    Status::Stick if stick.abs() > m.friction * p_n.max(0.0) => {
-                        status[i] = Status::Slip(stick.signum());
+                    Status::Stick if stick.abs() > model.friction * p_n.max(0.0) => {
+                        self.status[i] = Status::Slip(stick.signum());
                         changed = true;
                         (p_n, stick)
                     }
                     _ if p_n < 0.0 => {
-                        status[i] = Status::Cut;
+                        self.status[i] = Status::Cut;
                         changed = true;
                         (0.0, 0.0)
                     }
                     Status::Stick => (p_n, stick),
                     // A series tip's friction is tied to its normal impulse (suspension.rs).
                     Status::Slip(_) if coupled => (p_n, stick),
-                    Status::Slip(sign) => (p_n, sign * m.friction * f.normal * h),
+                    Status::Slip(sign) => (p_n, sign * model.friction * f.normal * h),
                 };
-                impulse[i] = (p_n, p_t);
+                self.impulse[i] = (p_n, p_t);
                 // A suspension at its motor's limit holds its travel (spike_drive.rs).
-                if let Some(s) = suspension.as_mut().filter(|_| i < suspended && !limited) {
-                    changed |= s.update(i, f, &spikes[i], DVec2::new(p_n, p_t));
+                if let Some(s) = self.suspension.as_mut().filter(|_| suspended && !limited) {
+                    changed |= s.update(i, f, &self.spikes[i], DVec2::new(p_n, p_t));
                 }
                 // The motor's active set once the tip's friction holds; a change decides the
                 // friction again.
-                if status[i] == was
-                    && drive.update(i, f, friction, DVec2::new(p_n, p_t), DVec2::new(v_n, v_t))
+                if self.status[i] == was
+                    && self
+                        .drive
+                        .update(i, f, friction, DVec2::new(p_n, p_t), DVec2::new(v_n, v_t))
                 {
                     changed = true;
-                    status[i] = Status::start(f);
+                    self.status[i] = Status::start(f);
                 }
             }
             if !changed {
                 break;
             }
         }
+        u
+    }
+
+    /// The solved impulses applied as forces at the points on `hopper`, with what follows
+    /// from them into `out` (the motors' rates and loads, the suspensions' travel); the
+    /// step's error estimate against `tolerance` ([`Contacts::solve`]).
+    fn apply(
+        &mut self,
+        u: DVec3,
+        implicit: bool,
+        hopper: &mut HopperBody,
+        tolerance: Tolerance,
+        out: SolveOutput,
+    ) -> f64 {
+        let (h, model, motion, free) = (self.h, self.model, self.motion, self.free);
+        let (forces, levers) = (self.forces, self.levers);
+        let k = model.stiffness;
+        let (inv_m, inv_i) = (1.0 / motion.mass, 1.0 / motion.inertia);
         let (dv, dw) = (Vector::new(u.x, u.y), u.z);
         let tip_velocity =
             |r: Vector, dv: Vector, dw: f64| motion.velocity + dv + (motion.rate + dw) * r.perp();
         let mut ratio: f64 = 0.0;
         let v = free + u;
-        for (i, f) in self.forces.iter().enumerate() {
-            let (p_n, p_t) = impulse[i];
+        for (i, f) in forces.iter().enumerate() {
+            let (p_n, p_t) = self.impulse[i];
             let (n, t) = (f.direction, Vector::new(f.direction.y, -f.direction.x));
-            let (j_n, _) = rows(f, levers[i]);
-            let limited = drive.limited(i);
+            let (j_n, j_t) = rows(f, levers[i]);
+            let limited = self.drive.limited(i);
             let mut rate = 0.0;
-            if i < self.motors.len() {
-                let friction = match status[i] {
-                    Status::Slip(sign) => Some(Friction::Slide(sign * m.friction)),
-                    Status::Stick => Some(Friction::Stick(-k_t * f.stretch, d_t)),
+            if i < out.rates.len() {
+                let friction = match self.status[i] {
                     Status::Cut => None,
+                    status => Some(self.friction(f, status)),
                 };
-                let v_b = DVec2::new(j_n.dot(v), rows(f, levers[i]).1.dot(v));
-                let (p, load) = (DVec2::new(p_n, p_t), &mut self.loads[i]);
-                (rate, *load, self.motor_state[i]) = drive.finish(i, f, friction, p, v_b);
-                self.rates[i] = rate;
+                let v_b = DVec2::new(j_n.dot(v), j_t.dot(v));
+                let p = DVec2::new(p_n, p_t);
+                (rate, out.loads[i], out.motor_state[i]) =
+                    self.drive.finish(i, f, friction, p, v_b);
+                out.rates[i] = rate;
             }
-            let driven = drive.driven(i, rate);
-            let (relative, suspension_loss) = match suspension.as_mut() {
-                Some(s) if i < suspended && !limited => {
+            let driven = self.drive.driven(i, rate);
+            let suspended = i < self.suspended();
+            let (relative, suspension_loss) = match self.suspension.as_mut() {
+                Some(s) if suspended && !limited => {
                     let v_b = if rate != 0.0 {
                         j_n.dot(v) + driven.dot(n)
                     } else {
                         j_n.dot(v)
                     };
-                    let (moved, loss) = s.finish(i, f, &spikes[i], DVec2::new(p_n, p_t), v_b);
-                    self.tip_points[i] = s.point(i);
+                    let (moved, loss) = s.finish(i, f, &self.spikes[i], DVec2::new(p_n, p_t), v_b);
+                    out.tip_points[i] = s.point(i);
                     (if rate != 0.0 { moved + driven } else { moved }, loss)
                 }
                 _ => (driven, 0.0),
@@ -561,7 +662,7 @@ impl Contacts {
             // A suspended tip's ground spring over the step, K (δ + δ⁺) / 2 with
             // δ⁺ = δ − h v_n (suspension.rs): its energy's change exactly, so that the ledger
             // books backward Euler's loss ½ K (h v_n)² with the damper's.
-            let series = (i < suspended || limited) && p_n > 0.0;
+            let series = (suspended || limited) && p_n > 0.0;
             let depth = if series {
                 f.depth - 0.5 * h * (j_n.dot(v) + relative.dot(n))
             } else {
@@ -576,10 +677,10 @@ impl Contacts {
                 driven,
                 tangential: p_t / h,
                 normal: p_n / h,
-                slipping: matches!(status[i], Status::Slip(_)),
+                slipping: matches!(self.status[i], Status::Slip(_)),
                 // A tip the ground no longer pushes holds no friction: its anchor follows it.
                 reanchor: implicit
-                    && match status[i] {
+                    && match self.status[i] {
                         Status::Slip(_) => true,
                         Status::Cut => f.depth > 0.0,
                         Status::Stick => false,
@@ -589,14 +690,13 @@ impl Contacts {
                 hopper.add_force_at_point(applied.force, levers[i] + motion.centre);
             }
             let r = levers[i];
-            let change = (applied.force - self.impulses[i].force).length();
+            let change = (applied.force - out.impulses[i].force).length();
             let w = inv_m + inv_i * r.length_squared();
             let speed = (tip_velocity(r, dv, dw) + driven).length();
             ratio =
                 ratio.max(0.5 * h * change * w / (tolerance.absolute + tolerance.relative * speed));
-            self.impulses[i] = applied;
+            out.impulses[i] = applied;
         }
-        self.levers = levers;
         ratio
     }
 }
