@@ -1,7 +1,9 @@
-//! The unilateral Kelvin–Voigt contact's rebound: the coefficient of restitution of the linear
-//! spring-damper cut at zero force, and its inverse, the damping ratio for a given rebound. Pure
-//! closed forms (and their root), shared by the engine's contact law and the scene's stable-step
-//! check, so that both read the damping the engine applies.
+//! The contact laws' rebounds and their inverses: the unilateral Kelvin–Voigt law's coefficient
+//! of restitution (the linear spring-damper cut at zero force) and the damping ratio for a given
+//! rebound; Hunt–Crossley's (K δ + C δ δ̇) from its first integral and the damping for a given
+//! rebound at a given approach speed. Pure closed forms (and their roots), shared by the engine's
+//! contact law and the scene's stable-step check, so that both read the damping the engine
+//! applies.
 
 use super::roots::{self, Method, Tolerance};
 
@@ -72,6 +74,58 @@ pub fn damping_ratio_for_restitution(e: f64) -> f64 {
     roots::refine_pure(gap, lo, hi, past, tol).mid()
 }
 
+/// s − ln(1 + s) for s > −1, by its series where the difference cancels.
+fn excess(s: f64) -> f64 {
+    if s.abs() < 1e-3 {
+        s * s * (0.5 - s * (1.0 / 3.0 - s * (0.25 - s / 5.0)))
+    } else {
+        s - s.ln_1p()
+    }
+}
+
+/// Restitution of the Hunt–Crossley law F = K δ + C δ δ̇ (never pulling) for a point mass
+/// entering at speed v₀, as a function of x = C v₀ / K alone: m u du/dδ = −δ (K + C u) with
+/// u = δ̇ separates, and the exit speed w solves g(−a w) = g(a v₀), g(s) = s − ln(1 + s),
+/// a = C / K. The mass does not enter: the rebound of one contact is that of any number of
+/// such contacts landing together.
+pub fn hunt_crossley_restitution(x: f64) -> f64 {
+    if x <= 0.0 {
+        return 1.0;
+    }
+    // y = a w in (0, 1): g(−y) rises from 0 to ∞ there.
+    let target = excess(x);
+    let gap = |y: f64| if y >= 1.0 { f64::INFINITY } else { excess(-y) - target };
+    roots::refine_pure(gap, (0.0, 0.0), (1.0, 0.0), |g| g >= 0.0, BISECT).mid() / x
+}
+
+/// x = C v₀ / K whose Hunt–Crossley rebound ([`hunt_crossley_restitution`]) is `e`
+/// (0 < e ≤ 1): the exact inverse, valid over the whole range, where Hunt and Crossley's
+/// 3 (1 − e) / 2 holds only near e = 1. The damping for an impact at v₀ is C = K x / v₀.
+pub fn hunt_crossley_factor(e: f64) -> f64 {
+    if e >= 1.0 {
+        return 0.0;
+    }
+    // With y = e x in (0, 1): h(y) = g(−y) − g(y / e) is negative near 0 (≈ y² (1 − 1/e²) / 2)
+    // and falls then rises to +∞ at y = 1, one root between.
+    let gap = |y: f64| {
+        if y >= 1.0 {
+            f64::INFINITY
+        } else {
+            excess(-y) - excess(y / e)
+        }
+    };
+    roots::refine_pure(gap, (0.0, 0.0), (1.0, 0.0), |g| g >= 0.0, BISECT).mid() / e
+}
+
+/// Bisection to 5e-20 in y over (0, 1) (the gap is infinite at one end, so no secant; the ends'
+/// values are not read).
+const BISECT: Tolerance = Tolerance {
+    method: Method::Bisection,
+    x_tol: 0.0,
+    f_tol: 0.0,
+    max_evaluations: 64,
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -118,5 +172,50 @@ mod tests {
             );
         }
         assert_eq!(damping_ratio_for_restitution(1.0), 0.0);
+    }
+
+    /// The Hunt–Crossley point mass (m = K = v₀ = 1, so a = x) integrated by RK4 at a fine step
+    /// until it is out of the ground, the exit interpolated: the rebound.
+    fn integrated_hunt_crossley(x: f64) -> f64 {
+        let rate = |(d, u): (f64, f64)| (u, -(d * (1.0 + x * u)).max(0.0));
+        let (mut s, h) = ((0.0, 1.0), 1e-4);
+        loop {
+            let k1 = rate(s);
+            let k2 = rate((s.0 + 0.5 * h * k1.0, s.1 + 0.5 * h * k1.1));
+            let k3 = rate((s.0 + 0.5 * h * k2.0, s.1 + 0.5 * h * k2.1));
+            let k4 = rate((s.0 + h * k3.0, s.1 + h * k3.1));
+            let next = (
+                s.0 + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
+                s.1 + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
+            );
+            if next.0 <= 0.0 {
+                let t = s.0 / (s.0 - next.0);
+                return -(s.1 + t * (next.1 - s.1));
+            }
+            s = next;
+        }
+    }
+
+    #[test]
+    fn hunt_crossleys_damping_for_a_rebound_gives_that_rebound_over_the_whole_range() {
+        // Measured: the integration (h = 1e-4 of the contact's unit time) is within 2.2e-10 of
+        // e; 1e-8 is 45 times that. The published mappings, derived for the Hertzian K δ^1.5 and
+        // read here as x = C v₀ / K, miss on this linear spring: Hunt–Crossley's 3 (1 − e) / 2
+        // gives 0.50, 0.58, 0.85 for 0.05, 0.3, 0.83; Flores's 8 (1 − e) / (5 e) 0.033, 0.256,
+        // 0.820; Gonthier's (1 − e²) / e 0.050, 0.304, 0.799.
+        for e in [0.01, 0.05, 0.3, 0.5, 0.83, 0.99, 0.999] {
+            let x = hunt_crossley_factor(e);
+            let integrated = integrated_hunt_crossley(x);
+            assert!(
+                (integrated - e).abs() < 1e-8,
+                "e = {e}: x = {x} rebounds at {integrated}"
+            );
+            assert!((hunt_crossley_restitution(x) - e).abs() < 1e-12, "e = {e}");
+        }
+        assert_eq!(hunt_crossley_factor(1.0), 0.0);
+        let misses = |x: f64, e: f64| (integrated_hunt_crossley(x) - e).abs();
+        assert!(misses(1.5 * 0.95, 0.05) > 0.4);
+        assert!(misses(1.6 * 0.95 / 0.05, 0.05) > 0.015);
+        assert!(misses((1.0 - 0.83 * 0.83) / 0.83, 0.83) > 0.03);
     }
 }

@@ -15,7 +15,10 @@
 //! pin for any μ (no creep: the anchor only moves in slip) and stays stable for μ from 0.1 to
 //! 100 and beyond.
 
-pub use crate::common::restitution::{damping_ratio_for_restitution, unilateral_restitution};
+pub use crate::common::restitution::{
+    damping_ratio_for_restitution, hunt_crossley_factor, hunt_crossley_restitution,
+    unilateral_restitution,
+};
 use crate::scene::{ContactLaw, Scene};
 use crate::{ContactPart, ContactsByPart};
 use rapier2d_f64::math::Vector;
@@ -55,8 +58,9 @@ impl ContactModel {
     /// ([`damping_ratio_for_restitution`]; the two-sided law's e = exp(−π ζ / √(1 − ζ²)) would
     /// overshoot e by up to 20 % at ζ = 0.3), for the rover's mass m on one spring: a landing on
     /// one tip along the line through the centre of mass. Hunt–Crossley's damping is set at each
-    /// touchdown from the tip's approach speed v: C = 3 K (1 − e) / (2 v) (Hunt & Crossley 1975,
-    /// accurate for e near 1; with this linear spring e = 0.9 gives 0.91, e = 0.5 gives 0.66).
+    /// touchdown from the tip's approach speed v: C = K x(e) / v with x the exact inverse of the
+    /// law's rebound ([`hunt_crossley_factor`]), whatever mass the contact carries (Hunt and
+    /// Crossley's x = 3 (1 − e) / 2, valid near e = 1 only, gave 0.50 for e = 0.05).
     pub fn from_scene(scene: &Scene) -> ContactModel {
         let c = &scene.environment.contact;
         let m = scene.hopper.mass;
@@ -83,6 +87,15 @@ impl ContactModel {
             explicit_tangential_damping,
             friction: c.friction,
         }
+    }
+}
+
+impl ContactModel {
+    /// Hunt–Crossley with `restitution`: the C (N·s/m²) of an impact at approach speed `rate`
+    /// (m/s, floored at 1 mm/s so that a resting touchdown stays finite), C = K x(e) / v.
+    pub fn impact_damping(&self, rate: f64) -> f64 {
+        let x = hunt_crossley_factor(self.restitution.unwrap_or(1.0));
+        self.stiffness * x / rate.max(1e-3)
     }
 }
 
@@ -158,11 +171,9 @@ impl TipContact {
         let tangent = Vector::new(normal.y, -normal.x);
         let coefficient = match (model.damping, model.law) {
             (Some(c), _) => c,
-            (None, _) => *self.impact_damping.get_or_insert_with(|| {
-                // The approach speed is floored so that a resting touchdown stays finite.
-                let v = rate.max(1e-3);
-                3.0 * k * (1.0 - model.restitution.unwrap_or(1.0)) / (2.0 * v)
-            }),
+            (None, _) => *self
+                .impact_damping
+                .get_or_insert_with(|| model.impact_damping(rate)),
         };
         let damping = match model.law {
             ContactLaw::KelvinVoigt => coefficient,
@@ -386,7 +397,7 @@ mod tests {
 
     #[test]
     fn hunt_crossleys_damping_from_restitution_is_set_once_at_touchdown() {
-        // C = 3 K (1 − e) / (2 v) at the approach speed of the first touch, kept through it.
+        // C = K x(e) / v at the approach speed of the first touch, kept through it.
         let (k, e, v) = (1e4, 0.8, 0.25);
         let model = ContactModel {
             restitution: Some(e),
@@ -394,7 +405,7 @@ mod tests {
         };
         let mut tip = TipContact::default();
         let touch = tip.force(&model, 1e-4, Vector::ZERO, Vector::Y, Vector::new(0.0, -v));
-        let c = 3.0 * k * (1.0 - e) / (2.0 * v);
+        let c = k * hunt_crossley_factor(e) / v;
         assert!((touch.damping - c * 1e-4).abs() < 1e-12 * c * 1e-4);
         let later = tip.force(&model, 2e-3, Vector::ZERO, Vector::Y, Vector::new(0.0, 0.1));
         assert!((later.damping - c * 2e-3).abs() < 1e-12 * c * 2e-3);
@@ -408,5 +419,39 @@ mod tests {
             Vector::new(0.0, -2.0 * v),
         );
         assert!((again.damping - 0.5 * c * 1e-4).abs() < 1e-12 * c * 1e-4);
+    }
+
+    #[test]
+    fn each_law_rebounds_at_the_requested_restitution_at_every_speed() {
+        // A point mass on the law, integrated by the semi-implicit Euler of `rebound`: the
+        // requested e is the measured rebound from 0.05 to 1 m/s, 0.05 to 0.99.
+        let (m, k): (f64, f64) = (2.3, 1e4);
+        let omega: f64 = (k / m).sqrt();
+        for law in [ContactLaw::KelvinVoigt, ContactLaw::HuntCrossley] {
+            for e in [0.05, 0.3, 0.83, 0.99] {
+                let damping = match law {
+                    ContactLaw::KelvinVoigt => {
+                        Some(2.0 * damping_ratio_for_restitution(e) * (k * m).sqrt())
+                    }
+                    ContactLaw::HuntCrossley => None,
+                };
+                let model = ContactModel {
+                    restitution: Some(e),
+                    ..normal_law(law, k, damping)
+                };
+                for speed in [0.05, 0.3, 1.0] {
+                    // ω h = 6.6e-5. Measured: Kelvin–Voigt within 5.2e-6 of e (at e = 0.3),
+                    // Hunt–Crossley within 4e-10; 2e-5 is 4 times the larger. The old mapping
+                    // 3 (1 − e) / 2 missed e = 0.05 by 0.45.
+                    let (exit, _) = rebound(&model, m, speed, 1e-6);
+                    assert!(
+                        (exit / speed - e).abs() < 2e-5,
+                        "{law:?}, e = {e} at {speed} m/s: rebound {} at ω h = {}",
+                        exit / speed,
+                        omega * 1e-6
+                    );
+                }
+            }
+        }
     }
 }

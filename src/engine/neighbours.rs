@@ -151,14 +151,11 @@ impl Neighbours {
         let m = &self.model;
         let approach = -relative.dot(normal);
         // Hunt–Crossley's C from the restitution is per impact; a neighbour contact has no
-        // impact record, so it takes the linear law's mapping at the contact's own speed.
+        // impact record, so it takes the mapping at the contact's own speed.
         let damping = match (m.law, m.damping) {
             (ContactLaw::KelvinVoigt, Some(c)) => c,
             (ContactLaw::HuntCrossley, Some(c)) => c * depth,
-            (_, None) => {
-                let e = m.restitution.unwrap_or(1.0);
-                1.5 * m.stiffness * (1.0 - e) / approach.abs().max(1e-3) * depth
-            }
+            (_, None) => m.impact_damping(approach.abs()) * depth,
         };
         let normal_force = (m.stiffness * depth + damping * approach).max(0.0);
         let slide = relative - relative.dot(normal) * normal;
