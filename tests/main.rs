@@ -26,6 +26,7 @@ mod rapier_plugin;
 mod reduced_accuracy;
 mod reduced_limits;
 mod replay;
+mod restitution;
 mod robustness;
 mod scene_errors;
 mod self_right;

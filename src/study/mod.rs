@@ -1,10 +1,12 @@
 //! Studies: one run of any model, sweeps, comparisons, inverse planning.
 
+mod calibrate;
 mod compare;
 mod plan;
 mod sweep;
 mod traverse;
 
+pub use calibrate::{Calibration, Drop, FitParameter, Fitted, calibrate, simulate_drop};
 pub use compare::{Column, Comparison, compare};
 pub use plan::{Plan, plan};
 pub use sweep::{
