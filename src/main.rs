@@ -144,6 +144,39 @@ enum Command {
         #[command(flatten)]
         scene: SceneArgs,
     },
+    /// Drop the engine's rover onto the scene's ground at start_x and print its rebound: the
+    /// whole-body coefficient of restitution at that speed and attitude.
+    Drop {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// m/s, the centre of mass's speed at the first contact.
+        #[arg(long)]
+        speed: f64,
+        /// degrees, its direction from straight down, > 0 towards +x.
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        impact_angle: f64,
+        /// degrees, the body's rotation from its upright attitude.
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        attitude: f64,
+        /// Print one JSON object instead of a line.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Fit scene fields (K, the damping or e, μ) to measured drops by least squares.
+    Calibrate {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// CSV of measured drops: speed_mps, impact_angle_deg, attitude_deg,
+        /// rebound_speed_mps, rebound_angle_deg.
+        #[arg(long)]
+        drops: PathBuf,
+        /// A field to fit and its first guess: PATH=VALUE (repeatable).
+        #[arg(long = "fit", value_name = "PATH=VALUE", required = true)]
+        fit: Vec<String>,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Args)]
@@ -542,7 +575,108 @@ fn execute(command: Command) -> Result<()> {
             scene.load()?;
             print(&format!("{}: ok\n", path.display()))
         }
+        Command::Drop {
+            scene,
+            speed,
+            impact_angle,
+            attitude,
+            json,
+        } => {
+            let scene = scene.load()?;
+            let d = study::simulate_drop(&scene, speed, impact_angle, attitude)?;
+            if json {
+                let mut v = serde_json::to_value(d)?;
+                v["restitution"] = d.ratio().into();
+                print(&format!("{}\n", serde_json::to_string_pretty(&v)?))
+            } else {
+                print(&format!(
+                    "impact {} m/s at {}°, attitude {}°: rebound {} m/s at {}°, restitution {}\n",
+                    speed,
+                    impact_angle,
+                    attitude,
+                    short4(d.rebound_speed_mps),
+                    short4(d.rebound_angle_deg),
+                    short4(d.ratio())
+                ))
+            }
+        }
+        Command::Calibrate {
+            scene,
+            drops,
+            fit,
+            json,
+        } => {
+            let scene = scene.load()?;
+            let mut reader =
+                csv::Reader::from_path(&drops).with_context(|| format!("{}", drops.display()))?;
+            let measured = reader
+                .deserialize()
+                .collect::<std::result::Result<Vec<study::Drop>, _>>()
+                .with_context(|| format!("{}", drops.display()))?;
+            let fit = fit
+                .iter()
+                .map(|f| {
+                    let (path, value) = f
+                        .split_once('=')
+                        .with_context(|| format!("--fit {f}: expected PATH=VALUE"))?;
+                    let start: f64 = value
+                        .trim()
+                        .parse()
+                        .with_context(|| format!("--fit {f}: {value} is not a number"))?;
+                    Ok(study::FitParameter::new(path.trim(), start))
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let c = study::calibrate(&scene, &measured, &fit)?;
+            if json {
+                print(&format!("{}\n", serde_json::to_string_pretty(&c)?))
+            } else {
+                print(&calibration_text(&c, &measured))
+            }
+        }
     }
+}
+
+/// Four significant digits.
+fn short4(v: f64) -> String {
+    format!("{}", format!("{v:.4e}").parse::<f64>().unwrap_or(v))
+}
+
+/// A calibration as its fields with their standard errors and the drops' residuals.
+fn calibration_text(c: &study::Calibration, measured: &[study::Drop]) -> String {
+    let mut text = format!("{:<40} {:>12} {:>12}\n", "field", "value", "std_error");
+    for f in &c.parameters {
+        let bound = if f.at_bound { " (at its bound)" } else { "" };
+        text += &format!(
+            "{:<40} {:>12} {:>12}{bound}\n",
+            f.path,
+            short4(f.value),
+            short4(f.standard_error)
+        );
+    }
+    text += &format!(
+        "sigma {} m/s over {} drops, {} iterations{}\n",
+        short4(c.sigma),
+        measured.len(),
+        c.iterations,
+        if c.converged { "" } else { " (not converged)" }
+    );
+    text += &format!(
+        "{:>10} {:>10} {:>10} {:>12} {:>12} {:>12} {:>12}\n",
+        "speed", "angle", "attitude", "measured_e", "fitted_e", "res_vx", "res_vy"
+    );
+    for ((m, f), r) in measured.iter().zip(&c.fitted).zip(&c.residuals) {
+        text += &format!(
+            "{:>10} {:>10} {:>10} {:>12} {:>12} {:>12} {:>12}\n",
+            m.speed_mps,
+            m.impact_angle_deg,
+            m.attitude_deg,
+            short4(m.ratio()),
+            short4(f.ratio()),
+            short4(r.0),
+            short4(r.1)
+        );
+    }
+    text
 }
 
 /// A traverse as a table of its primitives and a verdict.

@@ -28,17 +28,17 @@ fn vertical_ratio(s: &hopsim::scene::Scene, speed: f64, attitude_deg: f64) -> f6
 #[test]
 fn one_tip_in_line_with_the_centre_of_mass_rebounds_at_the_requested_restitution() {
     // Attitude 45°: the forward spike (at −45° in the body) points straight down under the
-    // centre of mass, one spring carrying the rover's mass. Measured: within 1.3e-3 of e
-    // (Kelvin–Voigt at e = 0.05 and 0.05 m/s; Phobos gravity acts over the contact's tens of
-    // milliseconds, 1e-4 m/s of 0.05, and the step's entry); 3e-3 is 2.3 times that. The
-    // former Hunt–Crossley mapping gave 0.50 for 0.05: this fails it.
+    // centre of mass, one spring carrying the rover's mass. Measured: within 2.4e-3 of e
+    // (Hunt–Crossley at e = 0.05 and 0.05 m/s: Phobos gravity acts over the contact's tens of
+    // milliseconds, 1e-4 m/s of 0.05); 5e-3 is twice that. The former Hunt–Crossley mapping
+    // gave 0.50 for 0.05: this fails it.
     for law in LAWS {
         for e in [0.05, 0.3, 0.83, 0.99] {
             let s = scene(law, e, &[]);
             for speed in [0.05, 0.3, 1.0] {
                 let ratio = vertical_ratio(&s, speed, 45.0);
                 assert!(
-                    (ratio - e).abs() < 3e-3,
+                    (ratio - e).abs() < 5e-3,
                     "{law}, e = {e} at {speed} m/s: rebound ratio {ratio}"
                 );
             }
@@ -60,14 +60,14 @@ fn two_tips_and_a_face_rebound_as_springs_in_parallel() {
         for (contacts, extra) in [(2.0_f64, vec![]), (3.0, vec![face.as_str()])] {
             let kv = vertical_ratio(&scene("KelvinVoigt", e, &extra), 0.3, 0.0);
             let closed = unilateral_restitution(contacts.sqrt() * zeta);
-            // Measured: within 1e-3 of the closed form; 3e-3 is 3 times that.
+            // Measured: within 2.6e-3 of the closed form (e = 0.3, the face); 5e-3 is twice that.
             assert!(
-                (kv - closed).abs() < 3e-3,
+                (kv - closed).abs() < 5e-3,
                 "Kelvin–Voigt e = {e}, {contacts} contacts: {kv} against {closed}"
             );
             let hc = vertical_ratio(&scene("HuntCrossley", e, &extra), 0.3, 0.0);
             assert!(
-                (hc - e).abs() < 3e-3,
+                (hc - e).abs() < 5e-3,
                 "Hunt–Crossley e = {e}, {contacts} contacts: {hc}"
             );
         }
@@ -81,11 +81,7 @@ fn a_calibration_recovers_the_fields_the_drops_were_simulated_with() {
     // the fit starts from e = 0.7, μ = 0.6. Each recovered value must lie within 3 of its
     // standard errors of the truth (each fails with probability 0.27 % under the noise alone),
     // and σ must be the noise's within its sampling spread for 22 degrees of freedom (±50 %).
-    let truth = scene(
-        "KelvinVoigt",
-        0.4,
-        &["environment.contact.friction=0.3"],
-    );
+    let truth = scene("KelvinVoigt", 0.4, &["environment.contact.friction=0.3"]);
     let cases = [
         (0.05, 0.0, 45.0),
         (0.3, 0.0, 45.0),

@@ -94,7 +94,13 @@ pub fn hunt_crossley_restitution(x: f64) -> f64 {
     }
     // y = a w in (0, 1): g(−y) rises from 0 to ∞ there.
     let target = excess(x);
-    let gap = |y: f64| if y >= 1.0 { f64::INFINITY } else { excess(-y) - target };
+    let gap = |y: f64| {
+        if y >= 1.0 {
+            f64::INFINITY
+        } else {
+            excess(-y) - target
+        }
+    };
     roots::refine_pure(gap, (0.0, 0.0), (1.0, 0.0), |g| g >= 0.0, BISECT).mid() / x
 }
 

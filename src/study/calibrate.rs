@@ -106,8 +106,18 @@ fn drop_scene(
     };
     check("speed_mps", speed, speed.is_finite() && speed > 0.0, "> 0")?;
     let a = impact_angle_deg;
-    check("impact_angle_deg", a, a.is_finite() && a.abs() < 90.0, "−90 < angle < 90")?;
-    check("attitude_deg", attitude_deg, attitude_deg.is_finite(), "finite")?;
+    check(
+        "impact_angle_deg",
+        a,
+        a.is_finite() && a.abs() < 90.0,
+        "−90 < angle < 90",
+    )?;
+    check(
+        "attitude_deg",
+        attitude_deg,
+        attitude_deg.is_finite(),
+        "finite",
+    )?;
     let set = |path: &str, value: String| Override::new(path, &value);
     let probe = scene.with_overrides(
         &[
@@ -123,7 +133,8 @@ fn drop_scene(
     // The lowest part below the centre of mass at this attitude (tips and the disk).
     let p = probe.params();
     let n = up(&probe);
-    let turn = Vector::from_angle(probe.environment.slope_deg.to_radians() + attitude_deg.to_radians());
+    let turn =
+        Vector::from_angle(probe.environment.slope_deg.to_radians() + attitude_deg.to_radians());
     let l = p.spike_length;
     let mut depth = probe.hopper.body_radius.unwrap_or(0.0);
     for s in probe.spike_directions() {
@@ -144,7 +155,10 @@ fn drop_scene(
     Ok(probe.with_overrides(
         &[
             set("environment.start_height", format!("Some({height:?})"))?,
-            set("environment.start_velocity", format!("({:?}, {:?})", v0.x, v0.y))?,
+            set(
+                "environment.start_velocity",
+                format!("({:?}, {:?})", v0.x, v0.y),
+            )?,
         ],
         "drop",
     )?)
@@ -178,8 +192,16 @@ impl FitParameter {
     /// `path` from `start`, within the field's physical range: restitution in (0, 1], any
     /// other field ≥ 0 (friction, stiffness, damping).
     pub fn new(path: &str, start: f64) -> FitParameter {
-        let upper = if path.ends_with("restitution") { 1.0 } else { f64::INFINITY };
-        let lower = if path.ends_with("restitution") { 1e-6 } else { 0.0 };
+        let upper = if path.ends_with("restitution") {
+            1.0
+        } else {
+            f64::INFINITY
+        };
+        let lower = if path.ends_with("restitution") {
+            1e-6
+        } else {
+            0.0
+        };
         FitParameter {
             path: path.into(),
             start,
@@ -326,9 +348,9 @@ pub fn calibrate(
         .map(|(i, f)| Fitted {
             path: f.path.clone(),
             value: x[i],
-            standard_error: inverse
-                .as_ref()
-                .map_or(f64::INFINITY, |inv| (variance * inv[i * p + i]).max(0.0).sqrt()),
+            standard_error: inverse.as_ref().map_or(f64::INFINITY, |inv| {
+                (variance * inv[i * p + i]).max(0.0).sqrt()
+            }),
             at_bound: x[i] <= f.lower || x[i] >= f.upper,
         })
         .collect();
@@ -353,12 +375,13 @@ fn jacobian_at(
     let (n, p) = (r.len(), x.len());
     let mut j = vec![0.0; n * p];
     for i in 0..p {
-        let scale = if x[i] != 0.0 { x[i].abs() } else { fit[i].upper.min(1.0) };
+        let scale = if x[i] != 0.0 {
+            x[i].abs()
+        } else {
+            fit[i].upper.min(1.0)
+        };
         let h = 1e-3 * scale;
-        let (lo, hi) = (
-            (x[i] - h).max(fit[i].lower),
-            (x[i] + h).min(fit[i].upper),
-        );
+        let (lo, hi) = ((x[i] - h).max(fit[i].lower), (x[i] + h).min(fit[i].upper));
         let at = |v: f64| {
             let mut y = x.to_vec();
             y[i] = v;
@@ -427,7 +450,11 @@ fn invert(a: &[f64], p: usize) -> Option<Vec<f64>> {
 /// The solution of a x = b (p × p).
 fn solve(a: &[f64], b: &[f64], p: usize) -> Option<Vec<f64>> {
     let inv = invert(a, p)?;
-    Some((0..p).map(|i| (0..p).map(|k| inv[i * p + k] * b[k]).sum()).collect())
+    Some(
+        (0..p)
+            .map(|i| (0..p).map(|k| inv[i * p + k] * b[k]).sum())
+            .collect(),
+    )
 }
 
 #[cfg(test)]
