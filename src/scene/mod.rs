@@ -20,7 +20,7 @@ pub use crate::common::{Params, radps_to_rpm, rpm_to_radps};
 pub use error::SceneError;
 pub(crate) use error::from_ron;
 pub use overrides::Override;
-pub use params::FlightStart;
+pub use params::{FlightStart, direction_from_up_deg};
 pub use schema::*;
 pub(crate) use sweep::locate_path;
 pub use sweep::{PlotSpec, Range, Sweep, SweepFile, SweepTask, Vary};

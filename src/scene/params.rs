@@ -20,6 +20,13 @@ pub struct FlightStart {
     pub rate: f64,
 }
 
+/// The unit vector `deg` degrees from straight up (+y) towards +x: a drop's impact and
+/// rebound directions (`study::Drop`) in SI.
+pub fn direction_from_up_deg(deg: f64) -> DVec2 {
+    let a = deg.to_radians();
+    DVec2::new(a.sin(), a.cos())
+}
+
 impl FlightStart {
     /// m, the centre of mass in the world: `height` above the surface point at the terrain
     /// abscissa `start_x`.

@@ -6,7 +6,7 @@
 //! the Jacobian at the optimum, σ² (JᵀJ)⁻¹.
 
 use crate::engine::Engine;
-use crate::scene::{Override, Scene, SceneError};
+use crate::scene::{Override, Scene, SceneError, direction_from_up_deg};
 use crate::{Error, SimError};
 use glam::DVec2 as Vector;
 
@@ -28,8 +28,7 @@ pub struct Drop {
 impl Drop {
     /// m/s, the rebound as a velocity (x, y).
     fn rebound(&self) -> Vector {
-        let a = self.rebound_angle_deg.to_radians();
-        self.rebound_speed_mps * Vector::new(a.sin(), a.cos())
+        self.rebound_speed_mps * direction_from_up_deg(self.rebound_angle_deg)
     }
 
     /// The whole-body coefficient of restitution: rebound speed over impact speed.
@@ -133,8 +132,7 @@ fn drop_scene(
     // The lowest part below the centre of mass at this attitude (tips and the disk).
     let p = probe.params();
     let n = up(&probe);
-    let turn =
-        Vector::from_angle(probe.environment.slope_deg.to_radians() + attitude_deg.to_radians());
+    let turn = Vector::from_angle(probe.flight_start().map_or(0.0, |f| f.angle));
     let l = p.spike_length;
     let mut depth = probe.hopper.body_radius.unwrap_or(0.0);
     for s in probe.spike_directions() {
@@ -144,8 +142,8 @@ fn drop_scene(
     // Down the normal at the impact, the fall through the gap taken out.
     let g = p.gravity;
     let t = Vector::new(n.y, -n.x);
-    let a = impact_angle_deg.to_radians();
-    let (vn, vt) = (speed * a.cos(), speed * a.sin());
+    let d = direction_from_up_deg(impact_angle_deg);
+    let (vn, vt) = (speed * d.y, speed * d.x);
     let along = -g * Vector::new(0.0, 1.0).dot(n);
     let vn0 = (vn * vn + 2.0 * along * DROP_GAP).max(0.0).sqrt();
     let v0 = -vn0 * n + vt * t;
