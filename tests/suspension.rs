@@ -349,3 +349,47 @@ fn random_landings_on_damped_spikes_come_to_rest_with_the_ledger_closed() {
         failed[0].cells.last()
     );
 }
+
+/// The trajectory's per-spike columns on a drop onto one suspended spike: the tip is the
+/// spring's base at full extension less its travel, and the massless spike carries to the
+/// ground what its spring and damper give, so at the deepest row (ẋ ≈ 0) the tip's force is
+/// k x + P.
+#[test]
+fn the_spike_columns_show_a_suspended_spikes_length_travel_and_the_force_through_it() {
+    let scene = load(DROP, &["simulation.output_interval=Some(1e-4)"]);
+    let law = scene.hopper.spike_suspension.expect("a suspended scene");
+    let out = hopsim::study::run(&scene, hopsim::Model::Engine).unwrap();
+    let t = &out.trajectory;
+    let col = |name: &str| -> Vec<f64> {
+        t.column(name)
+            .unwrap_or_else(|| panic!("no column {name}"))
+            .collect()
+    };
+    let full = scene.hopper.spike_length;
+    let (mut deepest, mut at) = (0.0_f64, 0);
+    for i in 0..4 {
+        let (length, travel) = (
+            col(&format!("spike{i}_length_m")),
+            col(&format!("spike{i}_travel_m")),
+        );
+        for (row, (l, x)) in length.iter().zip(&travel).enumerate() {
+            // Rounding of the body-frame tip's length: measured 3e-17 m.
+            assert!((l + x - full).abs() < 1e-12, "row {row}: {l} + {x} m");
+            if i == 1 && *x > deepest {
+                (deepest, at) = (*x, row);
+            }
+        }
+    }
+    assert!(deepest > 0.01, "the drop compresses spike 1: {deepest} m");
+    let (fy, rows) = (col("spike1_fy_N"), col("t_s").len());
+    assert!(at > 0 && at + 1 < rows);
+    let spring = law.stiffness * deepest + law.preload;
+    // Measured 0.11 % above k x + P: the damper's c ẋ at the sampled row (ẋ ≈ 1.7e-4 m/s,
+    // 0.05 %) and the step's own lag; 0.5 % holds four times that.
+    let miss = (fy[at] - spring).abs() / spring;
+    assert!(
+        miss < 5e-3,
+        "{} N through the spike, k x + P = {spring} N",
+        fy[at]
+    );
+}

@@ -263,6 +263,16 @@ pub(crate) struct ContactSummary {
     pub entries: ContactsByPart,
 }
 
+/// One spike as a trajectory row shows it: its length now (centre of mass to tip, m), its
+/// suspension's travel from full extension (m, 0 when rigid) and the contact force its tip
+/// applied over the last step (N, world axes).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct SpikeRow {
+    pub length: f64,
+    pub travel: f64,
+    pub force: Vector,
+}
+
 /// The summed forces a trajectory row shows.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct RowForces {

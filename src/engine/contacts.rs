@@ -15,7 +15,7 @@
 //! as sliding (friction ±μ F_n at the state's normal force), and solves again.
 
 use super::body::{BodyShape, PartContact, spike_contacts};
-use super::contact::{ContactModel, ContactSummary, RowForces, TipContact, TipForce};
+use super::contact::{ContactModel, ContactSummary, RowForces, SpikeRow, TipContact, TipForce};
 use super::hopper::HopperBody;
 use super::spike_drive::{Drive, MotorSolve, MotorStep};
 use super::stepper::Tolerance;
@@ -776,6 +776,24 @@ impl Contacts {
             slipping: self.summary.slipping,
             touching: self.forces.iter().filter(|f| f.normal > 0.0).count(),
         }
+    }
+
+    /// Each spike as a trajectory row shows it: its tip's distance from the centre of mass,
+    /// its suspension's travel, and the force its tip's contact applied over the last step
+    /// (what acts through a suspended spike, where the ground law read at the body's velocity
+    /// would not).
+    pub fn spike_rows(&self) -> Vec<SpikeRow> {
+        let travel = self.spike_travel();
+        self.tip_points
+            .iter()
+            .zip(&self.impulses)
+            .enumerate()
+            .map(|(i, (tip, applied))| SpikeRow {
+                length: tip.length(),
+                travel: travel.get(i).copied().unwrap_or(0.0),
+                force: applied.force,
+            })
+            .collect()
     }
 
     /// J, the contact springs' energy and the spikes' suspension springs'.

@@ -1,7 +1,7 @@
 //! Recorder: trajectory rows from values (time, state, ledger, forces) it is handed, never
 //! from the engine itself, at a spacing that follows the phase of the run.
 
-use super::contact::RowForces;
+use super::contact::{RowForces, SpikeRow};
 use super::hopper::HopperState;
 use super::ledger::Ledger;
 use crate::Trajectory;
@@ -31,6 +31,11 @@ pub const TRAJECTORY_COLUMNS: [&str; 12] = [
 /// Default output spacing (s) while a tip can touch the ground (ten times longer after the
 /// launch), and in flight or quasi-static.
 const OUTPUT_CONTACT: f64 = 1e-3;
+
+/// The engine's columns per spike after [`TRAJECTORY_COLUMNS`], for spike i = 0, 1, … in the
+/// order of the scene's spikes (the stance pair first): its length (centre of mass to tip, m),
+/// its suspension's travel (m) and its tip's contact force (N, world x and y).
+pub const SPIKE_COLUMNS: [&str; 4] = ["length_m", "travel_m", "fx_N", "fy_N"];
 const OUTPUT_FLIGHT: f64 = 0.1;
 
 /// The most trajectory rows one run may hold (about 200 MB); a run that would record more
@@ -73,10 +78,21 @@ pub(crate) struct Recorder {
 
 impl Recorder {
     /// No rows yet, the first due at `time`; positions from `origin`, angles from
-    /// `start_angle` (rad); `interval` is `simulation.output_interval`.
-    pub fn new(interval: Option<f64>, time: f64, origin: Vector, start_angle: f64) -> Recorder {
+    /// `start_angle` (rad), each of `spikes` spikes in its own columns; `interval` is
+    /// `simulation.output_interval`.
+    pub fn new(
+        interval: Option<f64>,
+        time: f64,
+        origin: Vector,
+        start_angle: f64,
+        spikes: usize,
+    ) -> Recorder {
+        let per_spike: Vec<String> = (0..spikes)
+            .flat_map(|i| SPIKE_COLUMNS.map(|c| format!("spike{i}_{c}")))
+            .collect();
         let mut columns: Vec<&str> = Vec::new();
         columns.extend(TRAJECTORY_COLUMNS);
+        columns.extend(per_spike.iter().map(String::as_str));
         Recorder {
             trajectory: Trajectory::new(&columns),
             spacing: interval.map_or((OUTPUT_CONTACT, OUTPUT_FLIGHT), |dt| (dt, dt)),
@@ -119,14 +135,15 @@ impl Recorder {
         self.full
     }
 
-    /// Appends the row of `s` at `time`; the next is due after the spacing of `pace`. Past
-    /// [`MAX_ROWS`] no row is kept and [`Recorder::full`] turns true.
+    /// Appends the row of `s` at `time` with its `spikes`; the next is due after the spacing
+    /// of `pace`. Past [`MAX_ROWS`] no row is kept and [`Recorder::full`] turns true.
     pub fn record(
         &mut self,
         time: f64,
         s: HopperState,
         ledger: Ledger,
         forces: RowForces,
+        spikes: &[SpikeRow],
         pace: Pace,
     ) {
         if self.trajectory.rows.len() >= MAX_ROWS {
@@ -134,7 +151,7 @@ impl Recorder {
             return;
         }
         let rel = s.position - self.origin;
-        self.trajectory.rows.push(vec![
+        let mut row = vec![
             time,
             rel.x,
             rel.y,
@@ -155,7 +172,11 @@ impl Recorder {
             ledger.brake_loss,
             ledger.motor_work,
             ledger.total(),
-        ]);
+        ];
+        for spike in spikes {
+            row.extend([spike.length, spike.travel, spike.force.x, spike.force.y]);
+        }
+        self.trajectory.rows.push(row);
         let interval = match (pace, self.given) {
             (Pace::Quiet, _) => self.spacing.1,
             (Pace::Landing, false) => 10.0 * self.spacing.0,
@@ -165,12 +186,14 @@ impl Recorder {
     }
 
     /// The rows due inside a flight step along its exact ballistic `arc`; `energies` gives a
-    /// state's kinetic and potential energy (J), the rest of the ledger is `ledger`'s.
+    /// state's kinetic and potential energy (J), the rest of the ledger is `ledger`'s, the
+    /// spikes' `spikes` (a flight step touches nothing).
     pub fn record_flight(
         &mut self,
         arc: &FlightArc,
         ledger: Ledger,
         energies: impl Fn(&HopperState) -> (f64, f64),
+        spikes: &[SpikeRow],
         pace: Pace,
     ) {
         let FlightArc {
@@ -195,7 +218,7 @@ impl Recorder {
                 potential,
                 ..ledger
             };
-            self.record(self.next, state, row, RowForces::default(), pace);
+            self.record(self.next, state, row, RowForces::default(), spikes, pace);
         }
     }
 

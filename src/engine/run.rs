@@ -270,8 +270,9 @@ impl Engine {
                 h,
                 gravity: g,
             };
+            let spikes = self.contacts.spike_rows();
             self.recorder
-                .record_flight(&arc, self.ledger, energies, pace);
+                .record_flight(&arc, self.ledger, energies, &spikes, pace);
         }
         self.controller(&s, &s1, h);
         let landing = plan.settling && !plan.flight;
@@ -375,8 +376,9 @@ impl Engine {
 
     pub(super) fn record(&mut self, s: &HopperState) {
         let (forces, pace) = (self.contacts.row_forces(), self.pace());
+        let spikes = self.contacts.spike_rows();
         self.recorder
-            .record(self.time, *s, self.ledger, forces, pace);
+            .record(self.time, *s, self.ledger, forces, &spikes, pace);
     }
 
     /// The brake controller's and the spin-up's transitions after a step from `before` to `s`.

@@ -114,7 +114,13 @@ impl Engine {
         let tau_min = crate::analytic::tipping_torque(&p);
         let mut engine = Engine {
             tracker: Tracker::new(stance.front, p.spike_length, p.gravity * sim.dt),
-            recorder: Recorder::new(sim.output_interval, time, stance.front, stance.angle),
+            recorder: Recorder::new(
+                sim.output_interval,
+                time,
+                stance.front,
+                stance.angle,
+                tips.len(),
+            ),
             stepper: Stepper::new(
                 sim.dt,
                 sim.flight_dt,

@@ -107,7 +107,7 @@ impl SpinUp {
         let duration = (self.flywheel_speed - s.flywheel_rate.abs()) * i_f / tau;
         let start = time;
         let spacing = recorder.quiet_spacing().max(duration / QUASI_STATIC_ROWS);
-        let forces = contacts.row_forces();
+        let (forces, spikes) = (contacts.row_forces(), contacts.spike_rows());
         let mut t = recorder.next().max(start);
         while t < start + duration && !recorder.full() {
             let w = s.flywheel_rate.abs() + tau * (t - start) / i_f;
@@ -122,7 +122,7 @@ impl SpinUp {
                 motor_work: ledger.motor_work + (now - before),
                 ..*ledger
             };
-            recorder.record(t, state, row, forces, Pace::Quiet);
+            recorder.record(t, state, row, forces, &spikes, Pace::Quiet);
             t += spacing;
         }
         let before = hopper.kinetic_energy(s);
