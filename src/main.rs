@@ -122,6 +122,10 @@ enum Command {
         /// Keep the samples journalled in --out and run only the missing ones.
         #[arg(long)]
         resume: bool,
+        /// Stop at the first failed sample (exit 1; the finished samples stay journalled
+        /// for --resume).
+        #[arg(long, conflicts_with = "rerun")]
+        fail_fast: bool,
         /// Run sample N alone (0-based, as in samples.csv) with all of a single run's outputs
         /// (summary, events, trajectory, replay) in --out (default: out/<study name>-sample-N).
         #[arg(long, value_name = "N", conflicts_with_all = ["shard", "resume"])]
@@ -248,7 +252,7 @@ fn is_study(path: &Path) -> bool {
 fn montecarlo(
     study: PathBuf,
     run: McArgs,
-    (shard, resume, rerun): (Option<(usize, usize)>, bool, Option<usize>),
+    (shard, resume, fail_fast, rerun): (Option<(usize, usize)>, bool, bool, Option<usize>),
     out: Option<PathBuf>,
 ) -> Result<()> {
     let study = mc::Study::load(&study, &parse_overrides(&run.set)?)?;
@@ -258,6 +262,7 @@ fn montecarlo(
         jobs: run.jobs,
         shard,
         resume,
+        fail_fast,
     };
     if let Some(index) = rerun {
         let (scene, output) = mc::rerun_sample(&study, &opts, index)?;
@@ -272,12 +277,20 @@ fn montecarlo(
     let bar = sample_bar();
     let result = mc::run_montecarlo(&study, &opts, Some(&dir), &on_progress(&bar), &CANCEL);
     bar.finish_and_clear();
-    let output = result?;
+    study_text(&result?)
+}
+
+/// A finished study's table and files; an error when too many of its samples failed.
+fn study_text(output: &mc::McOutput) -> Result<()> {
     let mut text = mc::table(&output.statistics);
     for path in &output.files {
         text.push_str(&format!("wrote {}\n", path.display()));
     }
-    print(&text)
+    print(&text)?;
+    match output.study_failure() {
+        Some(why) => anyhow::bail!("{why}"),
+        None => Ok(()),
+    }
 }
 
 fn plan_study(path: &Path, set: &[String], aim: AimArgs, json: bool) -> Result<()> {
@@ -526,17 +539,11 @@ fn execute(command: Command) -> Result<()> {
             run,
             shard,
             resume,
+            fail_fast,
             rerun,
             out,
-        } => montecarlo(study, run, (shard, resume, rerun), out),
-        Command::Merge { out, shards } => {
-            let output = mc::merge(&out, &shards)?;
-            let mut text = mc::table(&output.statistics);
-            for path in &output.files {
-                text.push_str(&format!("wrote {}\n", path.display()));
-            }
-            print(&text)
-        }
+        } => montecarlo(study, run, (shard, resume, fail_fast, rerun), out),
+        Command::Merge { out, shards } => study_text(&mc::merge(&out, &shards)?),
         Command::Check { scene } => {
             let path = scene.scene.clone();
             scene.load()?;

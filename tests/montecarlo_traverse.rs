@@ -113,6 +113,8 @@ fn a_traverse_study_keys_its_samples_and_merges_into_the_unsharded_bytes() {
         "final_distance_m",
         "reason",
         "error",
+        "error_kind",
+        "error_field",
     ];
     assert_eq!(header, want);
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();

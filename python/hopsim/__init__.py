@@ -33,6 +33,7 @@ __all__ = [
     "RunResult",
     "Plan",
     "MonteCarloResult",
+    "StudyFailedError",
     "load_scene",
     "run",
     "plan",
@@ -287,6 +288,27 @@ class MonteCarloResult:
         return json.loads(self.statistics_json)
 
 
+class StudyFailedError(Exception):
+    """More of a study's samples failed than its ``max_failed_share`` (the CLI exits 1 then).
+    Every file was written; ``result`` is the study's :class:`MonteCarloResult`."""
+
+    def __init__(self, message: str, result: "MonteCarloResult"):
+        super().__init__(message)
+        self.result = result
+
+
+def _checked(result: "MonteCarloResult", check: bool) -> "MonteCarloResult":
+    failures = result.statistics.get("failures", {})
+    if check and failures.get("exceeded"):
+        raise StudyFailedError(
+            f"{failures['failed']} of {result.statistics['samples']} samples failed (share "
+            f"{failures['share']:.3g}), more than max_failed_share = "
+            f"{failures['max_failed_share']:.3g}; every file was written",
+            result,
+        )
+    return result
+
+
 def _shard(shard: Any) -> tuple[int, int] | None:
     if shard is None:
         return None
@@ -308,6 +330,8 @@ def montecarlo(
     out: PathLike | None = None,
     resume: bool = False,
     overrides: Overrides | None = None,
+    fail_fast: bool = False,
+    check: bool = True,
 ) -> MonteCarloResult:
     """Run a Monte Carlo study file (``hopsim montecarlo``).
 
@@ -322,6 +346,12 @@ def montecarlo(
     samples, lets the running ones finish (journalled with ``out``: call again with
     ``resume=True``) and raises ``KeyboardInterrupt``. Raises ``SceneError`` for an invalid
     study, scene or option, ``OSError`` for the journal and the outputs.
+
+    ``fail_fast`` stops at the first failed sample and raises ``SimulationError`` (the finished
+    samples stay journalled with ``out``). With ``check`` (the default), a study where more
+    samples failed than its ``max_failed_share`` raises :class:`StudyFailedError` after
+    writing everything (a shard is judged by its merge); its ``result`` holds the outputs.
+    ``statistics["failures"]`` counts the failures by kind and tests each input.
     """
     samples_csv, statistics_json = _hopsim.montecarlo(
         os.fspath(path),
@@ -332,12 +362,14 @@ def montecarlo(
         _shard(shard),
         None if out is None else os.fspath(out),
         bool(resume),
+        bool(fail_fast),
     )
-    return MonteCarloResult(samples_csv, statistics_json)
+    result = MonteCarloResult(samples_csv, statistics_json)
+    return result if shard is not None else _checked(result, check)
 
 
-def merge(out: PathLike, shard_dirs: Sequence[PathLike]) -> MonteCarloResult:
+def merge(out: PathLike, shard_dirs: Sequence[PathLike], check: bool = True) -> MonteCarloResult:
     """Merge the output folders of a study's shards into ``out`` (``hopsim merge``): the same
-    bytes as the study run in one process."""
+    bytes as the study run in one process. ``check`` as for :func:`montecarlo`."""
     samples_csv, statistics_json = _hopsim.merge(os.fspath(out), [os.fspath(d) for d in shard_dirs])
-    return MonteCarloResult(samples_csv, statistics_json)
+    return _checked(MonteCarloResult(samples_csv, statistics_json), check)

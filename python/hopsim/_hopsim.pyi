@@ -77,6 +77,7 @@ def montecarlo(
     shard: tuple[int, int] | None = None,
     out: str | None = None,
     resume: bool = False,
+    fail_fast: bool = False,
 ) -> tuple[str, str]:
     """A Monte Carlo study run: ``samples.csv`` and ``statistics.json`` as text."""
 def merge(out: str, shard_dirs: list[str]) -> tuple[str, str]:

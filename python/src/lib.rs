@@ -355,6 +355,7 @@ mod montecarlo {
         match e {
             mc::Error::Scene(e) => scene_err(e),
             mc::Error::Output(e) => to_py(e),
+            e @ mc::Error::FailFast { .. } => SimulationError::new_err(e.to_string()),
             e @ (mc::Error::Study { .. } | mc::Error::Options(_) | mc::Error::Merge(_)) => {
                 scene_exception(e.to_string(), Located::default())
             }
@@ -366,7 +367,7 @@ mod montecarlo {
     /// Runs a Monte Carlo study file (`run_montecarlo`): (samples.csv, statistics.json).
     /// Ctrl-C raises the library's cancel flag.
     #[pyfunction]
-    #[pyo3(signature = (path, overrides_, samples=None, seed=None, jobs=None, shard=None, out=None, resume=false))]
+    #[pyo3(signature = (path, overrides_, samples=None, seed=None, jobs=None, shard=None, out=None, resume=false, fail_fast=false))]
     #[allow(clippy::too_many_arguments)]
     pub fn montecarlo(
         py: Python<'_>,
@@ -378,6 +379,7 @@ mod montecarlo {
         shard: Option<(usize, usize)>,
         out: Option<PathBuf>,
         resume: bool,
+        fail_fast: bool,
     ) -> PyResult<(String, String)> {
         let list = overrides(overrides_)?;
         let study = Study::load(&path, &list).map_err(mc_err)?;
@@ -387,6 +389,7 @@ mod montecarlo {
             jobs,
             shard,
             resume,
+            fail_fast,
         };
         let cancel = AtomicBool::new(false);
         let result = interruptible(py, &cancel, || {

@@ -120,3 +120,34 @@ def test_ctrl_c_cancels_a_sweep(tmp_path):
     assert "KeyboardInterrupt" in stderr and "done" not in stdout
     # Polled every 50 ms; the running cases finish first (35 ms each): 10 s is ample margin.
     assert seconds < 10.0
+
+
+def _failing_study(tmp_path, share):
+    """An analytic study whose slow flywheels do not hop and whose weak brakes are refused."""
+    base = (ROOT / "scenes" / "landing_flat.ron").resolve()
+    path = tmp_path / f"failing_{share}.ron"
+    path.write_text(
+        f'MonteCarlo(name: "failing", base: "{base}", model: Analytic, samples: 60, seed: 5,\n'
+        f"  max_failed_share: {share},\n"
+        '  vary: [(path: "maneuver.flywheel_rpm", dist: Uniform(from: 0.0, to: 1500.0)),\n'
+        '         (path: "maneuver.brake.torque", dist: Uniform(from: 0.0012, to: 0.02))])\n'
+    )
+    return path
+
+
+def test_montecarlo_failures_by_kind_and_failed_share(tmp_path):
+    lenient = hopsim.montecarlo(_failing_study(tmp_path, 1.0), jobs=1)
+    failures = lenient.statistics["failures"]
+    table = lenient.samples
+    failed = [k for k in table["error_kind"] if isinstance(k, str) and k]
+    assert failures["failed"] == len(failed) == lenient.statistics["failed"] > 0
+    # Each kind's count is the number of rows that name it.
+    for entry in failures["by_kind"]:
+        assert entry["kind"] in ("invalid", "no_hop")
+    assert sum(e["count"] for e in failures["by_kind"]) == len(failed)
+    assert {e["kind"] for e in failures["by_kind"]} == set(failed)
+    with pytest.raises(hopsim.StudyFailedError) as raised:
+        hopsim.montecarlo(_failing_study(tmp_path, 0.0), jobs=1)
+    assert raised.value.result.statistics["failures"]["exceeded"] is True
+    with pytest.raises(hopsim.SimulationError, match="fail-fast"):
+        hopsim.montecarlo(_failing_study(tmp_path, 1.0), jobs=1, fail_fast=True)

@@ -5,6 +5,7 @@
 //! merged or resumed table is the one a single run writes, byte for byte.
 
 use super::dist::sample_rng;
+use super::failure::FailureKind;
 use super::output::Manifest;
 use super::run::{MAX_SAMPLES, SampleRow, shard_range};
 use super::study::{Vary, check_plots, label_of};
@@ -87,6 +88,12 @@ impl Manifest {
             }
         }
         check_plots(&self.plots, &numeric).map_err(|(field, m)| format!("{field}: {m}"))?;
+        if !(0.0..=1.0).contains(&self.max_failed_share) {
+            return Err(format!(
+                "max_failed_share = {} is out of range: 0 … 1",
+                self.max_failed_share
+            ));
+        }
         if let Some(spec) = &self.traverse
             && !(1..=crate::study::MAX_HOPS).contains(&spec.max_hops)
         {
@@ -144,7 +151,34 @@ impl Manifest {
             }
         }
         let failed = row.failed();
-        let keys = &row.cells[self.vary.len()..row.cells.len() - 1];
+        let n = row.cells.len();
+        let (kind, field) = (&row.cells[n - 2], &row.cells[n - 1]);
+        match FailureKind::from_name(kind) {
+            None if failed || !kind.is_empty() => {
+                return Err(format!(
+                    "column `error_kind`: `{kind}` is not one of {}{}",
+                    FailureKind::ALL.map(FailureKind::name).join(", "),
+                    if failed { "" } else { " (or empty)" }
+                ));
+            }
+            Some(_) if !failed => {
+                return Err(format!(
+                    "column `error_kind`: `{kind}` in a successful sample's row (it is empty)"
+                ));
+            }
+            Some(k) if !k.has_field() && !field.is_empty() => {
+                return Err(format!(
+                    "column `error_field`: `{field}`, but a failure of kind `{kind}` names no field"
+                ));
+            }
+            None if !field.is_empty() => {
+                return Err(format!(
+                    "column `error_field`: `{field}` in a successful sample's row (it is empty)"
+                ));
+            }
+            _ => {}
+        }
+        let keys = row.key_cells(self.vary.len());
         let named = columns[2 + self.vary.len()..].iter();
         let kinds = self
             .key_kinds()

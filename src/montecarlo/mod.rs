@@ -5,6 +5,7 @@
 
 mod check;
 mod dist;
+mod failure;
 pub mod ks;
 mod merge;
 mod output;
@@ -17,13 +18,16 @@ mod study;
 mod traverse;
 
 pub use dist::{Choices, Dist, Draw, SEED_MASK, sample_rng};
+pub use failure::{
+    DEFAULT_MAX_FAILED_SHARE, FAMILY_LEVEL, FailureKind, Failures, InputTest, KindCount,
+};
 pub use merge::merge;
 pub use output::{Manifest, Statistics, TargetStats, cell_index, finish, table};
 pub use page::PAGE;
 pub use plan::{AimPlan, Candidate, plan_aim};
 pub use run::{
-    JOURNAL, MAX_SAMPLES, SampleRow, rerun_sample, run_montecarlo, run_sample, sample_scene,
-    shard_range,
+    ERROR_CELLS, JOURNAL, MAX_SAMPLES, SampleRow, rerun_sample, run_montecarlo, run_sample,
+    sample_scene, shard_range,
 };
 pub use stats::{KeyStats, key_stats, median_rank, quantile, running_mean, t975, wilson95, z975};
 pub use study::{
@@ -65,6 +69,22 @@ pub enum Error {
     /// Shards that cannot be merged.
     #[error("merge: {0}")]
     Merge(String),
+    /// A sample failed under [`McOptions::fail_fast`]: the finished samples are in the journal.
+    #[error("sample {sample} failed ({kind}): {message}; stopped after {done} of {total} samples (--fail-fast){}", .dir.as_ref().map(|d| format!("; they are journalled in {d}")).unwrap_or_default())]
+    FailFast {
+        /// The failed sample's index (the lowest of those that failed).
+        sample: usize,
+        /// Its failure's kind.
+        kind: &'static str,
+        /// Its error.
+        message: String,
+        /// Samples finished (this share's).
+        done: usize,
+        /// Samples of the share.
+        total: usize,
+        /// The journal file.
+        dir: Option<String>,
+    },
     /// Cancelled: the finished samples are in the journal.
     #[error("interrupted after {done} of {total} samples{}", .dir.as_ref().map(|d| format!("; they are journalled in {d}: run again with --resume")).unwrap_or_default())]
     Interrupted {
@@ -90,6 +110,9 @@ pub struct McOptions {
     pub shard: Option<(usize, usize)>,
     /// Keep the samples journalled in the output folder and run only the missing ones.
     pub resume: bool,
+    /// Stop at the first failed sample ([`Error::FailFast`]): no new sample starts, the
+    /// running ones finish and are journalled.
+    pub fail_fast: bool,
 }
 
 /// What a run or a merge produced.
@@ -109,4 +132,23 @@ pub struct McOutput {
     pub rows: Vec<SampleRow>,
     /// The files written, in order (empty without an output folder).
     pub files: Vec<PathBuf>,
+}
+
+impl McOutput {
+    /// Why the study as a whole failed, when it did: more of its samples failed than its
+    /// `max_failed_share`. A shard is judged by its merge (a job array's merge runs only
+    /// after every shard succeeded), so a shard's output gives None.
+    pub fn study_failure(&self) -> Option<String> {
+        let f = &self.statistics.failures;
+        (f.exceeded && self.manifest.shard.is_none()).then(|| {
+            format!(
+                "{} of {} samples failed (share {}), more than max_failed_share = {}; every \
+                 file was written",
+                f.failed,
+                self.statistics.samples,
+                crate::common::fmt_value(f.share),
+                crate::common::fmt_value(f.max_failed_share)
+            )
+        })
+    }
 }

@@ -2,6 +2,7 @@
 //! shards gives the same bytes as one run: `samples.csv`, `statistics.json`, the plots and
 //! `manifest.json` (written last).
 
+use super::failure::{Failures, Outcome, failures};
 use super::plots::render_plot;
 use super::run::SampleRow;
 use super::stats::{KeyStats, key_stats, wilson95};
@@ -45,6 +46,14 @@ pub struct Manifest {
     /// A traverse study's options as run (absent for the landing models).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub traverse: Option<TraverseSpec>,
+    /// The largest share of failed samples the study accepts (see
+    /// [`super::DEFAULT_MAX_FAILED_SHARE`]).
+    #[serde(default = "default_max_failed_share")]
+    pub max_failed_share: f64,
+}
+
+fn default_max_failed_share() -> f64 {
+    super::DEFAULT_MAX_FAILED_SHARE
 }
 
 impl Manifest {
@@ -70,6 +79,7 @@ impl Manifest {
             targets: study.file.targets.clone(),
             plots: study.file.plots.clone(),
             traverse: study.traverse.clone(),
+            max_failed_share: study.file.max_failed_share,
         }
     }
 
@@ -94,7 +104,7 @@ impl Manifest {
         if self.rest_pose() {
             cols.push("rest_pose".into());
         }
-        cols.push("error".into());
+        cols.extend(["error".into(), "error_kind".into(), "error_field".into()]);
         cols
     }
 }
@@ -136,6 +146,8 @@ pub struct Statistics {
     pub reach_within_hops: Option<Vec<ReachWithin>>,
     /// An engine landing study's share of each rest pose among its rests.
     pub rest_poses: Option<Vec<PoseShare>>,
+    /// The failures by kind, and whether they select on an input.
+    pub failures: Failures,
 }
 
 /// One rest pose's share (`statistics.json` `rest_poses`).
@@ -173,6 +185,7 @@ impl Serialize for Statistics {
         if let Some(r) = &self.rest_poses {
             st.serialize_field("rest_poses", r)?;
         }
+        st.serialize_field("failures", &self.failures)?;
         st.end()
     }
 }
@@ -243,7 +256,26 @@ pub fn statistics(manifest: &Manifest, rows: &[SampleRow]) -> Statistics {
         targets,
         reach_within_hops: reach_within(manifest, rows),
         rest_poses: rest_poses(manifest, rows),
+        failures: failures_of(manifest, rows),
     }
+}
+
+/// The failure analysis of the rows.
+fn failures_of(manifest: &Manifest, rows: &[SampleRow]) -> Failures {
+    let vary = manifest.vary.len();
+    let outcomes: Vec<Outcome> = rows
+        .iter()
+        .map(|r| Outcome {
+            failure: r.failure(),
+            inputs: &r.cells[..vary.min(r.cells.len())],
+        })
+        .collect();
+    failures(
+        &outcomes,
+        &manifest.vary,
+        &manifest.distributions,
+        manifest.max_failed_share,
+    )
 }
 
 /// Each rest pose's share of the successful samples that name one, with its Wilson interval.
@@ -419,6 +451,18 @@ pub fn table(stats: &Statistics) -> String {
             r.hops,
             proportion(r.hits, r.n, r.probability, r.ci95)
         ));
+    }
+    for k in &stats.failures.by_kind {
+        let field = k
+            .field
+            .as_ref()
+            .map(|f| format!(" ({f})"))
+            .unwrap_or_default();
+        t.push_str(&format!("failed: {} {}{field}\n", k.count, k.kind));
+    }
+    for note in &stats.failures.notes {
+        t.push_str(note);
+        t.push('\n');
     }
     t
 }

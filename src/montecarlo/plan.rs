@@ -118,6 +118,7 @@ pub fn plan_aim(
         let opts = McOptions {
             shard: None,
             resume: false,
+            fail_fast: false,
             ..opts.clone()
         };
         let base = done;

@@ -3,6 +3,7 @@
 
 use super::dist::Draw;
 use super::dist::sample_rng;
+use super::failure::FailureKind;
 use super::output::{Manifest, finish_with};
 use super::study::{Study, Vary, label_of, override_of, scene_with};
 use super::traverse::TRAVERSE_KEYS;
@@ -19,12 +20,16 @@ use std::sync::mpsc;
 /// The most samples one study may have (README, Limits).
 pub const MAX_SAMPLES: usize = 1_000_000;
 
+/// The cells a row ends with: `error`, `error_kind`, `error_field`.
+pub const ERROR_CELLS: usize = 3;
+
 /// The journal's file name in the output folder: one JSON line per finished sample, after a
 /// first line naming the run (its [`Manifest`]).
 pub const JOURNAL: &str = "journal.jsonl";
 
 /// One sample's row of `samples.csv`: its index, its seed, then the cells of the varied
-/// paths, of the summary keys and the error (empty when the sample succeeded).
+/// paths, of the summary keys, and the [`ERROR_CELLS`] `error`, `error_kind` and
+/// `error_field` (empty when the sample succeeded).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SampleRow {
     /// 0-based sample index.
@@ -56,9 +61,32 @@ impl SampleRow {
         }
     }
 
+    /// The `error` cell: the error's message, empty when the sample succeeded.
+    pub fn error(&self) -> &str {
+        self.cells
+            .len()
+            .checked_sub(ERROR_CELLS)
+            .map_or("", |i| self.cells[i].as_str())
+    }
+
     /// Whether the sample failed (its error cell is not empty).
     pub fn failed(&self) -> bool {
-        self.cells.last().is_some_and(|e| !e.is_empty())
+        !self.error().is_empty()
+    }
+
+    /// The failure's kind and field (`error_kind`, `error_field`), None when the sample
+    /// succeeded (or its kind cell names no kind).
+    pub fn failure(&self) -> Option<(FailureKind, &str)> {
+        let n = self.cells.len().checked_sub(ERROR_CELLS - 1)?;
+        let kind = FailureKind::from_name(&self.cells[n])?;
+        Some((kind, self.cells[n + 1].as_str()))
+    }
+
+    /// The cells of the model's keys (and a traverse's `reason` or `rest_pose`), after the
+    /// `vary` varied cells and before the error's.
+    pub fn key_cells(&self, vary: usize) -> &[String] {
+        let end = self.cells.len().saturating_sub(ERROR_CELLS);
+        &self.cells[vary.min(end)..end]
     }
 
     /// Cell `i` as a number (see `output::number`), None when empty or not a number.
@@ -144,7 +172,7 @@ pub fn run_sample(study: &Study, seed: u64, index: usize) -> SampleRow {
         Some(_) => TRAVERSE_KEYS.len() + 1,
         None => Summary::CSV_KEYS.len() + usize::from(rest_pose),
     };
-    let width = draws.len() + keys + 1;
+    let width = draws.len() + keys + ERROR_CELLS;
     let mut cells = Vec::with_capacity(width);
     cells.extend(draws.iter().map(|(v, d)| label_of(v, d)));
     let mut numbers = Vec::with_capacity(width);
@@ -173,15 +201,16 @@ pub fn run_sample(study: &Study, seed: u64, index: usize) -> SampleRow {
         Ok((c, n)) => {
             cells.extend(c);
             numbers.extend(n);
-            cells.push(String::new());
+            cells.extend(std::iter::repeat_n(String::new(), ERROR_CELLS));
         }
         Err(e) => {
             cells.extend(std::iter::repeat_n(String::new(), keys));
             numbers.extend(std::iter::repeat_n(None, keys));
-            cells.push(e.to_string());
+            let (kind, field) = FailureKind::of(&e);
+            cells.extend([e.to_string(), kind.name().to_string(), field]);
         }
     }
-    numbers.push(None);
+    numbers.extend(std::iter::repeat_n(None, ERROR_CELLS));
     SampleRow {
         sample: index,
         seed: own,
@@ -374,8 +403,10 @@ pub fn run_montecarlo(
         .build()
         .map_err(|e| Error::Options(format!("cannot start the worker threads: {e}")))?;
     let (tx, rx) = mpsc::channel::<Vec<SampleRow>>();
-    // Set when the journal cannot be written: the workers start no more samples.
+    // Set when the journal cannot be written, or a sample failed under `fail_fast`: the
+    // workers start no more samples.
     let broken = AtomicBool::new(false);
+    let failed = AtomicBool::new(opts.fail_fast && rows.iter().any(SampleRow::failed));
     let written: Result<(), Error> = std::thread::scope(|s| {
         s.spawn(|| {
             pool.install(|| {
@@ -383,8 +414,15 @@ pub fn run_montecarlo(
                 // The receiver outlives the workers; a send cannot fail.
                 todo.par_iter()
                     .fold(Batch::new, |mut batch, &i| {
-                        if !cancel.load(Ordering::Relaxed) && !broken.load(Ordering::Relaxed) {
-                            batch.rows.push(run_sample(study, seed, i));
+                        if !cancel.load(Ordering::Relaxed)
+                            && !broken.load(Ordering::Relaxed)
+                            && !failed.load(Ordering::Relaxed)
+                        {
+                            let row = run_sample(study, seed, i);
+                            if opts.fail_fast && row.failed() {
+                                failed.store(true, Ordering::Relaxed);
+                            }
+                            batch.rows.push(row);
                             if batch.due() {
                                 let _ = tx.send(batch.take());
                             }
@@ -426,6 +464,18 @@ pub fn run_montecarlo(
         Ok(())
     });
     written?;
+    if opts.fail_fast
+        && let Some(first) = rows.iter().filter(|r| r.failed()).min_by_key(|r| r.sample)
+    {
+        return Err(Error::FailFast {
+            sample: first.sample,
+            kind: first.failure().map_or("", |(k, _)| k.name()),
+            message: first.error().to_string(),
+            done: rows.len(),
+            total,
+            dir: journal.map(|(_, p)| p.display().to_string()),
+        });
+    }
     if rows.len() < total {
         return Err(Error::Interrupted {
             done: rows.len(),

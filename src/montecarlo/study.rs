@@ -36,6 +36,14 @@ pub struct StudyFile {
     /// SVG plots drawn from the samples.
     #[serde(default)]
     pub plots: Vec<McPlot>,
+    /// The largest share of failed samples, in [0, 1], above which the study exits non-zero
+    /// after writing everything; [`super::DEFAULT_MAX_FAILED_SHARE`] when left out.
+    #[serde(default = "default_max_failed_share")]
+    pub max_failed_share: f64,
+}
+
+fn default_max_failed_share() -> f64 {
+    super::DEFAULT_MAX_FAILED_SHARE
 }
 
 /// What a sample runs: one of the three models on its scene, or a whole traverse.
@@ -310,6 +318,15 @@ impl Study {
                     "{} is out of range: 1 … {}",
                     f.samples,
                     super::run::MAX_SAMPLES
+                ),
+            ));
+        }
+        if !(0.0..=1.0).contains(&f.max_failed_share) {
+            return Err(self.invalid(
+                "max_failed_share".into(),
+                format!(
+                    "{} is out of range: 0 … 1 (a share of the samples)",
+                    f.max_failed_share
                 ),
             ));
         }
