@@ -19,6 +19,7 @@ mod montecarlo_cli;
 mod montecarlo_failures;
 mod montecarlo_folder;
 mod montecarlo_inputs;
+mod montecarlo_sensitivity;
 mod montecarlo_stats;
 mod montecarlo_traverse;
 mod output_files;

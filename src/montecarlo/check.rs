@@ -4,7 +4,7 @@
 //! varied cells are drawn again from (seed, index) and must be those of its sample, so a
 //! merged or resumed table is the one a single run writes, byte for byte.
 
-use super::dist::sample_rng;
+use super::dist::sample_draws;
 use super::failure::FailureKind;
 use super::output::Manifest;
 use super::run::{MAX_SAMPLES, SampleRow, shard_range};
@@ -88,6 +88,7 @@ impl Manifest {
             }
         }
         check_plots(&self.plots, &numeric).map_err(|(field, m)| format!("{field}: {m}"))?;
+        super::study::check_design(&self.design, self.vary.len(), self.samples)?;
         if !(0.0..=1.0).contains(&self.max_failed_share) {
             return Err(format!(
                 "max_failed_share = {} is out of range: 0 … 1",
@@ -130,19 +131,30 @@ impl Manifest {
                 columns.len()
             ));
         }
-        let (own, mut rng) = sample_rng(self.seed, row.sample);
+        let (own, draws) = sample_draws(
+            &self.distributions,
+            self.seed,
+            row.sample,
+            self.design.sobol().is_some(),
+        );
         if row.seed != own {
             return Err(format!(
                 "column `seed`: {} is not sample {}'s seed ({own})",
                 row.seed, row.sample
             ));
         }
-        for (i, (path, dist)) in self.vary.iter().zip(&self.distributions).enumerate() {
+        for (i, ((path, dist), draw)) in self
+            .vary
+            .iter()
+            .zip(&self.distributions)
+            .zip(&draws)
+            .enumerate()
+        {
             let vary = Vary {
                 path: path.clone(),
                 dist: dist.clone(),
             };
-            let want = label_of(&vary, &dist.draw(&mut rng));
+            let want = label_of(&vary, draw);
             if row.cells[i] != want {
                 return Err(format!(
                     "column `{path}`: `{}` is not sample {}'s draw (`{want}`)",

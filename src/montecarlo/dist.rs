@@ -97,6 +97,58 @@ pub fn sample_rng(seed: u64, index: usize) -> (u64, ChaCha8Rng) {
     (own, ChaCha8Rng::seed_from_u64(own))
 }
 
+/// A variance-based design's sample layout (Saltelli 2010): base sample j of N is a block of
+/// k + 2 consecutive samples, A_j, B_j and A_B^i_j for each of the k varied inputs (A_j with
+/// input i taken from B_j). A_j draws from stream 2j, B_j from stream 2j + 1 (see
+/// [`sample_rng`]), so that the blocks, like plain samples, depend on (seed, index) only.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DesignRow {
+    /// A_j.
+    A(usize),
+    /// B_j.
+    B(usize),
+    /// A_B^i_j: (j, i).
+    AB(usize, usize),
+}
+
+impl DesignRow {
+    /// Sample `index` of a design over `k` inputs.
+    pub fn of(index: usize, k: usize) -> DesignRow {
+        let (j, m) = (index / (k + 2), index % (k + 2));
+        match m {
+            0 => DesignRow::A(j),
+            1 => DesignRow::B(j),
+            _ => DesignRow::AB(j, m - 2),
+        }
+    }
+}
+
+/// Sample `index`'s own seed and its draws of `dists`: from its own stream in a plain study,
+/// from its design row's in a variance-based design (`sobol`). The row's seed is the
+/// stream's whose draws it takes (B_j's for B_j, A_j's otherwise).
+pub fn sample_draws(dists: &[Dist], seed: u64, index: usize, sobol: bool) -> (u64, Vec<Draw>) {
+    let stream = |i: usize| {
+        let (own, mut rng) = sample_rng(seed, i);
+        (
+            own,
+            dists.iter().map(|d| d.draw(&mut rng)).collect::<Vec<_>>(),
+        )
+    };
+    if !sobol {
+        return stream(index);
+    }
+    match DesignRow::of(index, dists.len()) {
+        DesignRow::A(j) => stream(2 * j),
+        DesignRow::B(j) => stream(2 * j + 1),
+        DesignRow::AB(j, i) => {
+            let (own, mut a) = stream(2 * j);
+            let (_, b) = stream(2 * j + 1);
+            a[i] = b[i].clone();
+            (own, a)
+        }
+    }
+}
+
 impl Dist {
     /// Checks the parameters; the message names the broken one.
     pub fn check(&self) -> Result<(), String> {

@@ -13,25 +13,30 @@ mod page;
 mod plan;
 mod plots;
 mod run;
+mod sensitivity;
 mod stats;
 mod study;
 mod traverse;
 
-pub use dist::{Choices, Dist, Draw, SEED_MASK, sample_rng};
+pub use dist::{Choices, DesignRow, Dist, Draw, SEED_MASK, sample_draws, sample_rng};
 pub use failure::{
     DEFAULT_MAX_FAILED_SHARE, FAMILY_LEVEL, FailureKind, Failures, InputTest, KindCount,
 };
 pub use merge::merge;
-pub use output::{Manifest, Statistics, TargetStats, cell_index, finish, table};
+pub use output::{
+    Manifest, Ordered, Sensitivity, SobolStats, Statistics, TargetStats, cell_index, finish, table,
+};
 pub use page::PAGE;
 pub use plan::{AimPlan, Candidate, plan_aim};
 pub use run::{
     ERROR_CELLS, JOURNAL, MAX_SAMPLES, SampleRow, rerun_sample, run_montecarlo, run_sample,
     sample_scene, shard_range,
 };
+pub use sensitivity::{RankCorrelation, SobolIndex, ranks, sobol_indices, spearman};
 pub use stats::{KeyStats, key_stats, median_rank, quantile, running_mean, t975, wilson95, z975};
 pub use study::{
-    McPlot, McPlotKind, Study, StudyAim, StudyFile, StudyModel, Target, Vary, top_level_name,
+    Design, MAX_BOOTSTRAP, McPlot, McPlotKind, Study, StudyAim, StudyFile, StudyModel, Target,
+    Vary, top_level_name,
 };
 pub use traverse::{ReachWithin, TRAVERSE_KEYS, TraverseSpec, measure_travel_ratio};
 

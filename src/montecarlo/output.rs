@@ -2,9 +2,11 @@
 //! shards gives the same bytes as one run: `samples.csv`, `statistics.json`, the plots and
 //! `manifest.json` (written last).
 
+use super::dist::DesignRow;
 use super::failure::{Failures, Outcome, failures};
 use super::plots::render_plot;
 use super::run::SampleRow;
+use super::sensitivity::{RankCorrelation, SobolIndex, sobol_indices, spearman};
 use super::stats::{KeyStats, key_stats, wilson95};
 use super::study::{McPlot, Study, Target};
 use super::traverse::{ReachWithin, TraverseSpec, numeric_keys, reach_within};
@@ -50,6 +52,9 @@ pub struct Manifest {
     /// [`super::DEFAULT_MAX_FAILED_SHARE`]).
     #[serde(default = "default_max_failed_share")]
     pub max_failed_share: f64,
+    /// How the samples are drawn (absent for plain samples).
+    #[serde(default, skip_serializing_if = "super::study::Design::is_plain")]
+    pub design: super::study::Design,
 }
 
 fn default_max_failed_share() -> f64 {
@@ -80,6 +85,7 @@ impl Manifest {
             plots: study.file.plots.clone(),
             traverse: study.traverse.clone(),
             max_failed_share: study.file.max_failed_share,
+            design: study.file.design,
         }
     }
 
@@ -148,6 +154,40 @@ pub struct Statistics {
     pub rest_poses: Option<Vec<PoseShare>>,
     /// The failures by kind, and whether they select on an input.
     pub failures: Failures,
+    /// Which input drives each output.
+    pub sensitivity: Sensitivity,
+}
+
+/// Pairs written as a JSON object, in their order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ordered<T>(pub Vec<(String, T)>);
+
+impl<T: Serialize> Serialize for Ordered<T> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(k, v)| (k, v)))
+    }
+}
+
+/// `statistics.json` `sensitivity`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sensitivity {
+    /// Per output key, per numeric varied input (not a `Choice` or a `Seed`): Spearman's
+    /// rank correlation with its interval.
+    pub rank_correlation: Ordered<Ordered<RankCorrelation>>,
+    /// A variance-based design's indices (absent for plain samples).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sobol: Option<SobolStats>,
+}
+
+/// `statistics.json` `sensitivity.sobol`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SobolStats {
+    /// Base samples N (the study has N (k + 2)).
+    pub base_samples: usize,
+    /// Bootstrap resamples of the intervals.
+    pub bootstrap: usize,
+    /// Per output key with a spread, per varied input: S_i and S_Ti.
+    pub indices: Ordered<Ordered<SobolIndex>>,
 }
 
 /// One rest pose's share (`statistics.json` `rest_poses`).
@@ -186,6 +226,7 @@ impl Serialize for Statistics {
             st.serialize_field("rest_poses", r)?;
         }
         st.serialize_field("failures", &self.failures)?;
+        st.serialize_field("sensitivity", &self.sensitivity)?;
         st.end()
     }
 }
@@ -219,9 +260,32 @@ pub fn column_values(manifest: &Manifest, rows: &[SampleRow], name: &str) -> Opt
     )
 }
 
+/// The rows whose inputs are independent draws of the study's distributions, those every
+/// statistic and plot reads: all of them, or a variance-based design's A and B rows (its
+/// A_B^i rows repeat their block's A and B draws).
+pub(crate) fn independent<'a>(
+    manifest: &Manifest,
+    rows: &'a [SampleRow],
+) -> std::borrow::Cow<'a, [SampleRow]> {
+    match manifest.design.sobol() {
+        None => std::borrow::Cow::Borrowed(rows),
+        Some(_) => rows
+            .iter()
+            .filter(|r| {
+                !matches!(
+                    DesignRow::of(r.sample, manifest.vary.len()),
+                    DesignRow::AB(..)
+                )
+            })
+            .cloned()
+            .collect(),
+    }
+}
+
 /// The statistics of the rows.
-pub fn statistics(manifest: &Manifest, rows: &[SampleRow]) -> Statistics {
+pub fn statistics(manifest: &Manifest, all: &[SampleRow]) -> Statistics {
     use rayon::prelude::*;
+    let rows = &independent(manifest, all)[..];
     let keys = manifest
         .keys()
         .par_iter()
@@ -250,14 +314,104 @@ pub fn statistics(manifest: &Manifest, rows: &[SampleRow]) -> Statistics {
         })
         .collect();
     Statistics {
-        samples: rows.len(),
-        failed: rows.iter().filter(|r| r.failed()).count(),
+        samples: all.len(),
+        failed: all.iter().filter(|r| r.failed()).count(),
         keys,
         targets,
         reach_within_hops: reach_within(manifest, rows),
         rest_poses: rest_poses(manifest, rows),
-        failures: failures_of(manifest, rows),
+        failures: failures_of(manifest, all),
+        sensitivity: Sensitivity {
+            rank_correlation: rank_correlations(manifest, rows),
+            sobol: sobol_of(manifest, all),
+        },
     }
+}
+
+/// The varied inputs a rank correlation means something for: numbers (not a `Choice`'s
+/// values, not a `Seed`, whose order says nothing of the scene it makes).
+fn numeric_inputs(manifest: &Manifest) -> Vec<(usize, &String)> {
+    manifest
+        .vary
+        .iter()
+        .zip(&manifest.distributions)
+        .enumerate()
+        .filter(|(_, (_, d))| !matches!(d, super::Dist::Choice(_) | super::Dist::Seed))
+        .map(|(i, (p, _))| (i, p))
+        .collect()
+}
+
+/// Spearman's ρ of each output key with each numeric input, over the successful rows.
+fn rank_correlations(manifest: &Manifest, rows: &[SampleRow]) -> Ordered<Ordered<RankCorrelation>> {
+    use rayon::prelude::*;
+    let inputs = numeric_inputs(manifest);
+    let ok: Vec<&SampleRow> = rows.iter().filter(|r| !r.failed()).collect();
+    let keys: Vec<_> = manifest
+        .keys()
+        .par_iter()
+        .filter_map(|k| {
+            let at = cell_index(manifest, k)?;
+            let values: Vec<Option<f64>> = ok.iter().map(|r| r.number(at)).collect();
+            values.iter().any(Option::is_some).then(|| {
+                let per = inputs
+                    .iter()
+                    .map(|&(i, path)| {
+                        let (x, y): (Vec<f64>, Vec<f64>) = ok
+                            .iter()
+                            .zip(&values)
+                            .filter_map(|(r, v)| Some((r.number(i)?, (*v)?)))
+                            .unzip();
+                        (path.clone(), spearman(&x, &y))
+                    })
+                    .collect();
+                (k.to_string(), Ordered(per))
+            })
+        })
+        .collect();
+    Ordered(keys)
+}
+
+/// A variance-based design's indices of each output key, from the blocks whose rows all
+/// have it (a failed row drops its block for every key).
+fn sobol_of(manifest: &Manifest, rows: &[SampleRow]) -> Option<SobolStats> {
+    use rayon::prelude::*;
+    let bootstrap = manifest.design.sobol()?;
+    let k = manifest.vary.len();
+    let block = k + 2;
+    let n = manifest.samples / block;
+    let indices = manifest
+        .keys()
+        .par_iter()
+        .filter_map(|key| {
+            let at = cell_index(manifest, key)?;
+            let mut slots = vec![None; n * block];
+            for r in rows.iter().filter(|r| r.sample < n * block) {
+                slots[r.sample] = r.number(at);
+            }
+            let (mut f_a, mut f_b, mut f_ab) = (Vec::new(), Vec::new(), vec![Vec::new(); k]);
+            // A shard's share may cut a block: only whole blocks count.
+            for cells in slots.chunks(block) {
+                let Some(cells) = cells.iter().copied().collect::<Option<Vec<f64>>>() else {
+                    continue;
+                };
+                f_a.push(cells[0]);
+                f_b.push(cells[1]);
+                for (i, ab) in f_ab.iter_mut().enumerate() {
+                    ab.push(cells[2 + i]);
+                }
+            }
+            let found = sobol_indices(&f_a, &f_b, &f_ab, bootstrap, manifest.seed)?;
+            Some((
+                key.to_string(),
+                Ordered(manifest.vary.iter().cloned().zip(found).collect()),
+            ))
+        })
+        .collect();
+    Some(SobolStats {
+        base_samples: n,
+        bootstrap,
+        indices: Ordered(indices),
+    })
 }
 
 /// The failure analysis of the rows.
@@ -346,22 +500,21 @@ pub(super) fn finish_with(
 ) -> Result<McOutput, Error> {
     use rayon::prelude::*;
     // Statistics, table and plots in parallel; each is a pure function of the rows.
-    let (statistics, (samples_csv, plots)) = rayon::join(
+    // Statistics and table in parallel, then the plots (which may draw the statistics).
+    let (statistics, samples_csv) = rayon::join(
         || statistics(manifest, &rows),
-        || {
-            rayon::join(
-                || samples_csv(manifest, &rows),
-                || {
-                    manifest
-                        .plots
-                        .par_iter()
-                        .map(|p| Ok((p.file.clone(), render_plot(p, manifest, &rows)?)))
-                        .collect::<Result<Vec<_>, Error>>()
-                },
-            )
-        },
+        || samples_csv(manifest, &rows),
     );
-    let (samples_csv, plots) = (samples_csv?, plots?);
+    let samples_csv = samples_csv?;
+    let independent_rows = independent(manifest, &rows);
+    let plots = manifest
+        .plots
+        .par_iter()
+        .map(|p| {
+            let svg = render_plot(p, manifest, &independent_rows, &statistics)?;
+            Ok((p.file.clone(), svg))
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
     let page = super::page::study_page(manifest, &rows, study_file)?;
     let statistics_json = pretty(&statistics, "statistics.json")?;
     let manifest_json = pretty(manifest, "manifest.json")?;

@@ -52,13 +52,19 @@ enum Shape {
     Points(Vec<(f64, f64)>),
     /// A line and the two edges of its band.
     Band(Vec<(f64, f64)>, Vec<(f64, f64)>, Vec<(f64, f64)>),
+    /// Estimates with their intervals at x = 0, 1, …, one series a colour: (x, value, [lo, hi]).
+    Intervals(Vec<Vec<(f64, f64, [f64; 2])>>),
 }
+
+/// The colours of [`Shape::Intervals`]' series.
+const SERIES: [RGBColor; 3] = [BLUE, RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
 
 /// The SVG document of `plot` over the successful rows.
 pub fn render_plot(
     plot: &McPlot,
     manifest: &Manifest,
     rows: &[SampleRow],
+    statistics: &super::Statistics,
 ) -> Result<String, Error> {
     let values = |key: &str| column_values(manifest, rows, key).unwrap_or_default();
     let (title, x_label, y_label, shape) = match &plot.kind {
@@ -133,6 +139,57 @@ pub fn render_plot(
                 Shape::Band(line, band(0), band(1)),
             )
         }
+        McPlotKind::Sensitivity { key } => {
+            let stats = &statistics.sensitivity;
+            let rank = stats.rank_correlation.0.iter().find(|(k, _)| k == key);
+            let inputs: Vec<String> = manifest.vary.clone();
+            let at = |path: &str| inputs.iter().position(|p| p == path).unwrap_or(0) as f64;
+            let mut series = vec![
+                rank.map(|(_, per)| {
+                    per.0
+                        .iter()
+                        .filter_map(|(p, r)| Some((at(p) - 0.15, r.rho?, r.ci95?)))
+                        .collect()
+                })
+                .unwrap_or_default(),
+            ];
+            if let Some(sobol) = &stats.sobol
+                && let Some((_, per)) = sobol.indices.0.iter().find(|(k, _)| k == key)
+            {
+                series.push(
+                    per.0
+                        .iter()
+                        .map(|(p, i)| (at(p), i.first_order, i.first_order_ci95))
+                        .collect(),
+                );
+                series.push(
+                    per.0
+                        .iter()
+                        .map(|(p, i)| (at(p) + 0.15, i.total, i.total_ci95))
+                        .collect(),
+                );
+            }
+            let names = inputs
+                .iter()
+                .enumerate()
+                .map(|(i, p)| format!("{i}: {p}"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            (
+                format!(
+                    "{}: Spearman ρ (blue){}, 95 % intervals",
+                    key,
+                    if stats.sobol.is_some() {
+                        ", first-order S (red), total S_T (green)"
+                    } else {
+                        ""
+                    }
+                ),
+                format!("input ({names})"),
+                "ρ, S, S_T".to_string(),
+                Shape::Intervals(series),
+            )
+        }
     };
     let (xs, ys) = match &shape {
         Shape::Bars(b) => (
@@ -144,6 +201,16 @@ pub fn render_plot(
         Shape::Band(l, lo, hi) => (
             span(l.iter().map(|p| p.0)),
             span(l.iter().chain(lo).chain(hi).map(|p| p.1)),
+        ),
+        Shape::Intervals(series) => (
+            (-0.5, manifest.vary.len() as f64 - 0.5),
+            span(
+                series
+                    .iter()
+                    .flatten()
+                    .flat_map(|&(_, _, [lo, hi])| [lo, hi])
+                    .chain([0.0]),
+            ),
         ),
     };
     let mut svg = String::new();
@@ -219,6 +286,18 @@ fn draw(
             chart
                 .draw_series(LineSeries::new(line.iter().copied(), BLUE.stroke_width(2)))
                 .map_err(|x| e(&x))?;
+        }
+        Shape::Intervals(series) => {
+            for (points, colour) in series.iter().zip(SERIES) {
+                for &(x, y, [lo, hi]) in points {
+                    chart
+                        .draw_series(LineSeries::new([(x, lo), (x, hi)], colour.stroke_width(2)))
+                        .map_err(|x| e(&x))?;
+                    chart
+                        .draw_series([Circle::new((x, y), 4, colour.filled())])
+                        .map_err(|x| e(&x))?;
+                }
+            }
         }
     }
     root.present().map_err(|x| e(&x))

@@ -2,7 +2,7 @@
 //! output files rendered from the rows in sample order.
 
 use super::dist::Draw;
-use super::dist::sample_rng;
+use super::dist::sample_draws;
 use super::failure::FailureKind;
 use super::output::{Manifest, finish_with};
 use super::study::{Study, Vary, label_of, override_of, scene_with};
@@ -139,14 +139,9 @@ pub fn shard_range(samples: usize, shard: Option<(usize, usize)>) -> std::ops::R
 
 /// Sample `index` of `study` (seeded `seed`): its own seed and each varied path's draw.
 fn draws(study: &Study, seed: u64, index: usize) -> (u64, Vec<(&Vary, Draw)>) {
-    let (own, mut rng) = sample_rng(seed, index);
-    let draws = study
-        .file
-        .vary
-        .iter()
-        .map(|v| (v, v.dist.draw(&mut rng)))
-        .collect();
-    (own, draws)
+    let dists: Vec<_> = study.file.vary.iter().map(|v| v.dist.clone()).collect();
+    let (own, draws) = sample_draws(&dists, seed, index, study.file.design.sobol().is_some());
+    (own, study.file.vary.iter().zip(draws).collect())
 }
 
 /// The scene sample `index` of `study` (seeded `seed`) runs: the base with its draws.
@@ -361,6 +356,8 @@ pub fn run_montecarlo(
              studies with different seeds)"
         )));
     }
+    super::study::check_design(&study.file.design, study.file.vary.len(), samples)
+        .map_err(|m| Error::Options(format!("{}: {m}", study.origin)))?;
     if let Some((k, n)) = opts.shard
         && !(n >= 1 && (1..=n).contains(&k) && n <= samples)
     {

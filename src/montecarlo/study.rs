@@ -40,8 +40,72 @@ pub struct StudyFile {
     /// after writing everything; [`super::DEFAULT_MAX_FAILED_SHARE`] when left out.
     #[serde(default = "default_max_failed_share")]
     pub max_failed_share: f64,
+    /// How the samples are drawn: `Plain` (when left out), or `Sobol(bootstrap: B)`, a
+    /// variance-based sensitivity design whose `samples` are N (k + 2) for N base samples of
+    /// the k varied inputs.
+    #[serde(default, skip_serializing_if = "Design::is_plain")]
+    pub design: Design,
 }
 
+/// How a study's samples are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Design {
+    /// Each sample its own independent draws.
+    #[default]
+    Plain,
+    /// Saltelli's A, B, A_B^i blocks (see [`super::DesignRow`]), for first-order and total
+    /// indices.
+    Sobol {
+        /// Bootstrap resamples of the base samples for the indices' intervals, 1 … 10,000.
+        #[serde(default = "default_bootstrap")]
+        bootstrap: usize,
+    },
+}
+
+impl Design {
+    /// Whether it is [`Design::Plain`].
+    pub fn is_plain(&self) -> bool {
+        *self == Design::Plain
+    }
+
+    /// The bootstrap resamples of a Sobol design.
+    pub fn sobol(&self) -> Option<usize> {
+        match self {
+            Design::Plain => None,
+            Design::Sobol { bootstrap } => Some(*bootstrap),
+        }
+    }
+}
+
+/// The most bootstrap resamples: each is a pass over every base sample, key and input.
+pub const MAX_BOOTSTRAP: usize = 10_000;
+
+fn default_bootstrap() -> usize {
+    200
+}
+
+/// Why `samples` cannot be the size of a design over `k` inputs, when it cannot.
+pub(crate) fn check_design(design: &Design, k: usize, samples: usize) -> Result<(), String> {
+    let Some(bootstrap) = design.sobol() else {
+        return Ok(());
+    };
+    let block = k + 2;
+    if !(1..=MAX_BOOTSTRAP).contains(&bootstrap) {
+        return Err(format!(
+            "Sobol(bootstrap: {bootstrap}) is out of range: 1 … {MAX_BOOTSTRAP}"
+        ));
+    }
+    if k == 0 || !samples.is_multiple_of(block) || samples < 2 * block {
+        return Err(format!(
+            "samples = {samples}: a Sobol design over {k} varied inputs runs N (k + 2) = N × \
+             {block} samples for N ≥ 2 base samples (e.g. {} or {})",
+            block * (samples / block).max(2),
+            block * (samples / block + 1).max(3)
+        ));
+    }
+    Ok(())
+}
 fn default_max_failed_share() -> f64 {
     super::DEFAULT_MAX_FAILED_SHARE
 }
@@ -174,6 +238,12 @@ pub enum McPlotKind {
     /// The running mean of `key` against the number of samples, with its 95 % band.
     Convergence {
         /// The column.
+        key: String,
+    },
+    /// Spearman's ρ of `key` with each numeric varied input, with its 95 % interval (and, in
+    /// a Sobol design, each input's first-order and total indices beside it).
+    Sensitivity {
+        /// The output key.
         key: String,
     },
 }
@@ -330,6 +400,8 @@ impl Study {
                 ),
             ));
         }
+        check_design(&f.design, f.vary.len(), f.samples)
+            .map_err(|m| self.invalid("design".into(), m))?;
         let (_, mut rng) = sample_rng(f.seed, 0);
         for (k, v) in f.vary.iter().enumerate() {
             let field = format!("vary[{k}] (path: \"{}\", dist: {:?})", v.path, v.dist);
@@ -450,7 +522,9 @@ pub(crate) fn check_plots(plots: &[McPlot], columns: &[String]) -> Result<(), (S
                 }
                 vec![key]
             }
-            McPlotKind::Cdf { key } | McPlotKind::Convergence { key } => vec![key],
+            McPlotKind::Cdf { key }
+            | McPlotKind::Convergence { key }
+            | McPlotKind::Sensitivity { key } => vec![key],
             McPlotKind::Scatter { x, y } => vec![x, y],
         };
         if let Some(bad) = keys.into_iter().find(|k| !known(k)) {
