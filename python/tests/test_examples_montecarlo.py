@@ -151,3 +151,22 @@ def test_montecarlo_failures_by_kind_and_failed_share(tmp_path):
     assert raised.value.result.statistics["failures"]["exceeded"] is True
     with pytest.raises(hopsim.SimulationError, match="fail-fast"):
         hopsim.montecarlo(_failing_study(tmp_path, 1.0), jobs=1, fail_fast=True)
+
+
+def test_montecarlo_sensitivity_of_a_sobol_design(tmp_path):
+    """The analytic flat range reads the flywheel speed and not the start: the start's
+    indices are exactly 0, the speed's rank correlation near 1."""
+    base = (ROOT / "scenes" / "landing_flat.ron").resolve()
+    path = tmp_path / "sobol.ron"
+    path.write_text(
+        f'MonteCarlo(name: "sobol", base: "{base}", model: Analytic, samples: 400, seed: 3,\n'
+        "  design: Sobol(bootstrap: 50),\n"
+        '  vary: [(path: "maneuver.flywheel_rpm", dist: Normal(mean: 1500.0, sd: 150.0)),\n'
+        '         (path: "environment.start_x", dist: Uniform(from: -1.0, to: 1.0))])\n'
+    )
+    sensitivity = hopsim.montecarlo(path, jobs=1).statistics["sensitivity"]
+    rank = sensitivity["rank_correlation"]["range_flat_m"]
+    assert rank["maneuver.flywheel_rpm"]["rho"] > 0.99
+    start = sensitivity["sobol"]["indices"]["range_flat_m"]["environment.start_x"]
+    assert (start["first_order"], start["total"]) == (0.0, 0.0)
+    assert sensitivity["sobol"]["base_samples"] == 100
