@@ -4,7 +4,8 @@
 //! varied cells are drawn again from (seed, index) and must be those of its sample, so a
 //! merged or resumed table is the one a single run writes, byte for byte.
 
-use super::dist::sample_rng;
+use super::dist::sample_draws;
+use super::failure::FailureKind;
 use super::output::Manifest;
 use super::run::{MAX_SAMPLES, SampleRow, shard_range};
 use super::study::{Vary, check_plots, label_of};
@@ -87,6 +88,13 @@ impl Manifest {
             }
         }
         check_plots(&self.plots, &numeric).map_err(|(field, m)| format!("{field}: {m}"))?;
+        super::study::check_design(&self.design, self.vary.len(), self.samples)?;
+        if !(0.0..=1.0).contains(&self.max_failed_share) {
+            return Err(format!(
+                "max_failed_share = {} is out of range: 0 … 1",
+                self.max_failed_share
+            ));
+        }
         if let Some(spec) = &self.traverse
             && !(1..=crate::study::MAX_HOPS).contains(&spec.max_hops)
         {
@@ -123,19 +131,30 @@ impl Manifest {
                 columns.len()
             ));
         }
-        let (own, mut rng) = sample_rng(self.seed, row.sample);
+        let (own, draws) = sample_draws(
+            &self.distributions,
+            self.seed,
+            row.sample,
+            self.design.sobol().is_some(),
+        );
         if row.seed != own {
             return Err(format!(
                 "column `seed`: {} is not sample {}'s seed ({own})",
                 row.seed, row.sample
             ));
         }
-        for (i, (path, dist)) in self.vary.iter().zip(&self.distributions).enumerate() {
+        for (i, ((path, dist), draw)) in self
+            .vary
+            .iter()
+            .zip(&self.distributions)
+            .zip(&draws)
+            .enumerate()
+        {
             let vary = Vary {
                 path: path.clone(),
                 dist: dist.clone(),
             };
-            let want = label_of(&vary, &dist.draw(&mut rng));
+            let want = label_of(&vary, draw);
             if row.cells[i] != want {
                 return Err(format!(
                     "column `{path}`: `{}` is not sample {}'s draw (`{want}`)",
@@ -144,7 +163,34 @@ impl Manifest {
             }
         }
         let failed = row.failed();
-        let keys = &row.cells[self.vary.len()..row.cells.len() - 1];
+        let n = row.cells.len();
+        let (kind, field) = (&row.cells[n - 2], &row.cells[n - 1]);
+        match FailureKind::from_name(kind) {
+            None if failed || !kind.is_empty() => {
+                return Err(format!(
+                    "column `error_kind`: `{kind}` is not one of {}{}",
+                    FailureKind::ALL.map(FailureKind::name).join(", "),
+                    if failed { "" } else { " (or empty)" }
+                ));
+            }
+            Some(_) if !failed => {
+                return Err(format!(
+                    "column `error_kind`: `{kind}` in a successful sample's row (it is empty)"
+                ));
+            }
+            Some(k) if !k.has_field() && !field.is_empty() => {
+                return Err(format!(
+                    "column `error_field`: `{field}`, but a failure of kind `{kind}` names no field"
+                ));
+            }
+            None if !field.is_empty() => {
+                return Err(format!(
+                    "column `error_field`: `{field}` in a successful sample's row (it is empty)"
+                ));
+            }
+            _ => {}
+        }
+        let keys = row.key_cells(self.vary.len());
         let named = columns[2 + self.vary.len()..].iter();
         let kinds = self
             .key_kinds()
