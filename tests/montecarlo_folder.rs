@@ -2,21 +2,12 @@
 //! leaves none of the first's files, a folder of the user's own files is refused before any
 //! sample runs, and an interrupted rerun leaves the earlier results whole.
 
-use crate::util::hopsim;
+use crate::util::{folder_names as names, hopsim};
 use hopsim::montecarlo::{self as mc, McOptions, Study};
 use std::path::Path;
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
-
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .expect("lists")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")

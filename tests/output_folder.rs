@@ -1,6 +1,7 @@
 //! An --out folder is one whole run: written together or not at all, an earlier run's files
 //! replaced whole, a foreign folder refused, no staging folder left behind.
 
+use crate::util::folder_names as names;
 use hopsim::output::report::write_comparison;
 use hopsim::output::{MARKER, write_folder, write_run};
 use hopsim::prelude::*;
@@ -12,15 +13,6 @@ fn scene() -> Scene {
         &[Override::parse("simulation.stop=Liftoff").expect("override")],
     )
     .expect("scene")
-}
-
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .expect("lists")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 fn files(list: &[(&str, &str)]) -> Vec<(String, Vec<u8>)> {

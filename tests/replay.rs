@@ -5,7 +5,7 @@
 //! the centre of mass's and the ground's pixels at touchdown against where the trajectory puts
 //! them, and a clear message for a run with no trajectory or a page cut short.
 
-use crate::util::{browse, chromium, element_text, hopsim};
+use crate::util::{browse, chromium, element_text, hopsim, read_csv};
 use hopsim::Trajectory;
 use hopsim::output::replay::{Tolerances, thin_rows};
 use std::path::Path;
@@ -36,18 +36,11 @@ fn run_to(dir: &Path, scene: &str, sets: &[&str]) {
 
 /// `trajectory.csv` of `dir`: its columns and rows.
 fn read_trajectory(dir: &Path) -> Trajectory {
-    let mut reader = csv::Reader::from_path(dir.join("trajectory.csv")).expect("trajectory");
-    let columns = reader
-        .headers()
-        .expect("header")
+    let (columns, cells) = read_csv(&dir.join("trajectory.csv"));
+    let rows = cells
         .iter()
-        .map(String::from)
-        .collect();
-    let rows = reader
-        .records()
         .map(|r| {
-            r.expect("row")
-                .iter()
+            r.iter()
                 .map(|c| c.parse::<f64>().expect("number"))
                 .collect()
         })

@@ -2,7 +2,7 @@
 //! `samples.csv`, and in headless Chromium the page shows a selected sample's cells and the
 //! command that reruns it, which does.
 
-use crate::util::{browse, chromium, element_text, hopsim};
+use crate::util::{browse, chromium, element_text, hopsim, read_csv};
 use hopsim::montecarlo as mc;
 use std::path::Path;
 
@@ -10,18 +10,7 @@ const STUDY: &str = "scenes/studies/landing_flat.ron";
 
 /// `samples.csv` of `dir`: header and rows of cells.
 fn samples(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut reader = csv::Reader::from_path(dir.join("samples.csv")).expect("samples.csv");
-    let header = reader
-        .headers()
-        .expect("header")
-        .iter()
-        .map(String::from)
-        .collect();
-    let rows = reader
-        .records()
-        .map(|r| r.expect("row").iter().map(String::from).collect())
-        .collect();
-    (header, rows)
+    read_csv(&dir.join("samples.csv"))
 }
 
 /// Three samples of the landing study by the engine, written to `dir`.

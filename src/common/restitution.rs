@@ -136,19 +136,24 @@ const BISECT: Tolerance = Tolerance {
 mod tests {
     use super::*;
 
+    /// One classical Runge–Kutta step of h for the state (x, ẋ) under `rate`.
+    fn rk4(rate: &impl Fn((f64, f64)) -> (f64, f64), s: (f64, f64), h: f64) -> (f64, f64) {
+        let k1 = rate(s);
+        let k2 = rate((s.0 + 0.5 * h * k1.0, s.1 + 0.5 * h * k1.1));
+        let k3 = rate((s.0 + 0.5 * h * k2.0, s.1 + 0.5 * h * k2.1));
+        let k4 = rate((s.0 + h * k3.0, s.1 + h * k3.1));
+        (
+            s.0 + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
+            s.1 + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
+        )
+    }
+
     /// ẍ = −x − 2ζẋ from x = 0, ẋ = 1, by RK4 at a fine step until x + 2ζẋ ≤ 0: the exit speed.
     fn integrated_rebound(zeta: f64) -> f64 {
         let rate = |(x, v): (f64, f64)| (v, -x - 2.0 * zeta * v);
         let (mut s, h) = ((0.0, 1.0), 1e-5);
         loop {
-            let k1 = rate(s);
-            let k2 = rate((s.0 + 0.5 * h * k1.0, s.1 + 0.5 * h * k1.1));
-            let k3 = rate((s.0 + 0.5 * h * k2.0, s.1 + 0.5 * h * k2.1));
-            let k4 = rate((s.0 + h * k3.0, s.1 + h * k3.1));
-            let next = (
-                s.0 + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
-                s.1 + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
-            );
+            let next = rk4(&rate, s, h);
             if next.0 + 2.0 * zeta * next.1 <= 0.0 {
                 return -next.1;
             }
@@ -186,14 +191,7 @@ mod tests {
         let rate = |(d, u): (f64, f64)| (u, -(d * (1.0 + x * u)).max(0.0));
         let (mut s, h) = ((0.0, 1.0), 1e-4);
         loop {
-            let k1 = rate(s);
-            let k2 = rate((s.0 + 0.5 * h * k1.0, s.1 + 0.5 * h * k1.1));
-            let k3 = rate((s.0 + 0.5 * h * k2.0, s.1 + 0.5 * h * k2.1));
-            let k4 = rate((s.0 + h * k3.0, s.1 + h * k3.1));
-            let next = (
-                s.0 + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
-                s.1 + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
-            );
+            let next = rk4(&rate, s, h);
             if next.0 <= 0.0 {
                 let t = s.0 / (s.0 - next.0);
                 return -(s.1 + t * (next.1 - s.1));

@@ -354,7 +354,7 @@ impl HopperBody {
             // The tips and shafts moved on the platform: their colliders follow, for the
             // world's queries (a neighbour's contact reads `parts`).
             let moving = self.handles.tips.len() + self.handles.shafts.len();
-            for (handle, at, shape) in self.parts().take(moving).collect::<Vec<_>>() {
+            for (handle, at, shape) in self.parts().take(moving) {
                 if let Some(c) = colliders.get_mut(handle) {
                     c.set_translation_wrt_parent(at);
                     c.set_shape(shape.shared());
