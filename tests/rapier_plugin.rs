@@ -261,7 +261,10 @@ fn a_suspended_spikes_tip_collider_stays_at_the_ground_as_the_spike_compresses()
             // After the user's step the collider sits where the step's start put the tip,
             // on the platform as the step moved it.
             tip_then = world.colliders[tips[i]].position().translation.y;
-            full_then = engine.hopper().world_point(engine.hopper().tips()[i]).y;
+            full_then = engine
+                .hopper()
+                .world_point(engine.full_extension_tips()[i])
+                .y;
         }
     }
     // A 0.2 m/s drop on k = 200 N/m compresses the spike about v √(m/k) = 2 cm.

@@ -77,7 +77,7 @@ fn an_extension_in_flight_takes_its_travel_over_the_speed_and_leaves_the_parabol
         { (took - closed).abs() < 1e-9 },
         "took {took} s, |Δl| / v = {closed} s"
     );
-    for tip in engine.hopper().tips() {
+    for tip in engine.full_extension_tips() {
         assert!(
             (tip.length() - l1).abs() < 1e-12,
             "tip at {} m",
@@ -285,7 +285,7 @@ fn a_length_motor_weaker_than_the_load_holds_its_spike_and_stalls() {
     // Self-locking: the loaded stance pair never moves (no work), the two spikes in the air
     // run free to the length (massless: no work either), and the body stays where it was.
     assert_eq!(engine.ledger().spike_work, 0.0);
-    let tips = engine.hopper().tips();
+    let tips = engine.full_extension_tips();
     for tip in &tips[..2] {
         assert!((tip.length() - p.spike_length).abs() < 1e-12);
     }
@@ -428,7 +428,7 @@ fn a_force_limited_motor_lifts_the_body_at_its_limit_then_runs_at_its_speed() {
     // From the extension's start: measured 1.1e-5 J of the 0.13 J of work (8e-5), through the
     // hop off the arrival and its landing; bounded at 3e-4 of it.
     assert!(drift < 3e-4 * work, "ledger drift {drift} J of {work} J");
-    for tip in engine.hopper().tips() {
+    for tip in engine.full_extension_tips() {
         assert!((tip.length() - l1).abs() < 1e-12, "tip at {}", tip.length());
     }
 }
@@ -449,7 +449,7 @@ fn a_motor_below_the_static_load_holds_the_body_and_the_ledger_closes() {
         "no stall"
     );
     // Self-locking: the stance pair keeps its length and the body its height (measured 0 m).
-    for tip in &engine.hopper().tips()[..2] {
+    for tip in &engine.full_extension_tips()[..2] {
         assert!((tip.length() - p.spike_length).abs() < 1e-12);
     }
     let sink = (engine.state().position.y - before.position.y).abs();
@@ -492,7 +492,7 @@ fn an_extension_in_flight_on_suspended_spikes_lands_on_the_long_tips() {
         (y - l1 * p.spike_angle.cos()).abs() < 1e-5,
         "at rest at y = {y} m"
     );
-    for x in engine.spike_travel() {
+    for x in &engine.spike_travel() {
         assert_eq!(*x, 0.0);
     }
     let drift = (engine.ledger().total() - total0).abs();

@@ -114,9 +114,9 @@ impl BodyShape {
     }
 
     /// The shafts from the disk's rim to the `tips` (body frame): a commanded spike length.
-    pub fn set_tips(&mut self, tips: &[Vector]) {
+    pub fn set_tips(&mut self, tips: impl Iterator<Item = Vector>) {
         let radius = self.radius;
-        for (s, &tip) in self.shafts.iter_mut().zip(tips) {
+        for (s, tip) in self.shafts.iter_mut().zip(tips) {
             *s = shaft(radius, tip);
         }
     }

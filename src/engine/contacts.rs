@@ -17,7 +17,8 @@
 use super::body::{BodyShape, PartContact, spike_contacts};
 use super::contact::{ContactModel, ContactSummary, RowForces, SpikeRow, TipContact, TipForce};
 use super::hopper::HopperBody;
-use super::spike_drive::{Drive, MotorSolve, MotorStep};
+use super::spike::{Spike, Spikes};
+use super::spike_drive::MotorSolve;
 use super::stepper::Tolerance;
 use super::suspension::{Friction, Laws, Row, Suspension};
 use super::terrain::Ground;
@@ -71,9 +72,6 @@ pub(crate) struct Contacts {
     /// fixed; the disk's and a shaft's is their deepest point then).
     parts: Vec<ContactPart>,
     local: Vec<Vector>,
-    /// The tips' body-frame points (a tip's contact is there, or with a body shape at the
-    /// deepest point of the shaft's stretch in the ground with it: `body::spike_contacts`).
-    tip_points: Vec<Vector>,
     /// Whether each point was a tip's on its shaft's stretch at the latest evaluation.
     on_stretch: Vec<bool>,
     /// Each shaft's contact, found with its tip's within an evaluation (`spike_contacts`).
@@ -97,30 +95,20 @@ pub(crate) struct Contacts {
     solved: Vec<(f64, f64)>,
     status: Vec<Status>,
     summary: ContactSummary,
-    /// The spikes' suspension (`hopper.spike_suspension`), over the tips.
-    suspension: Option<Suspension>,
-    /// Each spike's length motor over the step (`spike_drive.rs`).
-    motors: Vec<MotorStep>,
-    /// m/s and N, each spike's l̇ over the last step and its axial load.
-    rates: Vec<f64>,
-    loads: Vec<f64>,
-    /// Each motor's state at the last step's end (None: not driven), where the next starts.
-    motor_state: Vec<Option<Drive>>,
 }
 
 impl Contacts {
     /// No point in contact yet; the stance pair's stick anchors at `anchors` (forward, rear;
-    /// none for a start in flight); the `tips` (body frame) and, with `body`, its parts; the
-    /// tips on `suspension`'s springs if given.
+    /// none for a start in flight); the `spikes`' tips (the first points, each in the index
+    /// of its spike) and, with `body`, its parts.
     pub fn new(
         model: ContactModel,
-        tip_points: &[Vector],
+        spikes: &Spikes,
         body: Option<BodyShape>,
-        suspension: Option<Suspension>,
         anchors: &[Vector],
     ) -> Contacts {
-        let mut parts = vec![ContactPart::Tip; tip_points.len()];
-        let mut local = tip_points.to_vec();
+        let mut parts = vec![ContactPart::Tip; spikes.len()];
+        let mut local: Vec<Vector> = spikes.tips().collect();
         if let Some(b) = &body {
             parts.push(ContactPart::Body);
             parts.extend(std::iter::repeat_n(ContactPart::Shaft, b.parts() - 1));
@@ -136,9 +124,8 @@ impl Contacts {
             tips: state,
             parts,
             local,
-            tip_points: tip_points.to_vec(),
             on_stretch: vec![false; n],
-            shaft_contacts: vec![None; tip_points.len()],
+            shaft_contacts: vec![None; spikes.len()],
             inside: vec![false; n],
             gaps: vec![(f64::INFINITY, Vector::ZERO); n],
             body,
@@ -162,11 +149,6 @@ impl Contacts {
                 lowest_part: ContactPart::Tip,
                 entries: ContactsByPart::default(),
             },
-            suspension,
-            motors: vec![MotorStep::default(); tip_points.len()],
-            rates: vec![0.0; tip_points.len()],
-            loads: vec![0.0; tip_points.len()],
-            motor_state: vec![None; tip_points.len()],
         }
     }
 
@@ -179,14 +161,16 @@ impl Contacts {
         self.impulses.fill(TipImpulse::default());
     }
 
-    /// Each tip's law at the hopper's current state; ties new anchors, forgets those out of
-    /// contact, and slides those of the tips that slipped over the last step. The dampers read
-    /// the velocity that moved the tips over that step, the state's less gravity's closing
-    /// half kick `kick` (m/s; zero for a state put by hand): a body at rest on its springs then
-    /// reads zero, not −½ g h, and its springs alone carry its weight.
+    /// Each tip's law at the hopper's current state, the `spikes`' tips where they are now;
+    /// ties new anchors, forgets those out of contact, and slides those of the tips that
+    /// slipped over the last step. The dampers read the velocity that moved the tips over that
+    /// step, the state's less gravity's closing half kick `kick` (m/s; zero for a state put by
+    /// hand): a body at rest on its springs then reads zero, not −½ g h, and its springs alone
+    /// carry its weight.
     pub fn evaluate(
         &mut self,
         hopper: &HopperBody,
+        spikes: &Spikes,
         ground: &Ground,
         kick: Vector,
     ) -> ContactSummary {
@@ -195,10 +179,10 @@ impl Contacts {
         let pose = hopper.pose();
         // A suspended spike's shaft ends at its tip, x behind full extension: beyond it there is
         // no spike to touch (a shaft to full extension put contacts there).
-        if self.suspension.is_some()
+        if spikes.suspended() > 0
             && let Some(body) = &mut self.body
         {
-            body.set_tips(&self.tip_points);
+            body.set_tips(spikes.tips());
         }
         let (mut lowest, mut lowest_free, mut inside) = (f64::INFINITY, f64::INFINITY, 0);
         let mut lowest_part = ContactPart::Tip;
@@ -211,7 +195,7 @@ impl Contacts {
             let part = self.parts[i] != ContactPart::Tip;
             let (contact, on_stretch) = match (self.parts[i], &self.body) {
                 (ContactPart::Tip, body) => {
-                    let tip = hopper.world_point(self.tip_points[i]);
+                    let tip = hopper.world_point(spikes.tip(i));
                     let ((c, on), shaft) = spike_contacts(body.as_ref(), i, &pose, ground, tip);
                     self.shaft_contacts[i] = shaft;
                     (Some(c), on)
@@ -230,7 +214,7 @@ impl Contacts {
                     self.local[i] = if part || on_stretch {
                         pose.inverse_transform_point(c.body_point)
                     } else {
-                        self.tip_points[i]
+                        spikes.tip(i)
                     };
                     (c.distance, c.ground_point, c.normal, c.body_point)
                 }
@@ -254,8 +238,8 @@ impl Contacts {
             self.inside[i] = distance <= 0.0;
             self.gaps[i] = (distance, at);
             let mut v = s.velocity + s.rate * (at - s.position).perp();
-            if self.rates.get(i).is_some_and(|&r| r != 0.0) {
-                v += self.extending(hopper, i);
+            if let Some(spike) = spikes.get(i).filter(|s| s.motor().rate() != 0.0) {
+                v += extending(hopper, spike);
             }
             let slid = self.impulses[i];
             let tip = &mut self.tips[i];
@@ -317,6 +301,7 @@ impl Contacts {
         h: f64,
         motion: &Motion,
         hopper: &mut HopperBody,
+        spikes: &mut Spikes,
         tolerance: Tolerance,
         implicit: bool,
     ) -> f64 {
@@ -330,26 +315,27 @@ impl Contacts {
         let m = &self.model;
         let (k, k_t, c_t) = (m.stiffness, m.tangential_stiffness, m.tangential_damping);
         // A suspended tip's spike axis (world) and its series normal law (suspension.rs).
-        let suspended = self.suspension.as_ref().map_or(0, Suspension::tips);
-        let spike = |i: usize| Row {
+        let row = |s: &Suspension| Row {
             stiffness: k,
-            axis: hopper.world_point(self.suspension.as_ref().map_or(Vector::ZERO, |s| s.axis(i)))
-                - hopper.world_point(Vector::ZERO),
+            axis: hopper.world_point(s.axis()) - hopper.world_point(Vector::ZERO),
             h,
         };
-        let spikes: Vec<Row> = (0..suspended).map(spike).collect();
+        let rows: Vec<Row> = spikes
+            .iter()
+            .filter_map(|s| s.suspension().map(row))
+            .collect();
         // Each spike's length motor in the solve (spike_drive.rs).
         let forces = &self.forces;
         let drive = MotorSolve::new(
-            &self.motors,
-            &self.motor_state,
+            spikes.iter().map(Spike::motor),
             forces.len(),
             &|i| forces[i].depth > 0.0,
-            &|i| self.spike_axis(hopper, i),
+            &|i| spike_axis(hopper, spikes.tip(i)),
             k,
             h,
         );
-        if let Some(s) = &mut self.suspension {
+        let spikes = spikes.spikes_mut();
+        for s in spikes.iter_mut().filter_map(Spike::suspension_mut) {
             s.begin();
         }
         self.status.clear();
@@ -363,8 +349,8 @@ impl Contacts {
             free: DVec3::new(motion.velocity.x, motion.velocity.y, motion.rate),
             forces: &self.forces,
             levers: &levers,
+            rows,
             spikes,
-            suspension: &mut self.suspension,
             drive,
             stick_damping: k_t * h + c_t,
             status: &mut self.status,
@@ -375,14 +361,7 @@ impl Contacts {
         } else {
             solve.explicit(&mut self.tips)
         };
-        let out = SolveOutput {
-            rates: &mut self.rates,
-            loads: &mut self.loads,
-            motor_state: &mut self.motor_state,
-            tip_points: &mut self.tip_points,
-            impulses: &mut self.impulses,
-        };
-        let ratio = solve.apply(u, implicit, hopper, tolerance, out);
+        let ratio = solve.apply(u, implicit, hopper, tolerance, &mut self.impulses);
         self.levers = levers;
         ratio
     }
@@ -390,7 +369,8 @@ impl Contacts {
 
 /// One step's impulse solve (the module notes): the step, the law's constants, each point's
 /// force and lever arm at the step's start, the suspended spikes' rows and the length
-/// motors; and the active set it changes, each point's status and impulse.
+/// motors; the spikes it moves; and the active set it changes, each point's status and
+/// impulse.
 struct Solve<'a> {
     h: f64,
     model: &'a ContactModel,
@@ -400,24 +380,15 @@ struct Solve<'a> {
     forces: &'a [TipForce],
     levers: &'a [Vector],
     /// Each suspended tip's spike axis (world) and series normal law (suspension.rs).
-    spikes: Vec<Row>,
-    suspension: &'a mut Option<Suspension>,
-    drive: MotorSolve<'a>,
+    rows: Vec<Row>,
+    /// The spikes, their tips the first points.
+    spikes: &'a mut [Spike],
+    drive: MotorSolve,
     /// N·s/m, the stick spring's and damper's implicit coefficient k_t h + c_t.
     stick_damping: f64,
     status: &'a mut Vec<Status>,
     /// N·s, each point's normal and tangential impulse.
     impulse: &'a mut Vec<(f64, f64)>,
-}
-
-/// What the solve leaves for the stages after it: each spike's motor rate (m/s), axial load
-/// (N) and state, each suspended tip's point (body frame), each point's impulse.
-struct SolveOutput<'b> {
-    rates: &'b mut [f64],
-    loads: &'b mut [f64],
-    motor_state: &'b mut [Option<Drive>],
-    tip_points: &'b mut [Vector],
-    impulses: &'b mut [TipImpulse],
 }
 
 /// A point's rows (J_n, J_t on (v_x, v_y, ω)) at lever arm `r`.
@@ -431,7 +402,12 @@ fn rows(f: &TipForce, r: Vector) -> (DVec3, DVec3) {
 
 impl Solve<'_> {
     fn suspended(&self) -> usize {
-        self.spikes.len()
+        self.rows.len()
+    }
+
+    /// Point `i`'s suspension, if it is a suspended spike's tip.
+    fn suspension(&self, i: usize) -> Option<&Suspension> {
+        self.spikes.get(i).and_then(Spike::suspension)
     }
 
     /// The friction a sticking or sliding point's laws take (a cut one reads as sticking).
@@ -464,10 +440,8 @@ impl Solve<'_> {
         if let Some(l) = self.drive.laws(i, f, friction) {
             return l;
         }
-        match (self.suspension.as_ref(), friction) {
-            (Some(s), _) if i < self.suspended() => s
-                .laws(i, f, &self.spikes[i], friction)
-                .moving(ext, (u_n, u_t)),
+        match (self.suspension(i), friction) {
+            (Some(s), _) => s.laws(f, &self.rows[i], friction).moving(ext, (u_n, u_t)),
             (_, Friction::Stick(e_t, d)) => ground(e_t, d),
             (_, Friction::Slide(sm)) => ground(sm * f.normal, 0.0),
             (_, Friction::Given(f_t)) => ground(f_t, 0.0),
@@ -495,8 +469,8 @@ impl Solve<'_> {
             let mut p = h * f.normal;
             if i < self.suspended() {
                 p = p_n(self);
-                if let Some(s) = self.suspension.as_mut()
-                    && s.update(i, f, &self.spikes[i], DVec2::new(p, h * f_t))
+                if let Some(s) = self.spikes[i].suspension_mut()
+                    && s.update(f, &self.rows[i], DVec2::new(p, h * f_t))
                 {
                     p = p_n(self);
                 }
@@ -586,8 +560,10 @@ impl Solve<'_> {
                 };
                 self.impulse[i] = (p_n, p_t);
                 // A suspension at its motor's limit holds its travel (spike_drive.rs).
-                if let Some(s) = self.suspension.as_mut().filter(|_| suspended && !limited) {
-                    changed |= s.update(i, f, &self.spikes[i], DVec2::new(p_n, p_t));
+                if let Some(s) = self.spikes.get_mut(i).and_then(Spike::suspension_mut)
+                    && !limited
+                {
+                    changed |= s.update(f, &self.rows[i], DVec2::new(p_n, p_t));
                 }
                 // The motor's active set once the tip's friction holds; a change decides the
                 // friction again.
@@ -607,16 +583,17 @@ impl Solve<'_> {
         u
     }
 
-    /// The solved impulses applied as forces at the points on `hopper`, with what follows
-    /// from them into `out` (the motors' rates and loads, the suspensions' travel); the
-    /// step's error estimate against `tolerance` ([`Contacts::solve`]).
+    /// The solved impulses applied as forces at the points on `hopper` and kept in
+    /// `impulses`, with what follows from them for the spikes (the motors' rates and loads,
+    /// the suspensions' travel); the step's error estimate against `tolerance`
+    /// ([`Contacts::solve`]).
     fn apply(
         &mut self,
         u: DVec3,
         implicit: bool,
         hopper: &mut HopperBody,
         tolerance: Tolerance,
-        out: SolveOutput,
+        impulses: &mut [TipImpulse],
     ) -> f64 {
         let (h, model, motion, free) = (self.h, self.model, self.motion, self.free);
         let (forces, levers) = (self.forces, self.levers);
@@ -633,28 +610,28 @@ impl Solve<'_> {
             let (j_n, j_t) = rows(f, levers[i]);
             let limited = self.drive.limited(i);
             let mut rate = 0.0;
-            if i < out.rates.len() {
+            if i < self.spikes.len() {
                 let friction = match self.status[i] {
                     Status::Cut => None,
                     status => Some(self.friction(f, status)),
                 };
                 let v_b = DVec2::new(j_n.dot(v), j_t.dot(v));
                 let p = DVec2::new(p_n, p_t);
-                (rate, out.loads[i], out.motor_state[i]) =
-                    self.drive.finish(i, f, friction, p, v_b);
-                out.rates[i] = rate;
+                let (r, load, state) = self.drive.finish(i, f, friction, p, v_b);
+                rate = r;
+                self.spikes[i].motor_mut().solved(rate, load, state);
             }
             let driven = self.drive.driven(i, rate);
             let suspended = i < self.suspended();
-            let (relative, suspension_loss) = match self.suspension.as_mut() {
-                Some(s) if suspended && !limited => {
+            let suspension = self.spikes.get_mut(i).and_then(Spike::suspension_mut);
+            let (relative, suspension_loss) = match suspension {
+                Some(s) if !limited => {
                     let v_b = if rate != 0.0 {
                         j_n.dot(v) + driven.dot(n)
                     } else {
                         j_n.dot(v)
                     };
-                    let (moved, loss) = s.finish(i, f, &self.spikes[i], DVec2::new(p_n, p_t), v_b);
-                    out.tip_points[i] = s.point(i);
+                    let (moved, loss) = s.finish(f, &self.rows[i], DVec2::new(p_n, p_t), v_b);
                     (if rate != 0.0 { moved + driven } else { moved }, loss)
                 }
                 _ => (driven, 0.0),
@@ -690,12 +667,12 @@ impl Solve<'_> {
                 hopper.add_force_at_point(applied.force, levers[i] + motion.centre);
             }
             let r = levers[i];
-            let change = (applied.force - out.impulses[i].force).length();
+            let change = (applied.force - impulses[i].force).length();
             let w = inv_m + inv_i * r.length_squared();
             let speed = (tip_velocity(r, dv, dw) + driven).length();
             ratio =
                 ratio.max(0.5 * h * change * w / (tolerance.absolute + tolerance.relative * speed));
-            out.impulses[i] = applied;
+            impulses[i] = applied;
         }
         ratio
     }
@@ -778,33 +755,25 @@ impl Contacts {
         }
     }
 
-    /// Each spike as a trajectory row shows it: its tip's distance from the centre of mass,
-    /// its suspension's travel, and the force its tip's contact applied over the last step
-    /// (what acts through a suspended spike, where the ground law read at the body's velocity
-    /// would not).
-    pub fn spike_rows(&self) -> Vec<SpikeRow> {
-        let travel = self.spike_travel();
-        self.tip_points
+    /// Each of the `spikes` as a trajectory row shows it: its tip's distance from the centre
+    /// of mass, its suspension's travel, and the force its tip's contact applied over the last
+    /// step (what acts through a suspended spike, where the ground law read at the body's
+    /// velocity would not).
+    pub fn spike_rows(&self, spikes: &Spikes) -> Vec<SpikeRow> {
+        spikes
             .iter()
             .zip(&self.impulses)
-            .enumerate()
-            .map(|(i, (tip, applied))| SpikeRow {
-                length: tip.length(),
-                travel: travel.get(i).copied().unwrap_or(0.0),
+            .map(|(spike, applied)| SpikeRow {
+                length: spike.tip().length(),
+                travel: spike.suspension().map_or(0.0, Suspension::travel),
                 force: applied.force,
             })
             .collect()
     }
 
-    /// J, the contact springs' energy and the spikes' suspension springs'.
-    pub fn spring_energy(&self) -> f64 {
-        let suspension = self.suspension.as_ref().map_or(0.0, Suspension::energy);
-        self.forces.iter().map(|f| f.spring_energy).sum::<f64>() + suspension
-    }
-
-    /// m, each suspended tip's travel x from full extension (empty with rigid spikes).
-    pub fn spike_travel(&self) -> &[f64] {
-        self.suspension.as_ref().map_or(&[], Suspension::travel)
+    /// J, the contact springs' energy and the `spikes`' suspension springs'.
+    pub fn spring_energy(&self, spikes: &Spikes) -> f64 {
+        self.forces.iter().map(|f| f.spring_energy).sum::<f64>() + spikes.energy()
     }
 
     /// Whether every tip holds (none slides, each below 0.99 μ F_n): the body can stay at
@@ -819,55 +788,141 @@ impl Contacts {
 }
 
 impl Contacts {
-    /// The spikes at full extension at `tips` (body frame, `spike_drive.rs`): a rigid tip
-    /// there, a suspended one's spring base; the shafts to the tips.
-    pub fn set_tips(&mut self, tips: &[Vector]) {
-        match &mut self.suspension {
-            Some(s) => {
-                s.set_rest(tips);
-                for (i, point) in self.tip_points.iter_mut().enumerate() {
-                    *point = s.point(i);
-                }
-            }
-            None => self.tip_points.copy_from_slice(tips),
-        }
+    /// The shafts to the `spikes`' tips (after their lengths changed).
+    pub fn place_shafts(&mut self, spikes: &Spikes) {
         if let Some(body) = &mut self.body {
-            body.set_tips(&self.tip_points);
+            body.set_tips(spikes.tips());
         }
     }
+}
 
-    /// The spikes' length motors over the next step.
-    pub fn set_drive(&mut self, motors: &[MotorStep]) {
-        self.motors.copy_from_slice(motors);
+/// A spike's outward unit axis (world) through its tip at `tip` (body frame).
+fn spike_axis(hopper: &HopperBody, tip: Vector) -> Vector {
+    hopper.world_point(tip.normalize()) - hopper.world_point(Vector::ZERO)
+}
+
+/// m/s, the `spike`'s tip's velocity along it (world) from its length motor over the last
+/// step.
+fn extending(hopper: &HopperBody, spike: &Spike) -> Vector {
+    match spike.motor().rate() {
+        rate if rate != 0.0 => rate * spike_axis(hopper, spike.tip()),
+        _ => Vector::ZERO,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::hopper::spike_angles;
+    use crate::engine::world::World;
+    use crate::scene::{Override, Scene, SceneFile};
+
+    /// The paper's rover (Table 1; K = 1e4 N/m, C = 1e3 N·s/m, μ = 1) with the `overrides`.
+    fn rover(overrides: &[&str]) -> Scene {
+        let text = include_str!("../../scenes/hedgehog_phobos.ron");
+        let overrides: Vec<Override> = overrides
+            .iter()
+            .map(|o| Override::parse(o).expect("a valid override"))
+            .collect();
+        SceneFile::from_ron(text, "hedgehog_phobos.ron")
+            .and_then(|f| f.prepare(&overrides, "hedgehog_phobos.ron"))
+            .expect("the repository's scene is valid")
     }
 
-    /// m, the tips' body-frame points now: at full extension less a suspension's travel, at
-    /// a drive's length.
-    pub fn tip_points(&self) -> &[Vector] {
-        &self.tip_points
+    /// One step's solve of the rover standing upright with both stance tips `depth` m in flat
+    /// ground, anchored where they touch, its centre moving at `velocity` (m/s; the flywheel
+    /// locked): each point's applied force (N).
+    fn solved(
+        scene: &Scene,
+        depth: f64,
+        velocity: Vector,
+        h: f64,
+        implicit: bool,
+    ) -> Vec<TipImpulse> {
+        let (p, ground) = (scene.params(), scene.ground());
+        let (l, alpha) = (p.spike_length, p.spike_angle);
+        let surface = ground.surface_at(0.0).0.y;
+        let centre = Vector::new(0.0, surface + l * alpha.cos() - depth);
+        let mut world = World::new(l, Vector::ZERO);
+        let mut hopper = HopperBody::spawn(scene, centre, 0.0, &mut world.sets());
+        hopper.set_velocities(velocity, 0.0, 0.0);
+        let mut spikes = Spikes::new(&spike_angles(scene), l, None, &[]);
+        let anchors = [1.0, -1.0].map(|side| Vector::new(side * l * alpha.sin(), surface));
+        let model = ContactModel::from_scene(scene);
+        let mut contacts = Contacts::new(model, &spikes, None, &anchors);
+        contacts.evaluate(&hopper, &spikes, &ground, Vector::ZERO);
+        let motion = Motion {
+            centre,
+            velocity,
+            rate: 0.0,
+            mass: p.mass,
+            inertia: p.inertia,
+        };
+        let tolerance = Tolerance {
+            absolute: 1e-3,
+            relative: 1e-3,
+        };
+        contacts.solve(h, &motion, &mut hopper, &mut spikes, tolerance, implicit);
+        contacts.impulses().to_vec()
     }
 
-    /// m/s, each spike's l̇ over the last step (`spike_drive.rs`).
-    pub fn spike_rates(&self) -> &[f64] {
-        &self.rates
+    #[test]
+    fn a_pressed_stance_pair_takes_backward_eulers_damper_implicitly_and_the_states_explicitly() {
+        let scene = rover(&[]);
+        let (m, k, c) = (scene.hopper.mass, 1e4, 1e3);
+        let (depth, v, h) = (2e-6, -0.01, 1e-4);
+        // Explicit: each tip's law at the state, K δ − C v.
+        let explicit = solved(&scene, depth, Vector::new(0.0, v), h, false);
+        let at_state = k * depth - c * v;
+        // Implicit: the damper at the step's end, v⁺ = v + u, with m u = 2 h (K δ − C v⁺):
+        // u = 2 h (K δ − C v) / (m + 2 h C), each tip's force K δ − C (v + u).
+        let implicit = solved(&scene, depth, Vector::new(0.0, v), h, true);
+        let u = 2.0 * h * (k * depth - c * v) / (m + 2.0 * h * c);
+        let at_end = k * depth - c * (v + u);
+        // hC/m = 0.043: the two differ by 4 %; each matches its closed form to rounding
+        // (measured 2.3e-15 relative), bounded at 1e-12.
+        for (impulses, closed) in [(&explicit, at_state), (&implicit, at_end)] {
+            for tip in &impulses[..2] {
+                let miss = (tip.force - Vector::new(0.0, closed)).length();
+                assert!(
+                    miss < 1e-12 * closed,
+                    "{:?} N, closed form {closed} N",
+                    tip.force
+                );
+            }
+            // The other two spikes point up, out of the ground.
+            assert!(impulses[2..].iter().all(|t| t.force == Vector::ZERO));
+        }
+        assert!(at_end < 0.97 * at_state);
     }
 
-    /// N, each spike's axial load over the last step (`spike_drive.rs`).
-    pub fn spike_loads(&self) -> &[f64] {
-        &self.loads
-    }
-
-    /// Tip `i`'s spike's outward unit axis (world).
-    pub(super) fn spike_axis(&self, hopper: &HopperBody, i: usize) -> Vector {
-        hopper.world_point(self.tip_points[i].normalize()) - hopper.world_point(Vector::ZERO)
-    }
-
-    /// m/s, tip `i`'s velocity along its spike (world) from its length motor over the last
-    /// step.
-    pub(super) fn extending(&self, hopper: &HopperBody, i: usize) -> Vector {
-        match self.rates.get(i) {
-            Some(&rate) if rate != 0.0 => rate * self.spike_axis(hopper, i),
-            _ => Vector::ZERO,
+    #[test]
+    fn a_tip_leaving_faster_than_its_spring_pushes_is_cut_and_a_sliding_one_takes_coulombs_force() {
+        let scene = rover(&[]);
+        let (k, mu) = (1e4, 1.0);
+        // Rising at 1 cm/s with 1 µm of spring: K δ − C v < 0, no pull in either law.
+        for implicit in [false, true] {
+            let cut = solved(&scene, 1e-6, Vector::new(0.0, 0.01), 1e-4, implicit);
+            assert!(cut.iter().all(|t| t.force == Vector::ZERO), "{cut:?}");
+        }
+        // Sliding at 1 m/s along the ground, pressed: each tip takes μ F_n against the slide
+        // at the state's normal force (K δ, at rest vertically). The implicit law slides; the
+        // explicit one clamps its stick damper at the cone, its anchor still held (contact.rs).
+        let depth = 2e-6;
+        for implicit in [false, true] {
+            let slide = solved(&scene, depth, Vector::new(1.0, 0.0), 1e-4, implicit);
+            for tip in &slide[..2] {
+                assert_eq!(tip.slipping, implicit, "{tip:?}");
+                let coulomb = -mu * k * depth;
+                // The depth is read off positions of 0.1 m: ε l K of rounding per tip
+                // (measured 2e-14 N), bounded at 16 ε l K.
+                let rounding = 16.0 * f64::EPSILON * scene.hopper.spike_length * k;
+                assert!(
+                    (tip.tangential - coulomb).abs() < rounding,
+                    "{} N, μ K δ = {coulomb} N (implicit {implicit})",
+                    tip.tangential
+                );
+            }
         }
     }
 }

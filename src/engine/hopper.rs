@@ -8,6 +8,7 @@
 //! impulses to it. The terrain's contact law is the engine's, so the hopper's colliders make no
 //! contact pairs in rapier's narrow phase: their interaction groups match nothing.
 
+use super::spike::spike_vector;
 use crate::scene::Scene;
 use rapier2d_f64::math::{Pose, Vector};
 use rapier2d_f64::prelude::*;
@@ -104,16 +105,12 @@ struct Loads {
 /// The hopper's handles, its spikes, and its links' state between the world's steps.
 pub struct HopperBody {
     handles: HopperHandles,
-    /// Spike tips in the body frame (m), the stance pair first: forward (+α), then rear (−α).
-    tips: Vec<Vector>,
-    /// The tips where the contacts last put them (a suspension's travel, a drive's length),
+    /// The tips (body frame, m) where the spikes last put them (a suspension's travel, a drive's length),
     /// where the parts' colliders are, or go at the next `push`; whether they moved since.
     placed: Vec<Vector>,
     moved: bool,
     /// m, the disk's radius (the shafts start at its rim), with `hopper.body_radius`.
     body_radius: Option<f64>,
-    /// rad, their directions from the body's down axis.
-    angles: Vec<f64>,
     /// kg, kg·m²: total mass, platform inertia, flywheel inertia.
     mass: f64,
     platform_inertia: f64,
@@ -132,19 +129,16 @@ pub fn spike_angles(scene: &Scene) -> Vec<f64> {
     scene.spike_directions()
 }
 
-/// A body-frame vector of length `l` at angle `a` counterclockwise from the down axis.
-fn spike_vector(l: f64, a: f64) -> Vector {
-    Vector::new(l * a.sin(), -l * a.cos())
-}
-
 impl HopperBody {
     /// Spawns the hopper into `sets` at rest, its centre of mass at `position` and the platform
     /// rotated by `angle` (rad): the two links, the flywheel's joint and the parts' colliders.
     pub fn spawn(scene: &Scene, position: Vector, angle: f64, sets: &mut Sets) -> HopperBody {
         let p = scene.params();
         let l = p.spike_length;
-        let angles = spike_angles(scene);
-        let tips: Vec<Vector> = angles.iter().map(|&a| spike_vector(l, a)).collect();
+        let tips: Vec<Vector> = spike_angles(scene)
+            .iter()
+            .map(|&a| spike_vector(l, a))
+            .collect();
         let m_f = FLYWHEEL_MASS_FRACTION * p.mass;
         let platform_inertia = p.inertia - p.flywheel_inertia;
         let link = |mass: f64, inertia: f64| {
@@ -177,11 +171,9 @@ impl HopperBody {
         };
         let mut hopper = HopperBody {
             handles,
-            placed: tips.clone(),
+            placed: tips,
             moved: false,
             body_radius: scene.hopper.body_radius,
-            tips,
-            angles,
             mass: p.mass,
             platform_inertia,
             flywheel_inertia: p.flywheel_inertia,
@@ -218,23 +210,19 @@ impl HopperBody {
         &self.handles
     }
 
-    /// Spike tips in the body frame (m), the stance pair first (forward, rear).
-    pub fn tips(&self) -> &[Vector] {
-        &self.tips
+    /// The tips (body frame, m) where the parts' colliders are, or go at the next push: where
+    /// the spikes put them at the step's start, the stance pair first (forward, rear).
+    pub fn placed_tips(&self) -> &[Vector] {
+        &self.placed
     }
 
-    /// Each spike `lengths` m long (a commanded extension; the spikes are massless).
-    pub fn set_spike_lengths(&mut self, lengths: &[f64]) {
-        for ((tip, &a), &l) in self.tips.iter_mut().zip(&self.angles).zip(lengths) {
-            *tip = spike_vector(l, a);
-        }
-    }
-
-    /// The tips (body frame, m) where the contacts hold them now, for the parts' colliders.
-    pub fn place_tips(&mut self, tips: &[Vector]) {
-        if self.placed != tips {
-            self.placed.copy_from_slice(tips);
-            self.moved = true;
+    /// The tips (body frame, m) where the spikes hold them now, for the parts' colliders.
+    pub fn place_tips(&mut self, tips: impl Iterator<Item = Vector>) {
+        for (placed, tip) in self.placed.iter_mut().zip(tips) {
+            if *placed != tip {
+                *placed = tip;
+                self.moved = true;
+            }
         }
     }
 

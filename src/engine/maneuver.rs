@@ -19,10 +19,9 @@ impl Engine {
             return Ok(());
         }
         let tips: Vec<Vector> = self
-            .hopper
-            .tips()
-            .iter()
-            .map(|&t| self.hopper.world_point(t))
+            .spikes
+            .full_extension()
+            .map(|t| self.hopper.world_point(t))
             .collect();
         let contact = self.contacts.summary();
         let view = ProgramView {
@@ -39,9 +38,9 @@ impl Engine {
                 gaps: self.contacts.gaps(),
             },
             motor_work: self.ledger.motor_work,
-            spike_length: self.drive.mean(),
-            extended: self.drive.reached(self.program.extension()),
-            spike_stalled: self.drive.stalled.is_some(),
+            spike_length: self.spikes.mean(),
+            extended: self.spikes.reached(self.program.extension()),
+            spike_stalled: self.spikes.stalled(),
         };
         match self.program.update(&view, &mut self.events)? {
             Some(Command::Phase(phase)) => self.brake.set(phase, &mut self.hopper),
@@ -60,18 +59,12 @@ impl Engine {
     /// lengths moved by their rates (the tips, the springs' bases, the shafts and the contact
     /// step's cap with them) and a stall's event.
     pub(super) fn finish_drive(&mut self, command: Option<Extension>, h: f64) {
-        let (changed, stall) = self.drive.finish(
-            command,
-            h,
-            self.contacts.spike_rates(),
-            self.contacts.spike_loads(),
-        );
+        let (changed, stall) = self.spikes.finish(command, h);
         if changed {
-            self.hopper.set_spike_lengths(&self.drive.lengths);
-            self.contacts.set_tips(self.hopper.tips());
+            self.contacts.place_shafts(&self.spikes);
             // The contact step's cap follows the longest spike's tip (its effective mass).
             let p = Params {
-                spike_length: self.drive.reach(None).0,
+                spike_length: self.spikes.reach(None).0,
                 ..self.p
             };
             let cap = Stepper::contact_cap(self.contacts.model.stiffness, p.tip_effective_mass());

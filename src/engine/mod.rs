@@ -13,6 +13,7 @@
 //! | `neighbours.rs` | neighbours | contacts with the world's other bodies (query pipeline, parry), their reactions |
 //! | `plugin.rs` | [`Hopper`] | the engine in a rapier user's world: `before_step`, `after_step` |
 //! | `contacts.rs` | contacts | per-point contact state and forces; the per-step contact summary; the step's impulses; what the other stages read of them |
+//! | `spike.rs` | spikes | `Spike`: each spike's direction, length motor, suspension travel and tip in one place; the drive's command over them |
 //! | `body.rs` | (geometry) | the disk, the shafts and a tip's shaft stretch against the terrain |
 //! | `ledger.rs` | ledger | [`Ledger`] and the stability check with its own baseline |
 //! | `tracker.rs` | tracker | liftoff, skips, launch, landing, touchdowns, bounces, rest |
@@ -21,9 +22,9 @@
 //! | `control.rs` | program (optional) | `maneuver.program`'s phases after the brake; the attitude law, the tumble; the view of a step it reads (`ProgramView`) and its `Command` |
 //! | `maneuver.rs` | (program) | the program's view of a step built, its command applied to the flywheel joint, the spikes' lengths moved |
 //! | `motor.rs` | (motor) | a torque cut to `maneuver.motor`'s limits |
-//! | `spike_drive.rs` | (program) | the spikes' commanded lengths (`Extend`): each motor's bounds, stall, work |
+//! | `spike_drive.rs` | (spikes) | a spike's length motor (`Extend`): its bounds, its active set in the contact solve |
+//! | `suspension.rs` | (spikes) | a spike's spring–damper: its travel, its series rows in the contact solve |
 //! | `righting.rs` | (program) | the rest pose, a self-right's tipping torque from statics |
-//! | `ks.rs` | (checks) | two-sample Kolmogorov–Smirnov test and median shift of outcomes |
 //! | `report.rs` | report | accessors, the run loop, the summary and the run's output |
 //! | `run.rs` | [`Engine`] | the stages and [`Engine::step`], which calls them in order |
 //!
@@ -37,9 +38,11 @@
 //! - **Hopper** ([`HopperBody`]): a rapier2d-f64 multibody, the platform (m − m_f, I_r − I_f)
 //!   as the free root and the flywheel (m_f, I_f) on a revolute joint at the centre of mass;
 //!   rapier's default joint damping zeroed, no sleeping, gravity scale 0 (the engine's half
-//!   kicks). The spikes are body-frame tip points ([`HopperBody::tips`]) with a collider each
-//!   (and the disk and shafts with a body radius), in no narrow-phase pair: other bodies find
-//!   them through rapier's query pipeline ([`BodyContact`]).
+//!   kicks). The spikes (`spike.rs`: each one's length, motor and suspension) end in
+//!   body-frame tip points with a collider each, placed at each step's start
+//!   ([`HopperBody::placed_tips`]; and the disk and shafts with a body radius), in no
+//!   narrow-phase pair: other bodies find them through rapier's query pipeline
+//!   ([`BodyContact`]).
 //! - **Ground and contact** ([`Ground`], [`contact`]): the ground is a collider for the world's
 //!   other bodies ([`terrain_collider`]); the hopper's own contact with it is exact: each step
 //!   every tip is projected on the ground, and the engine's own law (unilateral K δ + C δ̇ or Hunt–Crossley,
@@ -87,6 +90,7 @@ mod report;
 mod righting;
 mod run;
 mod setup;
+mod spike;
 mod spike_drive;
 mod spin_up;
 mod stance;

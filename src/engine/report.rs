@@ -154,8 +154,14 @@ impl Engine {
 
     /// m, each spike's travel x behind its full extension (`hopper.spike_suspension`; empty
     /// with rigid spikes).
-    pub fn spike_travel(&self) -> &[f64] {
-        self.contacts.spike_travel()
+    pub fn spike_travel(&self) -> Vec<f64> {
+        self.spikes.travel()
+    }
+
+    /// m, each spike's tip at full extension (body frame): its commanded length along its
+    /// direction, the stance pair first (forward, rear).
+    pub fn full_extension_tips(&self) -> Vec<Vector> {
+        self.spikes.full_extension().collect()
     }
 
     /// The ground.

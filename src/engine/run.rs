@@ -8,7 +8,7 @@ use super::hopper::{HopperBody, HopperState};
 use super::ledger::{EnergyCheck, Ledger, StateEnergies, StepWork};
 use super::neighbours::Neighbours;
 use super::recorder::{FlightArc, MAX_ROWS, Pace, Recorder};
-use super::spike_drive::SpikeDrive;
+use super::spike::Spikes;
 use super::spin_up::{Books, SpinUp};
 use super::stepper::{Settling, StepKind, StepRequest, Stepper};
 use super::terrain::Ground;
@@ -41,8 +41,8 @@ pub struct Engine {
     pub(super) brake: BrakeController,
     pub(super) spin_up: Option<SpinUp>,
     pub(super) program: Program,
-    /// The spikes' commanded length (`Extend`).
-    pub(super) drive: SpikeDrive,
+    /// Each spike's length, length motor and suspension.
+    pub(super) spikes: Spikes,
     pub(super) stepper: Stepper,
     pub(super) ledger: Ledger,
     pub(super) check: EnergyCheck,
@@ -125,7 +125,14 @@ impl Engine {
                 recorder: &mut self.recorder,
                 events: &mut self.events,
             };
-            self.time = spin_up.advance(self.time, &s, &mut self.hopper, &self.contacts, books);
+            self.time = spin_up.advance(
+                self.time,
+                &s,
+                &mut self.hopper,
+                &self.contacts,
+                &self.spikes,
+                books,
+            );
             self.finish_spin_up(&self.hopper.state());
             self.stepper.steps += 1;
             self.rows_within_limit()?;
@@ -148,8 +155,8 @@ impl Engine {
         let (h, kind) = match fixed {
             Some(h) => (h, StepKind::Contact),
             None => {
-                let (longest, travel) = self.drive.reach(extension);
-                let arrival = self.drive.arrival(self.time, extension);
+                let (longest, travel) = self.spikes.reach(extension);
+                let arrival = self.spikes.arrival(self.time, extension);
                 let request = StepRequest {
                     time: self.time,
                     marks: [Some(0.0), self.stop_time(), arrival],
@@ -174,7 +181,7 @@ impl Engine {
             flight,
             settling,
             // A driven motor's force limit is an active set of the implicit contact step.
-            implicit: settling || self.drive.driven(),
+            implicit: settling || self.spikes.driven(),
             extension,
             motor: self.brake.motor_torque(),
         }
@@ -185,9 +192,8 @@ impl Engine {
     /// gravity's opening half kick.
     pub(super) fn apply_forces(&mut self, plan: &StepPlan, queries: &QueryPipeline) {
         let (s, h, g) = (plan.start, plan.h, self.p.gravity);
-        self.drive.begin(plan.extension, h);
-        self.contacts.set_drive(&self.drive.motors);
-        self.hopper.place_tips(self.contacts.tip_points());
+        self.spikes.begin(plan.extension, h);
+        self.hopper.place_tips(self.spikes.tips());
         self.hopper.reset_forces();
         let motion = Motion {
             centre: s.position,
@@ -202,9 +208,14 @@ impl Engine {
             },
         };
         let tolerance = self.stepper.tolerance;
-        let estimate = self
-            .contacts
-            .solve(h, &motion, &mut self.hopper, tolerance, plan.implicit);
+        let estimate = self.contacts.solve(
+            h,
+            &motion,
+            &mut self.hopper,
+            &mut self.spikes,
+            tolerance,
+            plan.implicit,
+        );
         if plan.settling && !plan.flight {
             self.stepper.adapt(estimate);
         }
@@ -234,7 +245,9 @@ impl Engine {
         // The implicit law's dampers read the velocity that moved the tips (the explicit one,
         // the stride's, the state's as it always did).
         let kick = Vector::new(0.0, if plan.implicit { -0.5 * g * h } else { 0.0 });
-        let now = self.contacts.evaluate(&self.hopper, &self.ground, kick);
+        let now = self
+            .contacts
+            .evaluate(&self.hopper, &self.spikes, &self.ground, kick);
         let work = StepWork {
             before: s,
             after: s1,
@@ -248,7 +261,7 @@ impl Engine {
             state: StateEnergies {
                 kinetic: self.hopper.kinetic_energy(&s1),
                 potential: self.potential(&s1),
-                spring: self.contacts.spring_energy(),
+                spring: self.contacts.spring_energy(&self.spikes),
             },
             external_work: self.neighbours.work(),
         };
@@ -270,7 +283,7 @@ impl Engine {
                 h,
                 gravity: g,
             };
-            let spikes = self.contacts.spike_rows();
+            let spikes = self.contacts.spike_rows(&self.spikes);
             self.recorder
                 .record_flight(&arc, self.ledger, energies, &spikes, pace);
         }
@@ -376,7 +389,7 @@ impl Engine {
 
     pub(super) fn record(&mut self, s: &HopperState) {
         let (forces, pace) = (self.contacts.row_forces(), self.pace());
-        let spikes = self.contacts.spike_rows();
+        let spikes = self.contacts.spike_rows(&self.spikes);
         self.recorder
             .record(self.time, *s, self.ledger, forces, &spikes, pace);
     }

@@ -6,16 +6,15 @@ use super::brake::{BrakeController, BrakePhase};
 use super::contact::ContactModel;
 use super::contacts::Contacts;
 use super::control::Program;
-use super::hopper::{HopperBody, HopperState, Sets};
+use super::hopper::{HopperBody, HopperState, Sets, spike_angles};
 use super::ledger::{EnergyCheck, Ledger};
 use super::neighbours::Neighbours;
 use super::recorder::Recorder;
 use super::run::Engine;
-use super::spike_drive::SpikeDrive;
+use super::spike::Spikes;
 use super::spin_up::SpinUp;
 use super::stance::Stance;
 use super::stepper::Stepper;
-use super::suspension::Suspension;
 use super::tracker::Tracker;
 use super::world::{World, terrain_collider};
 use crate::SimError;
@@ -73,20 +72,19 @@ impl Engine {
         let anchors = [stance.front, stance.rear];
         let anchors: &[Vector] = if flight.is_some() { &[] } else { &anchors };
         let plane = scene.profile().vertices() == 0;
+        // A stance start's compressed tips where the suspension holds them.
+        let spikes = Spikes::new(
+            &spike_angles(scene),
+            p.spike_length,
+            scene.hopper.spike_suspension,
+            &stance.travel,
+        );
+        let full: Vec<Vector> = spikes.full_extension().collect();
         let body = scene
             .hopper
             .body_radius
-            .map(|r| BodyShape::new(&ground, plane, r, hopper.tips(), p.spike_length));
-        let suspension = scene
-            .hopper
-            .spike_suspension
-            .map(|law| Suspension::new(law, hopper.tips()).compressed(&stance.travel));
-        // A stance start's compressed tips where the suspension holds them.
-        let tips = suspension
-            .as_ref()
-            .map_or_else(|| hopper.tips().to_vec(), Suspension::points);
-        let contacts = Contacts::new(model, &tips, body, suspension, anchors);
-        let hopper_tips = hopper.tips().len();
+            .map(|r| BodyShape::new(&ground, plane, r, &full, p.spike_length));
+        let contacts = Contacts::new(model, &spikes, body, anchors);
         let reach = p.spike_length.max(scene.hopper.body_radius.unwrap_or(0.0));
         let omega_f = p.flywheel_speed;
         // A drop's energy: its kinetic energy and its fall to the ground under it.
@@ -119,7 +117,7 @@ impl Engine {
                 time,
                 stance.front,
                 stance.angle,
-                tips.len(),
+                spikes.len(),
             ),
             stepper: Stepper::new(
                 sim.dt,
@@ -135,7 +133,7 @@ impl Engine {
             brake,
             spin_up: spin_up.map(|(s, _)| s),
             program: Program::from_scene(scene, &p),
-            drive: SpikeDrive::new(p.spike_length, hopper_tips),
+            spikes,
             events,
             time,
             start_height: stance.centre.y,
@@ -149,13 +147,13 @@ impl Engine {
         };
         engine
             .contacts
-            .evaluate(&engine.hopper, &engine.ground, Vector::ZERO);
+            .evaluate(&engine.hopper, &engine.spikes, &engine.ground, Vector::ZERO);
         let s = engine.hopper.state();
         if flight.is_some() {
             engine.tracker.start_in_flight(engine.time, &s);
         }
         engine.ledger.kinetic = engine.hopper.kinetic_energy(&s);
-        engine.ledger.spring = engine.contacts.spring_energy();
+        engine.ledger.spring = engine.contacts.spring_energy(&engine.spikes);
         engine.check = EnergyCheck::new(&engine.ledger, energy_scale);
         engine.record(&s);
         Ok(engine)
@@ -173,15 +171,15 @@ impl Engine {
         self.hopper
             .set_velocities(state.velocity, state.rate, state.flywheel_rate);
         self.contacts.clear();
-        let contact = self
-            .contacts
-            .evaluate(&self.hopper, &self.ground, Vector::ZERO);
+        let contact =
+            self.contacts
+                .evaluate(&self.hopper, &self.spikes, &self.ground, Vector::ZERO);
         self.tracker.set_airborne(!contact.in_contact);
         let s = self.hopper.state();
         self.ledger = Ledger {
             kinetic: self.hopper.kinetic_energy(&s),
             potential: self.potential(&s),
-            spring: self.contacts.spring_energy(),
+            spring: self.contacts.spring_energy(&self.spikes),
             ..Ledger::default()
         };
         self.check.restart(&self.ledger);

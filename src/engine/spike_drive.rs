@@ -29,7 +29,7 @@ use glam::DVec2;
 use rapier2d_f64::math::Vector;
 
 /// The share of the commanded length within which a step reaches it.
-const ARRIVAL_SLACK: f64 = 1e-9;
+pub(crate) const ARRIVAL_SLACK: f64 = 1e-9;
 
 /// One spike's motor over a step, as the contact solve takes it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -40,142 +40,105 @@ pub(crate) struct MotorStep {
     pub force: Option<f64>,
 }
 
-/// The spikes' lengths and their motors' state.
-pub(crate) struct SpikeDrive {
-    /// m, each spike's length now.
-    pub lengths: Vec<f64>,
-    /// Each spike's motor over the step being taken.
-    pub motors: Vec<MotorStep>,
-    /// Whether each spike's step at its bound ends at the commanded length.
-    arriving: Vec<bool>,
-    /// N, the axial load the motors stalled against (under the current command).
-    pub stalled: Option<f64>,
+/// One spike's length and its motor's state between steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LengthMotor {
+    /// m, the spike's length now.
+    length: f64,
+    /// The motor over the step being taken.
+    step: MotorStep,
+    /// Whether the step at its bound ends at the commanded length.
+    arriving: bool,
+    /// Its state at the last step's end (None: not driven), where the next starts.
+    state: Option<Drive>,
+    /// m/s and N, l̇ over the last step and the spike's axial load.
+    rate: f64,
+    load: f64,
 }
 
-impl SpikeDrive {
-    /// `spikes` spikes at rest at `length` (m).
-    pub fn new(length: f64, spikes: usize) -> SpikeDrive {
-        SpikeDrive {
-            lengths: vec![length; spikes],
-            motors: vec![MotorStep::default(); spikes],
-            arriving: vec![false; spikes],
-            stalled: None,
+impl LengthMotor {
+    /// A spike at rest at `length` (m).
+    pub fn new(length: f64) -> LengthMotor {
+        LengthMotor {
+            length,
+            step: MotorStep::default(),
+            arriving: false,
+            state: None,
+            rate: 0.0,
+            load: 0.0,
         }
     }
 
-    /// Before a step of `h` s under `command`: each motor's bound for the step (the speed
-    /// limit, or what reaches the length within the step) and its force limit.
-    pub fn begin(&mut self, command: Option<Extension>, h: f64) {
-        self.motors.fill(MotorStep::default());
-        self.arriving.fill(false);
-        let Some(c) = command else {
-            self.stalled = None;
+    /// m, the spike's length now.
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
+    /// The motor over the step being taken.
+    pub fn step(&self) -> MotorStep {
+        self.step
+    }
+
+    /// m/s, l̇ over the last step.
+    pub fn rate(&self) -> f64 {
+        self.rate
+    }
+
+    /// N, the spike's axial load over the last step.
+    pub fn load(&self) -> f64 {
+        self.load
+    }
+
+    /// Not driven over the step being taken.
+    pub fn idle(&mut self) {
+        self.step = MotorStep::default();
+        self.arriving = false;
+    }
+
+    /// Before a step of `h` s under the command `c`: the bound for the step (the speed
+    /// limit, or what reaches the length within the step) and the force limit.
+    pub fn begin(&mut self, c: Extension, h: f64) {
+        let gap = c.length - self.length;
+        if gap == 0.0 {
             return;
+        }
+        // Within round-off of the length at the step's end (a step on the arrival mark).
+        self.arriving = c.speed * h + ARRIVAL_SLACK * c.length >= gap.abs();
+        self.step.bound = if self.arriving {
+            gap / h
+        } else {
+            c.speed.copysign(gap)
         };
-        if self.stalled.is_some() {
-            return;
+        self.step.force = (gap > 0.0).then_some(c.force);
+    }
+
+    /// The contact solve's outcome over the step: l̇ (m/s), the axial load (N) and the
+    /// state the next step starts from.
+    pub fn solved(&mut self, rate: f64, load: f64, state: Option<Drive>) {
+        self.rate = rate;
+        self.load = load;
+        self.state = state;
+    }
+
+    /// After the step of `h` s under the command `c`: the length at its end (the command's
+    /// exactly on arrival), whether it moved (None: not driven over the step).
+    pub fn finish(&mut self, c: Extension, h: f64) -> Option<bool> {
+        if self.step.bound == 0.0 {
+            return None;
         }
-        for ((m, arriving), &l) in self
-            .motors
-            .iter_mut()
-            .zip(&mut self.arriving)
-            .zip(&self.lengths)
-        {
-            let gap = c.length - l;
-            if gap == 0.0 {
-                continue;
-            }
-            // Within round-off of the length at the step's end (a step on the arrival mark).
-            *arriving = c.speed * h + ARRIVAL_SLACK * c.length >= gap.abs();
-            m.bound = if *arriving {
-                gap / h
-            } else {
-                c.speed.copysign(gap)
-            };
-            m.force = (gap > 0.0).then_some(c.force);
+        if self.arriving && self.rate == self.step.bound {
+            self.length = c.length;
+        } else {
+            self.length += self.rate * h;
         }
+        Some(self.rate != 0.0)
     }
 
-    /// Whether a motor is driven over the step being taken.
-    pub fn driven(&self) -> bool {
-        self.motors.iter().any(|m| m.bound != 0.0)
-    }
-
-    /// After the step of `h` s, each spike's l̇ over it (m/s) and its axial load (N): the
-    /// lengths at its end, whether any changed; a stall (no driven spike moved, one held at
-    /// its force limit) recorded, the most loaded held spike's length and load returned.
-    pub fn finish(
-        &mut self,
-        command: Option<Extension>,
-        h: f64,
-        rates: &[f64],
-        loads: &[f64],
-    ) -> (bool, Option<(f64, f64)>) {
-        let Some(c) = command else {
-            return (false, None);
-        };
-        let mut changed = false;
-        let mut held: Option<(f64, f64)> = None;
-        for (i, m) in self.motors.iter().enumerate() {
-            if m.bound == 0.0 {
-                continue;
-            }
-            let rate = rates[i];
-            if self.arriving[i] && rate == m.bound {
-                self.lengths[i] = c.length;
-            } else {
-                self.lengths[i] += rate * h;
-            }
-            changed |= rate != 0.0;
-            if m.force.is_some_and(|f| rate == 0.0 && loads[i] >= f)
-                && held.is_none_or(|(_, load)| loads[i] > load)
-            {
-                held = Some((self.lengths[i], loads[i]));
-            }
-        }
-        let stall = held.filter(|_| !changed);
-        if let Some((_, load)) = stall {
-            self.stalled = Some(load);
-        }
-        (changed, stall)
-    }
-
-    /// Whether every spike is at the commanded length.
-    pub fn reached(&self, command: Option<Extension>) -> bool {
-        command.is_some_and(|c| self.lengths.iter().all(|&l| l == c.length))
-    }
-
-    /// m, the spikes' mean length (what the program's stance geometry takes).
-    pub fn mean(&self) -> f64 {
-        self.lengths.iter().sum::<f64>() / self.lengths.len() as f64
-    }
-
-    /// s, when the first spike still short of the command reaches it at the speed limit
-    /// from `time` (a step mark).
-    pub fn arrival(&self, time: f64, command: Option<Extension>) -> Option<f64> {
-        let c = command.filter(|_| self.stalled.is_none())?;
-        self.lengths
-            .iter()
-            .filter(|&&l| l != c.length)
-            .map(|l| time + (c.length - l).abs() / c.speed)
-            .reduce(f64::min)
-    }
-
-    /// m: the longest the spikes get under `command`, and how far a tip can move along its
-    /// spike (the flight step's bounds).
-    pub fn reach(&self, command: Option<Extension>) -> (f64, f64) {
-        let longest = self.lengths.iter().copied().fold(0.0, f64::max);
-        match command {
-            Some(c) if self.stalled.is_none() => {
-                let travel = self
-                    .lengths
-                    .iter()
-                    .map(|l| (c.length - l).abs())
-                    .fold(0.0, f64::max);
-                (longest.max(c.length), travel)
-            }
-            _ => (longest, 0.0),
-        }
+    /// Whether the motor stood at its force limit over the last step.
+    pub fn held(&self) -> bool {
+        self.step
+            .force
+            .is_some_and(|f| self.rate == 0.0 && self.load >= f)
     }
 }
 
@@ -190,26 +153,27 @@ pub(crate) enum Drive {
 
 /// The motors over one contact solve: each point's motor state and its spike's row (the
 /// world axis; a body part's and an idle motor's unused).
-pub(crate) struct MotorSolve<'a> {
-    motors: &'a [MotorStep],
+pub(crate) struct MotorSolve {
+    motors: Vec<MotorStep>,
     state: Vec<Drive>,
     rows: Vec<Row>,
 }
 
-impl<'a> MotorSolve<'a> {
-    /// The `motors` over a step of `h` s on ground springs `k` (N/m) for `points` contact
-    /// points, tip i's spike along `axis(i)` (world) and loaded if `loaded(i)`: a motor starts
-    /// as it ended the last step (`last`; a lock would otherwise be broken by a pass at its
+impl MotorSolve {
+    /// The spikes' `motors` over a step of `h` s on ground springs `k` (N/m) for `points`
+    /// contact points, tip i's spike along `axis(i)` (world) and loaded if `loaded(i)`: a motor
+    /// starts as it ended the last step (a lock would otherwise be broken by a pass at its
     /// bound, one that slides its tip), a newly loaded one at its limit.
-    pub fn new(
-        motors: &'a [MotorStep],
-        last: &[Option<Drive>],
+    pub fn new<'m>(
+        motors: impl Iterator<Item = &'m LengthMotor>,
         points: usize,
         loaded: &dyn Fn(usize) -> bool,
         axis: &dyn Fn(usize) -> Vector,
         k: f64,
         h: f64,
-    ) -> MotorSolve<'a> {
+    ) -> MotorSolve {
+        let (motors, last): (Vec<MotorStep>, Vec<Option<Drive>>) =
+            motors.map(|m| (m.step, m.state)).unzip();
         let state = (0..points)
             .map(|i| match motors.get(i) {
                 Some(&MotorStep {
@@ -361,90 +325,5 @@ impl<'a> MotorSolve<'a> {
             return (rate, 0.0, None);
         }
         (rate, self.load(i, f, p), Some(self.state[i]))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Drives `drive` under `command` from `time` as `Engine::step` does with nothing on the
-    /// spikes: each step `dt` long or ending on the arrival mark, every motor at its bound
-    /// (an unloaded motor is a speed source). The time at which every spike is at the command
-    /// and the steps taken.
-    fn unloaded(drive: &mut SpikeDrive, command: Extension, time: f64, dt: f64) -> (f64, usize) {
-        let mut time = time;
-        let mut steps = 0;
-        while !drive.reached(Some(command)) {
-            let mark = drive.arrival(time, Some(command)).expect("not stalled");
-            let h = if time + dt > mark { mark - time } else { dt };
-            drive.begin(Some(command), h);
-            let rates: Vec<f64> = drive.motors.iter().map(|m| m.bound).collect();
-            let loads = vec![0.0; rates.len()];
-            let (changed, stall) = drive.finish(Some(command), h, &rates, &loads);
-            assert!(changed && stall.is_none());
-            time += h;
-            steps += 1;
-            assert!(steps < 1_000_000, "never arrives");
-        }
-        (time, steps)
-    }
-
-    #[test]
-    fn an_unloaded_extension_arrives_after_its_travel_over_its_speed() {
-        let dt = 1e-4;
-        for (from, to, speed) in [
-            (0.168, 0.226, 0.02),
-            (0.168, 0.3, 0.5),
-            (0.226, 0.168, 0.013),
-        ] {
-            let command = Extension {
-                length: to,
-                speed,
-                force: 50.0,
-            };
-            let mut drive = SpikeDrive::new(from, 4);
-            let closed = 0.5 + (to - from).abs() / speed;
-            assert_eq!(drive.arrival(0.5, Some(command)), Some(closed));
-            let (time, steps) = unloaded(&mut drive, command, 0.5, dt);
-            // The last step lands on the mark, or arrives early within the drive's slack for
-            // round-off in the lengths (ARRIVAL_SLACK of the length, at the speed): measured
-            // 3e-11 s early at most, against 6e-10 s to 1.3e-8 s of slack; a step early or
-            // late is 1e-4 s.
-            let slack = ARRIVAL_SLACK * to / speed + 1e-12;
-            assert!(
-                (time - closed).abs() < slack,
-                "{from} → {to} m at {speed} m/s: at {time} s, closed form {closed} s"
-            );
-            assert_eq!(steps, ((closed - 0.5) / dt).ceil() as usize);
-            assert!(drive.lengths.iter().all(|&l| l == to));
-            // Arrived, no mark is left, and the drive rests.
-            assert_eq!(drive.arrival(time, Some(command)), None);
-            drive.begin(Some(command), dt);
-            assert!(!drive.driven());
-        }
-    }
-
-    #[test]
-    fn the_nearest_spike_sets_the_mark_and_a_stalled_drive_has_none() {
-        let command = Extension {
-            length: 0.2,
-            speed: 0.01,
-            force: 5.0,
-        };
-        let mut drive = SpikeDrive::new(0.168, 3);
-        drive.lengths = vec![0.168, 0.19, 0.25];
-        // 0.01 m to go at 0.19 m, 0.032 m at 0.168 m, 0.05 m back from 0.25 m: 1 s to the first.
-        let mark = drive.arrival(1.0, Some(command)).expect("driven");
-        assert!((mark - 2.0).abs() < 1e-12, "{mark}");
-        // Held at the force limit with no spike moving: a stall, then no mark.
-        drive.begin(Some(command), 1e-4);
-        let loads = [10.0, 10.0, 0.0];
-        let rates = [0.0, 0.0, 0.0];
-        let (changed, stall) = drive.finish(Some(command), 1e-4, &rates, &loads);
-        assert!(!changed);
-        assert!(stall.is_some());
-        assert_eq!(drive.arrival(1.0, Some(command)), None);
-        assert_eq!(drive.arrival(1.0, None), None);
     }
 }

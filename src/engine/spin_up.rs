@@ -6,6 +6,7 @@ use super::contacts::Contacts;
 use super::hopper::{HopperBody, HopperState};
 use super::ledger::Ledger;
 use super::recorder::{Pace, Recorder};
+use super::spike::Spikes;
 use crate::scene::{Params, Scene};
 use crate::{Event, EventKind};
 
@@ -95,6 +96,7 @@ impl SpinUp {
         s: &HopperState,
         hopper: &mut HopperBody,
         contacts: &Contacts,
+        spikes: &Spikes,
         books: Books,
     ) -> f64 {
         let Books {
@@ -107,7 +109,7 @@ impl SpinUp {
         let duration = (self.flywheel_speed - s.flywheel_rate.abs()) * i_f / tau;
         let start = time;
         let spacing = recorder.quiet_spacing().max(duration / QUASI_STATIC_ROWS);
-        let (forces, spikes) = (contacts.row_forces(), contacts.spike_rows());
+        let (forces, spikes) = (contacts.row_forces(), contacts.spike_rows(spikes));
         let mut t = recorder.next().max(start);
         while t < start + duration && !recorder.full() {
             let w = s.flywheel_rate.abs() + tau * (t - start) / i_f;

@@ -200,3 +200,114 @@ fn rear_contact(ground: &Ground, start_x: f64, front: Vector, span: f64) -> Vect
     };
     ground.surface_at(x).0
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Override, SceneFile};
+
+    /// The paper's rover (Table 1) with the `overrides` (`PATH=RON`).
+    fn rover(overrides: &[&str]) -> Scene {
+        let text = include_str!("../../scenes/hedgehog_phobos.ron");
+        let overrides: Vec<Override> = overrides
+            .iter()
+            .map(|o| Override::parse(o).expect("a valid override"))
+            .collect();
+        SceneFile::from_ron(text, "hedgehog_phobos.ron")
+            .and_then(|f| f.prepare(&overrides, "hedgehog_phobos.ron"))
+            .expect("the repository's scene is valid")
+    }
+
+    /// Each stance tip's force from springs `k` along n and t, −k (tip − anchor), at the
+    /// `stance`'s pose with the tips at full extension less their travel: the sums of force
+    /// (N) and of torque about the centre (N·m).
+    fn spring_balance(stance: &Stance, p: &Params, k: f64) -> (Vector, f64) {
+        let (l, alpha) = (p.spike_length, p.spike_angle);
+        let turn = Vector::from_angle(stance.angle);
+        let mut force = Vector::ZERO;
+        let mut torque = 0.0;
+        for (i, (anchor, side)) in [(stance.front, 1.0), (stance.rear, -1.0)]
+            .iter()
+            .enumerate()
+        {
+            let outward = Vector::new(side * alpha.sin(), -alpha.cos());
+            let r = turn.rotate((l - stance.travel[i]) * outward);
+            let f = -k * (stance.centre + r - *anchor);
+            force += f;
+            torque += r.perp_dot(f);
+        }
+        (force, torque)
+    }
+
+    #[test]
+    fn the_stance_springs_carry_the_weight_and_no_torque_on_flat_ground_and_on_slopes() {
+        for slope in [0.0_f64, 15.0, 30.0] {
+            let scene = rover(&[&format!("environment.slope_deg={slope}")]);
+            let (p, ground) = (scene.params(), scene.ground());
+            let k = scene.environment.contact.stiffness;
+            let stance = Stance::equilibrium(&scene, &p, &ground, k);
+            let (force, torque) = spring_balance(&stance, &p, k);
+            let mg = p.mass * p.gravity;
+            // The springs hold m g up, nothing sideways, no turn: the linear equilibrium is
+            // exact but for its tilt φ's second order, ½ φ² l k per tip (φ = 1.5e-6 rad on
+            // 15°: 1.9e-9 N; measured 2.4e-9 N), bounded at twice both tips' share; and for
+            // rounding: a sag of 7e-7 m is read off positions of 0.1 m, ε l k per tip
+            // (measured 8e-14 N on flat ground), bounded at 16 ε l k.
+            let phi = stance.angle - slope.to_radians();
+            let l_k = p.spike_length * k;
+            let second_order = 2.0 * phi * phi * l_k + 16.0 * f64::EPSILON * l_k;
+            let miss = (force - Vector::new(0.0, mg)).length();
+            assert!(
+                miss < second_order,
+                "{slope}°: {force:?} N against {mg} N (φ = {phi} rad)"
+            );
+            // Its torque balance takes the lever arms undeformed: the tips' deflection, of
+            // order m g / k, leaves (m g)² / k (measured 2.2e-9 N·m against 1.8e-8 N·m on 15°).
+            let levers = mg * mg / k + 16.0 * f64::EPSILON * l_k * p.spike_length;
+            assert!(torque.abs() < levers, "{slope}°: {torque} N·m");
+            // Both tips stand on the ground: the anchors are surface points a stance span apart.
+            let span = 2.0 * p.spike_length * p.spike_angle.sin();
+            assert!(((stance.front - stance.rear).length() - span).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn suspended_stance_spikes_sag_by_the_axial_share_of_the_weight_over_their_stiffness() {
+        // On flat ground the pair shares m g with no friction: each spike's axial load is
+        // m g cos α / 2, so x = (m g cos α / 2 − P) / k.
+        let (k_s, preload) = (0.5, 1e-3);
+        let scene = rover(&[&format!(
+            "hopper.spike_suspension=Some((stiffness: {k_s}, damping: 0.01, stroke: 0.02, \
+             preload: {preload}))"
+        )]);
+        let (p, ground) = (scene.params(), scene.ground());
+        let k = scene.environment.contact.stiffness;
+        let stance = Stance::equilibrium(&scene, &p, &ground, k);
+        let closed = (p.mass * p.gravity * p.spike_angle.cos() / 2.0 - preload) / k_s;
+        for x in stance.travel {
+            // The fixed point stops within TRAVEL_TOLERANCE of the stroke, 2e-16 m (measured
+            // 2e-18 m off); bounded at ten times that.
+            let bound = 10.0 * TRAVEL_TOLERANCE * 0.02;
+            assert!(
+                (x - closed).abs() < bound,
+                "x = {x} m, closed form {closed} m"
+            );
+        }
+        let (force, torque) = spring_balance(&stance, &p, k);
+        let mg = p.mass * p.gravity;
+        // Level, so no tilt: only rounding, as on rigid spikes (measured 8e-14 N, 0 N·m).
+        let rounding = 16.0 * f64::EPSILON * p.spike_length * k;
+        assert!(
+            (force - Vector::new(0.0, mg)).length() < rounding,
+            "{force:?} N"
+        );
+        assert!(torque.abs() < rounding * p.spike_length, "{torque} N·m");
+        // Below the preload the spikes stay rigid.
+        let stiff = rover(&[
+            "hopper.spike_suspension=Some((stiffness: 0.5, damping: 0.01, \
+                             stroke: 0.02, preload: 1.0))",
+        ]);
+        let rigid = Stance::equilibrium(&stiff, &p, &ground, k);
+        assert_eq!(rigid.travel, [0.0; 2]);
+    }
+}

@@ -41,14 +41,13 @@ enum Travel {
     Held(f64),
 }
 
-/// The spikes' suspension state: each tip's rest point and axis (body frame) and its x.
+/// One spike's suspension: its law, its axis (body frame) and its travel x.
 pub(crate) struct Suspension {
     law: SpikeSuspension,
-    rest: Vec<Vector>,
-    axis: Vec<Vector>,
-    /// m, each tip's x.
-    travel: Vec<f64>,
-    status: Vec<Travel>,
+    axis: Vector,
+    /// m, the tip's x behind full extension.
+    travel: f64,
+    status: Travel,
 }
 
 /// A suspended tip's row in the solve: the ground's K, the spike's outward axis (world) and
@@ -94,69 +93,45 @@ pub(crate) enum Friction {
 }
 
 impl Suspension {
-    /// Every spike at full extension; `tips` their rest points (body frame, from the centre).
-    pub fn new(law: SpikeSuspension, tips: &[Vector]) -> Suspension {
+    /// A spike on `law` whose tip at full extension is `full` (body frame, from the centre),
+    /// its tip `travel` m behind it (a stance start's static compression).
+    pub fn new(law: SpikeSuspension, full: Vector, travel: f64) -> Suspension {
         Suspension {
             law,
-            rest: tips.to_vec(),
-            axis: tips.iter().map(|t| t.normalize()).collect(),
-            travel: vec![0.0; tips.len()],
-            status: vec![Travel::Free; tips.len()],
+            axis: full.normalize(),
+            travel,
+            status: Travel::Free,
         }
     }
 
-    /// The first tips (the stance pair) compressed by `travel` (m), a stance start's
-    /// static compression.
-    pub fn compressed(mut self, travel: &[f64]) -> Suspension {
-        self.travel[..travel.len()].copy_from_slice(travel);
-        self
+    /// m, the tip's x.
+    pub fn travel(&self) -> f64 {
+        self.travel
     }
 
-    /// Every tip's point in the body frame now.
-    pub fn points(&self) -> Vec<Vector> {
-        (0..self.tips()).map(|i| self.point(i)).collect()
+    /// The spike's body-frame outward axis.
+    pub fn axis(&self) -> Vector {
+        self.axis
     }
 
-    /// Tips with a suspension (the first points of the contacts).
-    pub fn tips(&self) -> usize {
-        self.rest.len()
-    }
-
-    /// m, each tip's x.
-    pub fn travel(&self) -> &[f64] {
-        &self.travel
-    }
-
-    /// Tip `i`'s point in the body frame now.
-    pub fn point(&self, i: usize) -> Vector {
-        self.rest[i] - self.travel[i] * self.axis[i]
-    }
-
-    /// Tip `i`'s body-frame axis.
-    pub fn axis(&self, i: usize) -> Vector {
-        self.axis[i]
-    }
-
-    /// J, the springs' energy above full extension: P x + ½ k x².
+    /// J, the spring's energy above full extension: P x + ½ k x².
     pub fn energy(&self) -> f64 {
-        self.travel.iter().map(|&x| self.energy_of(x)).sum()
+        self.energy_of(self.travel)
     }
 
     /// Before a step's solve: a tip at an end starts held there.
     pub fn begin(&mut self) {
-        let stroke = self.law.stroke;
-        for (s, &x) in self.status.iter_mut().zip(&self.travel) {
-            *s = if x <= 0.0 || x >= stroke {
-                Travel::Held(x.clamp(0.0, stroke))
-            } else {
-                Travel::Free
-            };
-        }
+        let (stroke, x) = (self.law.stroke, self.travel);
+        self.status = if x <= 0.0 || x >= stroke {
+            Travel::Held(x.clamp(0.0, stroke))
+        } else {
+            Travel::Free
+        };
     }
 
     /// N, the spring's force at the step's start, P + k x.
-    fn spring(&self, i: usize) -> f64 {
-        self.law.preload + self.law.stiffness * self.travel[i]
+    fn spring(&self) -> f64 {
+        self.law.preload + self.law.stiffness * self.travel
     }
 
     /// N·s/m, the damper with the spring's midpoint, c' = c + θ k h.
@@ -164,37 +139,30 @@ impl Suspension {
         self.law.damping + THETA * self.law.stiffness * h
     }
 
-    /// Tip `i`'s rows in the solve under `friction` (see the module notes): F = E − G v_tip
+    /// The tip's rows in the solve under `friction` (see the module notes): F = E − G v_tip
     /// at the tip, with v_tip = v_b + w ẋ and the balance P + k x + c' ẋ = w·F, is
     /// F = e − d v_b ([`series`]); held, the tip moves with the body and its travel's rate.
-    pub fn laws(&self, i: usize, f: &TipForce, row: &Row, friction: Friction) -> Laws {
+    pub fn laws(&self, f: &TipForce, row: &Row, friction: Friction) -> Laws {
         let w = factors(f, row);
         let (e, g) = ground_rows(f, row, friction);
-        match self.status[i] {
-            Travel::Free => series((e, g), w, self.spring(i), self.damper(row.h)),
+        match self.status {
+            Travel::Free => series((e, g), w, self.spring(), self.damper(row.h)),
             Travel::Held(target) => Laws {
-                e: e - (g * w) * ((target - self.travel[i]) / row.h),
+                e: e - (g * w) * ((target - self.travel) / row.h),
                 d: g,
             },
         }
     }
 
-    /// Each tip's rest point (full extension) at `tips` (body frame): the spring's base moved
-    /// with its spike's length (`spike_drive.rs`).
-    pub fn set_rest(&mut self, tips: &[Vector]) {
-        let n = self.rest.len();
-        self.rest.copy_from_slice(&tips[..n]);
-    }
-
-    /// ẋ (m/s) over the step of tip `i` under the impulses `p` (N·s, normal and tangential)
-    /// and the body point's normal velocity `v_b` (m/s) at the step's end.
-    fn rate(&self, i: usize, f: &TipForce, row: &Row, p: DVec2, v_b: f64) -> f64 {
+    /// ẋ (m/s) over the step under the impulses `p` (N·s, normal and tangential) and the
+    /// body point's normal velocity `v_b` (m/s) at the step's end.
+    fn rate(&self, f: &TipForce, row: &Row, p: DVec2, v_b: f64) -> f64 {
         let (k_g, h) = (row.stiffness, row.h);
         let c = self.damper(h);
-        match self.status[i] {
+        match self.status {
             // Unloaded, it extends, but not past the ground: δ⁺ ≤ 0 (δ the signed depth).
             _ if p.x <= 0.0 => {
-                let relax = -self.spring(i) / c;
+                let relax = -self.spring() / c;
                 let depth = if f.depth > 0.0 {
                     f.depth
                 } else {
@@ -208,59 +176,52 @@ impl Suspension {
                 }
             }
             // The balance P + k x + c' ẋ = a F_n + b F_t.
-            Travel::Free => (factors(f, row).dot(p) / h - self.spring(i)) / c,
-            Travel::Held(target) => (target - self.travel[i]) / h,
+            Travel::Free => (factors(f, row).dot(p) / h - self.spring()) / c,
+            Travel::Held(target) => (target - self.travel) / h,
         }
     }
 
     /// After a pass of the solve under the impulses `p` (N·s, normal and tangential): frees a
     /// held tip the axial force moves off its end, holds a free one that would pass an end.
-    /// Whether any changed.
-    pub fn update(&mut self, i: usize, f: &TipForce, row: &Row, p: DVec2) -> bool {
+    /// Whether it changed.
+    pub fn update(&mut self, f: &TipForce, row: &Row, p: DVec2) -> bool {
         if p.x <= 0.0 {
             return false;
         }
         let stroke = self.law.stroke;
-        let x = self.travel[i];
-        let next = match self.status[i] {
+        let x = self.travel;
+        let next = match self.status {
             Travel::Free => {
-                let x1 = x + row.h * self.rate(i, f, row, p, 0.0);
+                let x1 = x + row.h * self.rate(f, row, p, 0.0);
                 (x1 < 0.0 || x1 > stroke).then(|| Travel::Held(x1.clamp(0.0, stroke)))
             }
             Travel::Held(target) => {
                 let axial = factors(f, row).dot(p) / row.h;
-                let spring = self.spring(i) + self.damper(row.h) * (target - x) / row.h;
+                let spring = self.spring() + self.damper(row.h) * (target - x) / row.h;
                 let off = (target <= 0.0 && axial > spring) || (target >= stroke && axial < spring);
                 off.then_some(Travel::Free)
             }
         };
         match next {
             Some(s) => {
-                self.status[i] = s;
+                self.status = s;
                 true
             }
             None => false,
         }
     }
 
-    /// Moves tip `i` over the step under the impulses `p` (N·s, normal and tangential) and
+    /// Moves the tip over the step under the impulses `p` (N·s, normal and tangential) and
     /// the body point's normal velocity `v_b` (m/s, the step's end); returns its velocity
     /// relative to the body (world, m/s) and the suspension's loss (J): the work of the axial
     /// force a F_n + b F_t on the travel less the springs' gain (the damper's and the stop's).
-    pub fn finish(
-        &mut self,
-        i: usize,
-        f: &TipForce,
-        row: &Row,
-        p: DVec2,
-        v_b: f64,
-    ) -> (Vector, f64) {
-        let x = self.travel[i];
+    pub fn finish(&mut self, f: &TipForce, row: &Row, p: DVec2, v_b: f64) -> (Vector, f64) {
+        let x = self.travel;
         let before = self.energy_of(x);
-        let rate = self.rate(i, f, row, p, v_b);
+        let rate = self.rate(f, row, p, v_b);
         let x1 = (x + row.h * rate).clamp(0.0, self.law.stroke);
         let rate = (x1 - x) / row.h;
-        self.travel[i] = x1;
+        self.travel = x1;
         let work = factors(f, row).dot(p) * rate;
         (-rate * row.axis, work - (self.energy_of(x1) - before))
     }
@@ -330,7 +291,7 @@ mod tests {
         steps: usize,
     ) -> (f64, f64) {
         let down = Vector::new(0.0, -1.0);
-        let mut suspension = Suspension::new(law, &[0.2 * down]);
+        let mut suspension = Suspension::new(law, 0.2 * down, 0.0);
         let row = Row {
             stiffness: k_g,
             axis: down,
@@ -341,20 +302,20 @@ mod tests {
             suspension.begin();
             // The tip rises x above its full extension's point.
             let f = TipForce {
-                depth: depth - suspension.travel()[0],
+                depth: depth - suspension.travel(),
                 damping: c_g,
                 direction: Vector::Y,
                 ..TipForce::default()
             };
-            let impulse = |s: &Suspension| s.laws(0, &f, &row, Friction::Given(0.0)).e * h;
+            let impulse = |s: &Suspension| s.laws(&f, &row, Friction::Given(0.0)).e * h;
             let mut p = impulse(&suspension);
-            while suspension.update(0, &f, &row, p) {
+            while suspension.update(&f, &row, p) {
                 p = impulse(&suspension);
             }
             force = p.x / h;
-            suspension.finish(0, &f, &row, p, 0.0);
+            suspension.finish(&f, &row, p, 0.0);
         }
-        (suspension.travel()[0], force)
+        (suspension.travel(), force)
     }
 
     #[test]
