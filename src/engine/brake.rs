@@ -197,17 +197,15 @@ impl BrakeController {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::paper_rover;
     use crate::engine::world::World;
-    use crate::scene::{Scene, SceneFile};
+    use crate::scene::Scene;
     use rapier2d_f64::math::Vector;
 
     /// The paper's rover (Table 1) spawned alone in an empty world, far from any ground, its
     /// flywheel at `omega` rad/s relative to a platform at rest.
     fn free_rover(omega: f64) -> (Scene, World, HopperBody) {
-        let text = include_str!("../../scenes/hedgehog_phobos.ron");
-        let scene = SceneFile::from_ron(text, "hedgehog_phobos.ron")
-            .and_then(|f| f.prepare(&[], "hedgehog_phobos.ron"))
-            .expect("the repository's scene is valid");
+        let scene = paper_rover(&[]);
         let mut world = World::new(scene.hopper.spike_length, Vector::ZERO);
         let mut hopper = HopperBody::spawn(&scene, Vector::new(0.0, 10.0), 0.0, &mut world.sets());
         hopper.set_velocities(Vector::ZERO, 0.0, omega);

@@ -814,20 +814,9 @@ fn extending(hopper: &HopperBody, spike: &Spike) -> Vector {
 mod tests {
     use super::*;
     use crate::engine::hopper::spike_angles;
+    use crate::engine::paper_rover;
     use crate::engine::world::World;
-    use crate::scene::{Override, Scene, SceneFile};
-
-    /// The paper's rover (Table 1; K = 1e4 N/m, C = 1e3 N·s/m, μ = 1) with the `overrides`.
-    fn rover(overrides: &[&str]) -> Scene {
-        let text = include_str!("../../scenes/hedgehog_phobos.ron");
-        let overrides: Vec<Override> = overrides
-            .iter()
-            .map(|o| Override::parse(o).expect("a valid override"))
-            .collect();
-        SceneFile::from_ron(text, "hedgehog_phobos.ron")
-            .and_then(|f| f.prepare(&overrides, "hedgehog_phobos.ron"))
-            .expect("the repository's scene is valid")
-    }
+    use crate::scene::Scene;
 
     /// One step's solve of the rover standing upright with both stance tips `depth` m in flat
     /// ground, anchored where they touch, its centre moving at `velocity` (m/s; the flywheel
@@ -868,7 +857,7 @@ mod tests {
 
     #[test]
     fn a_pressed_stance_pair_takes_backward_eulers_damper_implicitly_and_the_states_explicitly() {
-        let scene = rover(&[]);
+        let scene = paper_rover(&[]);
         let (m, k, c) = (scene.hopper.mass, 1e4, 1e3);
         let (depth, v, h) = (2e-6, -0.01, 1e-4);
         // Explicit: each tip's law at the state, K δ − C v.
@@ -898,7 +887,7 @@ mod tests {
 
     #[test]
     fn a_tip_leaving_faster_than_its_spring_pushes_is_cut_and_a_sliding_one_takes_coulombs_force() {
-        let scene = rover(&[]);
+        let scene = paper_rover(&[]);
         let (k, mu) = (1e4, 1.0);
         // Rising at 1 cm/s with 1 µm of spring: K δ − C v < 0, no pull in either law.
         for implicit in [false, true] {

@@ -127,3 +127,17 @@ use crate::{RunOutput, SimError};
 pub fn simulate(scene: &Scene) -> Result<RunOutput, SimError> {
     Engine::new(scene)?.run()
 }
+
+/// The paper's rover (Table 1 on flat Phobos, `scenes/hedgehog_phobos.ron`) with the
+/// `overrides` (`PATH=RON`), for the stages' unit tests.
+#[cfg(test)]
+pub(crate) fn paper_rover(overrides: &[&str]) -> Scene {
+    let text = include_str!("../../scenes/hedgehog_phobos.ron");
+    let overrides: Vec<crate::scene::Override> = overrides
+        .iter()
+        .map(|o| crate::scene::Override::parse(o).expect("a valid override"))
+        .collect();
+    crate::scene::SceneFile::from_ron(text, "hedgehog_phobos.ron")
+        .and_then(|f| f.prepare(&overrides, "hedgehog_phobos.ron"))
+        .expect("the repository's scene is valid")
+}

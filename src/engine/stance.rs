@@ -204,19 +204,7 @@ fn rear_contact(ground: &Ground, start_x: f64, front: Vector, span: f64) -> Vect
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Override, SceneFile};
-
-    /// The paper's rover (Table 1) with the `overrides` (`PATH=RON`).
-    fn rover(overrides: &[&str]) -> Scene {
-        let text = include_str!("../../scenes/hedgehog_phobos.ron");
-        let overrides: Vec<Override> = overrides
-            .iter()
-            .map(|o| Override::parse(o).expect("a valid override"))
-            .collect();
-        SceneFile::from_ron(text, "hedgehog_phobos.ron")
-            .and_then(|f| f.prepare(&overrides, "hedgehog_phobos.ron"))
-            .expect("the repository's scene is valid")
-    }
+    use crate::engine::paper_rover;
 
     /// Each stance tip's force from springs `k` along n and t, −k (tip − anchor), at the
     /// `stance`'s pose with the tips at full extension less their travel: the sums of force
@@ -242,7 +230,7 @@ mod tests {
     #[test]
     fn the_stance_springs_carry_the_weight_and_no_torque_on_flat_ground_and_on_slopes() {
         for slope in [0.0_f64, 15.0, 30.0] {
-            let scene = rover(&[&format!("environment.slope_deg={slope}")]);
+            let scene = paper_rover(&[&format!("environment.slope_deg={slope}")]);
             let (p, ground) = (scene.params(), scene.ground());
             let k = scene.environment.contact.stiffness;
             let stance = Stance::equilibrium(&scene, &p, &ground, k);
@@ -276,7 +264,7 @@ mod tests {
         // On flat ground the pair shares m g with no friction: each spike's axial load is
         // m g cos α / 2, so x = (m g cos α / 2 − P) / k.
         let (k_s, preload) = (0.5, 1e-3);
-        let scene = rover(&[&format!(
+        let scene = paper_rover(&[&format!(
             "hopper.spike_suspension=Some((stiffness: {k_s}, damping: 0.01, stroke: 0.02, \
              preload: {preload}))"
         )]);
@@ -303,7 +291,7 @@ mod tests {
         );
         assert!(torque.abs() < rounding * p.spike_length, "{torque} N·m");
         // Below the preload the spikes stay rigid.
-        let stiff = rover(&[
+        let stiff = paper_rover(&[
             "hopper.spike_suspension=Some((stiffness: 0.5, damping: 0.01, \
                              stroke: 0.02, preload: 1.0))",
         ]);
