@@ -20,13 +20,14 @@
 //! | `recorder.rs` | recorder | trajectory rows from the values it is handed; [`TRAJECTORY_COLUMNS`] |
 //! | `attitude.rs` | (program) | a pose's touchdown on the ballistic arc, spike pairs, the tumble's pivot |
 //! | `control.rs` | program (optional) | `maneuver.program`'s phases after the brake; the attitude law, the tumble; the view of a step it reads (`ProgramView`) and its `Command` |
-//! | `maneuver.rs` | (program) | the program's view of a step built, its command applied to the flywheel joint, the spikes' lengths moved |
+//! | `run/maneuver.rs` | (program) | the program's view of a step built, its command applied to the flywheel joint, the spikes' lengths moved |
 //! | `motor.rs` | (motor) | a torque cut to `maneuver.motor`'s limits |
 //! | `spike_drive.rs` | (spikes) | a spike's length motor (`Extend`): its bounds, its active set in the contact solve |
 //! | `suspension.rs` | (spikes) | a spike's spring–damper: its travel, its series rows in the contact solve |
 //! | `righting.rs` | (program) | the rest pose, a self-right's tipping torque from statics |
-//! | `report.rs` | report | accessors, the run loop, the summary and the run's output |
-//! | `run.rs` | [`Engine`] | the stages and [`Engine::step`], which calls them in order |
+//! | `run/report.rs` | report | accessors, the run loop, the summary and the run's output |
+//! | `run.rs` | [`Engine`] | the stages and [`Engine::step`], which calls them in order; the plugin's `before_user_step` and `after_user_step`; its fields private to it and `run/` |
+//! | `run/setup.rs` | (start) | [`Engine::new`], `Engine::spawn`: the stance, every stage made, the first row |
 //!
 //! One step, five stages: `engage` (the brake at t = 0; the spin-up advanced in closed form
 //! once quasi-static) → `plan` (`dt` in contact or under torque, longer in free flight,
@@ -81,15 +82,12 @@ mod contacts;
 mod control;
 mod hopper;
 mod ledger;
-mod maneuver;
 mod motor;
 mod neighbours;
 mod plugin;
 mod recorder;
-mod report;
 mod righting;
 mod run;
-mod setup;
 mod spike;
 mod spike_drive;
 mod spin_up;
@@ -107,8 +105,8 @@ pub use ledger::Ledger;
 pub use neighbours::BodyContact;
 pub use plugin::Hopper;
 pub use recorder::{MAX_ROWS, TRAJECTORY_COLUMNS};
-pub use report::MAX_STEPS;
 pub use run::Engine;
+pub use run::MAX_STEPS;
 pub use stepper::StepKind;
 pub use terrain::{Ground, SurfaceQuery};
 pub use world::{World, terrain_collider};

@@ -96,13 +96,9 @@ impl Hopper {
                 "before_step called twice without after_step between".into(),
             ));
         }
-        self.engine.engage()?;
-        let plan = self.engine.plan(Some(dt));
-        self.engine.apply_forces(&plan, &queries.as_ref());
-        self.engine.neighbours.react(dt, queries.bodies);
-        self.engine
-            .hopper
-            .push(queries.bodies, queries.colliders, multibody_joints);
+        let plan = self
+            .engine
+            .before_user_step(dt, queries, multibody_joints)?;
         self.pending = Some(plan);
         Ok(())
     }
@@ -119,11 +115,9 @@ impl Hopper {
                 "after_step called without before_step".into(),
             ));
         };
-        self.engine.hopper.pull(bodies, multibody_joints);
-        let result = self.engine.finish(&plan);
-        // The closing half kick, where the user's reads of the links find it.
-        self.engine.hopper.push_velocities(multibody_joints);
-        result.map(|_| ())
+        self.engine
+            .after_user_step(&plan, bodies, multibody_joints)
+            .map(|_| ())
     }
 
     /// The hopper's engine: its state, events, energy books, contacts and handles.

@@ -1,4 +1,14 @@
-//! The engine: its stages in the order [`Engine::step`] calls them.
+//! The engine: its stages in the order [`Engine::step`] calls them. The [`Engine`]'s fields
+//! are private to this module and its own files below it: `setup.rs` (its start), `report.rs`
+//! (accessors, the run loop, the summary) and `maneuver.rs` (the program's place in a step);
+//! every other file of the engine is a stage it holds and calls, and `plugin.rs` steps it
+//! through `before_user_step` and `after_user_step`.
+
+mod maneuver;
+mod report;
+mod setup;
+
+pub use report::MAX_STEPS;
 
 use super::brake::{BrakeController, BrakePhase};
 use super::contact::ContactSummary;
@@ -18,7 +28,7 @@ use crate::common::Extension;
 use crate::scene::{Params, Scene, Stop};
 use crate::{Event, SimError};
 use rapier2d_f64::math::Vector;
-use rapier2d_f64::prelude::QueryPipeline;
+use rapier2d_f64::prelude::{MultibodyJointSet, QueryPipeline, QueryPipelineMut, RigidBodySet};
 
 /// The engine model of one scene: a rapier multibody on the engine's ground and contact law.
 ///
@@ -33,38 +43,38 @@ use rapier2d_f64::prelude::QueryPipeline;
 /// # Ok(()) }
 /// ```
 pub struct Engine {
-    pub(super) scene: Scene,
-    pub(super) p: Params,
-    pub(super) hopper: HopperBody,
-    pub(super) ground: Ground,
-    pub(super) contacts: Contacts,
-    pub(super) brake: BrakeController,
-    pub(super) spin_up: Option<SpinUp>,
-    pub(super) program: Program,
+    scene: Scene,
+    p: Params,
+    hopper: HopperBody,
+    ground: Ground,
+    contacts: Contacts,
+    brake: BrakeController,
+    spin_up: Option<SpinUp>,
+    program: Program,
     /// Each spike's length, length motor and suspension.
-    pub(super) spikes: Spikes,
-    pub(super) stepper: Stepper,
-    pub(super) ledger: Ledger,
-    pub(super) check: EnergyCheck,
-    pub(super) tracker: Tracker,
-    pub(super) recorder: Recorder,
-    pub(super) events: Vec<Event>,
+    spikes: Spikes,
+    stepper: Stepper,
+    ledger: Ledger,
+    check: EnergyCheck,
+    tracker: Tracker,
+    recorder: Recorder,
+    events: Vec<Event>,
     /// s since the brake's engagement.
-    pub(super) time: f64,
+    time: f64,
     /// m, the centre of mass's initial height: potential energy's zero.
-    pub(super) start_height: f64,
-    pub(super) origin: Vector,
+    start_height: f64,
+    origin: Vector,
     /// N·m, τ_min (Eq 6): a constant brake below it holds the body still.
-    pub(super) tau_min: f64,
+    tau_min: f64,
     /// The most steps [`Engine::run_to_stop`] takes.
-    pub(super) step_limit: usize,
+    step_limit: usize,
     /// What the rover rested on at the tracker's rest.
-    pub(super) rest_pose: Option<crate::RestPose>,
+    rest_pose: Option<crate::RestPose>,
     /// The engine's own rapier world (None: the hopper lives in a rapier user's world, stepped
     /// by them; `plugin.rs`).
-    pub(super) world: Option<World>,
+    world: Option<World>,
     /// The contacts with the world's other bodies.
-    pub(super) neighbours: Neighbours,
+    neighbours: Neighbours,
 }
 
 /// A step as [`Engine::plan`] chose it: its length and kind and what the stages read of the
@@ -104,9 +114,40 @@ impl Engine {
         self.finish(&plan)
     }
 
+    /// Before a rapier user's step of `dt` s (`plugin.rs`): the brake's engagement, the step's
+    /// plan, the hopper's forces and the other bodies' reactions, written into the user's sets.
+    pub(super) fn before_user_step(
+        &mut self,
+        dt: f64,
+        queries: QueryPipelineMut,
+        joints: &mut MultibodyJointSet,
+    ) -> Result<StepPlan, SimError> {
+        self.engage()?;
+        let plan = self.plan(Some(dt));
+        self.apply_forces(&plan, &queries.as_ref());
+        self.neighbours.react(dt, queries.bodies);
+        self.hopper.push(queries.bodies, queries.colliders, joints);
+        Ok(plan)
+    }
+
+    /// After the rapier user's step planned as `plan`: the links read back from their sets,
+    /// the stages that follow from the step, and the closing half kick written back where
+    /// the user's reads of the links find it.
+    pub(super) fn after_user_step(
+        &mut self,
+        plan: &StepPlan,
+        bodies: &RigidBodySet,
+        joints: &mut MultibodyJointSet,
+    ) -> Result<StepKind, SimError> {
+        self.hopper.pull(bodies, joints);
+        let result = self.finish(plan);
+        self.hopper.push_velocities(joints);
+        result
+    }
+
     /// The brake's engagement at t = 0, and the spin-up's quasi-static part advanced in
     /// closed form (only in the engine's own world, where nothing else moves meanwhile).
-    pub(super) fn engage(&mut self) -> Result<Option<StepKind>, SimError> {
+    fn engage(&mut self) -> Result<Option<StepKind>, SimError> {
         if self.brake.phase == BrakePhase::Hold && self.time >= 0.0 {
             let s = self.hopper.state();
             let event = self
@@ -142,7 +183,7 @@ impl Engine {
     }
 
     /// The next step: `fixed` s (a rapier user's step), or the stepper's choice.
-    pub(super) fn plan(&mut self, fixed: Option<f64>) -> StepPlan {
+    fn plan(&mut self, fixed: Option<f64>) -> StepPlan {
         let s = self.hopper.state();
         let g = self.p.gravity;
         let before = self.contacts.summary();
@@ -190,7 +231,7 @@ impl Engine {
     /// The step's forces on the hopper: the spikes' drive, the terrain's contact impulses, the
     /// other bodies' contacts (their reactions wait in `neighbours`), the motor's torque; then
     /// gravity's opening half kick.
-    pub(super) fn apply_forces(&mut self, plan: &StepPlan, queries: &QueryPipeline) {
+    fn apply_forces(&mut self, plan: &StepPlan, queries: &QueryPipeline) {
         let (s, h, g) = (plan.start, plan.h, self.p.gravity);
         self.spikes.begin(plan.extension, h);
         self.hopper.place_tips(self.spikes.tips());
@@ -231,7 +272,7 @@ impl Engine {
     /// After the rapier step: gravity's closing half kick, then the drive, the contacts, the
     /// ledger and its check, the flight's rows, the brake controller, the tracker, the program
     /// and the row, each reading what the step did.
-    pub(super) fn finish(&mut self, plan: &StepPlan) -> Result<StepKind, SimError> {
+    fn finish(&mut self, plan: &StepPlan) -> Result<StepKind, SimError> {
         let (s, h, g) = (plan.start, plan.h, self.p.gravity);
         let mid = self.hopper.state();
         let kick = Vector::new(0.0, -0.5 * g * h);
@@ -372,7 +413,7 @@ impl Engine {
     }
 
     /// J, m g (y − y₀).
-    pub(super) fn potential(&self, s: &HopperState) -> f64 {
+    fn potential(&self, s: &HopperState) -> f64 {
         self.p.mass * self.p.gravity * (s.position.y - self.start_height)
     }
 
@@ -387,7 +428,7 @@ impl Engine {
         }
     }
 
-    pub(super) fn record(&mut self, s: &HopperState) {
+    fn record(&mut self, s: &HopperState) {
         let (forces, pace) = (self.contacts.row_forces(), self.pace());
         let spikes = self.contacts.spike_rows(&self.spikes);
         self.recorder

@@ -229,7 +229,7 @@ mod tests {
 
     #[test]
     fn the_stance_springs_carry_the_weight_and_no_torque_on_flat_ground_and_on_slopes() {
-        for slope in [0.0_f64, 15.0, 30.0] {
+        for slope in [0.0, 15.0, 30.0] {
             let scene = paper_rover(&[&format!("environment.slope_deg={slope}")]);
             let (p, ground) = (scene.params(), scene.ground());
             let k = scene.environment.contact.stiffness;
@@ -241,7 +241,8 @@ mod tests {
             // 15°: 1.9e-9 N; measured 2.4e-9 N), bounded at twice both tips' share; and for
             // rounding: a sag of 7e-7 m is read off positions of 0.1 m, ε l k per tip
             // (measured 8e-14 N on flat ground), bounded at 16 ε l k.
-            let phi = stance.angle - slope.to_radians();
+            // The tilt off the stance chord, the slope's line on a plane.
+            let phi = stance.angle - (stance.front - stance.rear).to_angle();
             let l_k = p.spike_length * k;
             let second_order = 2.0 * phi * phi * l_k + 16.0 * f64::EPSILON * l_k;
             let miss = (force - Vector::new(0.0, mg)).length();

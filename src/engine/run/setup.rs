@@ -1,23 +1,23 @@
 //! The engine's start: the hopper in static equilibrium on its stance spikes (or a state set
 //! by hand), every stage made and the first row recorded.
 
-use super::body::BodyShape;
-use super::brake::{BrakeController, BrakePhase};
-use super::contact::ContactModel;
-use super::contacts::Contacts;
-use super::control::Program;
-use super::hopper::{HopperBody, HopperState, Sets, spike_angles};
-use super::ledger::{EnergyCheck, Ledger};
-use super::neighbours::Neighbours;
-use super::recorder::Recorder;
-use super::run::Engine;
-use super::spike::Spikes;
-use super::spin_up::SpinUp;
-use super::stance::Stance;
-use super::stepper::Stepper;
-use super::tracker::Tracker;
-use super::world::{World, terrain_collider};
+use super::Engine;
 use crate::SimError;
+use crate::engine::body::BodyShape;
+use crate::engine::brake::{BrakeController, BrakePhase};
+use crate::engine::contact::ContactModel;
+use crate::engine::contacts::Contacts;
+use crate::engine::control::Program;
+use crate::engine::hopper::{HopperBody, HopperState, Sets, spike_angles};
+use crate::engine::ledger::{EnergyCheck, Ledger};
+use crate::engine::neighbours::Neighbours;
+use crate::engine::recorder::Recorder;
+use crate::engine::spike::Spikes;
+use crate::engine::spin_up::SpinUp;
+use crate::engine::stance::Stance;
+use crate::engine::stepper::Stepper;
+use crate::engine::tracker::Tracker;
+use crate::engine::world::{World, terrain_collider};
 use crate::scene::Scene;
 use rapier2d_f64::math::Vector;
 use rapier2d_f64::prelude::ColliderHandle;
@@ -43,7 +43,7 @@ impl Engine {
     /// The scene's hopper spawned into `sets` (a rapier user's, or the engine's own), as
     /// [`Engine::new`] starts it; its contacts with the `terrain` colliders are the scene
     /// ground's exact queries, not parry's. Its world is stepped by its owner (`plugin.rs`).
-    pub(super) fn spawn(
+    pub(in crate::engine) fn spawn(
         scene: &Scene,
         sets: &mut Sets,
         terrain: Vec<ColliderHandle>,

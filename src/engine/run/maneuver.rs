@@ -1,13 +1,13 @@
 //! The program's place in [`Engine::step`]: the view it is handed after the tracker, and its
 //! command applied to the flywheel joint.
 
-use super::brake::BrakePhase;
-use super::control::{Command, ProgramView};
-use super::hopper::HopperState;
-use super::righting::Points;
-use super::run::Engine;
-use super::spike_drive::Extension;
-use super::stepper::Stepper;
+use super::Engine;
+use crate::engine::brake::BrakePhase;
+use crate::engine::control::{Command, ProgramView};
+use crate::engine::hopper::HopperState;
+use crate::engine::righting::Points;
+use crate::engine::spike_drive::Extension;
+use crate::engine::stepper::Stepper;
 use crate::scene::Params;
 use crate::{Event, EventKind, SimError};
 use rapier2d_f64::math::Vector;

@@ -1,14 +1,14 @@
 //! Report: what the engine tells: its state, the run loop to the stop condition, the summary
 //! from the tracker's records and the run's output.
 
-use super::brake::BrakePhase;
-use super::contact::TipForce;
-use super::hopper::{HopperBody, HopperState};
-use super::ledger::Ledger;
-use super::neighbours::BodyContact;
-use super::run::Engine;
-use super::terrain::Ground;
-use super::tracker::Tracker;
+use super::Engine;
+use crate::engine::brake::BrakePhase;
+use crate::engine::contact::TipForce;
+use crate::engine::hopper::{HopperBody, HopperState};
+use crate::engine::ledger::Ledger;
+use crate::engine::neighbours::BodyContact;
+use crate::engine::terrain::Ground;
+use crate::engine::tracker::Tracker;
 use crate::scene::{Brake, Params, Stop};
 use crate::{Event, EventKind, Launch, Model, RunOutput, SimError, Summary, Touchdown, analytic};
 use rapier2d_f64::math::Vector;
@@ -139,7 +139,7 @@ impl Engine {
     /// What the rover touches the ground with now, named as a rest pose (None: nothing
     /// within a thousandth of a spike length).
     pub fn resting_on(&self) -> Option<crate::RestPose> {
-        let points = super::righting::Points {
+        let points = crate::engine::righting::Points {
             parts: self.contacts.parts(),
             gaps: self.contacts.gaps(),
         };
@@ -298,8 +298,7 @@ impl Engine {
             landing_error: self.program.landing_error,
         };
         let in_flight = self.scene.environment.start_height.is_some();
-        let mut summary =
-            super::report::summary(&self.p, self.brake.stop, &self.tracker, in_flight, &control);
+        let mut summary = summary(&self.p, self.brake.stop, &self.tracker, in_flight, &control);
         summary.rest_pose = self.rest_pose;
         summary
     }
