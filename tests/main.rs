@@ -44,6 +44,7 @@ mod terrain_gen;
 mod terrain_query;
 mod terrain_scenes;
 mod terrain_svg;
+mod trajectory_rows;
 mod traverse;
 mod two_mass;
 mod util;

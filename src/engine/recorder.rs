@@ -28,8 +28,9 @@ pub const TRAJECTORY_COLUMNS: [&str; 12] = [
     "energy_total_J",
 ];
 
-/// Default output spacing (s) while a tip can touch the ground (ten times longer after the
-/// launch), and in flight or quasi-static.
+/// Default output spacing (s) while a tip can touch the ground: in the stride and inside an
+/// impact (ten times longer in a settled contact after the launch), and in flight or
+/// quasi-static.
 const OUTPUT_CONTACT: f64 = 1e-3;
 
 /// The engine's columns per spike after [`TRAJECTORY_COLUMNS`], for spike i = 0, 1, … in the
@@ -49,8 +50,12 @@ pub(crate) enum Pace {
     Quiet,
     /// A tip can touch or a torque acts, before the launch.
     Stride,
-    /// In contact after the launch: landings and settling, which may last minutes.
+    /// In contact after the launch, after the rest or past [`super::tracker::IMPACT_SPAN`]
+    /// into one contact (settling, which may last minutes).
     Landing,
+    /// In contact after the launch, from a touchdown until the liftoff or the rest: an impact,
+    /// sampled at the contact spacing whatever `output_interval` is above it.
+    Impact,
 }
 
 /// A flight step's ballistic arc: from the `start` state over `h` s ending at `end` s, under
@@ -68,6 +73,8 @@ pub(crate) struct Recorder {
     trajectory: Trajectory,
     /// s: contact spacing, quiet spacing.
     spacing: (f64, f64),
+    /// s, the spacing inside an impact: the contact spacing, or less if `output_interval` is.
+    impact: f64,
     given: bool,
     /// Whether a row was refused at [`MAX_ROWS`].
     full: bool,
@@ -96,6 +103,7 @@ impl Recorder {
         Recorder {
             trajectory: Trajectory::new(&columns),
             spacing: interval.map_or((OUTPUT_CONTACT, OUTPUT_FLIGHT), |dt| (dt, dt)),
+            impact: interval.map_or(OUTPUT_CONTACT, |dt| dt.min(OUTPUT_CONTACT)),
             given: interval.is_some(),
             full: false,
             next: time,
@@ -109,9 +117,24 @@ impl Recorder {
         self.next
     }
 
-    /// Whether a row is due at `time`.
-    pub fn due(&self, time: f64) -> bool {
-        time + 1e-12 >= self.next
+    /// Whether a row is due at `time` with the run at `pace`: at the time set by the last
+    /// row's pace, or sooner if `pace` is denser (a touchdown after a flight row must not wait
+    /// for the flight spacing).
+    pub fn due(&self, time: f64, pace: Pace) -> bool {
+        let sooner = self
+            .last_time()
+            .map_or(self.next, |last| last + self.interval(pace));
+        time + 1e-12 >= self.next.min(sooner)
+    }
+
+    /// s, the spacing after a row at `pace`.
+    fn interval(&self, pace: Pace) -> f64 {
+        match (pace, self.given) {
+            (Pace::Quiet, _) => self.spacing.1,
+            (Pace::Impact, _) => self.impact,
+            (Pace::Landing, false) => 10.0 * self.spacing.0,
+            _ => self.spacing.0,
+        }
     }
 
     /// s, the spacing in flight and in the quasi-static spin-up.
@@ -177,12 +200,7 @@ impl Recorder {
             row.extend([spike.length, spike.travel, spike.force.x, spike.force.y]);
         }
         self.trajectory.rows.push(row);
-        let interval = match (pace, self.given) {
-            (Pace::Quiet, _) => self.spacing.1,
-            (Pace::Landing, false) => 10.0 * self.spacing.0,
-            _ => self.spacing.0,
-        };
-        self.next = time + interval;
+        self.next = time + self.interval(pace);
     }
 
     /// The rows due inside a flight step along its exact ballistic `arc`; `energies` gives a

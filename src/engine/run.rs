@@ -294,7 +294,7 @@ impl Engine {
             self.rest_pose = self.resting_on();
         }
         self.program_step(&s1, h)?;
-        if plan.kind != StepKind::Flight && self.recorder.due(self.time) {
+        if plan.kind != StepKind::Flight && self.recorder.due(self.time, self.pace()) {
             self.record(&s1);
         }
         self.rows_within_limit()?;
@@ -363,11 +363,13 @@ impl Engine {
         self.p.mass * self.p.gravity * (s.position.y - self.start_height)
     }
 
-    /// How densely to sample after a row: quiet in flight and in the spin-up.
+    /// How densely to sample after a row: quiet in flight and in the spin-up; densely inside
+    /// an impact, through a step whose push drops out with a tip still in the ground too.
     fn pace(&self) -> Pace {
-        let contact = !matches!(self.brake.phase, BrakePhase::SpinUp(_))
-            && (self.contacts.summary().in_contact || !self.brake.torque_free());
+        let spin_up = matches!(self.brake.phase, BrakePhase::SpinUp(_));
+        let contact = !spin_up && (self.contacts.summary().in_contact || !self.brake.torque_free());
         match (contact, self.tracker.launch.is_some()) {
+            _ if !spin_up && self.tracker.impact(self.time) => Pace::Impact,
             (false, _) => Pace::Quiet,
             (true, true) => Pace::Landing,
             (true, false) => Pace::Stride,

@@ -28,6 +28,11 @@ const LAUNCH_DURATION: f64 = 2.0;
 pub(super) const REST_SPEED: f64 = 1e-4;
 pub(super) const REST_RATE: f64 = 1e-3;
 pub(super) const REST_DURATION: f64 = 1.0;
+/// s, the longest stretch of one contact that counts as an impact (the recorder samples it
+/// densely up to the liftoff or the rest): an impact lasts tens of ms, and a contact that has
+/// not ended nor come to rest after this long is a body rocking or sliding, whose rows at the
+/// impact spacing could fill the recorder in an hour.
+pub(super) const IMPACT_SPAN: f64 = 10.0;
 
 /// A liftoff: when, and the state then.
 #[derive(Debug, Clone, Copy)]
@@ -276,6 +281,18 @@ impl Tracker {
         } else {
             self.rest_since = None;
         }
+    }
+
+    /// Whether the run at `time` is inside an impact: in contact after the launch since a
+    /// touchdown at most [`IMPACT_SPAN`] ago, before the rest.
+    pub fn impact(&self, time: f64) -> bool {
+        self.launch.is_some()
+            && !matches!(self.stage, Stage::Flight(_))
+            && self.rest.is_none()
+            && self
+                .touchdowns
+                .last()
+                .is_some_and(|t| time - t.time <= IMPACT_SPAN)
     }
 }
 
