@@ -28,6 +28,7 @@ mod rapier_plugin;
 mod reduced_accuracy;
 mod reduced_limits;
 mod replay;
+mod rest;
 mod restitution;
 mod robustness;
 mod scene_errors;

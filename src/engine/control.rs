@@ -27,7 +27,7 @@ use super::motor::deliver;
 use super::righting::{Points, Way, motor_can_tip, tipping_torque};
 use super::spike_drive::Extension;
 use super::terrain::Ground;
-use super::tracker::{REST_DURATION, REST_RATE, REST_SPEED};
+use super::tracker::StillWatch;
 use crate::common::{AttitudeGoal, MotorLimits, Params, ProgramPhase};
 use crate::scene::{Brake, Scene};
 use crate::{Event, EventKind, RestPose, SimError};
@@ -141,9 +141,8 @@ pub(crate) struct Program {
     /// rad, the spikes' body-frame directions.
     spikes: Vec<f64>,
     p: Params,
-    /// m/s, g dt: the rest test's margin (the tracker's).
-    gravity_step: f64,
-    still_since: Option<f64>,
+    /// The tracker's rest rule, for the phases that wait for rest.
+    still: StillWatch,
     /// The limit the last command was cut at.
     cut: Option<&'static str>,
     /// s, an attitude hold's time at a limit (Some once a program holds one).
@@ -167,8 +166,7 @@ impl Program {
             limits: scene.motor_limits(),
             spikes: scene.spike_directions(),
             p: *p,
-            gravity_step: p.gravity * scene.simulation.dt,
-            still_since: None,
+            still: StillWatch::default(),
             cut: None,
             saturated_s: holds.then_some(0.0),
             landing_error: None,
@@ -244,7 +242,7 @@ impl Program {
     ) -> Result<Option<Command>, SimError> {
         let phase = self.phases[self.next];
         self.next += 1;
-        self.still_since = None;
+        self.still.reset();
         self.cut = None;
         events.push(Event {
             time_s: v.time,
@@ -384,17 +382,10 @@ impl Program {
         Command::Phase(BrakePhase::Motor(torque))
     }
 
-    /// Whether the rover has been still (the tracker's rest test) for the rest duration.
+    /// Whether the rover has been still (the tracker's rest rule) for the rest duration.
     fn rested(&mut self, v: &ProgramView) -> bool {
-        let s = v.state;
-        let still = v.in_contact
-            && s.velocity.length() < REST_SPEED + self.gravity_step
-            && s.rate.abs() < REST_RATE;
-        if !still {
-            self.still_since = None;
-            return false;
-        }
-        v.time - *self.still_since.get_or_insert(v.time) >= REST_DURATION
+        self.still.observe(v.time, v.state, v.in_contact);
+        self.still.rested(v.time)
     }
 
     fn run(
@@ -491,7 +482,7 @@ impl Program {
                     righting = Some(n + 1);
                 }
                 if next != Some(roll) {
-                    self.still_since = None;
+                    self.still.reset();
                 }
                 if let Some(roll) = next {
                     let active = Active::Tumble {

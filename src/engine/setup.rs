@@ -113,7 +113,7 @@ impl Engine {
         let ledger = Ledger::default();
         let tau_min = crate::analytic::tipping_torque(&p);
         let mut engine = Engine {
-            tracker: Tracker::new(stance.front, p.spike_length, p.gravity * sim.dt),
+            tracker: Tracker::new(stance.front, p.spike_length),
             recorder: Recorder::new(
                 sim.output_interval,
                 time,

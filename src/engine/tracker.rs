@@ -8,10 +8,13 @@
 //! which, once the brake has stopped, every tip rises half a spike length above the ground, or
 //! that lasts over 2 s (a body the brake still spins sweeps its tips clear and strikes again);
 //! touchdowns between the first liftoff and the launch are *skips*; after it the first is the
-//! *landing*, the liftoffs after it *bounces*. *Rest*: speed < 1e-4 m/s + g dt and rate
-//! < 1e-3 rad/s in contact for 1 s, with no brake torque that could still tip the body: a
-//! body standing still on its springs reads a step-end speed of g dt / 8 (the gravity half
-//! kicks around rapier's substeps, measured), above 1e-4 m/s at g ≳ 8 m/s² for dt = 1e-4 s.
+//! *landing*, the liftoffs after it *bounces*. *Rest* ([`StillWatch`]): in contact, with no
+//! brake torque that could still tip the body, for 1 s in which, over every 0.1 s window, the
+//! centre of mass stays within a box of 1e-4 m/s × the window and the attitude within 1e-3 rad/s
+//! × the window. The step-end velocity is not read: a body standing on stiff springs shows a
+//! step-end velocity that is the integrator's, not its motion (g dt / 8 from gravity's half
+//! kicks on rigid spikes; 4e-4 m/s on suspended spikes at g = 1 m/s², with the centre still to
+//! 2e-7 m), while a creep or a rocking above the thresholds spans the box in a window.
 
 use super::contact::ContactSummary;
 use super::hopper::HopperState;
@@ -23,16 +26,103 @@ use rapier2d_f64::math::Vector;
 const LAUNCH_CLEARANCE: f64 = 0.5;
 /// ... or once it has lasted this long (s).
 const LAUNCH_DURATION: f64 = 2.0;
-/// Rest: speed (m/s, plus g dt: 8× a static body's step-end speed) and rate (rad/s) below
-/// these, in contact, for `REST_DURATION` s.
+/// Rest: the centre's speed (m/s) and the attitude's rate (rad/s) below these, as the span of
+/// the step-end positions over each [`REST_WINDOW`] shows them, in contact, for
+/// `REST_DURATION` s.
 pub(super) const REST_SPEED: f64 = 1e-4;
 pub(super) const REST_RATE: f64 = 1e-3;
 pub(super) const REST_DURATION: f64 = 1.0;
+/// s, the window over which the motion is read: longer than a stiff spring's period (a few ms
+/// on the ground's K, 0.1–0.7 s on a suspension's k: its oscillation about the sag, if any,
+/// spans the box), a tenth of the rest's duration.
+const REST_WINDOW: f64 = 0.1;
 /// s, the longest stretch of one contact that counts as an impact (the recorder samples it
 /// densely up to the liftoff or the rest): an impact lasts tens of ms, and a contact that has
 /// not ended nor come to rest after this long is a body rocking or sliding, whose rows at the
 /// impact spacing could fill the recorder in an hour.
 pub(super) const IMPACT_SPAN: f64 = 10.0;
+
+/// The positions of the step ends since a window's start: their bounding box and the
+/// attitude's range (rad, from the window's first angle).
+#[derive(Debug, Clone, Copy)]
+struct Window {
+    start: f64,
+    angle: f64,
+    low: [f64; 3],
+    high: [f64; 3],
+}
+
+impl Window {
+    fn new(time: f64, s: &HopperState) -> Window {
+        let p = [s.position.x, s.position.y, 0.0];
+        Window {
+            start: time,
+            angle: s.angle,
+            low: p,
+            high: p,
+        }
+    }
+
+    fn include(&mut self, s: &HopperState) {
+        // The angle's difference wrapped to (−π, π]: a pose near ±π stays one range.
+        let turn = (s.angle - self.angle + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        for (i, v) in [s.position.x, s.position.y, turn].into_iter().enumerate() {
+            self.low[i] = self.low[i].min(v);
+            self.high[i] = self.high[i].max(v);
+        }
+    }
+
+    /// Whether the span over the window's `span` s stays below the rest speed and rate.
+    fn still(&self, span: f64) -> bool {
+        let box_diagonal = (self.high[0] - self.low[0]).hypot(self.high[1] - self.low[1]);
+        box_diagonal < REST_SPEED * span && self.high[2] - self.low[2] < REST_RATE * span
+    }
+}
+
+/// The rest rule read from step-end states, window by window (the module's *Rest*): shared by
+/// the tracker's rest and the program's wait for rest.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct StillWatch {
+    window: Option<Window>,
+    since: Option<f64>,
+}
+
+impl StillWatch {
+    /// Reads the state `s` at the step end `time`; `steady` is false where rest cannot be (no
+    /// contact, a tipping torque), which restarts the watch. Returns since when (s) every
+    /// window has been still, if the last one was.
+    pub fn observe(&mut self, time: f64, s: &HopperState, steady: bool) -> Option<f64> {
+        if !steady {
+            *self = StillWatch::default();
+            return None;
+        }
+        let window = self.window.get_or_insert_with(|| Window::new(time, s));
+        window.include(s);
+        let span = time - window.start;
+        if span + 1e-12 >= REST_WINDOW {
+            if window.still(span) {
+                self.since.get_or_insert(window.start);
+            } else {
+                self.since = None;
+            }
+            // The next window starts at this sample: the windows cover the contact unbroken.
+            self.window = Some(Window::new(time, s));
+        }
+        self.since
+    }
+
+    /// Whether the watch has been still for the rest's duration at `time`.
+    pub fn rested(&self, time: f64) -> bool {
+        self.since
+            .is_some_and(|since| time - since + 1e-12 >= REST_DURATION)
+    }
+
+    /// Restarts the watch (a state put by hand, a new phase).
+    pub fn reset(&mut self) {
+        *self = StillWatch::default();
+    }
+}
 
 /// A liftoff: when, and the state then.
 #[derive(Debug, Clone, Copy)]
@@ -94,8 +184,6 @@ pub(crate) struct StepView {
 /// The hop's events so far.
 pub(crate) struct Tracker {
     origin: Vector,
-    /// m/s, g dt (`simulation.dt`), the rest test's speed margin.
-    gravity_step: f64,
     clearance: f64,
     airborne: bool,
     stage: Stage,
@@ -104,7 +192,7 @@ pub(crate) struct Tracker {
     pub skips: usize,
     pub touchdowns: Vec<TouchdownRecord>,
     pub bounces: usize,
-    rest_since: Option<f64>,
+    still: StillWatch,
     /// s, and the centre of mass from the origin (m).
     pub rest: Option<(f64, Vector)>,
     pub max_friction_ratio: f64,
@@ -118,11 +206,10 @@ pub(crate) struct Tracker {
 
 impl Tracker {
     /// On the ground; positions from `origin`; tips clear by half of `spike_length` (m) for a
-    /// launch; `gravity_step` is g dt (m/s, with `simulation.dt`).
-    pub fn new(origin: Vector, spike_length: f64, gravity_step: f64) -> Tracker {
+    /// launch.
+    pub fn new(origin: Vector, spike_length: f64) -> Tracker {
         Tracker {
             origin,
-            gravity_step,
             clearance: LAUNCH_CLEARANCE * spike_length,
             airborne: false,
             stage: Stage::Stance,
@@ -131,7 +218,7 @@ impl Tracker {
             skips: 0,
             touchdowns: Vec::new(),
             bounces: 0,
-            rest_since: None,
+            still: StillWatch::default(),
             rest: None,
             max_friction_ratio: 0.0,
             stance_slipped: false,
@@ -262,24 +349,18 @@ impl Tracker {
             push(events, start.time, kind);
         }
         self.airborne = airborne;
-        let still = !airborne
-            && braked
-            && s.velocity.length() < REST_SPEED + self.gravity_step
-            && s.rate.abs() < REST_RATE
-            && !v.braking;
-        if still {
-            let since = *self.rest_since.get_or_insert(v.time);
-            if self.rest.is_none() && v.time - since >= REST_DURATION {
-                self.rest = Some((since, s.position - self.origin));
-                if let Some(last) = self.touchdowns.last_mut()
-                    && last.energy_after.is_none()
-                {
-                    last.energy_after = Some(v.energy);
-                }
-                push(events, since, EventKind::Rest);
+        let steady = !airborne && braked && !v.braking;
+        if let Some(since) = self.still.observe(v.time, s, steady)
+            && self.rest.is_none()
+            && self.still.rested(v.time)
+        {
+            self.rest = Some((since, s.position - self.origin));
+            if let Some(last) = self.touchdowns.last_mut()
+                && last.energy_after.is_none()
+            {
+                last.energy_after = Some(v.energy);
             }
-        } else {
-            self.rest_since = None;
+            push(events, since, EventKind::Rest);
         }
     }
 
@@ -380,7 +461,7 @@ mod tests {
                 ..still(start)
             }
         };
-        let mut tracker = Tracker::new(Vector::ZERO, LENGTH, G * H);
+        let mut tracker = Tracker::new(Vector::ZERO, LENGTH);
         let mut events = Vec::new();
         let mut before = summary(-1e-4, push(0.0));
         let mut t = 0.0;
@@ -449,9 +530,10 @@ mod tests {
             record.position.x
         );
         assert_eq!((tracker.bounces, tracker.skips), (0, 0));
-        // Rest: still from the first step after the landing, announced REST_DURATION later.
+        // Rest: the centre holds the landing step's end position from there on, so the first
+        // window (from that step's end) is still; announced REST_DURATION later.
         let rest = times(&events, |k| matches!(k, EventKind::Rest));
-        let first_still = landed.expect("landed") + H;
+        let first_still = landed.expect("landed");
         assert_eq!(rest.len(), 1);
         assert!(
             (rest[0] - first_still).abs() < 1e-9,
@@ -459,12 +541,80 @@ mod tests {
             rest[0]
         );
         let (since, _) = tracker.rest.expect("at rest");
-        assert!(t - since >= REST_DURATION && t - since < REST_DURATION + 2.0 * H);
+        // The windows close at step ends: to the rounding of the summed steps.
+        assert!(t - since > REST_DURATION - 1e-9 && t - since < REST_DURATION + 2.0 * H);
+    }
+
+    /// When a `StillWatch` fed `state(t)` at steps of `H` over `span` s first says rested.
+    fn rested_at(state: impl Fn(f64) -> HopperState, span: f64) -> Option<f64> {
+        let mut watch = StillWatch::default();
+        (1..=(span / H).round() as usize)
+            .map(|i| i as f64 * H)
+            .find(|&t| {
+                watch.observe(t, &state(t), true);
+                watch.rested(t)
+            })
+    }
+
+    #[test]
+    fn a_still_body_whose_step_ends_chatter_rests_and_a_creep_or_a_rocking_above_the_thresholds_does_not()
+     {
+        let at = |x: f64, y: f64, angle: f64| HopperState {
+            angle,
+            ..still(Vector::new(x, y))
+        };
+        // The chatter of a stiff spring seen at step ends: ±2e-7 m and ±2e-5 rad, alternating
+        // every step (a step-end speed of 4e-4 m/s, four times the threshold): at rest from the
+        // first sample, announced once 1 s of windows is still.
+        let sign = |t: f64| {
+            if ((t / H).round() as i64) % 2 == 0 {
+                1.0
+            } else {
+                -1.0
+            }
+        };
+        let chatter = |t: f64| at(2e-7 * sign(t), LENGTH, 2e-5 * sign(t));
+        let first = rested_at(chatter, 3.0).expect("the chattering body rests");
+        assert!(
+            (first - (H + REST_DURATION)).abs() < 1e-9,
+            "rested at {first} s"
+        );
+        // A creep along x at 0.8 and 1.25 times the speed threshold, and a turn at those rates.
+        for (factor, rests) in [(0.8, true), (1.25, false)] {
+            let v = factor * REST_SPEED;
+            let w = factor * REST_RATE;
+            let creep = rested_at(|t| at(v * t, LENGTH, 0.0), 10.0);
+            let turn = rested_at(|t| at(0.0, LENGTH, w * t), 10.0);
+            assert_eq!(
+                (creep.is_some(), turn.is_some()),
+                (rests, rests),
+                "× {factor}"
+            );
+        }
+        // Rockings given as (period, amplitude over the rest rate's span in a window): at 2 s,
+        // peak rates 3 and 0.3 times REST_RATE; at the window's own period, whose mean over
+        // every window is zero, a swing 3 times the window's span. Only the slow one rests.
+        let window_span = REST_RATE * REST_WINDOW;
+        let slow = |peak: f64| peak * REST_RATE / (std::f64::consts::TAU / 2.0) / window_span;
+        for (period, amplitude, rests) in [
+            (2.0, slow(3.0), false),
+            (REST_WINDOW, 1.5, false),
+            (2.0, slow(0.3), true),
+        ] {
+            let omega = std::f64::consts::TAU / period;
+            let wave = |t: f64| amplitude * (omega * t).sin();
+            let rock = |t: f64| at(0.0, LENGTH, window_span * wave(t));
+            let label = format!("period {period} s, amplitude {amplitude} spans");
+            assert_eq!(rested_at(rock, 10.0).is_some(), rests, "rocking, {label}");
+            // The centre swinging along x the same way against the speed threshold.
+            let swing = |t: f64| at(REST_SPEED * REST_WINDOW * wave(t), LENGTH, 0.0);
+            assert_eq!(rested_at(swing, 10.0).is_some(), rests, "swing, {label}");
+        }
     }
 
     #[test]
     fn a_push_that_drops_out_with_a_tip_still_in_the_ground_is_neither_a_liftoff_nor_a_skip() {
-        let mut tracker = Tracker::new(Vector::ZERO, LENGTH, G * H);
+        let mut tracker = Tracker::new(Vector::ZERO, LENGTH);
         let mut events = Vec::new();
         let body = still(Vector::new(0.0, LENGTH));
         // The damper's cut zeroes the push for two steps while the tip stays 0.1 mm deep.
@@ -482,7 +632,7 @@ mod tests {
     #[test]
     fn a_touchdown_before_the_tips_clear_half_a_spike_is_a_skip_and_one_after_the_launch_a_bounce()
     {
-        let mut tracker = Tracker::new(Vector::ZERO, LENGTH, G * H);
+        let mut tracker = Tracker::new(Vector::ZERO, LENGTH);
         let mut events = Vec::new();
         let body = still(Vector::new(0.0, LENGTH));
         // Gaps (m) step by step: a hop to 0.05 m (below the 0.1 m clearance: a skip), then one
