@@ -61,9 +61,10 @@ fn the_ledger_closes_through_a_drop_to_rest() {
     let drift = (0..rows)
         .map(|i| (at(i, "energy_total_J") - at(0, "energy_total_J")).abs())
         .fold(0.0, f64::max);
-    // Measured 1.5e-4 of the fall's energy (the normal spring's O(h) step error in the
-    // impacts); margin ×3.
-    assert!(drift < 5e-4 * fall, "drift {drift} J of {fall} J");
+    // Measured 1.48e-3 of the fall's energy at the deepest point of an impact, and 7.3e-4 at
+    // dt / 2: the normal spring's O(h) step error while it is compressed (rows inside the
+    // impacts show it; before they did, the rows read 1.5e-4); margin ×2.
+    assert!(drift < 3e-3 * fall, "drift {drift} J of {fall} J");
     // At rest the fall's energy is gone to the dampers and to friction.
     let last = rows - 1;
     let lost = at(last, "damping_loss_J") + at(last, "friction_loss_J");
