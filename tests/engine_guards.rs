@@ -69,22 +69,25 @@ fn a_body_standing_still_at_earth_gravity_counts_as_at_rest() {
 }
 
 #[test]
-fn shipped_landing_scenes_rest_when_they_rested_before_the_g_dt_margin() {
-    // Rest times of the implicit, adaptive landing (the explicit engine's were 166.446
-    // and 185.127 s: single landings move with the scheme, their distribution does not, see
-    // implicit_landing.rs) before the rest test's margin g dt (5.8e-7 m/s on Phobos against 1e-4):
-    // the margin may move them by at most two contact steps. The figures are the ones after a
-    // cut tip's stick anchor was made to follow it (slope: 171.900 s before) and a stick beyond
-    // the cone was made to slide before it is cut (flat: 155.67620 s before).
-    for (path, before) in [
+fn shipped_landing_scenes_rest_no_later_than_one_window_after_the_step_end_rule() {
+    // The rest times under the step-end rule (speed < 1e-4 m/s + g dt, rate < 1e-3 rad/s for
+    // 1 s). Where its samples stay below those for 1 s from t₀, the centre moves less than
+    // (1e-4 m/s + g dt) × 0.1 s in any 0.1 s (semi-implicit Euler moves it by h times the
+    // step-end velocity), so the window rule is still from the first window after t₀ (the body still for
+    // 0.1 s more): at most one window (0.1 s) later, g dt = 5.8e-7 m/s being 0.6 % of the threshold on Phobos. It
+    // can be earlier: these bodies creep in stick–slip below the threshold, and each slip's
+    // flick of the step-end speed restarted the old rule's second. Measured: 0.094 s and
+    // 0.142 s earlier; 0.5 s earlier would be a rest called in the middle of that creep's
+    // last slips (margin ×3.5).
+    for (path, step_end_rule) in [
         ("scenes/landing_flat.ron", 155.6764087447074),
         ("scenes/landing_slope.ron", 171.99045553826764),
     ] {
         let out = hopsim::engine::simulate(&parsed(path)).unwrap();
         let rest = out.summary.rest_time_s.unwrap();
         assert!(
-            (rest - before).abs() <= 2.0e-4 + 1e-9,
-            "{path}: {rest} vs {before}"
+            rest <= step_end_rule + 0.1 + 1e-9 && rest > step_end_rule - 0.5,
+            "{path}: {rest} vs {step_end_rule}"
         );
     }
 }
