@@ -172,3 +172,131 @@ impl SpinUp {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::paper_rover;
+    use crate::engine::world::World;
+    use rapier2d_f64::math::Vector;
+
+    /// The paper's rover with a 1 mN·m spin-up (below τ_min, 1.6 mN·m), alone in an empty world, its platform turning
+    /// at `rate` rad/s and its flywheel at `flywheel_rate` rad/s relative to it.
+    fn spinning(rate: f64, flywheel_rate: f64) -> (Scene, SpinUp, HopperBody, World) {
+        let scene = paper_rover(&["maneuver.spin_up=Some(1e-3)"]);
+        let p = scene.params();
+        let (spin_up, _) = SpinUp::from_scene(&scene, &p).expect("a spin-up");
+        let mut world = World::new(p.spike_length, Vector::ZERO);
+        let mut hopper = HopperBody::spawn(&scene, Vector::new(0.0, 10.0), 0.0, &mut world.sets());
+        hopper.set_velocities(Vector::ZERO, rate, flywheel_rate);
+        (scene, spin_up, hopper, world)
+    }
+
+    /// rad/s·kg·m²: the links' angular momentum, the platform's (I_r − I_f) ω and the
+    /// flywheel's I_f (ω + ω_rel).
+    fn spin_momentum(scene: &Scene, s: &HopperState) -> f64 {
+        let (i_r, i_f) = (scene.hopper.inertia, scene.hopper.flywheel_inertia);
+        (i_r - i_f) * s.rate + i_f * (s.rate + s.flywheel_rate)
+    }
+
+    #[test]
+    fn landing_the_flywheel_on_its_speed_keeps_the_spin_momentum_and_books_the_motors_work() {
+        let p = paper_rover(&["maneuver.spin_up=Some(1e-3)"]).params();
+        // A step past the speed by 1 %, the platform turning a little in reaction.
+        let (scene, spin_up, mut hopper, _world) = spinning(0.02, -1.01 * p.flywheel_speed);
+        let before = hopper.state();
+        let mut ledger = Ledger {
+            kinetic: hopper.kinetic_energy(&before),
+            ..Ledger::default()
+        };
+        let total = ledger.total();
+        spin_up.finish(-1.0, &before, &mut hopper, &mut ledger);
+        let after = hopper.state();
+        assert_eq!(after.flywheel_rate, -p.flywheel_speed);
+        let (l0, l1) = (
+            spin_momentum(&scene, &before),
+            spin_momentum(&scene, &after),
+        );
+        // Exact but for rounding (measured 2e-16 relative), bounded at 1e-14.
+        assert!((l1 - l0).abs() < 1e-14 * l0.abs(), "{l0} → {l1} N·m·s");
+        // The ledger's sum stays: the kinetic energy's change is the motor's work.
+        assert!(
+            (ledger.total() - total).abs() < 1e-14 * total,
+            "{total} → {} J",
+            ledger.total()
+        );
+        assert!(
+            ledger.motor_work < 0.0,
+            "slowing the flywheel takes energy out"
+        );
+    }
+
+    #[test]
+    fn the_closed_form_build_up_lasts_the_speed_gap_over_the_angular_acceleration() {
+        let (scene, spin_up, mut hopper, _world) = spinning(0.0, -100.0);
+        let p = scene.params();
+        let s = hopper.state();
+        let spikes = Spikes::new(
+            &crate::engine::spike_angles(&scene),
+            p.spike_length,
+            None,
+            &[],
+        );
+        let contacts = Contacts::new(
+            crate::engine::ContactModel::from_scene(&scene),
+            &spikes,
+            None,
+            &[],
+        );
+        let mut ledger = Ledger {
+            kinetic: hopper.kinetic_energy(&s),
+            ..Ledger::default()
+        };
+        let mut recorder = Recorder::new(None, -30.0, Vector::ZERO, 0.0, spikes.len());
+        let mut events = Vec::new();
+        let books = Books {
+            ledger: &mut ledger,
+            recorder: &mut recorder,
+            events: &mut events,
+        };
+        let end = spin_up.advance(-30.0, &s, &mut hopper, &contacts, &spikes, books);
+        // τ = I_f ω̇_f with the body held: Δt = I_f Δω / τ.
+        let duration = p.flywheel_inertia * (p.flywheel_speed - 100.0) / 1e-3;
+        assert!((end + 30.0 - duration).abs() < 1e-12 * duration, "{end} s");
+        assert_eq!(hopper.state().flywheel_rate, -p.flywheel_speed);
+        // Each row's motor work is the flywheel's kinetic energy gain at its speed then,
+        // ½ I_f (ω² − ω₀²) with ω = ω₀ + τ t / I_f (measured 3e-14 relative over 4025 rows;
+        // bound 1e-12).
+        let trajectory = recorder.into_trajectory();
+        let column = |name: &str| {
+            trajectory
+                .columns
+                .iter()
+                .position(|c| c == name)
+                .expect("a trajectory column")
+        };
+        let (t, work) = (column("t_s"), column("motor_work_J"));
+        assert!(
+            trajectory.rows.len() > 100,
+            "{} rows",
+            trajectory.rows.len()
+        );
+        for row in &trajectory.rows {
+            let w = 100.0 + 1e-3 * (row[t] + 30.0) / p.flywheel_inertia;
+            let gain = 0.5 * p.flywheel_inertia * (w * w - 100.0 * 100.0);
+            assert!(
+                (row[work] - gain).abs() <= 1e-12 * gain.max(1e-9),
+                "at {} s: {} J, closed form {gain} J",
+                row[t],
+                row[work]
+            );
+        }
+        assert!(matches!(
+            events[..],
+            [Event {
+                kind: EventKind::QuasiStatic { .. },
+                ..
+            }]
+        ));
+    }
+}
