@@ -28,15 +28,15 @@ pub const TRAJECTORY_COLUMNS: [&str; 12] = [
     "energy_total_J",
 ];
 
-/// Default output spacing (s) while a tip can touch the ground: in the stride and inside an
-/// impact (ten times longer in a settled contact after the launch), and in flight or
-/// quasi-static.
-const OUTPUT_CONTACT: f64 = 1e-3;
-
 /// The engine's columns per spike after [`TRAJECTORY_COLUMNS`], for spike i = 0, 1, … in the
 /// order of the scene's spikes (the stance pair first): its length (centre of mass to tip, m),
 /// its suspension's travel (m) and its tip's contact force (N, world x and y).
 pub const SPIKE_COLUMNS: [&str; 4] = ["length_m", "travel_m", "fx_N", "fy_N"];
+
+/// Default output spacing (s) while a tip can touch the ground: in the stride and inside an
+/// impact (ten times longer in a settled contact after the launch), and in flight or
+/// quasi-static.
+const OUTPUT_CONTACT: f64 = 1e-3;
 const OUTPUT_FLIGHT: f64 = 0.1;
 
 /// The most trajectory rows one run may hold (about 200 MB); a run that would record more
@@ -243,5 +243,63 @@ impl Recorder {
     /// The trajectory.
     pub fn into_trajectory(self) -> Trajectory {
         self.trajectory
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_inside_a_flight_step_lie_on_the_ballistic_arc_at_the_quiet_spacing() {
+        let (m, i, g) = (2.3, 0.013, 5.8e-3);
+        let origin = Vector::new(1.0, 0.5);
+        let start = HopperState {
+            position: Vector::new(1.2, 0.6),
+            angle: 0.3,
+            velocity: Vector::new(0.3, 0.4),
+            rate: 0.1,
+            flywheel_rate: 0.0,
+        };
+        let mut recorder = Recorder::new(None, 0.0, origin, 0.3, 0);
+        // One flight step of 20 s from t = 0 (the row at t = 0 included).
+        let arc = FlightArc {
+            start,
+            end: 20.0,
+            h: 20.0,
+            gravity: g,
+        };
+        let energies = |s: &HopperState| {
+            let kinetic = 0.5 * m * s.velocity.length_squared() + 0.5 * i * s.rate * s.rate;
+            (kinetic, m * g * s.position.y)
+        };
+        recorder.record_flight(&arc, Ledger::default(), energies, &[], Pace::Quiet);
+        let trajectory = recorder.into_trajectory();
+        // At the quiet spacing, 0.1 s: rows at 0, 0.1, …, 19.9 s, 200 of them (measured) or
+        // 201 if the accumulated spacing puts the one due at 20 s on the step's end, not a
+        // rounding past it.
+        assert!(
+            (200..=201).contains(&trajectory.rows.len()),
+            "{} rows",
+            trajectory.rows.len()
+        );
+        let energy = energies(&start);
+        let energy = energy.0 + energy.1;
+        // No force acts in flight: the mechanical energy at every row is the start's (measured
+        // 1.9e-16 relative; bounded at 1e-13), and the apex where v_y = 0 is the closed form's,
+        // y₀ + v_y² / 2g above the origin's frame.
+        let apex = start.position.y + 0.4 * 0.4 / (2.0 * g) - origin.y;
+        for row in &trajectory.rows {
+            let (t, x, y, vx, vy) = (row[0], row[1], row[2], row[4], row[5]);
+            assert!((t / 0.1 - (t / 0.1).round()).abs() < 1e-9, "a row at {t} s");
+            let kinetic = 0.5 * m * (vx * vx + vy * vy) + 0.5 * i * row[6] * row[6];
+            let now = kinetic + m * g * (y + origin.y);
+            assert!(
+                (now - energy).abs() < 1e-13 * energy,
+                "{now} J at {t} s, {energy} J at 0"
+            );
+            assert!(y <= apex + 1e-12, "{y} m above the apex {apex} m");
+            assert!((x - (start.position.x - origin.x + 0.3 * t)).abs() < 1e-12);
+        }
     }
 }
