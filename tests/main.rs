@@ -16,6 +16,7 @@ mod landing_distributions;
 mod landing_gear;
 mod load_limits;
 mod montecarlo_cli;
+mod montecarlo_convergence;
 mod montecarlo_failures;
 mod montecarlo_folder;
 mod montecarlo_inputs;

@@ -50,6 +50,22 @@ impl Manifest {
                 self.samples
             ));
         }
+        if let Some(rule) = &self.stop {
+            if self.shard.is_some() {
+                return Err(
+                    "stop: a study with a stop rule is not sharded (its samples are decided \
+                     from all of them)"
+                        .into(),
+                );
+            }
+            rule.check(
+                &super::convergence::outputs(self),
+                self.samples,
+                &self.design,
+                self.vary.len(),
+            )
+            .map_err(|(field, m)| format!("{field}: {m}"))?;
+        }
         if self.distributions.len() != self.vary.len() {
             return Err(format!(
                 "vary names {} paths but distributions holds {}",

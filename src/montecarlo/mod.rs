@@ -4,6 +4,7 @@
 //! are. Runs can be sharded and merged, interrupted and resumed, with the same bytes.
 
 mod check;
+mod convergence;
 mod dist;
 mod failure;
 pub mod ks;
@@ -18,6 +19,10 @@ mod stats;
 mod study;
 mod traverse;
 
+pub use convergence::{
+    CONVERGENCE_CSV, CONVERGENCE_SVG, ConvergencePoint, LADDER_DENSE, STATISTICS, StopOutcome,
+    convergence, convergence_csv, ladder, stop_outcome,
+};
 pub use dist::{Choices, DesignRow, Dist, Draw, SEED_MASK, sample_draws, sample_rng};
 pub use failure::{
     DEFAULT_MAX_FAILED_SHARE, FAMILY_LEVEL, FailureKind, Failures, InputTest, KindCount,
@@ -35,8 +40,8 @@ pub use run::{
 pub use sensitivity::{RankCorrelation, SobolIndex, ranks, sobol_indices, spearman};
 pub use stats::{KeyStats, key_stats, median_rank, quantile, running_mean, t975, wilson95, z975};
 pub use study::{
-    Design, MAX_BOOTSTRAP, McPlot, McPlotKind, Study, StudyAim, StudyFile, StudyModel, Target,
-    Vary, top_level_name,
+    Design, MAX_BOOTSTRAP, MAX_DECISIONS, McPlot, McPlotKind, StopRule, Study, StudyAim, StudyFile,
+    StudyModel, Target, Vary, top_level_name,
 };
 pub use traverse::{ReachWithin, TRAVERSE_KEYS, TraverseSpec, measure_travel_ratio};
 
@@ -135,6 +140,10 @@ pub struct McOutput {
     pub manifest: Manifest,
     /// The rows, in sample order.
     pub rows: Vec<SampleRow>,
+    /// Every statistic with an interval against the number of samples (`convergence.csv`).
+    pub convergence: Vec<ConvergencePoint>,
+    /// `convergence.csv`.
+    pub convergence_csv: String,
     /// The files written, in order (empty without an output folder).
     pub files: Vec<PathBuf>,
 }

@@ -2,6 +2,7 @@
 //! shards gives the same bytes as one run: `samples.csv`, `statistics.json`, the plots and
 //! `manifest.json` (written last).
 
+use super::convergence::{CONVERGENCE_CSV, CONVERGENCE_SVG, StopOutcome};
 use super::dist::DesignRow;
 use super::failure::{Failures, Outcome, failures};
 use super::plots::render_plot;
@@ -55,6 +56,9 @@ pub struct Manifest {
     /// How the samples are drawn (absent for plain samples).
     #[serde(default, skip_serializing_if = "super::study::Design::is_plain")]
     pub design: super::study::Design,
+    /// The study's stop rule (absent without one; `samples` is then the samples it ran).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<super::study::StopRule>,
 }
 
 fn default_max_failed_share() -> f64 {
@@ -86,6 +90,7 @@ impl Manifest {
             traverse: study.traverse.clone(),
             max_failed_share: study.file.max_failed_share,
             design: study.file.design,
+            stop: study.file.stop.clone(),
         }
     }
 
@@ -156,6 +161,8 @@ pub struct Statistics {
     pub failures: Failures,
     /// Which input drives each output.
     pub sensitivity: Sensitivity,
+    /// Why a study with a stop rule stopped (None without one).
+    pub stop: Option<StopOutcome>,
 }
 
 /// Pairs written as a JSON object, in their order.
@@ -227,6 +234,9 @@ impl Serialize for Statistics {
         }
         st.serialize_field("failures", &self.failures)?;
         st.serialize_field("sensitivity", &self.sensitivity)?;
+        if let Some(stop) = &self.stop {
+            st.serialize_field("stop", stop)?;
+        }
         st.end()
     }
 }
@@ -325,6 +335,7 @@ pub fn statistics(manifest: &Manifest, all: &[SampleRow]) -> Statistics {
             rank_correlation: rank_correlations(manifest, rows),
             sobol: sobol_of(manifest, all),
         },
+        stop: super::convergence::stop_outcome(manifest, all),
     }
 }
 
@@ -506,6 +517,9 @@ pub(super) fn finish_with(
         || samples_csv(manifest, &rows),
     );
     let samples_csv = samples_csv?;
+    let convergence = super::convergence::convergence(manifest, &rows);
+    let convergence_csv = super::convergence::convergence_csv(&convergence)?;
+    let convergence_svg = super::plots::convergence_svg(&convergence)?;
     let independent_rows = independent(manifest, &rows);
     let plots = manifest
         .plots
@@ -528,6 +542,8 @@ pub(super) fn finish_with(
                 statistics_json.clone().into_bytes(),
             ),
         ];
+        all.push((CONVERGENCE_CSV.into(), convergence_csv.clone().into_bytes()));
+        all.push((CONVERGENCE_SVG.into(), convergence_svg.into_bytes()));
         all.extend(plots.into_iter().map(|(f, svg)| (f, svg.into_bytes())));
         all.push((super::page::PAGE.into(), page.into_bytes()));
         all.push(("manifest.json".into(), manifest_json.clone().into_bytes()));
@@ -541,6 +557,8 @@ pub(super) fn finish_with(
         statistics,
         manifest: manifest.clone(),
         rows,
+        convergence,
+        convergence_csv,
         files,
     })
 }

@@ -1,12 +1,15 @@
 //! SVG plots of a study's samples (plotters, SVG backend): histogram, empirical CDF, scatter,
-//! and the convergence of a running mean with its 95 % band.
+//! the convergence of a running mean with its 95 % band, and the panels of every statistic's
+//! convergence (`convergence.csv` drawn).
 
 use super::Error;
+use super::convergence::{CONVERGENCE_SVG, ConvergencePoint};
 use super::output::{Manifest, cell_index, column_values};
 use super::run::SampleRow;
 use super::stats::running_mean;
 use super::study::{McPlot, McPlotKind};
 use crate::output::plot::axis_label;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 const SIZE: (u32, u32) = (900, 600);
@@ -20,10 +23,7 @@ const CONVERGENCE_POINTS: usize = 400;
 const BAND_FROM: usize = 10;
 
 fn plot_error(plot: &McPlot, message: impl std::fmt::Display) -> Error {
-    Error::Output(crate::Error::Output {
-        path: plot.file.clone(),
-        message: message.to_string(),
-    })
+    plot_error_file(&plot.file, message.to_string())
 }
 
 /// [lo, hi] of the values, padded by 4 % and never empty.
@@ -50,13 +50,16 @@ enum Shape {
     Steps(Vec<(f64, f64)>),
     /// Unconnected points.
     Points(Vec<(f64, f64)>),
-    /// A line and the two edges of its band.
-    Band(Vec<(f64, f64)>, Vec<(f64, f64)>, Vec<(f64, f64)>),
+    /// Lines and the two edges of each one's band, one series a colour.
+    Bands(Vec<Band>),
     /// Estimates with their intervals at x = 0, 1, …, one series a colour: (x, value, [lo, hi]).
     Intervals(Vec<Vec<(f64, f64, [f64; 2])>>),
 }
 
-/// The colours of [`Shape::Intervals`]' series.
+/// A line and the lower and upper edges of its band.
+type Band = (Vec<(f64, f64)>, Vec<(f64, f64)>, Vec<(f64, f64)>);
+
+/// The colours of [`Shape::Intervals`]' and [`Shape::Bands`]' series.
 const SERIES: [RGBColor; 3] = [BLUE, RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
 
 /// The SVG document of `plot` over the successful rows.
@@ -136,7 +139,7 @@ pub fn render_plot(
                 "running mean and its 95 % band (Student t)".to_string(),
                 "samples n".to_string(),
                 format!("mean of {}", axis_label(key)),
-                Shape::Band(line, band(0), band(1)),
+                Shape::Bands(vec![(line, band(0), band(1))]),
             )
         }
         McPlotKind::Sensitivity { key } => {
@@ -198,10 +201,7 @@ pub fn render_plot(
         ),
         Shape::Steps(p) => (span(p.iter().map(|p| p.0)), (0.0, 1.02)),
         Shape::Points(p) => (span(p.iter().map(|p| p.0)), span(p.iter().map(|p| p.1))),
-        Shape::Band(l, lo, hi) => (
-            span(l.iter().map(|p| p.0)),
-            span(l.iter().chain(lo).chain(hi).map(|p| p.1)),
-        ),
+        Shape::Bands(bands) => bands_span(bands),
         Shape::Intervals(series) => (
             (-0.5, manifest.vary.len() as f64 - 0.5),
             span(
@@ -219,8 +219,31 @@ pub fn render_plot(
     Ok(svg)
 }
 
+/// The x and y spans of bands.
+fn bands_span(bands: &[Band]) -> ((f64, f64), (f64, f64)) {
+    let lines = || bands.iter().flat_map(|(l, _, _)| l);
+    let edges = bands
+        .iter()
+        .flat_map(|(l, lo, hi)| l.iter().chain(lo).chain(hi));
+    (span(lines().map(|p| p.0)), span(edges.map(|p| p.1)))
+}
+
 fn draw(
     svg: &mut String,
+    title: &str,
+    labels: (&str, &str),
+    shape: &Shape,
+    xs: (f64, f64),
+    ys: (f64, f64),
+) -> Result<(), String> {
+    let root = SVGBackend::with_string(svg, SIZE).into_drawing_area();
+    draw_on(&root, title, labels, shape, xs, ys)?;
+    root.present().map_err(|x| x.to_string())
+}
+
+/// Draws one chart of `shape` on `area` (the whole picture or one panel of it).
+fn draw_on(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
     title: &str,
     (x_label, y_label): (&str, &str),
     shape: &Shape,
@@ -228,9 +251,8 @@ fn draw(
     ys: (f64, f64),
 ) -> Result<(), String> {
     let e = |e: &dyn std::fmt::Display| e.to_string();
-    let root = SVGBackend::with_string(svg, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(|x| e(&x))?;
-    let mut chart = ChartBuilder::on(&root)
+    area.fill(&WHITE).map_err(|x| e(&x))?;
+    let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 22))
         .margin(15)
         .x_label_area_size(50)
@@ -277,15 +299,26 @@ fn draw(
                 )
                 .map_err(|x| e(&x))?;
         }
-        Shape::Band(line, lo, hi) => {
-            for edge in [lo, hi] {
+        Shape::Bands(bands) => {
+            for (i, ((line, lo, hi), colour)) in bands.iter().zip(SERIES).enumerate() {
+                // The first band's edges grey, as the single running mean has always had.
+                let edge_style = if i == 0 {
+                    GREY.stroke_width(1)
+                } else {
+                    colour.mix(0.5).stroke_width(1)
+                };
+                for edge in [lo, hi] {
+                    chart
+                        .draw_series(LineSeries::new(edge.iter().copied(), edge_style))
+                        .map_err(|x| e(&x))?;
+                }
                 chart
-                    .draw_series(LineSeries::new(edge.iter().copied(), GREY.stroke_width(1)))
+                    .draw_series(LineSeries::new(
+                        line.iter().copied(),
+                        colour.stroke_width(2),
+                    ))
                     .map_err(|x| e(&x))?;
             }
-            chart
-                .draw_series(LineSeries::new(line.iter().copied(), BLUE.stroke_width(2)))
-                .map_err(|x| e(&x))?;
         }
         Shape::Intervals(series) => {
             for (points, colour) in series.iter().zip(SERIES) {
@@ -300,5 +333,103 @@ fn draw(
             }
         }
     }
-    root.present().map_err(|x| e(&x))
+    Ok(())
+}
+
+/// The size of one panel of the convergence plot, and the most panels side by side.
+const PANEL: (u32, u32) = (600, 400);
+const PANEL_COLUMNS: usize = 3;
+
+/// `convergence_panels.svg`: one panel per output whose samples vary (a key with a spread, a
+/// share strictly between 0 and 1 at the last n), its statistics against n with their 95 %
+/// intervals (a key's mean blue, its median red), from n = 10 on.
+pub fn convergence_svg(points: &[ConvergencePoint]) -> Result<String, Error> {
+    let mut panels: Vec<(&str, Vec<&ConvergencePoint>)> = Vec::new();
+    for p in points {
+        match panels.last_mut() {
+            Some((o, v)) if *o == p.output => v.push(p),
+            _ => panels.push((&p.output, vec![p])),
+        }
+    }
+    panels.retain(|(_, v)| {
+        v.iter()
+            .rev()
+            .find(|p| p.statistic != "p50")
+            .is_some_and(|p| match p.statistic {
+                "probability" => 0.0 < p.estimate && p.estimate < 1.0,
+                // A constant's interval is its rounding: [x − ε, x + ε].
+                _ => p
+                    .ci95
+                    .is_some_and(|[lo, hi]| hi - lo > 1e-9 * p.estimate.abs()),
+            })
+    });
+    let columns = panels.len().clamp(1, PANEL_COLUMNS);
+    let lines = panels.len().div_ceil(columns).max(1);
+    let size = (PANEL.0 * columns as u32, PANEL.1 * lines as u32);
+    let mut svg = String::new();
+    let fail = |m: String| plot_error_file(CONVERGENCE_SVG, m);
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        let areas = root.split_evenly((lines, columns));
+        if panels.is_empty() {
+            draw_on(
+                &areas[0],
+                "no statistic varies over the samples",
+                ("samples n", ""),
+                &Shape::Bands(Vec::new()),
+                (0.0, 1.0),
+                (0.0, 1.0),
+            )
+            .map_err(fail)?;
+        }
+        for ((output, v), area) in panels.iter().zip(&areas) {
+            let last = v.iter().map(|p| p.n).max().unwrap_or(0);
+            let first = BAND_FROM.min(last);
+            let band = |statistic: &str| -> Band {
+                let on: Vec<_> = v
+                    .iter()
+                    .filter(|p| p.statistic == statistic && p.n >= first)
+                    .collect();
+                let edge = |k: usize| {
+                    on.iter()
+                        .filter_map(|p| Some((p.n as f64, p.ci95?[k])))
+                        .collect()
+                };
+                let line = on.iter().map(|p| (p.n as f64, p.estimate)).collect();
+                (line, edge(0), edge(1))
+            };
+            let (title, y_label, bands) = if v[0].statistic == "probability" {
+                (
+                    format!("{output}: probability, Wilson 95 %"),
+                    "probability".to_string(),
+                    vec![band("probability")],
+                )
+            } else {
+                (
+                    format!("{output}: mean (blue), median (red), 95 %"),
+                    axis_label(output),
+                    vec![band("mean"), band("p50")],
+                )
+            };
+            let (xs, ys) = bands_span(&bands);
+            draw_on(
+                area,
+                &title,
+                ("samples n", &y_label),
+                &Shape::Bands(bands),
+                xs,
+                ys,
+            )
+            .map_err(fail)?;
+        }
+        root.present().map_err(|x| fail(x.to_string()))?;
+    }
+    Ok(svg)
+}
+
+fn plot_error_file(file: &str, message: String) -> Error {
+    Error::Output(crate::Error::Output {
+        path: file.to_string(),
+        message,
+    })
 }

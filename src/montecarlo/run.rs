@@ -233,7 +233,15 @@ fn read_journal(path: &Path, manifest: &Manifest) -> Result<Vec<SampleRow>, Erro
         return Ok(Vec::new());
     };
     let theirs: Manifest = serde_json::from_str(head).map_err(|e| journal_error(path, e))?;
-    if theirs != *manifest {
+    // A study with a stop rule journals under its cap; its finished folder's journal under
+    // the samples it ran.
+    let stopped_early = manifest.stop.is_some()
+        && theirs.samples <= manifest.samples
+        && Manifest {
+            samples: manifest.samples,
+            ..theirs.clone()
+        } == *manifest;
+    if theirs != *manifest && !stopped_early {
         return Err(journal_error(
             path,
             format!(
@@ -366,6 +374,22 @@ pub fn run_montecarlo(
         )));
     }
     let manifest = Manifest::new(study, seed, samples, opts.shard);
+    if let Some(rule) = &study.file.stop {
+        if let Some((k, n)) = opts.shard {
+            return Err(Error::Options(format!(
+                "--shard {k}/{n}: {} has a stop rule, which decides the samples from all of \
+                 them: run it whole",
+                study.origin
+            )));
+        }
+        rule.check(
+            &super::convergence::outputs(&manifest),
+            samples,
+            &study.file.design,
+            study.file.vary.len(),
+        )
+        .map_err(|(field, m)| Error::Options(format!("{}: {field}: {m}", study.origin)))?;
+    }
     let range = shard_range(samples, opts.shard);
     let mut journal = None;
     let mut rows = Vec::new();
@@ -385,13 +409,6 @@ pub fn run_montecarlo(
         }
         journal = Some((open_journal(&path, &manifest, &rows)?, path));
     }
-    let mut have = vec![false; range.len()];
-    for r in &rows {
-        have[r.sample - range.start] = true;
-    }
-    let todo: Vec<usize> = range.clone().filter(|i| !have[i - range.start]).collect();
-    let total = range.len();
-    progress(rows.len(), total);
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(jobs) = opts.jobs {
         builder = builder.num_threads(jobs.max(1));
@@ -399,87 +416,38 @@ pub fn run_montecarlo(
     let pool = builder
         .build()
         .map_err(|e| Error::Options(format!("cannot start the worker threads: {e}")))?;
-    let (tx, rx) = mpsc::channel::<Vec<SampleRow>>();
-    // Set when the journal cannot be written, or a sample failed under `fail_fast`: the
-    // workers start no more samples.
-    let broken = AtomicBool::new(false);
-    let failed = AtomicBool::new(opts.fail_fast && rows.iter().any(SampleRow::failed));
-    let written: Result<(), Error> = std::thread::scope(|s| {
-        s.spawn(|| {
-            pool.install(|| {
-                use rayon::prelude::*;
-                // The receiver outlives the workers; a send cannot fail.
-                todo.par_iter()
-                    .fold(Batch::new, |mut batch, &i| {
-                        if !cancel.load(Ordering::Relaxed)
-                            && !broken.load(Ordering::Relaxed)
-                            && !failed.load(Ordering::Relaxed)
-                        {
-                            let row = run_sample(study, seed, i);
-                            if opts.fail_fast && row.failed() {
-                                failed.store(true, Ordering::Relaxed);
-                            }
-                            batch.rows.push(row);
-                            if batch.due() {
-                                let _ = tx.send(batch.take());
-                            }
-                        }
-                        batch
-                    })
-                    .for_each(|mut batch| {
-                        if !batch.rows.is_empty() {
-                            let _ = tx.send(batch.take());
-                        }
-                    });
-            });
-            drop(tx);
-        });
-        for batch in rx {
-            if let Some((file, path)) = journal.as_mut() {
-                let mut lines = String::new();
-                for row in &batch {
-                    let line = serde_json::to_string(row).map_err(|e| journal_error(path, e));
-                    match line {
-                        Ok(l) => {
-                            lines.push_str(&l);
-                            lines.push('\n');
-                        }
-                        Err(e) => {
-                            broken.store(true, Ordering::Relaxed);
-                            return Err(e);
-                        }
-                    }
-                }
-                if let Err(e) = file.write_all(lines.as_bytes()) {
-                    broken.store(true, Ordering::Relaxed);
-                    return Err(journal_error(path, e));
+    let mut share = Share {
+        study,
+        opts,
+        seed,
+        pool: &pool,
+        journal: journal.as_mut(),
+        progress,
+        cancel,
+    };
+    let manifest = match &study.file.stop {
+        None => {
+            share.run(range, &mut rows)?;
+            manifest
+        }
+        Some(rule) => {
+            // Batches 0 … n − 1, each decision on the first n samples alone; a resumed
+            // journal may hold samples past the final n, which are dropped.
+            let mut n = 0;
+            loop {
+                n = (n + rule.batch()).min(samples);
+                share.run(0..n, &mut rows)?;
+                rows.sort_by_key(|r| r.sample);
+                let upto = rows.partition_point(|r| r.sample < n);
+                let at_n = Manifest::new(study, seed, n, None);
+                if n == samples || super::convergence::narrow_enough(&at_n, &rows[..upto], rule) {
+                    rows.truncate(upto);
+                    break at_n;
                 }
             }
-            rows.extend(batch);
-            progress(rows.len(), total);
         }
-        Ok(())
-    });
-    written?;
-    if opts.fail_fast
-        && let Some(first) = rows.iter().filter(|r| r.failed()).min_by_key(|r| r.sample)
-    {
-        return Err(Error::FailFast {
-            sample: first.sample,
-            kind: first.failure().map_or("", |(k, _)| k.name()),
-            message: first.error().to_string(),
-            done: rows.len(),
-            total,
-            dir: journal.map(|(_, p)| p.display().to_string()),
-        });
-    }
-    if rows.len() < total {
-        return Err(Error::Interrupted {
-            done: rows.len(),
-            total,
-            dir: journal.map(|(_, p)| p.display().to_string()),
-        });
-    }
+    };
+    drop(share);
     rows.sort_by_key(|r| r.sample);
     let output = finish_with(&manifest, rows, out, Some(&study.origin))?;
     // The folder holds the journal now; a failed write above keeps this one for a resume.
@@ -488,6 +456,133 @@ pub fn run_montecarlo(
         let _ = std::fs::remove_file(path);
     }
     Ok(output)
+}
+
+/// What running a share's samples needs: the study, its options, the worker pool, the open
+/// journal, the progress callback and the cancel flag.
+struct Share<'a> {
+    study: &'a Study,
+    opts: &'a McOptions,
+    seed: u64,
+    pool: &'a rayon::ThreadPool,
+    journal: Option<&'a mut (File, PathBuf)>,
+    progress: &'a dyn Fn(usize, usize),
+    cancel: &'a AtomicBool,
+}
+
+impl Share<'_> {
+    /// Runs the samples of `range` not in `rows` yet, journalling each and adding it to
+    /// `rows`; an error when one failed under `fail_fast`, when cancelled, or when the
+    /// journal cannot be written.
+    fn run(
+        &mut self,
+        range: std::ops::Range<usize>,
+        rows: &mut Vec<SampleRow>,
+    ) -> Result<(), Error> {
+        let (study, opts, seed, cancel) = (self.study, self.opts, self.seed, self.cancel);
+        let mut have = vec![false; range.len()];
+        let mut first_failed = None;
+        for r in rows.iter().filter(|r| range.contains(&r.sample)) {
+            have[r.sample - range.start] = true;
+            if r.failed() && first_failed.is_none_or(|f| r.sample < f) {
+                first_failed = Some(r.sample);
+            }
+        }
+        let todo: Vec<usize> = range.clone().filter(|i| !have[i - range.start]).collect();
+        let total = range.len();
+        let mut done = total - todo.len();
+        (self.progress)(done, total);
+        let (tx, rx) = mpsc::channel::<Vec<SampleRow>>();
+        // Set when the journal cannot be written, or a sample failed under `fail_fast`: the
+        // workers start no more samples.
+        let broken = AtomicBool::new(false);
+        let failed = AtomicBool::new(opts.fail_fast && first_failed.is_some());
+        let pool = self.pool;
+        let written: Result<(), Error> = std::thread::scope(|s| {
+            s.spawn(|| {
+                pool.install(|| {
+                    use rayon::prelude::*;
+                    // The receiver outlives the workers; a send cannot fail.
+                    todo.par_iter()
+                        .fold(Batch::new, |mut batch, &i| {
+                            if !cancel.load(Ordering::Relaxed)
+                                && !broken.load(Ordering::Relaxed)
+                                && !failed.load(Ordering::Relaxed)
+                            {
+                                let row = run_sample(study, seed, i);
+                                if opts.fail_fast && row.failed() {
+                                    failed.store(true, Ordering::Relaxed);
+                                }
+                                batch.rows.push(row);
+                                if batch.due() {
+                                    let _ = tx.send(batch.take());
+                                }
+                            }
+                            batch
+                        })
+                        .for_each(|mut batch| {
+                            if !batch.rows.is_empty() {
+                                let _ = tx.send(batch.take());
+                            }
+                        });
+                });
+                drop(tx);
+            });
+            for batch in rx {
+                if let Some((file, path)) = self.journal.as_mut() {
+                    let mut lines = String::new();
+                    for row in &batch {
+                        let line = serde_json::to_string(row).map_err(|e| journal_error(path, e));
+                        match line {
+                            Ok(l) => {
+                                lines.push_str(&l);
+                                lines.push('\n');
+                            }
+                            Err(e) => {
+                                broken.store(true, Ordering::Relaxed);
+                                return Err(e);
+                            }
+                        }
+                    }
+                    if let Err(e) = file.write_all(lines.as_bytes()) {
+                        broken.store(true, Ordering::Relaxed);
+                        return Err(journal_error(path, e));
+                    }
+                }
+                for r in batch.iter().filter(|r| r.failed()) {
+                    if first_failed.is_none_or(|f| r.sample < f) {
+                        first_failed = Some(r.sample);
+                    }
+                }
+                done += batch.len();
+                rows.extend(batch);
+                (self.progress)(done, total);
+            }
+            Ok(())
+        });
+        written?;
+        let dir = || self.journal.as_ref().map(|(_, p)| p.display().to_string());
+        if opts.fail_fast
+            && let Some(first) = first_failed.and_then(|f| rows.iter().find(|r| r.sample == f))
+        {
+            return Err(Error::FailFast {
+                sample: first.sample,
+                kind: first.failure().map_or("", |(k, _)| k.name()),
+                message: first.error().to_string(),
+                done,
+                total,
+                dir: dir(),
+            });
+        }
+        if done < total {
+            return Err(Error::Interrupted {
+                done,
+                total,
+                dir: dir(),
+            });
+        }
+        Ok(())
+    }
 }
 
 /// Sample `index` of `study` alone (seeded `opts.seed`, else the study's; `index` below

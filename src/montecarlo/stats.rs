@@ -76,12 +76,18 @@ pub fn median_rank(n: usize) -> Option<usize> {
 
 /// The statistics of `values` (any order, all finite); None when empty.
 pub fn key_stats(values: &[f64]) -> Option<KeyStats> {
-    let n = values.len();
-    if n == 0 {
+    if values.is_empty() {
         return None;
     }
     let mut sorted = values.to_vec();
     sorted.sort_by(f64::total_cmp);
+    Some(sorted_stats(values, &sorted))
+}
+
+/// The statistics of `values` (non-empty, all finite) given them `sorted` too: what
+/// [`key_stats`] computes, for callers that keep a sorted copy as values arrive.
+pub(crate) fn sorted_stats(values: &[f64], sorted: &[f64]) -> KeyStats {
+    let n = values.len();
     let mean = values.iter().sum::<f64>() / n as f64;
     let sd = if n > 1 {
         (values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
@@ -93,7 +99,7 @@ pub fn key_stats(values: &[f64]) -> Option<KeyStats> {
         [mean - half, mean + half]
     });
     let p50_ci95 = median_rank(n).map(|l| [sorted[l - 1], sorted[n - l]]);
-    Some(KeyStats {
+    KeyStats {
         n,
         mean,
         mean_ci95,
@@ -106,7 +112,7 @@ pub fn key_stats(values: &[f64]) -> Option<KeyStats> {
         p50_ci95,
         min: sorted[0],
         max: sorted[n - 1],
-    })
+    }
 }
 
 /// The Wilson score 95 % interval of a proportion of `hits` in `n` trials:

@@ -45,6 +45,121 @@ pub struct StudyFile {
     /// the k varied inputs.
     #[serde(default, skip_serializing_if = "Design::is_plain")]
     pub design: Design,
+    /// When the study stops before `samples` (which is then its cap): `Some(Width(...))`, in
+    /// deterministic batches until an interval is narrow enough. None runs `samples`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<StopRule>,
+}
+
+/// A study's stop rule: it runs samples 0 … n − 1 for n = batch, 2 batch, … (at most the
+/// study's `samples`) and stops at the first n where the rule holds. Each n's decision reads
+/// the first n samples only, which draw from (seed, index) only: the study is the same bytes
+/// as one of that final n samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum StopRule {
+    /// Stop once the 95 % interval of `statistic` of `output` is narrower than `width`.
+    Width {
+        /// An output of `convergence.csv`: a summary key (`rest_x_m`), `target:NAME`,
+        /// `rest_pose:POSE` or `reach_within_hops:N`.
+        output: String,
+        /// `mean` or `p50` (a key), `probability` (a share).
+        statistic: String,
+        /// The interval's width at which the study stops, in the output's unit (SI; a
+        /// probability for a share), > 0.
+        width: f64,
+        /// Samples between two decisions, 1 … samples (a multiple of k + 2 in a Sobol
+        /// design), at most [`MAX_DECISIONS`] decisions a study.
+        batch: usize,
+    },
+}
+
+/// The most decisions a stop rule may take: each recomputes its statistic over every sample.
+pub const MAX_DECISIONS: usize = 10_000;
+
+impl StopRule {
+    /// Checks the rule against a study of `samples` samples (its cap) whose convergence has
+    /// `outputs`; the error is the field and what is wrong.
+    pub(crate) fn check(
+        &self,
+        outputs: &[(String, &'static str)],
+        samples: usize,
+        design: &Design,
+        k: usize,
+    ) -> Result<(), (String, String)> {
+        let StopRule::Width {
+            output,
+            statistic,
+            width,
+            batch,
+        } = self;
+        let statistics: Vec<&str> = outputs
+            .iter()
+            .filter(|(o, _)| o == output)
+            .map(|(_, s)| *s)
+            .collect();
+        if statistics.is_empty() {
+            let mut names: Vec<&str> = outputs.iter().map(|(o, _)| o.as_str()).collect();
+            names.dedup();
+            return Err((
+                "stop.output".into(),
+                format!(
+                    "`{output}` is not an output of the study's convergence ({})",
+                    names.join(", ")
+                ),
+            ));
+        }
+        if !statistics.contains(&statistic.as_str()) {
+            return Err((
+                "stop.statistic".into(),
+                format!(
+                    "`{statistic}` is not a statistic of `{output}` (one of: {})",
+                    statistics.join(", ")
+                ),
+            ));
+        }
+        if !(width.is_finite() && *width > 0.0) {
+            return Err((
+                "stop.width".into(),
+                format!("{width} is out of range: a finite width > 0, in the output's unit"),
+            ));
+        }
+        let least = samples.div_ceil(MAX_DECISIONS).max(1);
+        if !(least..=samples).contains(batch) {
+            return Err((
+                "stop.batch".into(),
+                format!(
+                    "{batch} is out of range: {least} … {samples} (the study's samples, its                      cap; at most {MAX_DECISIONS} decisions)"
+                ),
+            ));
+        }
+        if design.sobol().is_some() {
+            check_design(design, k, *batch).map_err(|m| {
+                (
+                    "stop.batch".into(),
+                    format!("{batch}: every batch must be whole blocks of the design: {m}"),
+                )
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The rule's output, statistic and width.
+    pub fn width(&self) -> (&str, &str, f64) {
+        let StopRule::Width {
+            output,
+            statistic,
+            width,
+            ..
+        } = self;
+        (output, statistic, *width)
+    }
+
+    /// Samples between two decisions.
+    pub fn batch(&self) -> usize {
+        let StopRule::Width { batch, .. } = self;
+        *batch
+    }
 }
 
 /// How a study's samples are drawn.
@@ -367,6 +482,17 @@ impl Study {
         };
         study.validate()?;
         study.traverse = super::traverse::spec(&study)?;
+        if let Some(rule) = &study.file.stop {
+            let manifest =
+                super::output::Manifest::new(&study, study.file.seed, study.file.samples, None);
+            rule.check(
+                &super::convergence::outputs(&manifest),
+                study.file.samples,
+                &study.file.design,
+                study.file.vary.len(),
+            )
+            .map_err(|(field, m)| study.invalid(field, m))?;
+        }
         Ok(study)
     }
 
@@ -471,10 +597,12 @@ fn within(inner: &str, outer: &str) -> bool {
 }
 
 /// The file names of a study's folder that no plot may take.
-pub const RESERVED_FILES: [&str; 5] = [
+pub const RESERVED_FILES: [&str; 7] = [
     "samples.csv",
     "statistics.json",
     "manifest.json",
+    super::convergence::CONVERGENCE_CSV,
+    super::convergence::CONVERGENCE_SVG,
     super::run::JOURNAL,
     crate::output::MARKER,
 ];
