@@ -116,20 +116,8 @@ enum Command {
         study: PathBuf,
         #[command(flatten)]
         run: McArgs,
-        /// Run only shard K of N (a contiguous block of samples), e.g. 2/8.
-        #[arg(long, value_name = "K/N", value_parser = parse_shard)]
-        shard: Option<(usize, usize)>,
-        /// Keep the samples journalled in --out and run only the missing ones.
-        #[arg(long)]
-        resume: bool,
-        /// Stop at the first failed sample (exit 1; the finished samples stay journalled
-        /// for --resume).
-        #[arg(long, conflicts_with = "rerun")]
-        fail_fast: bool,
-        /// Run sample N alone (0-based, as in samples.csv) with all of a single run's outputs
-        /// (summary, events, trajectory, replay) in --out (default: out/<study name>-sample-N).
-        #[arg(long, value_name = "N", conflicts_with_all = ["shard", "resume"])]
-        rerun: Option<usize>,
+        #[command(flatten)]
+        mode: McMode,
         /// Output folder (default: out/<study name>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -209,6 +197,25 @@ struct McArgs {
     set: Vec<String>,
 }
 
+/// How `montecarlo` runs its study: a shard, a resume, stopping at a failure, or one sample.
+#[derive(Args)]
+struct McMode {
+    /// Run only shard K of N (a contiguous block of samples), e.g. 2/8.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    shard: Option<(usize, usize)>,
+    /// Keep the samples journalled in --out and run only the missing ones.
+    #[arg(long)]
+    resume: bool,
+    /// Stop at the first failed sample (exit 1; the finished samples stay journalled
+    /// for --resume).
+    #[arg(long, conflicts_with = "rerun")]
+    fail_fast: bool,
+    /// Run sample N alone (0-based, as in samples.csv) with all of a single run's outputs
+    /// (summary, events, trajectory, replay) in --out (default: out/<study name>-sample-N).
+    #[arg(long, value_name = "N", conflicts_with_all = ["shard", "resume"])]
+    rerun: Option<usize>,
+}
+
 /// `plan STUDY`: the region to land in.
 #[derive(Args)]
 struct AimArgs {
@@ -282,22 +289,17 @@ fn is_study(path: &Path) -> bool {
         .is_some_and(|t| mc::top_level_name(&t) == Some("MonteCarlo"))
 }
 
-fn montecarlo(
-    study: PathBuf,
-    run: McArgs,
-    (shard, resume, fail_fast, rerun): (Option<(usize, usize)>, bool, bool, Option<usize>),
-    out: Option<PathBuf>,
-) -> Result<()> {
+fn montecarlo(study: PathBuf, run: McArgs, mode: McMode, out: Option<PathBuf>) -> Result<()> {
     let study = mc::Study::load(&study, &parse_overrides(&run.set)?)?;
     let opts = mc::McOptions {
         samples: run.samples,
         seed: run.seed,
         jobs: run.jobs,
-        shard,
-        resume,
-        fail_fast,
+        shard: mode.shard,
+        resume: mode.resume,
+        fail_fast: mode.fail_fast,
     };
-    if let Some(index) = rerun {
+    if let Some(index) = mode.rerun {
         let (scene, output) = mc::rerun_sample(&study, &opts, index)?;
         let dir = out.unwrap_or_else(|| {
             Path::new("out").join(format!("{}-sample-{index}", study.file.name))
@@ -570,12 +572,9 @@ fn execute(command: Command) -> Result<()> {
         Command::Montecarlo {
             study,
             run,
-            shard,
-            resume,
-            fail_fast,
-            rerun,
+            mode,
             out,
-        } => montecarlo(study, run, (shard, resume, fail_fast, rerun), out),
+        } => montecarlo(study, run, mode, out),
         Command::Merge { out, shards } => study_text(&mc::merge(&out, &shards)?),
         Command::Check { scene } => {
             let path = scene.scene.clone();

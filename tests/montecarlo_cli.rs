@@ -74,7 +74,9 @@ fn shards_run_as_processes_merge_into_the_unsharded_bytes() {
     args.extend(shards.iter().rev().map(|p| s(p)));
     ok(&args);
     assert_eq!(outputs(&merged), outputs(&whole));
-    assert!(outputs(&whole).iter().any(|(n, _)| n == "range.svg"));
+    for file in ["range.svg", "convergence.csv", "convergence_panels.svg"] {
+        assert!(outputs(&whole).iter().any(|(n, _)| n == file), "{file}");
+    }
 
     // A missing shard, a duplicated one, and a shard of another seed are refused.
     let out = hopsim(&[

@@ -224,6 +224,7 @@ fn fail_fast_stops_at_a_failure_and_a_resume_finishes_the_uninterrupted_bytes() 
     let done = run(&study, &resumed, Some(&out)).expect("finishes");
     assert_eq!(done.samples_csv, whole.samples_csv);
     assert_eq!(done.statistics_json, whole.statistics_json);
+    assert_eq!(done.convergence_csv, whole.convergence_csv);
 }
 
 #[test]
@@ -245,5 +246,6 @@ fn shards_of_a_failing_study_merge_into_the_unsharded_bytes() {
     let merged = mc::merge(&tmp.path().join("merged"), &dirs).expect("merges");
     assert_eq!(merged.samples_csv, whole.samples_csv);
     assert_eq!(merged.statistics_json, whole.statistics_json);
+    assert_eq!(merged.convergence_csv, whole.convergence_csv);
     assert!(merged.study_failure().is_some());
 }

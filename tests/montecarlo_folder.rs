@@ -41,6 +41,8 @@ fn a_second_study_into_the_same_folder_leaves_none_of_the_firsts_plots() {
         [
             ".hopsim-run",
             "angle_vs_torque.svg",
+            "convergence.csv",
+            "convergence_panels.svg",
             "journal.jsonl",
             "manifest.json",
             "range.svg",

@@ -96,6 +96,11 @@ fn merged_shards_are_the_whole_runs_folder_byte_for_byte_journal_included() {
     };
     assert_eq!(without_page(&merged), without_page(&whole));
     assert!(merged.join("replay.html").exists());
+    assert!(
+        without_page(&whole)
+            .iter()
+            .any(|(name, _)| name == "convergence.csv")
+    );
 }
 
 #[test]

@@ -270,12 +270,13 @@ def sweep(path: PathLike, jobs: int | None = None, out: PathLike | None = None) 
 
 @dataclass(frozen=True)
 class MonteCarloResult:
-    """A Monte Carlo study: ``samples_csv`` and ``statistics_json`` as the CLI writes them;
-    ``samples`` (a table of ``samples.csv``) and ``statistics`` (the dict of
-    ``statistics.json``)."""
+    """A Monte Carlo study: ``samples_csv``, ``statistics_json`` and ``convergence_csv`` as
+    the CLI writes them; ``samples`` (a table of ``samples.csv``), ``statistics`` (the dict of
+    ``statistics.json``) and ``convergence`` (a table of ``convergence.csv``)."""
 
     samples_csv: str = field(repr=False)
     statistics_json: str = field(repr=False)
+    convergence_csv: str = field(repr=False, default="")
 
     @property
     def samples(self) -> Any:
@@ -286,6 +287,13 @@ class MonteCarloResult:
     def statistics(self) -> dict:
         """``statistics.json`` as a dict: ``samples``, ``failed``, ``keys``, ``targets``, …"""
         return json.loads(self.statistics_json)
+
+    @property
+    def convergence(self) -> Any:
+        """``convergence.csv`` as a table (columns ``output``, ``statistic``, ``n``,
+        ``estimate``, ``low``, ``high``): each statistic with an interval over the first n
+        samples; its rows at the largest n are ``statistics``' values."""
+        return _table_from_csv(self.convergence_csv)
 
 
 class StudyFailedError(Exception):
@@ -352,8 +360,13 @@ def montecarlo(
     samples failed than its ``max_failed_share`` raises :class:`StudyFailedError` after
     writing everything (a shard is judged by its merge); its ``result`` holds the outputs.
     ``statistics["failures"]`` counts the failures by kind and tests each input.
+
+    The study file's ``stop`` rule and ``keep`` rules apply as on the command line: the study
+    stops at the first batch whose interval is narrow enough (``statistics["stop"]`` says why
+    it stopped), and with ``out`` the kept samples are run again into ``out/kept/``. The
+    result's ``convergence`` is ``convergence.csv``.
     """
-    samples_csv, statistics_json = _hopsim.montecarlo(
+    samples_csv, statistics_json, convergence_csv = _hopsim.montecarlo(
         os.fspath(path),
         _override_pairs(overrides),
         samples,
@@ -364,12 +377,14 @@ def montecarlo(
         bool(resume),
         bool(fail_fast),
     )
-    result = MonteCarloResult(samples_csv, statistics_json)
+    result = MonteCarloResult(samples_csv, statistics_json, convergence_csv)
     return result if shard is not None else _checked(result, check)
 
 
 def merge(out: PathLike, shard_dirs: Sequence[PathLike], check: bool = True) -> MonteCarloResult:
     """Merge the output folders of a study's shards into ``out`` (``hopsim merge``): the same
     bytes as the study run in one process. ``check`` as for :func:`montecarlo`."""
-    samples_csv, statistics_json = _hopsim.merge(os.fspath(out), [os.fspath(d) for d in shard_dirs])
-    return _checked(MonteCarloResult(samples_csv, statistics_json), check)
+    samples_csv, statistics_json, convergence_csv = _hopsim.merge(
+        os.fspath(out), [os.fspath(d) for d in shard_dirs]
+    )
+    return _checked(MonteCarloResult(samples_csv, statistics_json, convergence_csv), check)

@@ -78,7 +78,9 @@ def montecarlo(
     out: str | None = None,
     resume: bool = False,
     fail_fast: bool = False,
-) -> tuple[str, str]:
-    """A Monte Carlo study run: ``samples.csv`` and ``statistics.json`` as text."""
-def merge(out: str, shard_dirs: list[str]) -> tuple[str, str]:
-    """Shards merged into ``out``: ``samples.csv`` and ``statistics.json`` as text."""
+) -> tuple[str, str, str]:
+    """A Monte Carlo study run: ``samples.csv``, ``statistics.json`` and ``convergence.csv``
+    as text."""
+def merge(out: str, shard_dirs: list[str]) -> tuple[str, str, str]:
+    """Shards merged into ``out``: ``samples.csv``, ``statistics.json`` and
+    ``convergence.csv`` as text."""

@@ -345,8 +345,8 @@ mod montecarlo {
     use hopsim::montecarlo::{self as mc, McOptions, McOutput, Study};
     use pyo3::exceptions::PyKeyboardInterrupt;
 
-    fn raw(out: McOutput) -> (String, String) {
-        (out.samples_csv, out.statistics_json)
+    fn raw(out: McOutput) -> (String, String, String) {
+        (out.samples_csv, out.statistics_json, out.convergence_csv)
     }
 
     /// The study's errors: its file and options are input (`SceneError`), the journal and the
@@ -364,7 +364,8 @@ mod montecarlo {
         }
     }
 
-    /// Runs a Monte Carlo study file (`run_montecarlo`): (samples.csv, statistics.json).
+    /// Runs a Monte Carlo study file (`run_montecarlo`): (samples.csv, statistics.json,
+    /// convergence.csv).
     /// Ctrl-C raises the library's cancel flag.
     #[pyfunction]
     #[pyo3(signature = (path, overrides_, samples=None, seed=None, jobs=None, shard=None, out=None, resume=false, fail_fast=false))]
@@ -380,7 +381,7 @@ mod montecarlo {
         out: Option<PathBuf>,
         resume: bool,
         fail_fast: bool,
-    ) -> PyResult<(String, String)> {
+    ) -> PyResult<(String, String, String)> {
         let list = overrides(overrides_)?;
         let study = Study::load(&path, &list).map_err(mc_err)?;
         let opts = McOptions {
@@ -398,13 +399,14 @@ mod montecarlo {
         result.map(raw).map_err(mc_err)
     }
 
-    /// Merges shard folders into `out` (`merge`): (samples.csv, statistics.json).
+    /// Merges shard folders into `out` (`merge`): (samples.csv, statistics.json,
+    /// convergence.csv).
     #[pyfunction]
     pub fn merge(
         py: Python<'_>,
         out: PathBuf,
         shard_dirs: Vec<PathBuf>,
-    ) -> PyResult<(String, String)> {
+    ) -> PyResult<(String, String, String)> {
         let never = AtomicBool::new(false);
         interruptible(py, &never, || mc::merge(&out, &shard_dirs))?
             .map(raw)

@@ -153,16 +153,26 @@ def test_montecarlo_failures_by_kind_and_failed_share(tmp_path):
         hopsim.montecarlo(_failing_study(tmp_path, 1.0), jobs=1, fail_fast=True)
 
 
+def _analytic_study(tmp_path, name, samples, seed, rest):
+    """A study file of the analytic model on the flat landing scene: its header, then `rest`
+    (its fields from `set` or `design` on, and the closing parenthesis)."""
+    base = (ROOT / "scenes" / "landing_flat.ron").resolve()
+    path = tmp_path / f"{name}.ron"
+    path.write_text(
+        f'MonteCarlo(name: "{name}", base: "{base}", model: Analytic, samples: {samples}, '
+        f"seed: {seed},\n" + rest
+    )
+    return path
+
+
 def test_montecarlo_sensitivity_of_a_sobol_design(tmp_path):
     """The analytic flat range reads the flywheel speed and not the start: the start's
     indices are exactly 0, the speed's rank correlation near 1."""
-    base = (ROOT / "scenes" / "landing_flat.ron").resolve()
-    path = tmp_path / "sobol.ron"
-    path.write_text(
-        f'MonteCarlo(name: "sobol", base: "{base}", model: Analytic, samples: 400, seed: 3,\n'
+    path = _analytic_study(
+        tmp_path, "sobol", 400, 3,
         "  design: Sobol(bootstrap: 50),\n"
         '  vary: [(path: "maneuver.flywheel_rpm", dist: Normal(mean: 1500.0, sd: 150.0)),\n'
-        '         (path: "environment.start_x", dist: Uniform(from: -1.0, to: 1.0))])\n'
+        '         (path: "environment.start_x", dist: Uniform(from: -1.0, to: 1.0))])\n',
     )
     sensitivity = hopsim.montecarlo(path, jobs=1).statistics["sensitivity"]
     rank = sensitivity["rank_correlation"]["range_flat_m"]
@@ -170,3 +180,44 @@ def test_montecarlo_sensitivity_of_a_sobol_design(tmp_path):
     start = sensitivity["sobol"]["indices"]["range_flat_m"]["environment.start_x"]
     assert (start["first_order"], start["total"]) == (0.0, 0.0)
     assert sensitivity["sobol"]["base_samples"] == 100
+
+
+def test_montecarlo_convergence_stop_rule_and_kept_samples(tmp_path):
+    """The convergence table ends at statistics.json's values; a width rule stops at a batch
+    of 50 whose mean interval is narrower than 0.6 m and not at the batch before (the table's
+    rows at n - 50); the kept samples are the two largest ranges, each summary its row."""
+    path = _analytic_study(
+        tmp_path, "stop", 2000, 11,
+        '  set: [("maneuver.brake", "Impulsive")],\n'
+        '  stop: Some(Width(output: "range_flat_m", statistic: "mean", width: 0.6, batch: 50)),\n'
+        '  keep: [Largest(k: 2, output: "range_flat_m")],\n'
+        '  vary: [(path: "maneuver.flywheel_rpm", dist: Normal(mean: 1500.0, sd: 150.0))])\n',
+    )
+    out = tmp_path / "out"
+    stopped = hopsim.montecarlo(path, jobs=2, out=out)
+    statistics = stopped.statistics
+    stop, n = statistics["stop"], statistics["samples"]
+    assert stop["stopped_by"] == "width" and stop["samples"] == n and n % 50 == 0 and n < 2000
+
+    table = stopped.convergence
+    assert list(table.columns) == ["output", "statistic", "n", "estimate", "low", "high"]
+    assert (out / "convergence.csv").read_text() == stopped.convergence_csv
+    mean = table[(table["output"] == "range_flat_m") & (table["statistic"] == "mean")]
+    last = mean[mean["n"] == n].iloc[0]
+    want = statistics["keys"]["range_flat_m"]
+    assert last["estimate"] == pytest.approx(want["mean"], rel=1e-15)
+    assert [last["low"], last["high"]] == pytest.approx(want["mean_ci95"], rel=1e-15)
+    assert last["high"] - last["low"] == pytest.approx(stop["width_reached"], rel=1e-12) < 0.6
+    before = mean[mean["n"] == n - 50]
+    if len(before):
+        assert (before["high"] - before["low"]).iloc[0] >= 0.6
+
+    samples = stopped.samples
+    largest = samples.sort_values(["range_flat_m", "sample"], ascending=[False, True]).head(2)
+    for _, row in largest.iterrows():
+        kept = out / "kept" / f"sample_{int(row['sample']):04d}"
+        summary = json.loads((kept / "summary.json").read_text())
+        assert summary["range_flat_m"] == pytest.approx(row["range_flat_m"], rel=1e-15)
+    assert sorted(p.name for p in (out / "kept").iterdir()) == sorted(
+        ["kept.csv"] + [f"sample_{int(s):04d}" for s in largest["sample"]]
+    )

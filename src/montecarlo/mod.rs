@@ -7,6 +7,7 @@ mod check;
 mod convergence;
 mod dist;
 mod failure;
+mod keep;
 pub mod ks;
 mod merge;
 mod output;
@@ -27,6 +28,7 @@ pub use dist::{Choices, DesignRow, Dist, Draw, SEED_MASK, sample_draws, sample_r
 pub use failure::{
     DEFAULT_MAX_FAILED_SHARE, FAMILY_LEVEL, FailureKind, Failures, InputTest, KindCount,
 };
+pub use keep::{KEPT, keep_stream, kept_folder, kept_samples};
 pub use merge::merge;
 pub use output::{
     Manifest, Ordered, Sensitivity, SobolStats, Statistics, TargetStats, cell_index, finish, table,
@@ -40,8 +42,8 @@ pub use run::{
 pub use sensitivity::{RankCorrelation, SobolIndex, ranks, sobol_indices, spearman};
 pub use stats::{KeyStats, key_stats, median_rank, quantile, running_mean, t975, wilson95, z975};
 pub use study::{
-    Design, MAX_BOOTSTRAP, MAX_DECISIONS, McPlot, McPlotKind, StopRule, Study, StudyAim, StudyFile,
-    StudyModel, Target, Vary, top_level_name,
+    Design, Keep, MAX_BOOTSTRAP, MAX_DECISIONS, MAX_KEPT, McPlot, McPlotKind, StopRule, Study,
+    StudyAim, StudyFile, StudyModel, Target, Vary, top_level_name,
 };
 pub use traverse::{ReachWithin, TRAVERSE_KEYS, TraverseSpec, measure_travel_ratio};
 

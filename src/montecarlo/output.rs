@@ -498,16 +498,17 @@ pub fn finish(
     rows: Vec<SampleRow>,
     out: Option<&Path>,
 ) -> Result<McOutput, Error> {
-    finish_with(manifest, rows, out, None)
+    finish_with(manifest, rows, out, None, Vec::new())
 }
 
 /// [`finish`], the page's command that reruns a sample naming `study_file` (None: a merge,
-/// which has only the shards' folders).
+/// which has only the shards' folders), and the kept samples' files.
 pub(super) fn finish_with(
     manifest: &Manifest,
     rows: Vec<SampleRow>,
     out: Option<&Path>,
     study_file: Option<&str>,
+    kept: Vec<(String, Vec<u8>)>,
 ) -> Result<McOutput, Error> {
     use rayon::prelude::*;
     // Statistics, table and plots in parallel; each is a pure function of the rows.
@@ -546,6 +547,7 @@ pub(super) fn finish_with(
         all.push((CONVERGENCE_SVG.into(), convergence_svg.into_bytes()));
         all.extend(plots.into_iter().map(|(f, svg)| (f, svg.into_bytes())));
         all.push((super::page::PAGE.into(), page.into_bytes()));
+        all.extend(kept);
         all.push(("manifest.json".into(), manifest_json.clone().into_bytes()));
         all.push((super::run::JOURNAL.into(), journal.into_bytes()));
         files = crate::output::write_folder(dir, &all)?;

@@ -449,7 +449,12 @@ pub fn run_montecarlo(
     };
     drop(share);
     rows.sort_by_key(|r| r.sample);
-    let output = finish_with(&manifest, rows, out, Some(&study.origin))?;
+    // A shard keeps nothing: its rules choose among the whole study's samples.
+    let kept = match (out, opts.shard) {
+        (Some(_), None) => super::keep::kept_files(study, &manifest, &rows, &pool)?,
+        _ => Vec::new(),
+    };
+    let output = finish_with(&manifest, rows, out, Some(&study.origin), kept)?;
     // The folder holds the journal now; a failed write above keeps this one for a resume.
     if let Some((file, path)) = journal {
         drop(file);

@@ -49,6 +49,72 @@ pub struct StudyFile {
     /// deterministic batches until an interval is narrow enough. None runs `samples`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stop: Option<StopRule>,
+    /// Samples run again after the study, each with a single run's outputs (trajectory,
+    /// events, replay) in `kept/sample_NNNN/` of the output folder: `[Largest(k: 3, output:
+    /// "rest_x_m"), Nearest(k: 2, output: "rest_x_m", target: 21.5), Random(k: 2)]`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub keep: Vec<Keep>,
+}
+
+/// Which samples a study keeps, among those that succeeded (and have a value of `output`);
+/// ties go to the lower sample index.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Keep {
+    /// The `k` samples with the largest `output` (for `rest_x_m`, the farthest rests).
+    Largest {
+        /// How many, 1 … [`MAX_KEPT`].
+        k: usize,
+        /// A summary key or varied path.
+        output: String,
+    },
+    /// The `k` samples with the smallest `output`.
+    Smallest {
+        /// How many, 1 … [`MAX_KEPT`].
+        k: usize,
+        /// A summary key or varied path.
+        output: String,
+    },
+    /// The `k` samples whose `output` is nearest `target` (in the output's unit).
+    Nearest {
+        /// How many, 1 … [`MAX_KEPT`].
+        k: usize,
+        /// A summary key or varied path.
+        output: String,
+        /// The value they are nearest, finite.
+        target: f64,
+    },
+    /// `k` samples drawn without replacement from the study's seed (see
+    /// [`super::kept_samples`]).
+    Random {
+        /// How many, 1 … [`MAX_KEPT`].
+        k: usize,
+    },
+}
+
+/// The most samples one `keep` rule may keep: each is a run with its whole trajectory.
+pub const MAX_KEPT: usize = 1000;
+
+impl Keep {
+    /// How many it keeps.
+    pub fn k(&self) -> usize {
+        match self {
+            Keep::Largest { k, .. }
+            | Keep::Smallest { k, .. }
+            | Keep::Nearest { k, .. }
+            | Keep::Random { k } => *k,
+        }
+    }
+
+    /// The column it ranks by (None for `Random`).
+    pub fn output(&self) -> Option<&str> {
+        match self {
+            Keep::Largest { output, .. }
+            | Keep::Smallest { output, .. }
+            | Keep::Nearest { output, .. } => Some(output),
+            Keep::Random { .. } => None,
+        }
+    }
 }
 
 /// A study's stop rule: it runs samples 0 … n − 1 for n = batch, 2 batch, … (at most the
@@ -574,6 +640,40 @@ impl Study {
             }
         }
         check_plots(&f.plots, &columns).map_err(|(field, m)| self.invalid(field, m))?;
+        for (i, keep) in f.keep.iter().enumerate() {
+            let field = format!("keep[{i}]");
+            if f.model.landing().is_none() {
+                return Err(self.invalid(
+                    field,
+                    "a traverse study's sample is a chain of runs; keep runs a landing \
+                     study's samples again"
+                        .into(),
+                ));
+            }
+            if !(1..=MAX_KEPT).contains(&keep.k()) {
+                return Err(self.invalid(
+                    format!("{field}.k"),
+                    format!("{} is out of range: 1 … {MAX_KEPT}", keep.k()),
+                ));
+            }
+            if let Some(output) = keep.output().filter(|o| !known(o)) {
+                return Err(self.invalid(
+                    format!("{field}.output"),
+                    format!(
+                        "`{output}` is not a summary key or varied path ({})",
+                        columns.join(", ")
+                    ),
+                ));
+            }
+            if let Keep::Nearest { target, .. } = keep
+                && !target.is_finite()
+            {
+                return Err(self.invalid(
+                    format!("{field}.target"),
+                    format!("{target} is out of range: a finite value in the output's unit"),
+                ));
+            }
+        }
         Ok(())
     }
 

@@ -21,17 +21,22 @@ pub const MARKER: &str = ".hopsim-run";
 /// Staging folders being written, for [`remove_staging`].
 static STAGING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
-/// Writes `files` (plain file names and their bytes) as the whole content of `dir` and returns
+/// Writes `files` (names relative to `dir`: plain file names, or `sub/name` paths of plain
+/// names for files in subfolders, and their bytes) as the whole content of `dir` and returns
 /// the paths written, in order. `dir` may be missing (it is created, with its parents), empty,
 /// or an earlier run's output folder (replaced whole); any other folder is refused.
 pub fn write_folder(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>, Error> {
     let mut seen = HashSet::new();
     for (name, _) in files {
         let path = Path::new(name);
-        if name == MARKER || path.components().count() != 1 || path.file_name().is_none() {
+        let plain = path
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)));
+        if name == MARKER || !plain || path.file_name().is_none() || name.contains('\\') {
             return Err(output_error(
                 &dir.join(name),
-                "an output file needs a plain file name (it is written into the output folder)",
+                "an output file needs a plain file name, or a path of plain names inside the \
+                 output folder",
             ));
         }
         if !seen.insert(name.as_str()) {
@@ -132,14 +137,29 @@ fn check_replaceable(dir: &Path) -> Result<(), Error> {
     let listed: Option<HashSet<String>> = std::fs::read_to_string(dir.join(MARKER))
         .ok()
         .map(|l| l.lines().map(str::to_string).collect());
-    let entries = std::fs::read_dir(dir).map_err(|e| output_error(dir, e))?;
+    check_entries(dir, "", listed.as_ref())
+}
+
+/// Every entry under `dir`/`prefix` is a file `listed` names (or the marker, at the top) or a
+/// folder under which `listed` names files, all of whose entries are so in turn.
+fn check_entries(dir: &Path, prefix: &str, listed: Option<&HashSet<String>>) -> Result<(), Error> {
+    let here = dir.join(prefix);
+    let entries = std::fs::read_dir(&here).map_err(|e| output_error(&here, e))?;
     for entry in entries {
         let entry = entry.map_err(|e| output_error(dir, e))?;
-        let file = entry.file_name().to_string_lossy().into_owned();
-        let is_file = entry.file_type().is_ok_and(|t| t.is_file());
-        let ours =
-            is_file && (file == MARKER || listed.as_ref().is_some_and(|l| l.contains(&file)));
-        if !ours {
+        let file = format!("{prefix}{}", entry.file_name().to_string_lossy());
+        let kind = entry.file_type().ok();
+        let is_file = kind.is_some_and(|t| t.is_file());
+        let is_dir = kind.is_some_and(|t| t.is_dir());
+        let folder = format!("{file}/");
+        let ours = if is_dir {
+            listed.is_some_and(|l| l.iter().any(|f| f.starts_with(&folder)))
+        } else {
+            is_file && (file == MARKER || listed.is_some_and(|l| l.contains(&file)))
+        };
+        if ours && is_dir {
+            check_entries(dir, &folder, listed)?;
+        } else if !ours {
             let why = if listed.is_some() {
                 "holds a file the earlier run there did not write"
             } else {
@@ -165,6 +185,15 @@ fn stage(staging: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
     // Lustre) fails the run; in parallel, as the journal then commits them together (8 files
     // one after another took 15 ms of a 40 ms sweep).
     let listing: String = files.iter().map(|(name, _)| format!("{name}\n")).collect();
+    for (name, _) in files {
+        if let Some(parent) = Path::new(name)
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+        {
+            let sub = staging.join(parent);
+            std::fs::create_dir_all(&sub).map_err(|e| output_error(&sub, e))?;
+        }
+    }
     files
         .par_iter()
         .map(|(name, bytes)| (staging.join(name), bytes.as_slice()))
