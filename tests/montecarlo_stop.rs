@@ -167,7 +167,7 @@ fn an_interrupted_study_with_a_stop_rule_resumes_into_the_uninterrupted_bytes() 
         resume: true,
         ..opts.clone()
     };
-    let resume = || {
+    let resume_run = || {
         mc::run_montecarlo(
             &study,
             &resume,
