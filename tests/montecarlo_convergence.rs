@@ -17,8 +17,12 @@ fn run(study: &Study, samples: usize) -> mc::McOutput {
     mc::run_montecarlo(study, &opts, None, &|_, _| {}, &AtomicBool::new(false)).expect("runs")
 }
 
+/// An estimate and its interval's ends.
+type Estimate = (f64, Option<f64>, Option<f64>);
 /// `convergence.csv` as (output, statistic, n) → (estimate, low, high), the numbers parsed.
-type Table = BTreeMap<(String, String, usize), (f64, Option<f64>, Option<f64>)>;
+type Table = BTreeMap<(String, String, usize), Estimate>;
+/// The statistics at one n: (output, statistic) → (estimate, low, high).
+type AtN = BTreeMap<(String, String), Estimate>;
 
 fn table(csv: &str) -> Table {
     let mut reader = csv::Reader::from_reader(csv.as_bytes());
@@ -52,7 +56,7 @@ fn table(csv: &str) -> Table {
 /// Every statistic with an interval in `statistics.json`, as `convergence.csv` names it:
 /// (output, statistic) → (estimate, low, high). (From the typed statistics that
 /// `statistics.json` serialises: serde_json's default float parsing may miss by an ulp.)
-fn reported(s: &mc::Statistics) -> BTreeMap<(String, String), (f64, Option<f64>, Option<f64>)> {
+fn reported(s: &mc::Statistics) -> AtN {
     let split = |ci: Option<[f64; 2]>| (ci.map(|c| c[0]), ci.map(|c| c[1]));
     let mut out = BTreeMap::new();
     let mut put = |output: String, statistic: &str, estimate: f64, ci: Option<[f64; 2]>| {
@@ -87,7 +91,7 @@ fn reported(s: &mc::Statistics) -> BTreeMap<(String, String), (f64, Option<f64>,
 }
 
 /// The table's rows at `n`, as [`reported`] gives them.
-fn at(table: &Table, n: usize) -> BTreeMap<(String, String), (f64, Option<f64>, Option<f64>)> {
+fn at(table: &Table, n: usize) -> AtN {
     table
         .iter()
         .filter(|((_, _, m), _)| *m == n)

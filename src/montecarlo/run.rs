@@ -447,7 +447,6 @@ pub fn run_montecarlo(
             }
         }
     };
-    drop(share);
     rows.sort_by_key(|r| r.sample);
     // A shard keeps nothing: its rules choose among the whole study's samples.
     let kept = match (out, opts.shard) {
