@@ -189,8 +189,8 @@ fn series(
     }
 }
 
-/// Every statistic of [`outputs`] at each n of [`ladder`] over the rows (sample order) that
-/// `statistics.json` reads.
+/// Every statistic with an interval (each key's mean and median, each share) at each n of
+/// [`ladder`] over the rows (sample order) that `statistics.json` reads.
 pub fn convergence(manifest: &Manifest, all: &[SampleRow]) -> Vec<ConvergencePoint> {
     use rayon::prelude::*;
     let rows = &independent(manifest, all)[..];
