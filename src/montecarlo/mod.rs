@@ -4,8 +4,10 @@
 //! are. Runs can be sharded and merged, interrupted and resumed, with the same bytes.
 
 mod check;
+mod convergence;
 mod dist;
 mod failure;
+mod keep;
 pub mod ks;
 mod merge;
 mod output;
@@ -18,10 +20,15 @@ mod stats;
 mod study;
 mod traverse;
 
+pub use convergence::{
+    CONVERGENCE_CSV, CONVERGENCE_SVG, ConvergencePoint, LADDER_DENSE, STATISTICS, StopOutcome,
+    convergence, convergence_csv, ladder, stop_outcome,
+};
 pub use dist::{Choices, DesignRow, Dist, Draw, SEED_MASK, sample_draws, sample_rng};
 pub use failure::{
     DEFAULT_MAX_FAILED_SHARE, FAMILY_LEVEL, FailureKind, Failures, InputTest, KindCount,
 };
+pub use keep::{KEPT, keep_stream, kept_folder, kept_samples};
 pub use merge::merge;
 pub use output::{
     Manifest, Ordered, Sensitivity, SobolStats, Statistics, TargetStats, cell_index, finish, table,
@@ -35,8 +42,8 @@ pub use run::{
 pub use sensitivity::{RankCorrelation, SobolIndex, ranks, sobol_indices, spearman};
 pub use stats::{KeyStats, key_stats, median_rank, quantile, running_mean, t975, wilson95, z975};
 pub use study::{
-    Design, MAX_BOOTSTRAP, McPlot, McPlotKind, Study, StudyAim, StudyFile, StudyModel, Target,
-    Vary, top_level_name,
+    Design, Keep, MAX_BOOTSTRAP, MAX_DECISIONS, MAX_KEPT, McPlot, McPlotKind, StopRule, Study,
+    StudyAim, StudyFile, StudyModel, Target, Vary, top_level_name,
 };
 pub use traverse::{ReachWithin, TRAVERSE_KEYS, TraverseSpec, measure_travel_ratio};
 
@@ -135,6 +142,10 @@ pub struct McOutput {
     pub manifest: Manifest,
     /// The rows, in sample order.
     pub rows: Vec<SampleRow>,
+    /// Every statistic with an interval against the number of samples (`convergence.csv`).
+    pub convergence: Vec<ConvergencePoint>,
+    /// `convergence.csv`.
+    pub convergence_csv: String,
     /// The files written, in order (empty without an output folder).
     pub files: Vec<PathBuf>,
 }

@@ -45,6 +45,187 @@ pub struct StudyFile {
     /// the k varied inputs.
     #[serde(default, skip_serializing_if = "Design::is_plain")]
     pub design: Design,
+    /// When the study stops before `samples` (which is then its cap): `Some(Width(...))`, in
+    /// deterministic batches until an interval is narrow enough. None runs `samples`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<StopRule>,
+    /// Samples run again after the study, each with a single run's outputs (trajectory,
+    /// events, replay) in `kept/sample_NNNN/` of the output folder: `[Largest(k: 3, output:
+    /// "rest_x_m"), Nearest(k: 2, output: "rest_x_m", target: 21.5), Random(k: 2)]`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub keep: Vec<Keep>,
+}
+
+/// Which samples a study keeps, among those that succeeded (and have a value of `output`);
+/// ties go to the lower sample index.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Keep {
+    /// The `k` samples with the largest `output` (for `rest_x_m`, the farthest rests).
+    Largest {
+        /// How many, 1 … [`MAX_KEPT`].
+        k: usize,
+        /// A summary key or varied path.
+        output: String,
+    },
+    /// The `k` samples with the smallest `output`.
+    Smallest {
+        /// How many, 1 … [`MAX_KEPT`].
+        k: usize,
+        /// A summary key or varied path.
+        output: String,
+    },
+    /// The `k` samples whose `output` is nearest `target` (in the output's unit).
+    Nearest {
+        /// How many, 1 … [`MAX_KEPT`].
+        k: usize,
+        /// A summary key or varied path.
+        output: String,
+        /// The value they are nearest, finite.
+        target: f64,
+    },
+    /// `k` samples drawn without replacement from the study's seed (see
+    /// [`super::kept_samples`]).
+    Random {
+        /// How many, 1 … [`MAX_KEPT`].
+        k: usize,
+    },
+}
+
+/// The most samples one `keep` rule may keep: each is a run with its whole trajectory.
+pub const MAX_KEPT: usize = 1000;
+
+impl Keep {
+    /// How many it keeps.
+    pub fn k(&self) -> usize {
+        match self {
+            Keep::Largest { k, .. }
+            | Keep::Smallest { k, .. }
+            | Keep::Nearest { k, .. }
+            | Keep::Random { k } => *k,
+        }
+    }
+
+    /// The column it ranks by (None for `Random`).
+    pub fn output(&self) -> Option<&str> {
+        match self {
+            Keep::Largest { output, .. }
+            | Keep::Smallest { output, .. }
+            | Keep::Nearest { output, .. } => Some(output),
+            Keep::Random { .. } => None,
+        }
+    }
+}
+
+/// A study's stop rule: it runs samples 0 … n − 1 for n = batch, 2 batch, … (at most the
+/// study's `samples`) and stops at the first n where the rule holds. Each n's decision reads
+/// the first n samples only, which draw from (seed, index) only: the study is the same bytes
+/// as one of that final n samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum StopRule {
+    /// Stop once the 95 % interval of `statistic` of `output` is narrower than `width`.
+    Width {
+        /// An output of `convergence.csv`: a summary key (`rest_x_m`), `target:NAME`,
+        /// `rest_pose:POSE` or `reach_within_hops:N`.
+        output: String,
+        /// `mean` or `p50` (a key), `probability` (a share).
+        statistic: String,
+        /// The interval's width at which the study stops, in the output's unit (SI; a
+        /// probability for a share), > 0.
+        width: f64,
+        /// Samples between two decisions, 1 … samples (a multiple of k + 2 in a Sobol
+        /// design), at most [`MAX_DECISIONS`] decisions a study.
+        batch: usize,
+    },
+}
+
+/// The most decisions a stop rule may take: each recomputes its statistic over every sample.
+pub const MAX_DECISIONS: usize = 10_000;
+
+impl StopRule {
+    /// Checks the rule against a study of `samples` samples (its cap) whose convergence has
+    /// `outputs`; the error is the field and what is wrong.
+    pub(crate) fn check(
+        &self,
+        outputs: &[(String, &'static str)],
+        samples: usize,
+        design: &Design,
+        k: usize,
+    ) -> Result<(), (String, String)> {
+        let StopRule::Width {
+            output,
+            statistic,
+            width,
+            batch,
+        } = self;
+        let statistics: Vec<&str> = outputs
+            .iter()
+            .filter(|(o, _)| o == output)
+            .map(|(_, s)| *s)
+            .collect();
+        if statistics.is_empty() {
+            let mut names: Vec<&str> = outputs.iter().map(|(o, _)| o.as_str()).collect();
+            names.dedup();
+            return Err((
+                "stop.output".into(),
+                format!(
+                    "`{output}` is not an output of the study's convergence ({})",
+                    names.join(", ")
+                ),
+            ));
+        }
+        if !statistics.contains(&statistic.as_str()) {
+            return Err((
+                "stop.statistic".into(),
+                format!(
+                    "`{statistic}` is not a statistic of `{output}` (one of: {})",
+                    statistics.join(", ")
+                ),
+            ));
+        }
+        if !(width.is_finite() && *width > 0.0) {
+            return Err((
+                "stop.width".into(),
+                format!("{width} is out of range: a finite width > 0, in the output's unit"),
+            ));
+        }
+        let least = samples.div_ceil(MAX_DECISIONS).max(1);
+        if !(least..=samples).contains(batch) {
+            return Err((
+                "stop.batch".into(),
+                format!(
+                    "{batch} is out of range: {least} … {samples} (the study's samples, its                      cap; at most {MAX_DECISIONS} decisions)"
+                ),
+            ));
+        }
+        if design.sobol().is_some() {
+            check_design(design, k, *batch).map_err(|m| {
+                (
+                    "stop.batch".into(),
+                    format!("{batch}: every batch must be whole blocks of the design: {m}"),
+                )
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The rule's output, statistic and width.
+    pub fn width(&self) -> (&str, &str, f64) {
+        let StopRule::Width {
+            output,
+            statistic,
+            width,
+            ..
+        } = self;
+        (output, statistic, *width)
+    }
+
+    /// Samples between two decisions.
+    pub fn batch(&self) -> usize {
+        let StopRule::Width { batch, .. } = self;
+        *batch
+    }
 }
 
 /// How a study's samples are drawn.
@@ -367,6 +548,17 @@ impl Study {
         };
         study.validate()?;
         study.traverse = super::traverse::spec(&study)?;
+        if let Some(rule) = &study.file.stop {
+            let manifest =
+                super::output::Manifest::new(&study, study.file.seed, study.file.samples, None);
+            rule.check(
+                &super::convergence::outputs(&manifest),
+                study.file.samples,
+                &study.file.design,
+                study.file.vary.len(),
+            )
+            .map_err(|(field, m)| study.invalid(field, m))?;
+        }
         Ok(study)
     }
 
@@ -448,6 +640,40 @@ impl Study {
             }
         }
         check_plots(&f.plots, &columns).map_err(|(field, m)| self.invalid(field, m))?;
+        for (i, keep) in f.keep.iter().enumerate() {
+            let field = format!("keep[{i}]");
+            if f.model.landing().is_none() {
+                return Err(self.invalid(
+                    field,
+                    "a traverse study's sample is a chain of runs; keep runs a landing \
+                     study's samples again"
+                        .into(),
+                ));
+            }
+            if !(1..=MAX_KEPT).contains(&keep.k()) {
+                return Err(self.invalid(
+                    format!("{field}.k"),
+                    format!("{} is out of range: 1 … {MAX_KEPT}", keep.k()),
+                ));
+            }
+            if let Some(output) = keep.output().filter(|o| !known(o)) {
+                return Err(self.invalid(
+                    format!("{field}.output"),
+                    format!(
+                        "`{output}` is not a summary key or varied path ({})",
+                        columns.join(", ")
+                    ),
+                ));
+            }
+            if let Keep::Nearest { target, .. } = keep
+                && !target.is_finite()
+            {
+                return Err(self.invalid(
+                    format!("{field}.target"),
+                    format!("{target} is out of range: a finite value in the output's unit"),
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -471,10 +697,12 @@ fn within(inner: &str, outer: &str) -> bool {
 }
 
 /// The file names of a study's folder that no plot may take.
-pub const RESERVED_FILES: [&str; 5] = [
+pub const RESERVED_FILES: [&str; 7] = [
     "samples.csv",
     "statistics.json",
     "manifest.json",
+    super::convergence::CONVERGENCE_CSV,
+    super::convergence::CONVERGENCE_SVG,
     super::run::JOURNAL,
     crate::output::MARKER,
 ];
