@@ -165,3 +165,62 @@ impl Neighbours {
         normal_force * normal + friction
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::paper_rover;
+    use crate::engine::world::World;
+
+    #[test]
+    fn a_rock_pressed_on_a_tip_pushes_it_with_k_delta_along_the_line_of_centres_and_takes_the_reaction()
+     {
+        // K = 1e4 N/m, C = 1e3 N·s/m; everything at rest, so only the spring acts.
+        let scene = paper_rover(&[]);
+        let p = scene.params();
+        let mut world = World::new(p.spike_length, Vector::ZERO);
+        let mut hopper = HopperBody::spawn(&scene, Vector::new(0.0, 10.0), 0.0, &mut world.sets());
+        let tip = hopper.world_point(hopper.placed_tips()[0]);
+        // A 5 kg rock of radius 5 cm below the forward tip, 30° off the vertical, its surface
+        // 1 mm past the tip (a tip's collider is a point).
+        let (radius, depth, mass) = (0.05, 1e-3, 5.0);
+        let towards = Vector::new(0.5, -(0.75_f64).sqrt());
+        let rock = world.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(tip + (radius - depth) * towards)
+                .build(),
+        );
+        let collider = ColliderBuilder::ball(radius).mass(mass).build();
+        world
+            .colliders
+            .insert_with_parent(collider, rock, &mut world.bodies);
+        // A step of a nanosecond puts the rock into the broad phase the queries read.
+        world.step(1e-9, 1, &mut hopper);
+        let mut neighbours =
+            Neighbours::new(ContactModel::from_scene(&scene), Vec::new(), p.spike_length);
+        let h = 1e-4;
+        neighbours.find(h, &mut hopper, &world.queries());
+        let [contact] = neighbours.contacts() else {
+            panic!("{:?}", neighbours.contacts());
+        };
+        // K δ from the rock's centre towards the tip, to rounding of the 1 mm depth read off
+        // positions of 10 m (ε 10 m K ≈ 2e-11 N; measured 2e-13 N), bounded at 1e-9 N.
+        let closed = -1e4 * depth * towards;
+        assert!(
+            (contact.force - closed).length() < 1e-9,
+            "{:?} N, closed form {closed:?} N",
+            contact.force
+        );
+        assert!(contact.reacts);
+        // Its reaction on the rock: −F h, the rock's momentum change (rapier's impulse on
+        // its 5 kg; measured exact).
+        let before = world.bodies[rock].linvel();
+        neighbours.react(h, &mut world.bodies);
+        let change = mass * (world.bodies[rock].linvel() - before);
+        assert!(
+            (change + contact.force * h).length() < 1e-15,
+            "{change:?} N·s against −F h = {:?} N·s",
+            -contact.force * h
+        );
+    }
+}
