@@ -207,7 +207,9 @@ def test_montecarlo_convergence_stop_rule_and_kept_samples(tmp_path):
     want = statistics["keys"]["range_flat_m"]
     assert last["estimate"] == pytest.approx(want["mean"], rel=1e-15)
     assert [last["low"], last["high"]] == pytest.approx(want["mean_ci95"], rel=1e-15)
-    assert last["high"] - last["low"] == pytest.approx(stop["width_reached"], rel=1e-12) < 0.6
+    width = last["high"] - last["low"]
+    assert width == pytest.approx(stop["width_reached"], rel=1e-12)
+    assert width < 0.6
     before = mean[mean["n"] == n - 50]
     if len(before):
         assert (before["high"] - before["low"]).iloc[0] >= 0.6
