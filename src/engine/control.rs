@@ -623,3 +623,104 @@ impl Program {
         gravity - inertia * (ROLL_GAIN * rate_error)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ContactPart;
+    use crate::engine::paper_rover;
+
+    #[test]
+    fn a_free_attitude_slew_takes_no_less_than_the_bang_bang_time_and_settles_on_its_target() {
+        // The paper's rover 100 m above flat Phobos, at rest, told to turn 60° with at most
+        // 2 mN·m: the touchdown, 186 s away, does not bound it.
+        let (target, max_torque) = (60.0_f64, 2e-3);
+        let scene = paper_rover(&[&format!(
+            "maneuver.program=Some([AttitudeHold(target: Angle({target}), max_torque: \
+             {max_torque})])"
+        )]);
+        let p = scene.params();
+        let ground = scene.ground();
+        let mut program = Program::from_scene(&scene, &p);
+        let i_b = p.platform_inertia();
+        // 60° in the scene, π/3 rad inside.
+        let theta = std::f64::consts::FRAC_PI_3;
+        // The body turned by the motor's reaction alone, (I_r − I_f) ω̇ = −τ, integrated here
+        // at 1 ms under each 10 ms command.
+        let mut s = HopperState {
+            position: Vector::new(0.0, 100.0),
+            angle: 0.0,
+            velocity: Vector::ZERO,
+            rate: 0.0,
+            flywheel_rate: 0.0,
+        };
+        let (mut phase, mut time, mut events) = (BrakePhase::Locked, 0.0, Vec::new());
+        let (parts, gaps) = ([ContactPart::Tip; 4], [(100.0, Vector::ZERO); 4]);
+        let mut arrived: Option<f64> = None;
+        let mut largest: f64 = 0.0;
+        while time < 60.0 {
+            let view = ProgramView {
+                time,
+                h: CONTROL_DT,
+                state: &s,
+                in_contact: false,
+                lowest: 99.8,
+                phase,
+                tips: &[],
+                ground: &ground,
+                points: Points {
+                    parts: &parts,
+                    gaps: &gaps,
+                },
+                motor_work: 0.0,
+                spike_length: p.spike_length,
+                extended: false,
+                spike_stalled: false,
+            };
+            if let Some(Command::Phase(next)) = program.update(&view, &mut events).unwrap() {
+                phase = next;
+            }
+            let tau = match phase {
+                BrakePhase::Motor(tau) => tau,
+                _ => 0.0,
+            };
+            largest = largest.max(tau.abs());
+            for _ in 0..10 {
+                let h = CONTROL_DT / 10.0;
+                let accel = -tau / i_b;
+                s.angle += h * (s.rate + 0.5 * h * accel);
+                s.rate += h * accel;
+                s.flywheel_rate += h * (tau / p.flywheel_inertia - accel);
+            }
+            time += CONTROL_DT;
+            if arrived.is_none() && (s.angle - theta).abs() < 1e-3 && s.rate.abs() < 1e-3 {
+                arrived = Some(time);
+            }
+        }
+        // Never above its limit; no controller turns a body by θ from rest to rest under at
+        // most τ faster than the bang-bang time 2 √(θ I / τ) (5.02 s here), less what the
+        // arrival's rate of up to 1 mrad/s saves, 1e-3 I / τ = 6 ms.
+        assert!(largest <= max_torque * (1.0 + 1e-12), "{largest} N·m");
+        let bang_bang = 2.0 * (theta * i_b / max_torque).sqrt();
+        let arrived = arrived.expect("the body reaches its target");
+        let slack = 1e-3 * i_b / max_torque;
+        assert!(
+            arrived >= bang_bang - slack,
+            "at {arrived} s, bang-bang {bang_bang} s"
+        );
+        // The law plans at REACH_SHARE (0.8) of the limit, whose bang-bang time is 5.62 s, and
+        // closes linearly near the aim: measured 5.90 s, 1.17 times the bang-bang time;
+        // bounded at 1.5 times.
+        assert!(
+            arrived < 1.5 * bang_bang,
+            "at {arrived} s, bang-bang {bang_bang} s"
+        );
+        // And holds it, still, to the end (measured 2e-14 rad off, 5e-14 rad/s).
+        assert!(
+            (s.angle - theta).abs() < 1e-9,
+            "{} rad, target {theta} rad",
+            s.angle
+        );
+        assert!(s.rate.abs() < 1e-9, "{} rad/s", s.rate);
+    }
+}
