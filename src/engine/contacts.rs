@@ -238,8 +238,8 @@ impl Contacts {
             self.inside[i] = distance <= 0.0;
             self.gaps[i] = (distance, at);
             let mut v = s.velocity + s.rate * (at - s.position).perp();
-            if let Some(spike) = spikes.get(i).filter(|s| s.motor().rate() != 0.0) {
-                v += extending(hopper, spike);
+            if let Some(along) = spikes.get(i).and_then(|s| extending(hopper, s)) {
+                v += along;
             }
             let slid = self.impulses[i];
             let tip = &mut self.tips[i];
@@ -802,12 +802,10 @@ fn spike_axis(hopper: &HopperBody, tip: Vector) -> Vector {
 }
 
 /// m/s, the `spike`'s tip's velocity along it (world) from its length motor over the last
-/// step.
-fn extending(hopper: &HopperBody, spike: &Spike) -> Vector {
-    match spike.motor().rate() {
-        rate if rate != 0.0 => rate * spike_axis(hopper, spike.tip()),
-        _ => Vector::ZERO,
-    }
+/// step (None: the motor did not move it).
+fn extending(hopper: &HopperBody, spike: &Spike) -> Option<Vector> {
+    let rate = spike.motor().rate();
+    (rate != 0.0).then(|| rate * spike_axis(hopper, spike.tip()))
 }
 
 #[cfg(test)]
